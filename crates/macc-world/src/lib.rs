@@ -1,0 +1,46 @@
+//! # macc-world — the world of the cuboid-MACC problem
+//!
+//! The bottom crate of macc: the rules of `RULES.md` §1–4 and everything that reads or writes
+//! the project's files. Every planner crate builds on it; it depends on no planner code.
+//!
+//! **What it takes.** World sizes ([`Dims`]), blocks ([`Block`]: an odd [`BlockLength`], a
+//! [`Rotation`], a centre [`Cell`]), robot states ([`RobotState`]) and primitive [`Action`]s;
+//! scenario files (RON, `.npy`, heightmap `.txt`) and plan files (JSON, RON).
+//!
+//! **What it returns.**
+//! - [`Occupancy`]: a bitset over the cells, usable as a search key; [`World`]: the block set
+//!   with its occupancy.
+//! - The rule functions of [`rules`]: [`is_supported`], [`can_stand`], [`is_legal`],
+//!   [`turn_is_clear`], [`placeability`], access locations ([`Block::access_locations`]), swept
+//!   cells ([`swept_cells`]) and [`apply_action`], which checks one primitive action.
+//! - Single-robot motion ([`motion`]): the motion graph, [`DistanceField`] (BFS distances from
+//!   the depot for one carried length), and [`shortest_trip`] (depot → block action → depot).
+//! - [`Scenario`] loading with complete validation, and the [`Plan`] file format.
+//! - The independent [`validate`](validate::validate) function: it replays a multi-robot plan
+//!   step by step and reports the first violation, or makespan, sum of costs and robots used.
+//!
+//! **What it guarantees.** Every function is deterministic (no hash-order iteration). Loading
+//! never panics: malformed input gives a typed error naming the file, the block and the rule.
+//! The validator uses only the rule functions of this crate.
+
+pub mod geometry;
+pub mod motion;
+pub mod occupancy;
+pub mod plan;
+pub mod rules;
+pub mod scenario;
+pub mod validate;
+pub mod world;
+
+pub use geometry::{Block, BlockLength, Carry, Cell, Dims, DimsError, Pose, Rotation, span_cells};
+pub use motion::{BlockSet, DistanceField, Trip, TripError, entry_poses, motions, shortest_trip};
+pub use occupancy::Occupancy;
+pub use plan::{Plan, RobotPlan};
+pub use rules::{
+    Action, BlockAction, BlockChange, RobotState, Rule, apply_action, can_stand,
+    is_access_location, is_clear_above, is_legal, is_supported, legality, placeability,
+    robot_cells, swept_cells, turn_is_clear, turn_square,
+};
+pub use scenario::{Scenario, ScenarioError};
+pub use validate::{ValidationReport, Violation, validate};
+pub use world::{World, WorldError};

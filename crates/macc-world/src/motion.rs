@@ -1,0 +1,249 @@
+//! Single-robot motion in a fixed world: the motion graph, distances from the depot, and the
+//! shortest trip that does one block action (depot → action → depot).
+//!
+//! Motions are undirected: if a move, turn or enter/exit leads from one legal state to another,
+//! its reverse leads back. Distances from the depot are therefore also distances to it.
+
+use crate::geometry::{Carry, Dims, Pose};
+use crate::occupancy::Occupancy;
+use crate::rules::{Action, BlockAction, is_legal, placeability, turn_is_clear};
+use std::collections::VecDeque;
+
+/// The in-world motions (moves and the turn) from a legal state, in a fixed order, as
+/// `(action, end pose)`. Enter and exit are handled by the callers, at boundary cells.
+pub fn motions(
+    occ: &Occupancy,
+    pose: Pose,
+    carry: Carry,
+) -> impl Iterator<Item = (Action, Pose)> + '_ {
+    let moves = pose.drive_neighbours().into_iter().flat_map(move |flat| {
+        [0, 1, -1].into_iter().filter_map(move |dz| {
+            let to = flat.offset(0, 0, dz);
+            let end = Pose::new(to, pose.rotation);
+            is_legal(occ, end, carry).then_some((Action::Move { to }, end))
+        })
+    });
+    let turned = Pose::new(pose.cell, pose.rotation.flipped());
+    let turn = (turn_is_clear(occ, pose, carry) && is_legal(occ, turned, carry))
+        .then_some((Action::Turn, turned));
+    moves.chain(turn)
+}
+
+/// The legal poses at boundary cells where a robot carrying `carry` may enter, in index order.
+pub fn entry_poses(occ: &Occupancy, carry: Carry) -> impl Iterator<Item = Pose> + '_ {
+    let dims = occ.dims();
+    dims.boundary_cells()
+        .flat_map(|c| crate::geometry::Rotation::BOTH.map(|r| Pose::new(c, r)))
+        .filter(move |&p| is_legal(occ, p, carry))
+}
+
+const UNREACHED: u32 = u32::MAX;
+
+/// Breadth-first distances from the depot to every pose, for one carried length in one world.
+///
+/// `distance(p)` counts primitive actions: entering costs 1, so a boundary pose is at distance 1.
+/// The same number is the cost of going from `p` back to the depot (motions are reversible).
+#[derive(Clone, Debug)]
+pub struct DistanceField {
+    dims: Dims,
+    carry: Carry,
+    dist: Vec<u32>,
+    /// The pose index each pose was first reached from, or `UNREACHED` for entry poses.
+    parent: Vec<u32>,
+}
+
+impl DistanceField {
+    pub fn from_depot(occ: &Occupancy, carry: Carry) -> Self {
+        let dims = occ.dims();
+        let n = 2 * dims.cell_count();
+        let mut dist = vec![UNREACHED; n];
+        let mut parent = vec![UNREACHED; n];
+        let mut queue = VecDeque::new();
+        for p in entry_poses(occ, carry) {
+            let i = p.index(dims).expect("entry poses are in the world");
+            dist[i] = 1;
+            queue.push_back(p);
+        }
+        while let Some(p) = queue.pop_front() {
+            let pi = p.index(dims).expect("queued poses are in the world");
+            for (_, q) in motions(occ, p, carry) {
+                let qi = q.index(dims).expect("legal poses are in the world");
+                if dist[qi] == UNREACHED {
+                    dist[qi] = dist[pi] + 1;
+                    parent[qi] = pi as u32;
+                    queue.push_back(q);
+                }
+            }
+        }
+        Self {
+            dims,
+            carry,
+            dist,
+            parent,
+        }
+    }
+
+    pub fn carry(&self) -> Carry {
+        self.carry
+    }
+
+    /// Actions from the depot to standing at `pose`, or `None` when unreachable.
+    pub fn distance(&self, pose: Pose) -> Option<u32> {
+        let d = self.dist[pose.index(self.dims)?];
+        (d != UNREACHED).then_some(d)
+    }
+
+    pub fn is_reachable(&self, pose: Pose) -> bool {
+        self.distance(pose).is_some()
+    }
+
+    /// The poses from an entry pose to `pose`, inclusive.
+    fn chain(&self, pose: Pose) -> Option<Vec<Pose>> {
+        self.distance(pose)?;
+        let mut chain = vec![pose];
+        let mut i = pose.index(self.dims)?;
+        while self.parent[i] != UNREACHED {
+            i = self.parent[i] as usize;
+            chain.push(Pose::from_index(self.dims, i));
+        }
+        chain.reverse();
+        Some(chain)
+    }
+
+    /// A shortest action list from the depot to `pose` (starting with `enter`).
+    pub fn path_from_depot(&self, pose: Pose) -> Option<Vec<Action>> {
+        let chain = self.chain(pose)?;
+        let first = chain[0];
+        let mut actions = vec![Action::Enter {
+            at: first.cell,
+            rotation: first.rotation,
+            carry: self.carry,
+        }];
+        actions.extend(chain.windows(2).map(|w| step_between(w[0], w[1])));
+        Some(actions)
+    }
+
+    /// A shortest action list from `pose` back to the depot (ending with `exit`).
+    pub fn path_to_depot(&self, pose: Pose) -> Option<Vec<Action>> {
+        let chain = self.chain(pose)?;
+        let mut actions: Vec<Action> = chain
+            .windows(2)
+            .rev()
+            .map(|w| step_between(w[1], w[0]))
+            .collect();
+        actions.push(Action::Exit);
+        Some(actions)
+    }
+}
+
+/// The primitive that takes a robot from one pose to an adjacent one (a move or a turn).
+fn step_between(from: Pose, to: Pose) -> Action {
+    if from.cell == to.cell {
+        Action::Turn
+    } else {
+        Action::Move { to: to.cell }
+    }
+}
+
+/// A single-robot round trip: enter, go to an access location, do the block action, go back.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Trip {
+    /// The action done.
+    pub action: BlockAction,
+    /// Where the robot stands when it does it.
+    pub access: Pose,
+    /// All primitive actions, from the `enter` to the `exit`.
+    pub actions: Vec<Action>,
+}
+
+impl Trip {
+    /// Number of primitive actions (every one costs 1).
+    pub fn cost(&self) -> u64 {
+        self.actions.len() as u64
+    }
+
+    /// Index in [`Trip::actions`] of the block action itself.
+    pub fn action_step(&self) -> usize {
+        self.actions
+            .iter()
+            .position(|a| matches!(a, Action::Place(_) | Action::Pickup(_)))
+            .expect("a trip contains its block action")
+    }
+}
+
+/// Why a block action cannot be done by one robot in a given world.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum TripError {
+    #[error("{action}: {rule}")]
+    Rule {
+        action: BlockAction,
+        rule: crate::rules::Rule,
+    },
+    #[error("{action}: no access location is reachable from the depot and back")]
+    Unreachable { action: BlockAction },
+}
+
+/// The world a trip sees: its occupancy, and whether exactly a given block is present.
+pub trait BlockSet {
+    fn occupancy(&self) -> &Occupancy;
+    fn contains_block(&self, block: &crate::geometry::Block) -> bool;
+}
+
+impl BlockSet for crate::world::World {
+    fn occupancy(&self) -> &Occupancy {
+        crate::world::World::occupancy(self)
+    }
+    fn contains_block(&self, block: &crate::geometry::Block) -> bool {
+        self.contains(block)
+    }
+}
+
+/// Checks that `action` is executable in `world` by one robot (paper Def. 14 under RULES.md):
+/// the block may be placed (empty in-world cells, support, nothing above) or is present with
+/// nothing above, and some access location is reachable from the depot before the action,
+/// carrying the right thing, and leads back to the depot after it.
+///
+/// Returns the shortest such trip; ties go to the first access location.
+pub fn shortest_trip(world: &impl BlockSet, action: BlockAction) -> Result<Trip, TripError> {
+    let occ = world.occupancy();
+    let block = action.block();
+    match action {
+        BlockAction::Add(b) => {
+            placeability(occ, &b).map_err(|rule| TripError::Rule { action, rule })?
+        }
+        BlockAction::Remove(b) => {
+            if !world.contains_block(&b) {
+                return Err(TripError::Rule {
+                    action,
+                    rule: crate::rules::Rule::NoSuchBlock,
+                });
+            }
+            if !crate::rules::is_clear_above(occ, &b) {
+                return Err(TripError::Rule {
+                    action,
+                    rule: crate::rules::Rule::BlockedAbove,
+                });
+            }
+        }
+    }
+    let mut after = occ.clone();
+    action.apply_to(&mut after);
+    let to = DistanceField::from_depot(occ, action.carry_before());
+    let back = DistanceField::from_depot(&after, action.carry_after());
+    let best = block
+        .access_locations()
+        .into_iter()
+        .filter_map(|a| Some((to.distance(a)? + back.distance(a)?, a)))
+        .min_by_key(|&(d, _)| d);
+    let Some((_, access)) = best else {
+        return Err(TripError::Unreachable { action });
+    };
+    let mut actions = to.path_from_depot(access).expect("reachable");
+    actions.push(action.primitive());
+    actions.extend(back.path_to_depot(access).expect("reachable"));
+    Ok(Trip {
+        action,
+        access,
+        actions,
+    })
+}

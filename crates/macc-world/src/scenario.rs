@@ -1,0 +1,412 @@
+//! Scenario files (RULES.md §5): the project's RON, the published `.npy` suites and heightmap
+//! `.txt` files. Every loader validates completely — bounds, overlaps, support, lengths, the npy
+//! shape and dtype — and names the file, the block (index and coordinates) and the rule broken.
+
+use crate::geometry::{Block, BlockLength, Cell, Dims, Rotation};
+use crate::occupancy::Occupancy;
+use crate::rules::is_supported;
+use serde::Deserialize;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// A construction problem: a world size and a goal structure, built from the empty world.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Scenario {
+    /// The file name without its extension, or the RON file's `name`.
+    pub name: String,
+    pub dims: Dims,
+    /// The goal blocks, in file order (the order is only a tie-break for planners).
+    pub goal: Vec<Block>,
+    pub description: Option<String>,
+    /// A default fleet size, if the file gives one.
+    pub robots: Option<u32>,
+}
+
+/// A scenario file that cannot be used, and where.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {kind}", path.display())]
+pub struct ScenarioError {
+    pub path: PathBuf,
+    pub kind: ScenarioErrorKind,
+}
+
+/// What is wrong with a scenario file.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioErrorKind {
+    #[error("cannot read: {0}")]
+    Io(#[from] std::io::Error),
+    #[error("unknown scenario extension (expected .ron, .npy or .txt)")]
+    Extension,
+    #[error("not a valid RON scenario: {0}")]
+    Ron(String),
+    #[error("not a valid .npy file: {0}")]
+    Npy(String),
+    #[error("the .npy array has shape {0:?}; a structure is an N x 6 array")]
+    NpyShape(Vec<u64>),
+    #[error("the .npy array has dtype {0}; a structure is int64 (<i8)")]
+    NpyDtype(String),
+    #[error("a .npy structure holds no world size: give one with --world XxYxZ")]
+    WorldRequired,
+    #[error("{0}")]
+    Dims(#[from] crate::geometry::DimsError),
+    #[error("the file says world {file} but {given} was requested")]
+    WorldMismatch { file: Dims, given: Dims },
+    #[error("row {index} {row:?}: {reason}")]
+    Row {
+        index: usize,
+        row: Vec<i64>,
+        reason: String,
+    },
+    #[error("line {line}, column {column}: {reason}")]
+    Heightmap {
+        line: usize,
+        column: usize,
+        reason: String,
+    },
+    #[error("block {index} (centre {centre}): {rule}")]
+    Block {
+        index: usize,
+        centre: Cell,
+        rule: BlockRule,
+    },
+    #[error("the structure has no blocks")]
+    Empty,
+}
+
+/// The rule a goal block breaks.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum BlockRule {
+    Length(i64),
+    Rotation(i64),
+    OutsideWorld { cell: Cell, dims: Dims },
+    Overlap { cell: Cell, other: usize },
+    Unsupported,
+}
+
+impl fmt::Display for BlockRule {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BlockRule::Length(l) => write!(
+                f,
+                "length {l} is not odd and between 1 and {}",
+                BlockLength::MAX
+            ),
+            BlockRule::Rotation(r) => write!(f, "rotation {r} is not 0 or 1"),
+            BlockRule::OutsideWorld { cell, dims } => {
+                write!(f, "cell {cell} is outside the {dims} world")
+            }
+            BlockRule::Overlap { cell, other } => write!(f, "cell {cell} overlaps block {other}"),
+            BlockRule::Unsupported => {
+                write!(f, "not supported (floating, or supported on one side only)")
+            }
+        }
+    }
+}
+
+/// One block as a file gives it, before validation.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBlock {
+    length: i64,
+    rotation: i64,
+    at: (i64, i64, i64),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename = "Scenario")]
+struct RonScenario {
+    name: String,
+    world: (i64, i64, i64),
+    blocks: Vec<RawBlock>,
+    #[serde(default)]
+    description: Option<String>,
+    #[serde(default)]
+    robots: Option<u32>,
+}
+
+impl Scenario {
+    /// Loads a scenario by extension: `.ron`, `.npy` (needs `world`) or `.txt` (heightmap; world
+    /// `Z` = max height + 1 unless `world` is given). For `.ron`, a given `world` must match.
+    pub fn load(path: &Path, world: Option<Dims>) -> Result<Scenario, ScenarioError> {
+        let err = |kind| ScenarioError {
+            path: path.to_path_buf(),
+            kind,
+        };
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let result = match ext.as_deref() {
+            Some("ron") => {
+                let text = std::fs::read_to_string(path).map_err(|e| err(e.into()))?;
+                Scenario::from_ron(&text, world)
+            }
+            Some("npy") => {
+                let bytes = std::fs::read(path).map_err(|e| err(e.into()))?;
+                let dims = world.ok_or(ScenarioErrorKind::WorldRequired).map_err(err)?;
+                Scenario::from_npy(&name, &bytes, dims)
+            }
+            Some("txt") => {
+                let text = std::fs::read_to_string(path).map_err(|e| err(e.into()))?;
+                Scenario::from_heightmap(&name, &text, world)
+            }
+            _ => Err(ScenarioErrorKind::Extension),
+        };
+        result.map_err(err)
+    }
+
+    /// Parses the project's RON format.
+    pub fn from_ron(text: &str, world: Option<Dims>) -> Result<Scenario, ScenarioErrorKind> {
+        let raw: RonScenario =
+            ron::from_str(text).map_err(|e| ScenarioErrorKind::Ron(e.to_string()))?;
+        let (x, y, z) = raw.world;
+        let dims = Dims::new(x, y, z)?;
+        if let Some(given) = world.filter(|&g| g != dims) {
+            return Err(ScenarioErrorKind::WorldMismatch { file: dims, given });
+        }
+        let goal = checked_structure(dims, &raw.blocks)?;
+        Ok(Scenario {
+            name: raw.name,
+            dims,
+            goal,
+            description: raw.description,
+            robots: raw.robots,
+        })
+    }
+
+    /// Parses a published `.npy` structure: an `N × 6` int64 array of rows `(1, L, r, x, y, z)`.
+    pub fn from_npy(name: &str, bytes: &[u8], dims: Dims) -> Result<Scenario, ScenarioErrorKind> {
+        let rows = npy_rows(bytes)?;
+        let mut blocks = Vec::with_capacity(rows.len());
+        for (index, row) in rows.iter().enumerate() {
+            if row[0] != 1 {
+                return Err(ScenarioErrorKind::Row {
+                    index,
+                    row: row.to_vec(),
+                    reason: format!(
+                        "first column is {}; a structure file has 1 in every row",
+                        row[0]
+                    ),
+                });
+            }
+            blocks.push(RawBlock {
+                length: row[1],
+                rotation: row[2],
+                at: (row[3], row[4], row[5]),
+            });
+        }
+        let goal = checked_structure(dims, &blocks)?;
+        Ok(Scenario {
+            name: name.to_string(),
+            dims,
+            goal,
+            description: None,
+            robots: None,
+        })
+    }
+
+    /// Parses a heightmap: one row per x, one column per y, each a tower of length-1 blocks.
+    pub fn from_heightmap(
+        name: &str,
+        text: &str,
+        world: Option<Dims>,
+    ) -> Result<Scenario, ScenarioErrorKind> {
+        let mut heights: Vec<Vec<i64>> = Vec::new();
+        for (l, line) in text.lines().enumerate() {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let mut row = Vec::new();
+            for (c, word) in line.split_whitespace().enumerate() {
+                let h: i64 = word.parse().map_err(|_| ScenarioErrorKind::Heightmap {
+                    line: l + 1,
+                    column: c + 1,
+                    reason: format!("`{word}` is not a non-negative integer"),
+                })?;
+                if h < 0 {
+                    return Err(ScenarioErrorKind::Heightmap {
+                        line: l + 1,
+                        column: c + 1,
+                        reason: format!("height {h} is negative"),
+                    });
+                }
+                row.push(h);
+            }
+            if let Some(first) = heights.first()
+                && first.len() != row.len()
+            {
+                return Err(ScenarioErrorKind::Heightmap {
+                    line: l + 1,
+                    column: row.len().min(first.len()) + 1,
+                    reason: format!(
+                        "row has {} heights, the first row has {}",
+                        row.len(),
+                        first.len()
+                    ),
+                });
+            }
+            heights.push(row);
+        }
+        if heights.is_empty() {
+            return Err(ScenarioErrorKind::Empty);
+        }
+        let max_h = heights.iter().flatten().copied().max().unwrap_or(0);
+        let dims = match world {
+            Some(d) => d,
+            None => Dims::new(heights.len() as i64, heights[0].len() as i64, max_h + 1)?,
+        };
+        let blocks: Vec<RawBlock> = heights
+            .iter()
+            .enumerate()
+            .flat_map(|(x, row)| {
+                row.iter().enumerate().flat_map(move |(y, &h)| {
+                    (0..h).map(move |z| RawBlock {
+                        length: 1,
+                        rotation: 0,
+                        at: (x as i64, y as i64, z),
+                    })
+                })
+            })
+            .collect();
+        let goal = checked_structure(dims, &blocks)?;
+        Ok(Scenario {
+            name: name.to_string(),
+            dims,
+            goal,
+            description: None,
+            robots: None,
+        })
+    }
+
+    /// The goal's occupancy.
+    pub fn goal_occupancy(&self) -> Occupancy {
+        let mut occ = Occupancy::empty(self.dims);
+        for b in &self.goal {
+            occ.set_block(b, true);
+        }
+        occ
+    }
+
+    /// The structure printed layer by layer, bottom first: `.` empty, `o` a cube, `=` a block
+    /// along x, `|` a block along y.
+    pub fn render_layers(&self) -> String {
+        let d = self.dims;
+        let mut grid = vec!['.'; d.cell_count()];
+        for b in &self.goal {
+            let ch = match (b.length.get(), b.rotation) {
+                (1, _) => 'o',
+                (_, Rotation::AlongX) => '=',
+                (_, Rotation::AlongY) => '|',
+            };
+            for c in b.cells() {
+                grid[d.index_unchecked(c)] = ch;
+            }
+        }
+        let mut out = format!(
+            "{}: world {}, {} blocks (x to the right, y downwards)\n",
+            self.name,
+            d,
+            self.goal.len()
+        );
+        for z in 0..d.z() {
+            out.push_str(&format!("z = {z}\n"));
+            for y in 0..d.y() {
+                let row: String = (0..d.x())
+                    .map(|x| grid[d.index_unchecked(Cell::new(x, y, z))])
+                    .collect();
+                out.push_str(&row);
+                out.push('\n');
+            }
+        }
+        out
+    }
+}
+
+/// Validates raw blocks: lengths, rotations, bounds, overlaps, and support in the full goal.
+fn checked_structure(dims: Dims, raw: &[RawBlock]) -> Result<Vec<Block>, ScenarioErrorKind> {
+    if raw.is_empty() {
+        return Err(ScenarioErrorKind::Empty);
+    }
+    let mut owner: Vec<Option<usize>> = vec![None; dims.cell_count()];
+    let mut blocks = Vec::with_capacity(raw.len());
+    for (index, r) in raw.iter().enumerate() {
+        let centre = Cell::new(clamp(r.at.0), clamp(r.at.1), clamp(r.at.2));
+        let fail = |rule| ScenarioErrorKind::Block {
+            index,
+            centre,
+            rule,
+        };
+        let length = BlockLength::new(r.length).ok_or_else(|| fail(BlockRule::Length(r.length)))?;
+        let rotation = u8::try_from(r.rotation)
+            .ok()
+            .and_then(Rotation::from_code)
+            .ok_or_else(|| fail(BlockRule::Rotation(r.rotation)))?;
+        let block = Block::new(length, rotation, centre);
+        for cell in block.cells() {
+            let Some(i) = dims.index(cell) else {
+                return Err(fail(BlockRule::OutsideWorld { cell, dims }));
+            };
+            if let Some(other) = owner[i] {
+                return Err(fail(BlockRule::Overlap { cell, other }));
+            }
+            owner[i] = Some(index);
+        }
+        blocks.push(block);
+    }
+    let mut occ = Occupancy::empty(dims);
+    for b in &blocks {
+        occ.set_block(b, true);
+    }
+    if let Some(index) = blocks.iter().position(|b| !is_supported(&occ, b)) {
+        return Err(ScenarioErrorKind::Block {
+            index,
+            centre: blocks[index].centre,
+            rule: BlockRule::Unsupported,
+        });
+    }
+    Ok(blocks)
+}
+
+/// Coordinates far outside any world are clamped so they still print and still fail the bounds
+/// check (never wrap).
+fn clamp(v: i64) -> i32 {
+    v.clamp(i32::MIN as i64 / 2, i32::MAX as i64 / 2) as i32
+}
+
+/// The rows of an `N × 6` int64 `.npy` array (C or Fortran order).
+fn npy_rows(bytes: &[u8]) -> Result<Vec<[i64; 6]>, ScenarioErrorKind> {
+    let npy = npyz::NpyFile::new(bytes).map_err(|e| ScenarioErrorKind::Npy(e.to_string()))?;
+    let shape = npy.shape().to_vec();
+    if shape.len() != 2 || shape[1] != 6 {
+        return Err(ScenarioErrorKind::NpyShape(shape));
+    }
+    let descr = npy.dtype().descr();
+    if descr != "'<i8'" {
+        return Err(ScenarioErrorKind::NpyDtype(descr));
+    }
+    let fortran = npy.order() == npyz::Order::Fortran;
+    let n = shape[0] as usize;
+    let data: Vec<i64> = npy
+        .into_vec()
+        .map_err(|e| ScenarioErrorKind::Npy(e.to_string()))?;
+    if data.len() != n * 6 {
+        return Err(ScenarioErrorKind::Npy(format!(
+            "{} values for shape {shape:?}",
+            data.len()
+        )));
+    }
+    Ok((0..n)
+        .map(|i| {
+            std::array::from_fn(|j| {
+                if fortran {
+                    data[j * n + i]
+                } else {
+                    data[i * 6 + j]
+                }
+            })
+        })
+        .collect())
+}

@@ -1,0 +1,233 @@
+//! The independent plan validator (RULES.md §4).
+//!
+//! It replays a multi-robot plan step by step. Every action is checked against the world before
+//! the step (`W_t`); the step's block actions are applied to make `W_{t+1}`; every end state and
+//! turning square is checked against both worlds; support, robot-robot occupancy and swept cells
+//! are checked after each step; at the end every robot must be at the depot and the world must
+//! be the goal. It uses only the rule functions of this crate, never planner code.
+
+use crate::geometry::{Block, Cell};
+use crate::plan::Plan;
+use crate::rules::{Action, RobotState, Rule, apply_action, legality, swept_cells, turn_is_clear};
+use crate::world::World;
+use serde::Serialize;
+use std::collections::HashMap;
+use std::fmt;
+
+/// A valid plan's figures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct ValidationReport {
+    /// The step after which the last robot is back at the depot.
+    pub makespan: usize,
+    /// Non-wait actions of all robots.
+    pub sum_of_costs: u64,
+    /// Robots that enter the world at least once.
+    pub robots_used: usize,
+}
+
+/// The first rule a plan breaks.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Violation {
+    /// The step `t` (from `W_t` to `W_{t+1}`); for end-of-plan rules, the plan's length.
+    pub step: usize,
+    /// The robot at fault (the first of two, for collisions), if one is.
+    pub robot: Option<usize>,
+    /// The robot's action in that step, if any.
+    pub action: Option<Action>,
+    /// The other robot of a collision.
+    pub other_robot: Option<usize>,
+    pub rule: Rule,
+    /// More about the violation: the cell or block concerned.
+    pub detail: String,
+}
+
+impl fmt::Display for Violation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "step {}", self.step)?;
+        if let Some(r) = self.robot {
+            write!(f, ", robot {r}")?;
+        }
+        if let Some(o) = self.other_robot {
+            write!(f, " and robot {o}")?;
+        }
+        if let Some(a) = &self.action {
+            write!(f, ", action `{a}`")?;
+        }
+        write!(f, ": {}", self.rule)?;
+        if !self.detail.is_empty() {
+            write!(f, " ({})", self.detail)?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for Violation {}
+
+/// Replays `plan` from `start` (normally the empty world of the goal's size) and checks that it
+/// ends in `goal`. Returns the plan's figures, or the first violation.
+pub fn validate(start: &World, goal: &[Block], plan: &Plan) -> Result<ValidationReport, Violation> {
+    let robots = plan.robots.len();
+    let steps = plan
+        .robots
+        .iter()
+        .map(|r| r.actions.len())
+        .max()
+        .unwrap_or(0);
+    let mut world = start.clone();
+    let mut states = vec![RobotState::Depot; robots];
+    let violation = |step, robot, action, rule, detail: String| Violation {
+        step,
+        robot,
+        action,
+        other_robot: None,
+        rule,
+        detail,
+    };
+
+    for t in 0..steps {
+        let actions: Vec<Action> = plan
+            .robots
+            .iter()
+            .map(|r| r.actions.get(t).copied().unwrap_or(Action::Wait))
+            .collect();
+
+        // 1. Each action against W_t.
+        let mut ends = Vec::with_capacity(robots);
+        for (i, action) in actions.iter().enumerate() {
+            let end = apply_action(world.occupancy(), |b| world.contains(b), states[i], action)
+                .map_err(|rule| violation(t, Some(i), Some(*action), rule, String::new()))?;
+            ends.push(end);
+        }
+
+        // 2. W_{t+1}: every block action of the step, in robot order.
+        let mut next = world.clone();
+        for (i, action) in actions.iter().enumerate() {
+            let result = match action {
+                Action::Place(b) => next.add(*b),
+                Action::Pickup(b) => next.remove(b),
+                _ => Ok(()),
+            };
+            if let Err(e) = result {
+                return Err(violation(
+                    t,
+                    Some(i),
+                    Some(*action),
+                    Rule::SimultaneousBlockConflict,
+                    e.to_string(),
+                ));
+            }
+        }
+
+        // 3. End states and turning squares against W_t and W_{t+1}.
+        for (i, action) in actions.iter().enumerate() {
+            for w in [&world, &next] {
+                if let RobotState::InWorld { pose, carry } = ends[i] {
+                    legality(w.occupancy(), pose, carry).map_err(|rule| {
+                        violation(
+                            t,
+                            Some(i),
+                            Some(*action),
+                            rule,
+                            format!("end state at {pose}"),
+                        )
+                    })?;
+                }
+                if let (Action::Turn, RobotState::InWorld { pose, carry }) = (action, states[i]) {
+                    if !turn_is_clear(w.occupancy(), pose, carry) {
+                        return Err(violation(
+                            t,
+                            Some(i),
+                            Some(*action),
+                            Rule::TurnSquareBlocked,
+                            format!("at {pose}"),
+                        ));
+                    }
+                }
+            }
+        }
+
+        // 4. Support after the step.
+        if let Some(b) = next.unsupported_blocks().next() {
+            let robot = actions
+                .iter()
+                .position(|a| matches!(a, Action::Pickup(_) | Action::Place(_)));
+            return Err(violation(
+                t,
+                robot,
+                robot.map(|r| actions[r]),
+                Rule::UnsupportedAfterStep,
+                format!("block {b}"),
+            ));
+        }
+
+        // 5. Robot-robot: occupancy at t+1 and swept cells of step t.
+        let dims = world.dims();
+        let in_world = |cells: Vec<Cell>| -> Vec<Cell> {
+            let mut cells: Vec<Cell> = cells.into_iter().filter(|&c| dims.contains(c)).collect();
+            cells.sort_unstable();
+            cells.dedup();
+            cells
+        };
+        let occupied: Vec<Vec<Cell>> = ends.iter().map(|s| in_world(s.cells())).collect();
+        let swept: Vec<Vec<Cell>> = (0..robots)
+            .map(|i| in_world(swept_cells(&states[i], &actions[i], &ends[i])))
+            .collect();
+        for (sets, rule) in [
+            (&occupied, Rule::RobotCollision),
+            (&swept, Rule::SweptCollision),
+        ] {
+            let mut owner: HashMap<Cell, usize> = HashMap::new();
+            for (i, cells) in sets.iter().enumerate() {
+                for &c in cells {
+                    if let Some(&j) = owner.get(&c) {
+                        return Err(Violation {
+                            step: t,
+                            robot: Some(j),
+                            action: Some(actions[j]),
+                            other_robot: Some(i),
+                            rule,
+                            detail: format!("cell {c}"),
+                        });
+                    }
+                    owner.insert(c, i);
+                }
+            }
+        }
+
+        world = next;
+        states = ends;
+    }
+
+    if let Some(i) = states.iter().position(|s| *s != RobotState::Depot) {
+        return Err(violation(
+            steps,
+            Some(i),
+            None,
+            Rule::NotBackAtDepot,
+            String::new(),
+        ));
+    }
+    if !world.same_structure(goal) {
+        let missing = goal
+            .iter()
+            .find(|g| !world.blocks().any(|b| b.same_goal_block(g)));
+        let extra = world
+            .blocks()
+            .find(|b| !goal.iter().any(|g| g.same_goal_block(b)));
+        let detail = match (missing, extra) {
+            (Some(m), _) => format!("goal block {m} is missing"),
+            (None, Some(e)) => format!("block {e} is not part of the goal"),
+            (None, None) => String::new(),
+        };
+        return Err(violation(steps, None, None, Rule::GoalMismatch, detail));
+    }
+    Ok(ValidationReport {
+        makespan: plan.makespan(),
+        sum_of_costs: plan.sum_of_costs(),
+        robots_used: plan
+            .robots
+            .iter()
+            .filter(|r| r.actions.iter().any(|a| matches!(a, Action::Enter { .. })))
+            .count(),
+    })
+}

@@ -1,0 +1,62 @@
+//! A generic Conflict-Based Search (CBS) engine, and the classic MAPF domain on top of it.
+//!
+//! # What it takes
+//!
+//! A [`Domain`]: the agents' start states and start times, their time-dependent successors with
+//! costs, an admissible heuristic, a goal test over `(state, time)` and the agent's constraints, a
+//! horizon bounding the time of any path, the conflicts of a joint plan, and the constraints of
+//! each branch of a conflict. Conflicts and constraints are the domain's associated types, so a
+//! domain may use point, edge, interval or any other kind: the engine only collects each agent's
+//! constraints along the constraint tree and hands them back to
+//! [`Domain::transition_allowed`] and [`Domain::is_goal`]. And a [`CbsConfig`]: the
+//! [`Objective`] (sum of costs, or makespan then sum of costs), [`Limits`] (high-level nodes,
+//! wall-clock time, expansions of one low-level search), and the bypass and conflict
+//! prioritisation switches.
+//!
+//! # What it returns
+//!
+//! [`cbs`] returns a [`CbsResult`]: an [`Outcome`] — [`Outcome::Solved`] with a [`Solution`]
+//! (one [`Path`] per agent, sum of costs, makespan), [`Outcome::Infeasible`], or
+//! [`Outcome::LimitReached`] naming the [`Limit`] — and [`Stats`] (high-level nodes generated and
+//! expanded, low-level calls and expansions, bypasses, elapsed time). [`plan_agent`] exposes the
+//! low level, a space-time A* for one agent.
+//!
+//! # What it guarantees
+//!
+//! * **Optimality** for the chosen objective, provided the domain keeps the contract documented on
+//!   [`Domain`] (admissible heuristics, branches that together admit every conflict-free plan, a
+//!   horizon late enough for some optimal path).
+//! * **Termination** of every low-level search (no state later than the horizon is generated), and
+//!   of the whole search whenever a limit is set. `Infeasible` is reported when some agent has no
+//!   path at the root, or the constraint tree is exhausted; CBS alone cannot prove infeasibility
+//!   when each agent can reach its goal but the agents cannot all do so together, so domains
+//!   should check feasibility up front where they can (the MAPF domain does, see
+//!   [`mapf::MapfDomain::is_infeasible`]).
+//! * **Determinism**: ties are broken by fixed rules (high level: cost, then fewer conflicts, then
+//!   creation order; low level: f, then fewer conflicts with the other agents, then smaller h,
+//!   then insertion order), never by hash-map iteration order or timing.
+//! * **No panics on bad input** in the MAPF loader and entry points: errors are typed
+//!   ([`mapf::MapfError`]) and name the file, line and problem.
+//!
+//! The makespan objective: the low level then minimises (arrival time, cost) lexicographically,
+//! with g = (t, cost) and h = ([`Domain::time_heuristic`], [`Domain::heuristic`]); it is given a
+//! makespan lower bound (the latest arrival of the other agents) up to which all arrival times tie,
+//! so an agent may take a cheaper but later path that does not raise the makespan. When a child's
+//! makespan grows, the other agents are replanned against the new bound so each node's cost is the
+//! best for its constraints.
+//!
+//! See the crate README for a complete small domain.
+
+mod cbs;
+mod domain;
+mod lowlevel;
+pub mod mapf;
+mod mdd;
+
+pub use cbs::{CbsConfig, CbsResult, Limit, Limits, Objective, Outcome, Solution, Stats, cbs};
+pub use domain::{AgentId, Cost, Domain, Path, Time};
+pub use lowlevel::{LowLevelOutcome, LowLevelQuery, LowLevelResult, plan_agent};
+
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

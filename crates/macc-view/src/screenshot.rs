@@ -94,6 +94,9 @@ pub struct ShotOptions {
     pub virtual_time_budget_ms: u32,
     /// Wall-clock limit for one Chromium run; it is killed after that.
     pub timeout: Duration,
+    /// Further Chromium flags, after [`CHROMIUM_FLAGS`] (e.g. `--disable-webgl` to check the
+    /// page's no-WebGL message).
+    pub extra_flags: Vec<String>,
 }
 
 impl ShotOptions {
@@ -105,6 +108,7 @@ impl ShotOptions {
             height: 768,
             virtual_time_budget_ms: 3000,
             timeout: Duration::from_secs(120),
+            extra_flags: Vec::new(),
         }
     }
 }
@@ -179,6 +183,7 @@ pub fn capture(
     run(
         browser,
         &work.path.join("profile-shot"),
+        &opts.extra_flags,
         &[
             &budget,
             &size,
@@ -204,6 +209,7 @@ pub fn capture(
     let dom = run(
         browser,
         &work.path.join("profile-dom"),
+        &opts.extra_flags,
         &[&budget, &size, "--dump-dom", &url],
         opts.timeout,
     )?;
@@ -256,10 +262,12 @@ fn file_url(path: &Path) -> String {
     url
 }
 
-/// Runs Chromium with [`CHROMIUM_FLAGS`], a fresh profile and `args`; returns its stdout.
+/// Runs Chromium with [`CHROMIUM_FLAGS`], a fresh profile, `extra` and `args`; returns its
+/// stdout.
 fn run(
     browser: &Browser,
     profile: &Path,
+    extra: &[String],
     args: &[&str],
     timeout: Duration,
 ) -> Result<String, ViewError> {
@@ -274,6 +282,7 @@ fn run(
     let mut child = Command::new(&browser.binary)
         .args(CHROMIUM_FLAGS)
         .arg(format!("--user-data-dir={}", profile.display()))
+        .args(extra)
         .args(args)
         .stdin(Stdio::null())
         .stdout(stdout)

@@ -274,15 +274,19 @@ const DEPOT_DEPTH = 0.75 + depotRows * 1.25;
   label.position.set(WX / 2, 0.002, DEPOT_GAP + DEPOT_DEPTH - 0.33);
   scene.add(label);
 
-  const ax = sprite("x →", "#4d5566", 0.45);
-  ax.position.set(WX + 0.6, 0.2, 0.3);
-  scene.add(ax);
-  const ay = sprite("y →", "#4d5566", 0.45);
-  ay.position.set(-0.7, 0.2, -WY + 0.3);
-  scene.add(ay);
-  const origin = sprite("(0,0,0)", "#4d5566", 0.35);
-  origin.position.set(-0.3, 0.15, 0.6);
-  scene.add(origin);
+  // A small axis gizmo at the origin: world x along three x, world y along three -z.
+  const axisColor = 0x4d5566;
+  const axisLen = Math.max(1.2, Math.min(WX, WY) * 0.35);
+  const xArrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(0, 0.01, 0.3), axisLen, axisColor, 0.3, 0.18);
+  const yArrow = new THREE.ArrowHelper(new THREE.Vector3(0, 0, -1), new THREE.Vector3(-0.3, 0.01, 0), axisLen, axisColor, 0.3, 0.18);
+  scene.add(xArrow, yArrow);
+  const ax = sprite("x", "#4d5566", 0.45);
+  ax.position.set(axisLen + 0.35, 0.15, 0.3);
+  const ay = sprite("y", "#4d5566", 0.45);
+  ay.position.set(-0.3, 0.15, -axisLen - 0.35);
+  const origin = sprite("(0,0,0)", "#4d5566", 0.32);
+  origin.position.set(-0.45, 0.15, 0.55);
+  scene.add(ax, ay, origin);
 }
 
 /** Where robot `i` parks on the depot pad (three.js coordinates of its cell centre). */

@@ -22,8 +22,12 @@ pub struct PixelSummary {
     pub top_colour_share: f64,
 }
 
-/// Decodes a PNG and counts its colour classes.
-pub fn analyse(png_bytes: &[u8]) -> Result<PixelSummary, String> {
+/// Width of the viewer's side panel (`#panel` in `viewer.css`); the 3D view is to its right.
+pub const PANEL_WIDTH: u32 = 300;
+
+/// Decodes a PNG and counts the colour classes of its part right of `x0` (pass
+/// [`PANEL_WIDTH`] to look at the 3D view only, not at the legend's colour swatches).
+pub fn analyse(png_bytes: &[u8], x0: u32) -> Result<PixelSummary, String> {
     let mut decoder = png::Decoder::new(std::io::Cursor::new(png_bytes));
     decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
     let mut reader = decoder.read_info().map_err(|e| format!("not a PNG: {e}"))?;
@@ -39,14 +43,22 @@ pub fn analyse(png_bytes: &[u8]) -> Result<PixelSummary, String> {
         png::ColorType::Rgba => 4,
         other => return Err(format!("unexpected PNG colour type {other:?}")),
     };
+    if x0 >= info.width {
+        return Err(format!("the image is only {} pixels wide", info.width));
+    }
     let mut s = PixelSummary {
-        width: info.width,
+        width: info.width - x0,
         height: info.height,
         ..PixelSummary::default()
     };
     let mut histogram = std::collections::HashMap::<u16, u64>::new();
     let pixels = &buf[..info.buffer_size()];
-    for px in pixels.chunks_exact(channels) {
+    let row_len = info.line_size;
+    let skip = x0 as usize * channels;
+    let region = pixels
+        .chunks_exact(row_len)
+        .flat_map(|row| row[skip..info.width as usize * channels].chunks_exact(channels));
+    for px in region {
         let (r, g, b) = (px[0], px[1], px[2]);
         let q = (u16::from(r >> 3) << 10) | (u16::from(g >> 3) << 5) | u16::from(b >> 3);
         *histogram.entry(q).or_default() += 1;
@@ -70,7 +82,11 @@ pub fn analyse(png_bytes: &[u8]) -> Result<PixelSummary, String> {
 }
 
 fn hsv(r: u8, g: u8, b: u8) -> (f64, f64, f64) {
-    let (r, g, b) = (f64::from(r) / 255.0, f64::from(g) / 255.0, f64::from(b) / 255.0);
+    let (r, g, b) = (
+        f64::from(r) / 255.0,
+        f64::from(g) / 255.0,
+        f64::from(b) / 255.0,
+    );
     let max = r.max(g).max(b);
     let min = r.min(g).min(b);
     let d = max - min;
@@ -92,7 +108,10 @@ fn hsv(r: u8, g: u8, b: u8) -> (f64, f64, f64) {
 pub fn check_bridge(status: &PageStatus, px: &PixelSummary, step: u32) -> Result<(), String> {
     let mut problems = Vec::new();
     if !status.errors.is_empty() {
-        problems.push(format!("the page reported script errors: {:?}", status.errors));
+        problems.push(format!(
+            "the page reported script errors: {:?}",
+            status.errors
+        ));
     }
     if !status.ready || !status.rendered {
         problems.push(format!(

@@ -212,7 +212,9 @@ impl HkState {
         while let Some(last_layer) = self.bfs(g) {
             self.next_edge.fill(0);
             for root in 0..g.n_left() {
-                if self.pair_left[root] == NONE && self.dist[root] == 0 && self.dfs(g, root, last_layer)
+                if self.pair_left[root] == NONE
+                    && self.dist[root] == 0
+                    && self.dfs(g, root, last_layer)
                 {
                     self.size += 1;
                 }

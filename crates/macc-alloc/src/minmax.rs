@@ -80,45 +80,70 @@ pub enum AllocError {
     },
 }
 
-/// Every task's possible agents sorted by `(cost, agent)`, stored contiguously, so that the edges
-/// of cost `<= B` of task `t` are a prefix of its row.
-#[derive(Debug)]
-struct SortedRows {
+/// For every task, its possible agents with cost `<= bound`, stored contiguously (CSR). After
+/// [`EdgeLists::sort_rows`], each row is ordered by `(cost, agent)`, so the edges of cost `<= B`
+/// (for `B <= bound`) are a prefix of every row.
+#[derive(Debug, Default)]
+struct EdgeLists {
     offsets: Vec<usize>,
     agents: Vec<u32>,
     costs: Vec<u64>,
 }
 
-impl SortedRows {
-    fn build(m: &CostMatrix) -> Result<Self, AllocError> {
-        let mut offsets = Vec::with_capacity(m.n_tasks() + 1);
-        offsets.push(0);
-        let mut agents = Vec::with_capacity(m.n_tasks() * m.n_agents());
-        let mut costs = Vec::with_capacity(m.n_tasks() * m.n_agents());
-        let mut row: Vec<(u64, u32)> = Vec::with_capacity(m.n_agents());
+impl EdgeLists {
+    /// Rebuilds the lists from `m`, keeping entries `<= bound`, rows in agent order. Reuses the
+    /// allocations.
+    fn rebuild(&mut self, m: &CostMatrix, bound: u64) {
+        self.offsets.clear();
+        self.agents.clear();
+        self.costs.clear();
+        self.offsets.push(0);
         for t in 0..m.n_tasks() {
-            row.clear();
-            row.extend(
-                m.row(t)
-                    .iter()
-                    .enumerate()
+            for (a, c) in m.row(t).iter().enumerate() {
+                if let Some(c) = c.filter(|&c| c <= bound) {
                     // Lossless: CostMatrix guarantees n_agents < u32::MAX.
-                    .filter_map(|(a, c)| c.map(|c| (c, a as u32))),
-            );
-            if row.is_empty() {
-                return Err(AllocError::TaskWithoutAgent { task: t });
+                    self.agents.push(a as u32);
+                    self.costs.push(c);
+                }
             }
-            // Keys are distinct (one entry per agent), so the unstable sort is deterministic.
-            row.sort_unstable();
-            agents.extend(row.iter().map(|&(_, a)| a));
-            costs.extend(row.iter().map(|&(c, _)| c));
-            offsets.push(agents.len());
+            self.offsets.push(self.agents.len());
         }
-        Ok(Self {
-            offsets,
-            agents,
-            costs,
-        })
+    }
+
+    /// Sorts every row by `(cost, agent)`. Keys are distinct (one entry per agent), so the
+    /// unstable sort is deterministic.
+    fn sort_rows(&mut self) {
+        let packable = self.costs.iter().all(|&c| c <= u64::from(u32::MAX));
+        let mut packed: Vec<u64> = Vec::new();
+        let mut pairs: Vec<(u64, u32)> = Vec::new();
+        for w in self.offsets.windows(2) {
+            let (agents, costs) = (&mut self.agents[w[0]..w[1]], &mut self.costs[w[0]..w[1]]);
+            if packable {
+                // (cost, agent) packed into one u64 compares in the same order, and sorts faster.
+                packed.clear();
+                packed.extend(
+                    costs
+                        .iter()
+                        .zip(agents.iter())
+                        .map(|(&c, &a)| (c << 32) | u64::from(a)),
+                );
+                packed.sort_unstable();
+                for ((k, a), c) in packed.iter().zip(agents.iter_mut()).zip(costs.iter_mut()) {
+                    *c = k >> 32;
+                    // Truncation intended: the low 32 bits hold the agent.
+                    *a = *k as u32;
+                }
+            } else {
+                pairs.clear();
+                pairs.extend(costs.iter().copied().zip(agents.iter().copied()));
+                pairs.sort_unstable();
+                for ((&(pc, pa), a), c) in pairs.iter().zip(agents.iter_mut()).zip(costs.iter_mut())
+                {
+                    *c = pc;
+                    *a = pa;
+                }
+            }
+        }
     }
 
     fn row_costs(&self, t: usize) -> &[u64] {
@@ -126,24 +151,26 @@ impl SortedRows {
     }
 }
 
-/// The bipartite sub-graph of edges with cost `<= bound`: a prefix of each sorted row.
+/// The bipartite graph of an [`EdgeLists`], optionally restricted to a prefix of each row.
 #[derive(Debug)]
 struct Prefixes<'a> {
-    rows: &'a SortedRows,
+    rows: &'a EdgeLists,
     n_agents: usize,
     len: Vec<usize>,
 }
 
 impl<'a> Prefixes<'a> {
-    fn new(rows: &'a SortedRows, n_agents: usize) -> Self {
-        let n = rows.offsets.len() - 1;
+    /// All edges of `rows`.
+    fn all(rows: &'a EdgeLists, n_agents: usize) -> Self {
+        let len = rows.offsets.windows(2).map(|w| w[1] - w[0]).collect();
         Self {
             rows,
             n_agents,
-            len: vec![0; n],
+            len,
         }
     }
 
+    /// Restricts sorted rows to the edges of cost `<= bound`.
     fn set_bound(&mut self, bound: u64) {
         for (t, len) in self.len.iter_mut().enumerate() {
             *len = self.rows.row_costs(t).partition_point(|&c| c <= bound);
@@ -164,6 +191,10 @@ impl Bipartite for Prefixes<'_> {
     }
 }
 
+/// Number of equal value steps the bracketing search starts with: the first bounds tried after the
+/// lower bound `L` are `L + d, L + 2d, L + 4d, ...` with `d = (M - L) / BRACKET_STEPS`.
+const BRACKET_STEPS: u64 = 256;
+
 /// Min-max assignment of the tasks (rows) of `costs` to distinct agents (columns).
 ///
 /// See the crate documentation for the algorithm, complexity and tie-breaking rule.
@@ -174,67 +205,96 @@ impl Bipartite for Prefixes<'_> {
 pub fn min_max_assignment(costs: &CostMatrix) -> Result<Assignment, AllocError> {
     let n_tasks = costs.n_tasks();
     let n_agents = costs.n_agents();
-    let rows = SortedRows::build(costs)?;
+
+    // 1. One scan: row minima (a task with none has no agent), column minima, largest cost.
+    //    Lower bound L: every task needs at least its cheapest agent, and with as many tasks as
+    //    agents every agent is used, so it needs at least its cheapest task.
+    let mut lower = 0u64;
+    let mut max_cost = 0u64;
+    let mut col_min = vec![u64::MAX; n_agents];
+    for t in 0..n_tasks {
+        let mut row_min = None::<u64>;
+        for (c, m) in costs.row(t).iter().zip(&mut col_min) {
+            if let Some(c) = *c {
+                row_min = Some(row_min.map_or(c, |r| r.min(c)));
+                *m = (*m).min(c);
+                max_cost = max_cost.max(c);
+            }
+        }
+        let row_min = row_min.ok_or(AllocError::TaskWithoutAgent { task: t })?;
+        lower = lower.max(row_min);
+    }
     if n_tasks == 0 {
         return Ok(Assignment {
             agent_of_task: Vec::new(),
             bottleneck: None,
         });
     }
-
-    // 1. Feasibility with every possible edge.
-    let mut graph = Prefixes::new(&rows, n_agents);
-    graph.set_bound(u64::MAX);
-    let mut hk = HkState::new(n_tasks, n_agents);
-    hk.greedy_init(&graph);
-    let matched = hk.run(&graph);
-    if matched < n_tasks {
-        let unmatched_task = (0..n_tasks)
-            .find(|&t| hk.partner_of_left(t).is_none())
-            .expect("a matching smaller than n_tasks leaves a task unmatched");
-        return Err(AllocError::NoFullMatching {
-            tasks: n_tasks,
-            agents: n_agents,
-            matched,
-            unmatched_task,
-        });
-    }
-
-    // 2. Bracket the optimum. Lower bound: every task needs at least its cheapest agent, and with
-    //    as many tasks as agents every agent is used, so it needs at least its cheapest task.
-    //    Upper bound: the bottleneck of the full matching just found.
-    let mut lower = (0..n_tasks).map(|t| rows.row_costs(t)[0]).max().unwrap_or(0);
+    // With more tasks than agents, or as many and an agent that can do nothing, no full matching
+    // exists; the search then goes straight to the largest cost to report the matching size.
+    let mut hopeless = n_tasks > n_agents;
     if n_tasks == n_agents {
-        let mut col_min = vec![u64::MAX; n_agents];
-        for (&a, &c) in rows.agents.iter().zip(&rows.costs) {
-            let m = &mut col_min[a as usize];
-            *m = (*m).min(c);
+        let col_lower = col_min.iter().copied().max().unwrap_or(0);
+        if col_lower == u64::MAX {
+            hopeless = true;
+        } else {
+            lower = lower.max(col_lower);
         }
-        lower = lower.max(col_min.into_iter().max().unwrap_or(0));
     }
-    let upper = (0..n_tasks)
-        .map(|t| {
-            let a = hk.partner_of_left(t).expect("full matching");
-            costs.get(t, a).expect("matched edges are possible")
-        })
-        .max()
-        .unwrap_or(0);
 
-    // 3. Sorted distinct finite costs in [lower, upper]; `upper` is feasible, and every cost below
-    //    `lower` is infeasible, so the optimum is one of them.
-    let mut candidates: Vec<u64> = Vec::new();
-    for t in 0..n_tasks {
-        let row = rows.row_costs(t);
-        let lo = row.partition_point(|&c| c < lower);
-        let hi = row.partition_point(|&c| c <= upper);
-        candidates.extend_from_slice(&row[lo..hi]);
-    }
+    // 2. Bracket the optimum: find bounds `below < upper` (or `upper == L`) such that the edges
+    //    `<= below` admit no full matching and those `<= upper` do, trying L, then L + d, L + 2d,
+    //    L + 4d, ... up to the largest cost M (straight to M if hopeless).
+    //    Each step augments the previous (maximum) matching, which stays valid for larger bounds.
+    let mut edges = EdgeLists::default();
+    let mut hk = HkState::new(n_tasks, n_agents);
+    let step = ((max_cost - lower) / BRACKET_STEPS).max(1);
+    let mut below: Option<u64> = None;
+    let mut bound = if hopeless { max_cost } else { lower };
+    let mut next_step = step;
+    let upper = loop {
+        edges.rebuild(costs, bound);
+        let graph = Prefixes::all(&edges, n_agents);
+        hk.greedy_init(&graph);
+        let matched = hk.run(&graph);
+        if matched == n_tasks {
+            break bound;
+        }
+        if bound == max_cost {
+            let unmatched_task = (0..n_tasks)
+                .find(|&t| hk.partner_of_left(t).is_none())
+                .expect("a matching smaller than n_tasks leaves a task unmatched");
+            return Err(AllocError::NoFullMatching {
+                tasks: n_tasks,
+                agents: n_agents,
+                matched,
+                unmatched_task,
+            });
+        }
+        below = Some(bound);
+        bound = lower.saturating_add(next_step).min(max_cost);
+        next_step = next_step.saturating_mul(2);
+    };
+
+    // 3. Sorted distinct finite costs in [L, upper] above `below`: the optimum is one of them
+    //    (`upper` may lie between two costs; the largest cost <= upper is then feasible). Each task's
+    //    agents of cost <= upper are sorted by (cost, agent) once, so that the edges of cost <= B
+    //    are a prefix of every row.
+    // The lists already hold exactly the edges <= upper (last bracketing step).
+    edges.sort_rows();
+    let mut candidates: Vec<u64> = edges
+        .costs
+        .iter()
+        .copied()
+        .filter(|&c| c >= lower && below.is_none_or(|b| c > b))
+        .collect();
     candidates.sort_unstable();
     candidates.dedup();
-    debug_assert_eq!(candidates.last(), Some(&upper));
+    debug_assert!(candidates.last().is_some_and(|&c| c <= upper));
 
-    // 4. Bisection for the smallest feasible candidate. The matching of the previous step is the
-    //    warm start: pairs above the new bound are dropped, the rest is augmented.
+    // 4. Bisection over the candidates for the smallest feasible one. The matching of the previous
+    //    step is the warm start: pairs above the new bound are dropped, the rest is augmented.
+    let mut graph = Prefixes::all(&edges, n_agents);
     let (mut lo, mut hi) = (0, candidates.len() - 1);
     while lo < hi {
         let mid = lo + (hi - lo) / 2;
@@ -249,7 +309,7 @@ pub fn min_max_assignment(costs: &CostMatrix) -> Result<Assignment, AllocError> 
     }
     let bottleneck = candidates[lo];
 
-    // 5. Tie-breaking among optimal assignments, independent of the bisection path: a cold
+    // 5. Tie-breaking among optimal assignments, independent of the search path: a cold
     //    Hopcroft–Karp on the edges of cost <= bottleneck, adjacency sorted by (cost, agent).
     graph.set_bound(bottleneck);
     let mut hk = HkState::new(n_tasks, n_agents);
@@ -333,11 +393,11 @@ mod tests {
     #[test]
     fn hall_violation_with_enough_agents() {
         // Tasks 0 and 1 both only fit agent 0.
-        let c = m(&[&[Some(1), None, None], &[Some(2), None, None], &[
-            Some(1),
-            Some(1),
-            Some(1),
-        ]]);
+        let c = m(&[
+            &[Some(1), None, None],
+            &[Some(2), None, None],
+            &[Some(1), Some(1), Some(1)],
+        ]);
         let err = min_max_assignment(&c).unwrap_err();
         assert!(
             matches!(err, AllocError::NoFullMatching { matched: 2, tasks: 3, agents: 3, unmatched_task } if unmatched_task < 2),

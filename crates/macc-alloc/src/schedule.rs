@@ -145,10 +145,8 @@ fn topological_order<P: AsRef<[usize]>>(
             indegree[task] += 1;
         }
     }
-    let mut heap: BinaryHeap<Reverse<usize>> = (0..n)
-        .filter(|&t| indegree[t] == 0)
-        .map(Reverse)
-        .collect();
+    let mut heap: BinaryHeap<Reverse<usize>> =
+        (0..n).filter(|&t| indegree[t] == 0).map(Reverse).collect();
     let mut remaining = indegree;
     let mut order = Vec::with_capacity(n);
     while let Some(Reverse(t)) = heap.pop() {
@@ -416,7 +414,12 @@ mod tests {
     #[test]
     fn errors() {
         let none: Vec<Vec<usize>> = vec![];
-        assert!(greedy_schedule(0, &none, |_| Some(1)).unwrap().tasks().is_empty());
+        assert!(
+            greedy_schedule(0, &none, |_| Some(1))
+                .unwrap()
+                .tasks()
+                .is_empty()
+        );
         let one: Vec<Vec<usize>> = vec![vec![]];
         assert_eq!(
             greedy_schedule(0, &one, |_| Some(1)),
@@ -432,7 +435,10 @@ mod tests {
         // 0 -> 1 -> 2 -> 1: task 0 sorts, 1 and 2 form a cycle.
         let cyc: Vec<Vec<usize>> = vec![vec![], vec![0, 2], vec![1]];
         let err = greedy_schedule(1, &cyc, |_| Some(1)).unwrap_err();
-        assert!(matches!(err, ScheduleError::Cycle { task: 1 | 2 }), "{err:?}");
+        assert!(
+            matches!(err, ScheduleError::Cycle { task: 1 | 2 }),
+            "{err:?}"
+        );
         assert_eq!(
             greedy_schedule(2, &[vec![], vec![0usize]], |q| (q.task == 0).then_some(1)),
             Err(ScheduleError::Unschedulable { task: 1 })

@@ -161,6 +161,8 @@ pub struct Capture {
     pub png: PathBuf,
     /// The page's status after loading.
     pub status: PageStatus,
+    /// The DOM as Chromium dumped it (for checks of other elements).
+    pub dom: String,
 }
 
 /// Renders `timeline`, opens it in headless Chromium at `opts.step` and writes a PNG
@@ -172,9 +174,23 @@ pub fn capture(
     opts: &ShotOptions,
     png_out: &Path,
 ) -> Result<Capture, ViewError> {
+    timeline.validate()?;
+    capture_html(browser, &crate::render_html(timeline), opts, png_out)
+}
+
+/// Like [`capture`], for an already rendered page (e.g. one with a test script added).
+pub fn capture_html(
+    browser: &Browser,
+    html: &str,
+    opts: &ShotOptions,
+    png_out: &Path,
+) -> Result<Capture, ViewError> {
     let work = TempDir::new()?;
     let page = work.path.join("page.html");
-    crate::write_html(timeline, &page)?;
+    std::fs::write(&page, html).map_err(|source| ViewError::Io {
+        path: page.clone(),
+        source,
+    })?;
     let url = format!("{}#step={}", file_url(&page), opts.step);
     let budget = format!("--virtual-time-budget={}", opts.virtual_time_budget_ms);
     let size = format!("--window-size={},{}", opts.width, opts.height);
@@ -217,6 +233,7 @@ pub fn capture(
     Ok(Capture {
         png: png_out.to_owned(),
         status,
+        dom,
     })
 }
 

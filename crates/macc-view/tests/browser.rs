@@ -114,3 +114,107 @@ fn page_without_webgl_reports_it() {
     let px = pixels::analyse(&png, pixels::PANEL_WIDTH).unwrap();
     assert!(pixels::check_bridge(&shot.status, &px, 7).is_err());
 }
+
+/// Drives the page's controls from a script (buttons, keyboard, slider, orbit drag, wheel zoom,
+/// ghost toggle, playback) and checks that each does what it says, without script errors.
+#[test]
+fn controls_work() {
+    let Some(browser) = browser_or_skip("controls_work") else {
+        return;
+    };
+    let probe = r##"<script type="module">
+const v = window.maccView, out = {};
+const $ = (id) => document.getElementById(id);
+const status = () => JSON.parse($("status").textContent);
+out.start = v.step;
+v.setStep(5); out.afterSet = v.step;
+$("btn-fwd").click(); out.afterFwd = v.step;
+$("btn-back").click(); $("btn-back").click(); out.afterBack = v.step;
+$("btn-last").click(); out.afterLast = v.step;
+out.lastActions = document.querySelector("#actions-head").textContent;
+$("btn-first").click(); out.afterFirst = v.step;
+window.dispatchEvent(new KeyboardEvent("keydown", { key: "ArrowRight" })); out.afterKey = v.step;
+$("slider").value = "9"; $("slider").dispatchEvent(new Event("input")); out.afterSlider = v.step;
+out.rows = document.querySelectorAll("#actions tbody tr").length;
+out.actions = document.querySelector("#actions tbody").textContent;
+out.frames = v.frames.length;
+const canvas = document.querySelector("#viewport canvas");
+const o0 = v.orbit();
+canvas.dispatchEvent(new PointerEvent("pointerdown", { clientX: 500, clientY: 300, button: 0, pointerId: 7, bubbles: true }));
+canvas.dispatchEvent(new PointerEvent("pointermove", { clientX: 560, clientY: 330, pointerId: 7 }));
+canvas.dispatchEvent(new PointerEvent("pointerup", { clientX: 560, clientY: 330, pointerId: 7 }));
+const o1 = v.orbit();
+out.rotated = o1.theta !== o0.theta && o1.phi !== o0.phi && o1.radius === o0.radius;
+canvas.dispatchEvent(new WheelEvent("wheel", { deltaY: 300, cancelable: true }));
+out.zoomedOut = v.orbit().radius > o1.radius;
+v.setStep(3);
+out.ghostsOn = status().ghostMeshes;
+$("ghost-toggle").checked = false; $("ghost-toggle").dispatchEvent(new Event("change"));
+out.ghostsOff = status().ghostMeshes;
+$("speed").value = "16"; $("speed").dispatchEvent(new Event("change"));
+v.setStep(0); v.play();
+out.playLabel = $("btn-play").textContent;
+setTimeout(() => {
+  out.afterPlay = v.step;
+  out.stoppedLabel = $("btn-play").textContent;
+  out.errors = window.__maccErrors.slice();
+  const pre = document.createElement("pre");
+  pre.id = "probe";
+  pre.textContent = JSON.stringify(out);
+  document.body.append(pre);
+}, 2500);
+</script>
+</body>"##;
+    let timeline = fixture::bridge();
+    let html = macc_view::render_html(&timeline).replacen("</body>", probe, 1);
+    let out = std::env::temp_dir().join(format!(
+        "macc-view-test-{}-controls.png",
+        std::process::id()
+    ));
+    let mut opts = ShotOptions::at_step(2);
+    opts.virtual_time_budget_ms = 6000;
+    let shot = macc_view::screenshot::capture_html(&browser, &html, &opts, &out)
+        .unwrap_or_else(|e| panic!("running the page failed: {e}"));
+    std::fs::remove_file(&out).ok();
+    let start = shot
+        .dom
+        .find("<pre id=\"probe\">")
+        .expect("the probe script finished")
+        + 16;
+    let end = start + shot.dom[start..].find("</pre>").unwrap();
+    let json = shot.dom[start..end]
+        .replace("&quot;", "\"")
+        .replace("&amp;", "&");
+    let p: serde_json::Value =
+        serde_json::from_str(&json).unwrap_or_else(|e| panic!("{e}: {json}"));
+    eprintln!("probe: {p}");
+    let m = u64::from(timeline.makespan);
+    assert_eq!(p["errors"], serde_json::json!([]), "script errors");
+    assert_eq!(p["start"], 2, "#step=2 was honoured");
+    assert_eq!(p["afterSet"], 5);
+    assert_eq!(p["afterFwd"], 6);
+    assert_eq!(p["afterBack"], 4);
+    assert_eq!(p["afterLast"], m);
+    assert!(p["lastActions"].as_str().unwrap().contains("end of plan"));
+    assert_eq!(p["afterFirst"], 0);
+    assert_eq!(p["afterKey"], 1);
+    assert_eq!(p["afterSlider"], 9);
+    assert_eq!(p["rows"], 2);
+    assert!(
+        p["actions"]
+            .as_str()
+            .unwrap()
+            .contains(&timeline.frames[9].actions[0])
+    );
+    assert_eq!(p["frames"], m + 1);
+    assert_eq!(p["rotated"], true, "dragging orbits the camera");
+    assert_eq!(p["zoomedOut"], true, "the wheel zooms");
+    assert_eq!(
+        p["ghostsOn"], 2,
+        "at step 3 the deck and the right pillar are still to come"
+    );
+    assert_eq!(p["ghostsOff"], 0, "the ghost toggle hides them");
+    assert_eq!(p["playLabel"], "pause");
+    assert_eq!(p["afterPlay"], m, "playback runs to the end");
+    assert_eq!(p["stoppedLabel"], "play", "playback stops at the end");
+}

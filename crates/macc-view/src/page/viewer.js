@@ -395,7 +395,11 @@ function resetView() {
   let drag = null;
   canvas.addEventListener("contextmenu", (e) => e.preventDefault());
   canvas.addEventListener("pointerdown", (e) => {
-    canvas.setPointerCapture(e.pointerId);
+    try {
+      canvas.setPointerCapture(e.pointerId);
+    } catch {
+      // Not an active pointer (e.g. a synthetic event): dragging still works without capture.
+    }
     drag = { x: e.clientX, y: e.clientY, pan: e.button !== 0 || e.shiftKey };
   });
   canvas.addEventListener("pointermove", (e) => {
@@ -473,26 +477,29 @@ function setStep(t) {
   return state.step;
 }
 
-let lastTick = 0;
-function tick(now) {
-  if (!state.playing) return;
-  if (now - lastTick >= 1000 / state.speed) {
-    lastTick = now;
+// Playback advances one step per 1/speed seconds on a timer (each step renders at once).
+let playTimer = null;
+function scheduleTick() {
+  clearTimeout(playTimer);
+  playTimer = setTimeout(() => {
+    if (!state.playing) return;
     if (state.step >= makespan) {
       setPlaying(false);
       return;
     }
     setStep(state.step + 1);
-  }
-  requestAnimationFrame(tick);
+    if (state.step >= makespan) setPlaying(false);
+    else scheduleTick();
+  }, 1000 / state.speed);
 }
 
 function setPlaying(on) {
   state.playing = on && makespan > 0;
   if (state.playing) {
     if (state.step >= makespan) setStep(0);
-    lastTick = performance.now();
-    requestAnimationFrame(tick);
+    scheduleTick();
+  } else {
+    clearTimeout(playTimer);
   }
   updatePanel();
 }
@@ -505,6 +512,7 @@ playButton.addEventListener("click", () => setPlaying(!state.playing));
 slider.addEventListener("input", () => setStep(slider.value));
 document.getElementById("speed").addEventListener("change", (e) => {
   state.speed = Number(e.target.value);
+  if (state.playing) scheduleTick();
 });
 state.speed = Number(document.getElementById("speed").value);
 document.getElementById("ghost-toggle").addEventListener("change", (e) => {
@@ -547,6 +555,8 @@ window.maccView = {
   play: () => setPlaying(true),
   pause: () => setPlaying(false),
   resetView,
+  /** The camera's orbit: azimuth `theta`, polar angle `phi`, distance `radius`, `target`. */
+  orbit: () => ({ theta: orbit.theta, phi: orbit.phi, radius: orbit.radius, target: orbit.target.toArray() }),
 };
 
 resize();

@@ -16,27 +16,34 @@
 //! matching size and an unmatched task when the tasks cannot all get distinct agents (always the
 //! case with more tasks than agents).
 //!
-//! **Algorithm.** Each task's possible agents are sorted once by `(cost, agent index)`, so the
-//! edges of cost `<= B` are a prefix of every row. A Hopcroft–Karp run over all edges checks that a
-//! complete assignment exists; its bottleneck is an upper bound `U`. A lower bound `L` is the
-//! largest row minimum (and, for square matrices, the largest column minimum). The optimum is the
-//! smallest bound `B` among the sorted distinct finite costs in `[L, U]` for which the sub-graph of
-//! edges `<= B` has a matching covering all tasks; it is found by bisection over those costs. Each
-//! bisection step warm-starts from the previous step's matching (dropping pairs above the new
-//! bound) and augments it with Hopcroft–Karp.
+//! **Algorithm.** One scan of the matrix gives a lower bound `L` (the largest row minimum and, for
+//! square matrices, the largest column minimum: every task needs an agent, and every agent is then
+//! used) and the largest cost `M`. The bound is bracketed by testing `L`, `L + d`, `L + 2d`,
+//! `L + 4d`, ... (`d = (M - L) / 256`, capped at `M`) until the sub-graph of edges `<= bound` has a
+//! matching covering every task; infeasibility at `M` is reported as [`AllocError::NoFullMatching`]
+//! (with more tasks than agents `M` is tested directly). The edges `<= upper` of each task are then
+//! sorted once by `(cost, agent index)` — so the edges `<= B` for any `B <= upper` are a prefix of
+//! every row — and the optimum is found by **bisection over the sorted distinct finite costs** in
+//! the bracket. Feasibility of every bound is a maximum-matching test by [`hopcroft_karp`]'s
+//! algorithm, warm-started from the previous test's matching (pairs above a lower bound are
+//! dropped, then the matching is augmented).
 //!
-//! **Complexity.** With `T` tasks, `A` agents, `E <= T·A` possible entries and `K <= E` distinct
-//! costs: `O(E log A)` for sorting rows, `O(K log K)` for the candidate costs, and
-//! `O(log K)` Hopcroft–Karp runs of `O(E·√(T+A))` each (in practice much less thanks to the warm
-//! start). Memory `O(E)`.
+//! **Complexity.** With `T` tasks, `A` agents, `E <= T·A` possible entries, `K` distinct costs in
+//! the bracket and `E' <= E` entries `<= upper`: `O(T·A)` per bracketing step (at most ~10, usually
+//! 1), `O(E' log A + K log K)` for sorting, and `O(log K)` Hopcroft–Karp runs of `O(E'·√(T+A))`
+//! each (much less in practice thanks to the warm start). Memory `O(T·A)` for the matrix plus
+//! `O(E')`. Measured (release, `benches/alloc.rs`): 1000 × 1000 dense uniform random costs ≈ 2 ms,
+//! 1000 robots × 1000 tasks (available time + travel, one third impossible) ≈ 13–15 ms, an
+//! adversarial upper-triangular 1000 × 1000 ≈ 40–60 ms.
 //!
-//! **Determinism and tie-breaking.** No hashing or randomness is involved; the same matrix always
-//! gives the same assignment. Among assignments with the optimal bottleneck `B`, the returned one
-//! is the matching computed *from scratch* (independent of the bisection path) by Hopcroft–Karp on
-//! the edges of cost `<= B`, with each task's agents listed by increasing `(cost, agent index)`:
-//! first a greedy pass gives each task, in increasing task index, its cheapest still-free agent
-//! (ties to the lower agent index), then shortest augmenting paths fix the tasks left over, trying
-//! cheaper agents first. This is a cheap heuristic for a low total cost, not a min-sum optimum.
+//! **Determinism and tie-breaking.** No hashing, randomness or parallelism is involved; the same
+//! matrix always gives the same assignment. The bottleneck is exact (the minimum over all complete
+//! assignments). Among assignments with that bottleneck `B`, the one returned is the full matching
+//! of the last feasible bisection step (its edges are all `<= B`; augmenting paths try each task's
+//! agents in increasing `(cost, agent index)` order), followed by one pass over the tasks in
+//! increasing index in which each task moves to its cheapest unassigned agent (ties: lower agent
+//! index) if that is strictly cheaper than its current one. This is a cheap heuristic towards a low
+//! total cost, not a min-sum optimum; no task's cost ever exceeds `B`.
 //!
 //! # Maximum bipartite matching — [`hopcroft_karp`]
 //!

@@ -294,6 +294,13 @@ pub fn min_max_assignment(costs: &CostMatrix) -> Result<Assignment, AllocError> 
 
     // 4. Bisection over the candidates for the smallest feasible one. The matching of the previous
     //    step is the warm start: pairs above the new bound are dropped, the rest is augmented.
+    //    `best` keeps the last full matching; it only uses edges <= candidates[hi].
+    let full_matching = |hk: &HkState| -> Vec<usize> {
+        (0..n_tasks)
+            .map(|t| hk.partner_of_left(t).expect("full matching"))
+            .collect()
+    };
+    let mut best = full_matching(&hk);
     let mut graph = Prefixes::all(&edges, n_agents);
     let (mut lo, mut hi) = (0, candidates.len() - 1);
     while lo < hi {
@@ -303,24 +310,37 @@ pub fn min_max_assignment(costs: &CostMatrix) -> Result<Assignment, AllocError> 
         hk.retain(|t, a| costs.get(t, a).is_some_and(|c| c <= bound));
         if hk.run(&graph) == n_tasks {
             hi = mid;
+            best = full_matching(&hk);
         } else {
             lo = mid + 1;
         }
     }
     let bottleneck = candidates[lo];
 
-    // 5. Tie-breaking among optimal assignments, independent of the search path: a cold
-    //    Hopcroft–Karp on the edges of cost <= bottleneck, adjacency sorted by (cost, agent).
-    graph.set_bound(bottleneck);
-    let mut hk = HkState::new(n_tasks, n_agents);
-    hk.greedy_init(&graph);
-    let size = hk.run(&graph);
-    assert_eq!(size, n_tasks, "the bottleneck bound was found feasible");
-    let agent_of_task = (0..n_tasks)
-        .map(|t| hk.partner_of_left(t).expect("full matching"))
-        .collect();
+    // 5. Secondary objective (cheap, deterministic): one pass over the tasks in index order, each
+    //    moving to its cheapest unassigned agent (ties: lower index) if that is cheaper than its
+    //    current one. Never increases a task's cost, so the bottleneck is kept.
+    let mut assigned = vec![false; n_agents];
+    for &a in &best {
+        assigned[a] = true;
+    }
+    for (t, agent) in best.iter_mut().enumerate() {
+        let current = costs.get(t, *agent).expect("matched edges are possible");
+        debug_assert!(current <= bottleneck);
+        let row = edges.offsets[t]..edges.offsets[t + 1];
+        let cheaper = edges.costs[row.clone()]
+            .iter()
+            .zip(&edges.agents[row])
+            .take_while(|&(&c, _)| c < current)
+            .find(|&(_, &a)| !assigned[a as usize]);
+        if let Some((_, &a)) = cheaper {
+            assigned[*agent] = false;
+            assigned[a as usize] = true;
+            *agent = a as usize;
+        }
+    }
     Ok(Assignment {
-        agent_of_task,
+        agent_of_task: best,
         bottleneck: Some(bottleneck),
     })
 }
@@ -351,20 +371,20 @@ mod tests {
     }
 
     #[test]
-    fn ties_prefer_cheaper_then_lower_index_agents() {
-        // Bottleneck is 5 (task 1 only fits agent 2). Task 0 prefers agent 2 (cost 1) but must
-        // give it up; its next cheapest is agent 1 (3) rather than agent 0 (4). Task 2 ties agents
-        // 0 and 1 at cost 2 and gets the lower index.
+    fn tasks_move_to_cheaper_free_agents() {
+        // Bottleneck 5 (task 1 only fits agent 2). Whatever matching the search ends with, task 0
+        // is then moved to the cheapest agent left free (agent 3 at cost 1; agent 4 ties at 1 but
+        // has the higher index). Task 2 costs 2 with agent 0 or 1; equal cost is not a move.
         let c = m(&[
-            &[Some(4), Some(3), Some(1)],
-            &[None, None, Some(5)],
-            &[Some(2), Some(2), None],
+            &[Some(4), Some(3), Some(6), Some(1), Some(1)],
+            &[None, None, Some(5), None, None],
+            &[Some(2), Some(2), None, None, None],
         ]);
         let a = min_max_assignment(&c).unwrap();
         assert_eq!(a.bottleneck(), Some(5));
-        assert_eq!(a.agent(1), 2);
-        assert_eq!(a.agent(2), 0);
-        assert_eq!(a.agent(0), 1);
+        assert_eq!((a.agent(0), a.agent(1)), (3, 2));
+        assert!(a.agent(2) < 2);
+        assert_eq!(a.total_cost(&c), 1 + 5 + 2);
     }
 
     #[test]

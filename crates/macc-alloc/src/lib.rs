@@ -45,6 +45,26 @@
 //! index) if that is strictly cheaper than its current one. This is a cheap heuristic towards a low
 //! total cost, not a min-sum optimum; no task's cost ever exceeds `B`.
 //!
+//! ```
+//! use macc_alloc::{AllocError, CostMatrix, min_max_assignment};
+//!
+//! // 2 tasks × 3 agents; agent 2 cannot do task 0.
+//! let costs = CostMatrix::from_rows(&[
+//!     [Some(4), Some(7), None],
+//!     [Some(3), Some(9), Some(8)],
+//! ])?;
+//! let a = min_max_assignment(&costs).expect("feasible");
+//! assert_eq!(a.bottleneck(), Some(7));
+//! assert_eq!(a.agents(), &[1, 0]); // costs 7 and 3; the alternative 4 + 8 has bottleneck 8
+//!
+//! let impossible = CostMatrix::from_rows(&[[Some(1)], [Some(2)]])?;
+//! assert!(matches!(
+//!     min_max_assignment(&impossible),
+//!     Err(AllocError::NoFullMatching { matched: 1, .. })
+//! ));
+//! # Ok::<(), macc_alloc::RaggedRowsError>(())
+//! ```
+//!
 //! # Maximum bipartite matching — [`hopcroft_karp`]
 //!
 //! `hopcroft_karp(n_left, n_right, adjacency) -> Matching`, usable on its own: `adjacency[u]`

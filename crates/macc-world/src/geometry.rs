@@ -406,7 +406,7 @@ impl Pose {
 
     /// Inverse of [`Pose::index`].
     pub fn from_index(dims: Dims, index: usize) -> Self {
-        let rotation = if index % 2 == 0 {
+        let rotation = if index & 1 == 0 {
             Rotation::AlongX
         } else {
             Rotation::AlongY

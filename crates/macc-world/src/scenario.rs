@@ -290,18 +290,26 @@ impl Scenario {
         occ
     }
 
-    /// The structure printed layer by layer, bottom first: `.` empty, `o` a cube, `=` a block
-    /// along x, `|` a block along y.
+    /// The structure printed layer by layer, bottom first, one text row per y (y downwards),
+    /// one character per x: `.` empty, `o` a cube; a longer block along x is drawn `<=>`
+    /// (`<===>` for length 5) and one along y `^`, `|`…, `v` downwards, so that two blocks
+    /// lying end to end stay distinguishable.
     pub fn render_layers(&self) -> String {
         let d = self.dims;
         let mut grid = vec!['.'; d.cell_count()];
         for b in &self.goal {
-            let ch = match (b.length.get(), b.rotation) {
-                (1, _) => 'o',
-                (_, Rotation::AlongX) => '=',
-                (_, Rotation::AlongY) => '|',
-            };
-            for c in b.cells() {
+            let h = b.length.half();
+            for (i, c) in b.cells().enumerate() {
+                let end = i as i32 - h;
+                let ch = match (b.length.get(), b.rotation) {
+                    (1, _) => 'o',
+                    (_, Rotation::AlongX) if end == -h => '<',
+                    (_, Rotation::AlongX) if end == h => '>',
+                    (_, Rotation::AlongX) => '=',
+                    (_, Rotation::AlongY) if end == -h => '^',
+                    (_, Rotation::AlongY) if end == h => 'v',
+                    (_, Rotation::AlongY) => '|',
+                };
                 grid[d.index_unchecked(c)] = ch;
             }
         }

@@ -132,16 +132,16 @@ pub fn validate(start: &World, goal: &[Block], plan: &Plan) -> Result<Validation
                         )
                     })?;
                 }
-                if let (Action::Turn, RobotState::InWorld { pose, carry }) = (action, states[i]) {
-                    if !turn_is_clear(w.occupancy(), pose, carry) {
-                        return Err(violation(
-                            t,
-                            Some(i),
-                            Some(*action),
-                            Rule::TurnSquareBlocked,
-                            format!("at {pose}"),
-                        ));
-                    }
+                if let (Action::Turn, RobotState::InWorld { pose, carry }) = (action, states[i])
+                    && !turn_is_clear(w.occupancy(), pose, carry)
+                {
+                    return Err(violation(
+                        t,
+                        Some(i),
+                        Some(*action),
+                        Rule::TurnSquareBlocked,
+                        format!("at {pose}"),
+                    ));
                 }
             }
         }

@@ -5,8 +5,12 @@ use std::fmt;
 
 /// A cell `(x, y, z)` of the grid. Coordinates are signed so that neighbours of border cells
 /// (outside the world) are representable; [`Dims::contains`] tells whether a cell is inside.
+///
+/// Files may only hold coordinates within ±[`Cell::MAX_COORD`]: the rules add small offsets to
+/// cells (block ends, the cell above, moves), and this bound keeps that arithmetic from ever
+/// overflowing, whatever a plan file says.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(from = "[i32; 3]", into = "[i32; 3]")]
+#[serde(try_from = "[i64; 3]", into = "[i32; 3]")]
 pub struct Cell {
     pub x: i32,
     pub y: i32,
@@ -14,6 +18,9 @@ pub struct Cell {
 }
 
 impl Cell {
+    /// The largest coordinate magnitude a file may give (far beyond any world's extent).
+    pub const MAX_COORD: i64 = 1 << 24;
+
     pub const fn new(x: i32, y: i32, z: i32) -> Self {
         Self { x, y, z }
     }
@@ -35,6 +42,19 @@ impl Cell {
 impl From<[i32; 3]> for Cell {
     fn from([x, y, z]: [i32; 3]) -> Self {
         Self::new(x, y, z)
+    }
+}
+
+impl TryFrom<[i64; 3]> for Cell {
+    type Error = String;
+    fn try_from(v: [i64; 3]) -> Result<Self, String> {
+        if v.iter().any(|c| c.abs() > Cell::MAX_COORD) {
+            return Err(format!(
+                "cell {v:?}: coordinates must lie within ±{}",
+                Cell::MAX_COORD
+            ));
+        }
+        Ok(Cell::new(v[0] as i32, v[1] as i32, v[2] as i32))
     }
 }
 

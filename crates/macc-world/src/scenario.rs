@@ -256,14 +256,21 @@ impl Scenario {
         let max_h = heights.iter().flatten().copied().max().unwrap_or(0);
         let dims = match world {
             Some(d) => d,
-            None => Dims::new(heights.len() as i64, heights[0].len() as i64, max_h + 1)?,
+            None => Dims::new(
+                heights.len() as i64,
+                heights[0].len() as i64,
+                max_h.saturating_add(1),
+            )?,
         };
+        // A tower taller than the world fails the bounds check at its first cell above the top;
+        // generating the rest of it (possibly ~2^63 cubes) would only exhaust memory.
+        let cap = i64::from(dims.z()) + 1;
         let blocks: Vec<RawBlock> = heights
             .iter()
             .enumerate()
             .flat_map(|(x, row)| {
                 row.iter().enumerate().flat_map(move |(y, &h)| {
-                    (0..h).map(move |z| RawBlock {
+                    (0..h.min(cap)).map(move |z| RawBlock {
                         length: 1,
                         rotation: 0,
                         at: (x as i64, y as i64, z),
@@ -386,6 +393,7 @@ fn clamp(v: i64) -> i32 {
 
 /// The rows of an `N × 6` int64 `.npy` array (C or Fortran order).
 fn npy_rows(bytes: &[u8]) -> Result<Vec<[i64; 6]>, ScenarioErrorKind> {
+    npy_shape_is_sane(bytes)?;
     let npy = npyz::NpyFile::new(bytes).map_err(|e| ScenarioErrorKind::Npy(e.to_string()))?;
     let shape = npy.shape().to_vec();
     if shape.len() != 2 || shape[1] != 6 {
@@ -395,8 +403,16 @@ fn npy_rows(bytes: &[u8]) -> Result<Vec<[i64; 6]>, ScenarioErrorKind> {
     if descr != "'<i8'" {
         return Err(ScenarioErrorKind::NpyDtype(descr));
     }
+    // The header's shape is untrusted: a huge row count must not overflow or allocate before
+    // the data is read, so it is checked against the bytes actually present.
+    let n = usize::try_from(shape[0]).unwrap_or(usize::MAX);
+    if n.checked_mul(6 * 8).is_none_or(|need| need > bytes.len()) {
+        return Err(ScenarioErrorKind::Npy(format!(
+            "shape {shape:?} needs more data than the {} bytes of the file",
+            bytes.len()
+        )));
+    }
     let fortran = npy.order() == npyz::Order::Fortran;
-    let n = shape[0] as usize;
     let data: Vec<i64> = npy
         .into_vec()
         .map_err(|e| ScenarioErrorKind::Npy(e.to_string()))?;
@@ -417,4 +433,50 @@ fn npy_rows(bytes: &[u8]) -> Result<Vec<[i64; 6]>, ScenarioErrorKind> {
             })
         })
         .collect())
+}
+
+/// Rejects a header whose shape's element count overflows before handing the file to `npyz`,
+/// which multiplies the dimensions unchecked (a panic in debug builds). Headers this check cannot
+/// find its way through are left for `npyz` to report.
+fn npy_shape_is_sane(bytes: &[u8]) -> Result<(), ScenarioErrorKind> {
+    if bytes.len() < 12 || !bytes.starts_with(b"\x93NUMPY") {
+        return Ok(());
+    }
+    let (len, start): (usize, usize) = match bytes[6] {
+        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
+        _ => (
+            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
+            12,
+        ),
+    };
+    let Some(header) = bytes.get(start..start.saturating_add(len)) else {
+        return Ok(());
+    };
+    let header = String::from_utf8_lossy(header);
+    let Some(after) = header.find("'shape'").map(|i| &header[i..]) else {
+        return Ok(());
+    };
+    let (Some(open), Some(close)) = (after.find('('), after.find(')')) else {
+        return Ok(());
+    };
+    if close < open {
+        return Ok(());
+    }
+    let mut count: u64 = 1;
+    for dim in after[open + 1..close].split(',').map(str::trim) {
+        if dim.is_empty() {
+            continue;
+        }
+        let fits = dim.parse::<u64>().ok().and_then(|d| count.checked_mul(d));
+        match fits {
+            Some(c) => count = c,
+            None => {
+                return Err(ScenarioErrorKind::Npy(format!(
+                    "the header's shape ({}) is too large",
+                    &after[open + 1..close]
+                )));
+            }
+        }
+    }
+    Ok(())
 }

@@ -49,10 +49,11 @@ pub fn read_map(path: &Path) -> Result<Grid, MapfError> {
 
 fn parse_map(path: &Path, text: &str) -> Result<Grid, MapfError> {
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
+    let eof_line = text.lines().count() + 1;
     let mut next_header = |what: &str| {
-        lines
-            .next()
-            .ok_or_else(|| parse_err(path, 0, format!("unexpected end of file, expected {what}")))
+        lines.next().ok_or_else(|| {
+            parse_err(path, eof_line, format!("unexpected end of file, expected {what}"))
+        })
     };
     let (n, first) = next_header("`type`")?;
     if first.split_whitespace().next() != Some("type") {
@@ -252,7 +253,7 @@ mod tests {
     #[test]
     fn map_errors_name_the_line() {
         let cases = [
-            ("", "line 0"),
+            ("", "t.map:1: unexpected end"),
             ("typo octile\n", "t.map:1:"),
             ("type octile\nheight x\n", "t.map:2:"),
             ("type octile\nheight 2\nwidth 3\nmop\n", "t.map:4:"),

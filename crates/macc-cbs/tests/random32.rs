@@ -1,0 +1,51 @@
+//! The random-32-32-20 MovingAI instances of `../shared/mapf` with the README's optimal costs.
+
+mod common;
+
+use common::{shared_mapf, validate};
+use macc_cbs::mapf::{MapfStatus, load_instance, solve_mapf};
+use macc_cbs::CbsConfig;
+
+fn check(k: usize, want: u64) {
+    let dir = shared_mapf();
+    let inst = load_instance(
+        &dir.join("random-32-32-20.map"),
+        &dir.join("random-32-32-20-random-1.scen"),
+        k,
+    )
+    .unwrap();
+    let report = solve_mapf(&inst, &CbsConfig::default());
+    assert_eq!(report.status, MapfStatus::Solved, "k = {k}");
+    assert_eq!(report.sum_of_costs, Some(want), "k = {k}");
+    assert_eq!(validate(&inst, &report.paths), want);
+}
+
+#[test]
+fn k1_costs_36() {
+    check(1, 36);
+}
+
+#[test]
+fn k2_costs_52() {
+    check(2, 52);
+}
+
+#[test]
+fn k5_costs_132() {
+    check(5, 132);
+}
+
+#[test]
+fn k10_costs_200() {
+    check(10, 200);
+}
+
+/// Every k of the README table; slow in debug builds, so run it with
+/// `cargo test -p macc-cbs --release -- --ignored`.
+#[test]
+#[ignore = "runs k up to 30; use --release -- --ignored"]
+fn every_k_of_the_table() {
+    for (k, want) in [(1, 36), (2, 52), (5, 132), (10, 200), (15, 328), (20, 413), (25, 528), (30, 637)] {
+        check(k, want);
+    }
+}

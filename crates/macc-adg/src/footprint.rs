@@ -1,0 +1,134 @@
+//! The cells an abstract action changes and the cells its trip and block action depend on.
+
+use macc_world::{Action, Block, Cell, Dims, Pose, Trip, robot_cells, turn_square};
+
+/// A set of in-world cells, one bit per dense cell index of a [`Dims`]. Inserting a cell outside
+/// the world does nothing: such cells are never filled and no rule reads them.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct CellSet {
+    dims: Dims,
+    words: Vec<u64>,
+}
+
+impl CellSet {
+    pub(crate) fn new(dims: Dims) -> Self {
+        Self {
+            dims,
+            words: vec![0; dims.cell_count().div_ceil(64)],
+        }
+    }
+
+    pub(crate) fn insert(&mut self, cell: Cell) {
+        if let Some(i) = self.dims.index(cell) {
+            self.words[i >> 6] |= 1 << (i & 63);
+        }
+    }
+
+    pub(crate) fn extend(&mut self, cells: impl IntoIterator<Item = Cell>) {
+        for c in cells {
+            self.insert(c);
+        }
+    }
+
+    pub(crate) fn intersects(&self, other: &CellSet) -> bool {
+        self.words.iter().zip(&other.words).any(|(a, b)| a & b != 0)
+    }
+
+    /// The cells, in dense index order.
+    pub(crate) fn cells(&self) -> Vec<Cell> {
+        let mut out = Vec::new();
+        for (wi, &w) in self.words.iter().enumerate() {
+            let mut bits = w;
+            while bits != 0 {
+                let b = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                out.push(self.dims.cell(wi * 64 + b));
+            }
+        }
+        out
+    }
+}
+
+/// `C_k` and `D_k` of one action (see the crate documentation).
+#[derive(Clone, Debug)]
+pub(crate) struct Footprint {
+    /// The cells the block action fills or empties: the block's cells.
+    pub(crate) changed: CellSet,
+    /// Every in-world cell whose state the trip and the block action read.
+    pub(crate) depends: CellSet,
+}
+
+impl Footprint {
+    /// Two actions conflict when one changes a cell the other reads, or both change one cell.
+    pub(crate) fn conflicts_with(&self, other: &Footprint) -> bool {
+        self.changed.intersects(&other.depends)
+            || other.changed.intersects(&self.depends)
+            || self.changed.intersects(&other.changed)
+    }
+}
+
+/// The cells below a block that its support rule reads: below the centre, and below each pair
+/// of cells at `±d` along its axis (nothing for a block on the floor).
+pub(crate) fn support_cells(block: &Block) -> Vec<Cell> {
+    let c = block.centre;
+    if c.z == 0 {
+        return Vec::new();
+    }
+    let (ax, ay) = block.rotation.long_axis();
+    let mut cells = vec![c.below()];
+    for d in 1..=block.length.half() {
+        cells.push(c.offset(d * ax, d * ay, -1));
+        cells.push(c.offset(-d * ax, -d * ay, -1));
+    }
+    cells
+}
+
+/// Computes `C_k` and `D_k` for a trip, replaying its primitive actions geometrically.
+///
+/// For every in-world state: the robot's cell, the cell it stands on (`z > 0`), the carried
+/// block's cells. For every turn: its turning square. For the block action: the block's cells,
+/// its support cells and the cells directly above it.
+pub(crate) fn footprint(dims: Dims, trip: &Trip) -> Footprint {
+    let block = trip.action.block();
+    let mut changed = CellSet::new(dims);
+    changed.extend(block.cells());
+
+    let mut depends = CellSet::new(dims);
+    depends.extend(block.cells());
+    depends.extend(block.cells().map(Cell::above));
+    depends.extend(support_cells(&block));
+
+    let mut state: Option<(Pose, Option<macc_world::BlockLength>)> = None;
+    for action in &trip.actions {
+        state = match (*action, state) {
+            (
+                Action::Enter {
+                    at,
+                    rotation,
+                    carry,
+                },
+                _,
+            ) => Some((Pose::new(at, rotation), carry)),
+            (Action::Move { to }, Some((pose, carry))) => {
+                Some((Pose::new(to, pose.rotation), carry))
+            }
+            (Action::Turn, Some((pose, carry))) => {
+                depends.extend(turn_square(pose, carry));
+                Some((Pose::new(pose.cell, pose.rotation.flipped()), carry))
+            }
+            (Action::Place(_), Some((pose, _))) => Some((pose, None)),
+            (Action::Pickup(b), Some((pose, _))) => Some((pose, Some(b.length))),
+            (Action::Exit, _) => None,
+            // A wait keeps the robot at the depot; an in-world action without a state cannot
+            // occur in a trip from `shortest_trip` and reads nothing.
+            (_, s) => s,
+        };
+        if let Some((pose, carry)) = state {
+            depends.extend(robot_cells(pose, carry));
+            if pose.cell.z > 0 {
+                depends.insert(pose.cell.below());
+            }
+        }
+    }
+    Footprint { changed, depends }
+}

@@ -1,0 +1,85 @@
+//! # macc-adg — the action dependency graph (the interface stage)
+//!
+//! The high level of the cuboid-MACC planner produces a sequence `S` of abstract block actions
+//! ([`BlockAction`]: ADD or REMOVE one block) that one robot can execute in order. This crate
+//! finds which of them must stay ordered, so that the low level can run the others in parallel
+//! (paper §4.2).
+//!
+//! **What it takes.** A start world (normally empty) and the sequence:
+//! [`build`]`(start: &World, actions: &[BlockAction]) -> Result<ActionGraph, AdgError>`.
+//!
+//! **What it returns.** An [`ActionGraph`]:
+//! - [`ActionGraph::trips`]: for each `S[i]` the shortest single-robot trip (depot → do `S[i]` →
+//!   depot) in the world after `S[0..i]`, from [`macc_world::shortest_trip`];
+//! - [`ActionGraph::graph`]: a petgraph [`DiGraph`] whose node `i` (weight `i`) is `S[i]`, with
+//!   an edge `i → j` (`i < j`) wherever `S[j]` must come after `S[i]`, transitively reduced
+//!   (no edge is implied by a longer path; [`ActionGraph::conflict_predecessors`] keeps the
+//!   unreduced conflicts);
+//! - [`ActionGraph::predecessors`], [`ActionGraph::successors`], [`ActionGraph::rounds`] (source
+//!   layers: round 0 = the nodes without parents; remove them and repeat),
+//!   [`ActionGraph::critical_path_actions`] (longest path counted in nodes),
+//!   [`ActionGraph::critical_path_steps`] (longest path weighted by trip cost),
+//!   [`ActionGraph::to_dot`] (Graphviz) and [`ActionGraph::summary`] (serde-serialisable).
+//!
+//! On failure, [`AdgError`] names the first action that is not executable in sequence (its
+//! index, the action, and why).
+//!
+//! **What it guarantees.** For every topological order of the graph, each action is executable
+//! (RULES.md §3, paper Def. 14: `shortest_trip` succeeds — in fact its original trip
+//! `trips()[i]` is still valid step by step) in the world made by the actions before it in
+//! that order, and the final world is the same as after `S` in sequence. Deterministic: the
+//! same input gives the same graph.
+//!
+//! ## The edge rule
+//!
+//! For action `k` let `C_k` be the cells it changes (its block's cells) and `D_k` every
+//! in-world cell whose state its trip or its block action reads:
+//! - for each in-world state of the trip (including the ones after the block action): the
+//!   robot's cell, the cell below it when `z > 0` (can stand), the carried block's cells;
+//! - for each turn: its `Lc × Lc` turning square at level `z + 1`;
+//! - for the block action: the block's cells, its support cells (below the centre, and below
+//!   the cells at `±d` along its axis), and the cells directly above its cells.
+//!
+//! Then `i → j` (`i < j`) iff `C_i ∩ D_j ≠ ∅` or `C_j ∩ D_i ≠ ∅` or `C_i ∩ C_j ≠ ∅`.
+//!
+//! ## Why it is sound
+//!
+//! Describe a world cell-wise: each cell is empty or occupied by one particular block. An
+//! action changes only the cells of `C_k` (an ADD sets them to its block, a REMOVE empties
+//! them), so the occupant of a cell `c` in any world reached from the start is decided by the
+//! *last* action before that point that has `c ∈ C_k` (or by the start world if there is none).
+//!
+//! Take a topological order `π` and an action `j`; let `W_j` be the world after `S[0..j]` and
+//! `W'_j` the world after the actions before `j` in `π`. For `c ∈ D_j ∪ C_j`, every action `i`
+//! with `c ∈ C_i` shares an edge with `j` (it meets `D_j` or `C_j`), so it is before `j` in `π`
+//! iff `i < j`; any two such actions share `c ∈ C`, so they are joined by an edge and keep their
+//! relative order. So the same set of changers precedes `j`, with the same last one, and
+//! `W'_j` agrees with `W_j` on `D_j ∪ C_j` — including *which* block occupies a cell, so a
+//! REMOVE finds exactly its block. Applying `S[j]` changes only `C_j` identically in both, so
+//! the worlds after `j` also agree on `D_j ∪ C_j`.
+//!
+//! Every check that makes `trips()[j]` valid (RULES.md §2–3) reads only those cells, or none:
+//! legality of a state reads the robot cell, the cell below (can stand: `z = 0` or that cell
+//! filled; being inside the world is geometric) and the in-world carried cells — carried
+//! cells outside the world never collide, so leaving them out of `D_j` loses nothing; a
+//! move or enter needs only its end state legal (enter and exit test the boundary, which is
+//! geometric); a turn reads its square (in-world part) and its end state; a place reads the
+//! block's cells (inside and empty), its support cells and the cells above; a pick-up reads
+//! the block's cells (exactly that block present) and the cells above. States before the block
+//! action are read in the world before it, the others in the world after it; both agree.
+//! Hence the trip is valid in `W'_j` and `shortest_trip` succeeds there (perhaps finding a
+//! shorter trip). Finally, any two actions changing a common cell are ordered alike in every
+//! topological order, so every cell's last changer, and with it the final world, is the same.
+//!
+//! Transitive reduction keeps reachability, so "before in every topological order" is the
+//! same for the reduced and the unreduced graph.
+
+mod footprint;
+mod graph;
+
+pub use graph::{ActionGraph, AdgError, AdgSummary, build};
+
+#[doc(no_inline)]
+pub use macc_world::{BlockAction, Trip, World};
+#[doc(no_inline)]
+pub use petgraph::graph::DiGraph;

@@ -16,7 +16,7 @@ fn heightmaps() -> impl Strategy<Value = Heightmap> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(96))]
+    #![proptest_config(ProptestConfig::with_cases(256))]
 
     #[test]
     fn every_method_gives_a_valid_plan(goal in heightmaps(), seed in 0u64..1000) {

@@ -12,7 +12,7 @@ use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::{Heightmap, SearchOptions, TreeError, TreeMethod, check_plan, plan};
+use crate::{Heightmap, SearchOptions, TreeError, TreeMethod, check_plan_strict, plan};
 
 /// A random goal: `rows × cols` (each at least 1), exactly `round(empty_percent / 100 · rows · cols)` empty cells,
 /// the others uniform in `1..=max_height`. Deterministic in `seed`.
@@ -54,7 +54,7 @@ pub struct TableRow {
     pub medians: Vec<u64>,
     /// Operations per method and trial.
     pub trials: Vec<Vec<u64>>,
-    /// Whether every plan passed the checker.
+    /// Whether every plan passed the checker (strict: the paper's rules and the return rule).
     pub all_valid: bool,
 }
 
@@ -95,7 +95,8 @@ impl Default for TableSettings {
     }
 }
 
-/// Runs the experiment; every plan is checked with [`check_plan`].
+/// Runs the experiment; every plan is checked with [`check_plan_strict`] (the paper's rules
+/// and the return rule).
 pub fn run_table(settings: &TableSettings) -> Result<Vec<TableRow>, TreeError> {
     let mut rows = Vec::new();
     for &p in &settings.empty_percents {
@@ -110,7 +111,7 @@ pub fn run_table(settings: &TableSettings) -> Result<Vec<TableRow>, TreeError> {
             };
             for (i, &m) in settings.methods.iter().enumerate() {
                 let plan = plan(&goal, m, &search)?;
-                all_valid &= check_plan(&goal, &plan).is_ok();
+                all_valid &= check_plan_strict(&goal, &plan).is_ok();
                 trials[i].push(plan.total() as u64);
             }
         }

@@ -504,6 +504,26 @@ mod tests {
     }
 
     #[test]
+    fn search_respects_a_time_limit_and_refuses_huge_workspaces() {
+        let goal = Heightmap::parse("3 0 2\n0 4 0\n").unwrap();
+        let options = SearchOptions {
+            time_limit: Some(Duration::ZERO),
+            ..SearchOptions::default()
+        };
+        let searched = plan(&goal, TreeMethod::Search, &options).unwrap();
+        let stats = searched.search.clone().unwrap();
+        assert!(stats.timed_out);
+        assert_eq!(stats.iterations, 0);
+        let rmst = plan(&goal, TreeMethod::Rmst, &options).unwrap();
+        assert_eq!(searched.operations, rmst.operations);
+        let tall = Heightmap::parse("5000\n").unwrap();
+        assert!(matches!(
+            plan(&tall, TreeMethod::Mst, &options),
+            Err(TreeError::TooLarge { .. })
+        ));
+    }
+
+    #[test]
     fn operations_expose_their_cell() {
         let goal = Heightmap::parse("2\n").unwrap();
         let plan = plan(&goal, TreeMethod::Mst, &SearchOptions::default()).unwrap();

@@ -50,16 +50,55 @@ pub fn load(path: &Path) -> Scenario {
 /// Greedy sequencer: repeatedly ADD the first goal block (file order) whose ADD is executable
 /// in the current world. `None` when it gets stuck before placing every block.
 pub fn greedy_sequence(scenario: &Scenario) -> Option<Vec<BlockAction>> {
+    let (seq, complete) = greedy_prefix(scenario);
+    complete.then_some(seq)
+}
+
+/// What [`greedy_sequence`] places before it stops, and whether that is the whole goal. The
+/// prefix is an executable sequence in its own right (its final world is a partial structure).
+pub fn greedy_prefix(scenario: &Scenario) -> (Vec<BlockAction>, bool) {
     let mut world = World::empty(scenario.dims);
     let mut left: Vec<Block> = scenario.goal.clone();
     let mut seq = Vec::with_capacity(left.len());
-    while !left.is_empty() {
-        let k = left
-            .iter()
-            .position(|&b| shortest_trip(&world, BlockAction::Add(b)).is_ok())?;
+    while let Some(k) = left
+        .iter()
+        .position(|&b| shortest_trip(&world, BlockAction::Add(b)).is_ok())
+    {
         let b = left.remove(k);
         world.apply(&BlockAction::Add(b)).expect("executable add");
         seq.push(BlockAction::Add(b));
+    }
+    (seq, left.is_empty())
+}
+
+/// A random executable sequence of `len` actions from the empty world: each step tries, until
+/// one is executable, either a REMOVE of a present block or an ADD of a random block (length 1,
+/// 3 or 5, random rotation) on top of a random column. `None` if 10 000 tries are not enough.
+pub fn random_sequence(dims: Dims, len: usize, rng: &mut impl Rng) -> Option<Vec<BlockAction>> {
+    let mut world = World::empty(dims);
+    let mut seq = Vec::with_capacity(len);
+    let mut tries = 0;
+    while seq.len() < len {
+        tries += 1;
+        if tries > 10_000 {
+            return None;
+        }
+        let present: Vec<Block> = world.blocks().copied().collect();
+        let action = if !present.is_empty() && rng.random_bool(0.25) {
+            BlockAction::Remove(present[rng.random_range(0..present.len())])
+        } else {
+            let length = BlockLength::new([1, 1, 3, 5][rng.random_range(0..4)]).unwrap();
+            let rotation = Rotation::from_code(rng.random_range(0..2)).unwrap();
+            let (x, y) = (rng.random_range(0..dims.x()), rng.random_range(0..dims.y()));
+            let z = (0..dims.z())
+                .find(|&z| !world.occupancy().is_filled(Cell::new(x, y, z)))
+                .unwrap_or(dims.z());
+            BlockAction::Add(Block::new(length, rotation, Cell::new(x, y, z)))
+        };
+        if shortest_trip(&world, action).is_ok() {
+            world.apply(&action).expect("executable");
+            seq.push(action);
+        }
     }
     Some(seq)
 }

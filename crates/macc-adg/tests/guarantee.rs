@@ -1,0 +1,289 @@
+//! The guarantee on many sequences: greedy sequences of the published structures (complete
+//! where greedy places every block, else the prefix it placed before getting stuck — still an
+//! executable sequence), the 74-action manual Brooklyn bridge sequence (with scaffolding), and
+//! seeded random ADD/REMOVE sequences in random worlds. For each graph: many random topological orders (seeded) and the latest-first order replay
+//! correctly; the edges are exactly the documented rule, recomputed independently; the
+//! reduction is a full transitive reduction; rounds and critical paths match brute force.
+
+mod support;
+
+use macc_adg::{ActionGraph, build};
+use macc_world::{
+    BlockAction, Cell, Dims, RobotState, Trip, World, apply_action, swept_cells,
+};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::collections::{BTreeSet, HashSet};
+
+/// `D_k` recomputed from the world crate's swept cells while replaying the trip with its rule
+/// functions in the world before it: every step's swept cells (robot and carried cells of both
+/// states, turning squares, the block and the cells above it), plus the cell below every
+/// in-world robot state and the block's support cells; in-world cells only.
+fn naive_dependency_cells(before: &World, trip: &Trip) -> HashSet<Cell> {
+    let dims = before.dims();
+    let mut world = before.clone();
+    let mut cells = Vec::new();
+    let mut state = RobotState::Depot;
+    for prim in &trip.actions {
+        let occ = world.occupancy().clone();
+        let next = apply_action(&occ, |b| world.contains(b), state, prim)
+            .unwrap_or_else(|r| panic!("{prim} from {state:?}: {r}"));
+        if let Some(change) = prim.block_change() {
+            let a = match change {
+                macc_world::BlockChange::Added(b) => BlockAction::Add(b),
+                macc_world::BlockChange::Removed(b) => BlockAction::Remove(b),
+            };
+            world.apply(&a).unwrap();
+        }
+        cells.extend(swept_cells(&state, prim, &next));
+        for s in [state, next] {
+            if let RobotState::InWorld { pose, .. } = s {
+                cells.push(pose.cell.below());
+            }
+        }
+        state = next;
+    }
+    let b = trip.action.block();
+    if b.centre.z > 0 {
+        let (ax, ay) = b.rotation.long_axis();
+        cells.push(b.centre.below());
+        for d in 1..=b.length.half() {
+            cells.push(b.centre.offset(d * ax, d * ay, -1));
+            cells.push(b.centre.offset(-d * ax, -d * ay, -1));
+        }
+    }
+    cells.into_iter().filter(|&c| dims.contains(c)).collect()
+}
+
+fn check_edges_are_the_rule(g: &ActionGraph) {
+    let mut world = g.start_world().clone();
+    let mut d: Vec<HashSet<Cell>> = Vec::new();
+    for (a, t) in g.actions().iter().zip(g.trips()) {
+        d.push(naive_dependency_cells(&world, t));
+        world.apply(a).unwrap();
+    }
+    let c: Vec<HashSet<Cell>> = g
+        .actions()
+        .iter()
+        .map(|a| a.block().cells().collect())
+        .collect();
+    for j in 0..g.len() {
+        assert_eq!(
+            g.dependency_cells(j).into_iter().collect::<HashSet<_>>(),
+            d[j],
+            "D_{j}"
+        );
+        let expected: Vec<usize> = (0..j)
+            .filter(|&i| {
+                !c[i].is_disjoint(&d[j]) || !c[j].is_disjoint(&d[i]) || !c[i].is_disjoint(&c[j])
+            })
+            .collect();
+        assert_eq!(g.conflict_predecessors(j), expected, "conflicts of {j}");
+    }
+}
+
+/// Ancestor sets by DFS over a predecessor function.
+fn ancestors(n: usize, preds: impl Fn(usize) -> Vec<usize>) -> Vec<BTreeSet<usize>> {
+    (0..n)
+        .map(|j| {
+            let mut seen = BTreeSet::new();
+            let mut stack = preds(j);
+            while let Some(i) = stack.pop() {
+                if seen.insert(i) {
+                    stack.extend(preds(i));
+                }
+            }
+            seen
+        })
+        .collect()
+}
+
+fn check_reduction_rounds_paths(g: &ActionGraph) {
+    let n = g.len();
+    for j in 0..n {
+        for i in g.predecessors(j) {
+            assert!(i < j);
+            assert!(g.conflict_predecessors(j).contains(&i));
+            assert!(g.successors(i).contains(&j));
+        }
+    }
+    // Same reachability as the unreduced conflicts, and no edge is implied by the others.
+    let reduced = ancestors(n, |j| g.predecessors(j));
+    let full = ancestors(n, |j| g.conflict_predecessors(j).to_vec());
+    assert_eq!(reduced, full, "the reduction changed reachability");
+    for j in 0..n {
+        for i in g.predecessors(j) {
+            let via_others = g
+                .predecessors(j)
+                .into_iter()
+                .filter(|&k| k != i)
+                .any(|k| reduced[k].contains(&i));
+            assert!(!via_others, "edge {i} -> {j} is transitive");
+        }
+    }
+    // Rounds by literally peeling sources off a copy of the petgraph graph.
+    let mut graph = g.graph().clone();
+    let mut peeled = Vec::new();
+    while graph.node_count() > 0 {
+        let sources: Vec<_> = graph
+            .node_indices()
+            .filter(|&v| {
+                graph
+                    .neighbors_directed(v, petgraph::Direction::Incoming)
+                    .next()
+                    .is_none()
+            })
+            .collect();
+        assert!(!sources.is_empty(), "cycle");
+        let mut round: Vec<usize> = sources.iter().map(|&v| graph[v]).collect();
+        round.sort_unstable();
+        peeled.push(round);
+        // Descending order: `remove_node` moves the last node into the freed index.
+        for v in sources.iter().rev() {
+            graph.remove_node(*v);
+        }
+    }
+    assert_eq!(g.rounds(), peeled);
+    assert_eq!(
+        g.largest_round(),
+        peeled.iter().map(Vec::len).max().unwrap_or(0)
+    );
+    // Longest paths by brute-force DFS over the reduced graph.
+    fn longest(g: &ActionGraph, v: usize, memo: &mut [Option<(usize, u64)>]) -> (usize, u64) {
+        if let Some(m) = memo[v] {
+            return m;
+        }
+        let cost = g.trips()[v].cost();
+        let (mut nodes, mut steps) = (1, cost);
+        for s in g.successors(v) {
+            let (a, b) = longest(g, s, memo);
+            nodes = nodes.max(1 + a);
+            steps = steps.max(cost + b);
+        }
+        memo[v] = Some((nodes, steps));
+        (nodes, steps)
+    }
+    let mut memo = vec![None; n];
+    let (nodes, steps) = (0..n)
+        .map(|v| longest(g, v, &mut memo))
+        .fold((0, 0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+    assert_eq!(g.critical_path_actions(), nodes);
+    assert_eq!(g.critical_path_steps(), steps);
+    let path = g.critical_path();
+    assert!(path.windows(2).all(|w| g.successors(w[0]).contains(&w[1])));
+    assert_eq!(
+        path.iter().map(|&v| g.trips()[v].cost()).sum::<u64>(),
+        steps
+    );
+}
+
+/// Replays `samples` random topological orders and the latest-first order.
+fn check_orders(g: &ActionGraph, samples: usize, seed: u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut orders: Vec<Vec<usize>> = (0..samples)
+        .map(|_| support::random_topological_order(g, &mut rng))
+        .collect();
+    orders.push(support::latest_first_order(g));
+    for order in orders {
+        assert!(g.is_topological_order(&order));
+        let end = support::replay(g, &order).unwrap_or_else(|e| panic!("order {order:?}: {e}"));
+        assert_eq!(&end, g.final_world(), "final world differs for {order:?}");
+    }
+}
+
+fn check_graph(g: &ActionGraph, samples: usize, seed: u64) {
+    check_edges_are_the_rule(g);
+    check_reduction_rounds_paths(g);
+    check_orders(g, samples, seed);
+}
+
+/// Checks the greedy sequence of every structure of a suite: complete ones, and for stuck ones
+/// the prefix greedy placed. Returns (complete, stuck) names.
+fn greedy_suite(suite: &str, samples: usize) -> (Vec<String>, Vec<String>) {
+    let mut complete = Vec::new();
+    let mut stuck = Vec::new();
+    let mut parallel = 0;
+    for (k, path) in support::suite_files(suite).iter().enumerate() {
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        if name.starts_with("manual-solution") {
+            continue;
+        }
+        let scenario = support::load(path);
+        let (seq, done) = support::greedy_prefix(&scenario);
+        let g = build(&World::empty(scenario.dims), &seq).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(g.final_world().same_structure(&scenario.goal), done, "{name}");
+        check_graph(&g, samples, k as u64);
+        parallel += usize::from(g.largest_round() > 1);
+        if done {
+            complete.push(name);
+        } else {
+            stuck.push(name);
+        }
+    }
+    eprintln!(
+        "{suite}: {} complete greedy sequences; greedy stuck on {} (their prefixes checked): {:?}; \
+         {parallel} graphs have a round of 2 or more",
+        complete.len(),
+        stuck.len(),
+        stuck
+    );
+    assert!(parallel > 0, "{suite}: every graph is a chain");
+    (complete, stuck)
+}
+
+#[test]
+fn random_200_greedy_sequences() {
+    let (complete, stuck) = greedy_suite("dars24-random-200", 6);
+    assert_eq!(complete.len() + stuck.len(), 200);
+}
+
+#[test]
+fn custom_greedy_sequences() {
+    let (complete, stuck) = greedy_suite("dars24-custom", 30);
+    assert_eq!(complete.len() + stuck.len(), 5);
+}
+
+#[test]
+fn random_add_remove_sequences() {
+    use rand::Rng;
+    let mut rng = ChaCha8Rng::seed_from_u64(2024);
+    let mut removes = 0;
+    for case in 0..40 {
+        let dims = Dims::new(
+            rng.random_range(5..=10),
+            rng.random_range(5..=10),
+            rng.random_range(2..=5),
+        )
+        .unwrap();
+        let len = rng.random_range(5..=60);
+        let seq = support::random_sequence(dims, len, &mut rng)
+            .unwrap_or_else(|| panic!("case {case}: no random sequence in {dims}"));
+        removes += seq
+            .iter()
+            .filter(|a| matches!(a, BlockAction::Remove(_)))
+            .count();
+        let g = build(&World::empty(dims), &seq).unwrap_or_else(|e| panic!("case {case}: {e}"));
+        check_graph(&g, 10, case);
+    }
+    assert!(removes > 0);
+}
+
+#[test]
+fn manual_brooklyn_bridge_sequence() {
+    let (dims, seq) = support::manual_brooklyn();
+    assert_eq!(seq.len(), 74);
+    let removes = seq
+        .iter()
+        .filter(|a| matches!(a, BlockAction::Remove(_)))
+        .count();
+    assert_eq!(removes, 26);
+    let g = build(&World::empty(dims), &seq).unwrap_or_else(|e| panic!("{e}"));
+    let goal = support::load(
+        &support::shared().join("suites/dars24-custom/brooklyn_bridge_12x18x6.npy"),
+    );
+    assert!(g.final_world().same_structure(&goal.goal));
+    check_graph(&g, 200, 74);
+    let s = g.summary();
+    eprintln!("manual brooklyn: {s:?}");
+    assert!(s.rounds < 74, "no parallelism found: {s:?}");
+}

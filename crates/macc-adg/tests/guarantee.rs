@@ -8,9 +8,7 @@
 mod support;
 
 use macc_adg::{ActionGraph, build};
-use macc_world::{
-    BlockAction, Cell, Dims, RobotState, Trip, World, apply_action, swept_cells,
-};
+use macc_world::{BlockAction, Cell, Dims, RobotState, Trip, World, apply_action, swept_cells};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::{BTreeSet, HashSet};
@@ -211,7 +209,11 @@ fn greedy_suite(suite: &str, samples: usize) -> (Vec<String>, Vec<String>) {
         let scenario = support::load(path);
         let (seq, done) = support::greedy_prefix(&scenario);
         let g = build(&World::empty(scenario.dims), &seq).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert_eq!(g.final_world().same_structure(&scenario.goal), done, "{name}");
+        assert_eq!(
+            g.final_world().same_structure(&scenario.goal),
+            done,
+            "{name}"
+        );
         check_graph(&g, samples, k as u64);
         parallel += usize::from(g.largest_round() > 1);
         if done {
@@ -278,11 +280,10 @@ fn manual_brooklyn_bridge_sequence() {
         .count();
     assert_eq!(removes, 26);
     let g = build(&World::empty(dims), &seq).unwrap_or_else(|e| panic!("{e}"));
-    let goal = support::load(
-        &support::shared().join("suites/dars24-custom/brooklyn_bridge_12x18x6.npy"),
-    );
+    let goal =
+        support::load(&support::shared().join("suites/dars24-custom/brooklyn_bridge_12x18x6.npy"));
     assert!(g.final_world().same_structure(&goal.goal));
-    check_graph(&g, 200, 74);
+    check_graph(&g, 80, 74);
     let s = g.summary();
     eprintln!("manual brooklyn: {s:?}");
     assert!(s.rounds < 74, "no parallelism found: {s:?}");

@@ -214,8 +214,7 @@ pub fn check_trip(world: &World, trip: &macc_world::Trip) -> Result<(), String> 
     let mut current = world.clone();
     let mut state = RobotState::Depot;
     for (step, prim) in trip.actions.iter().enumerate() {
-        let occ = current.occupancy().clone();
-        let next = apply_action(&occ, |b| current.contains(b), state, prim)
+        let next = apply_action(current.occupancy(), |b| current.contains(b), state, prim)
             .map_err(|rule| format!("step {step} ({prim}): {rule}"))?;
         if let Some(change) = prim.block_change() {
             match change {

@@ -1,0 +1,59 @@
+//! # macc-highlevel — A* over abstract ADD/REMOVE block actions
+//!
+//! The high level of the cuboid-MACC planner (paper §4.1 under RULES.md): the shortest sequence
+//! of abstract actions — ADD or REMOVE one block — that builds a goal structure from the empty
+//! world, such that one robot can do them in order, each by a trip depot → action → depot.
+//!
+//! **Takes** a world size and goal blocks ([`Problem::new`]) and [`SearchOptions`] (heuristic,
+//! mode, budgets). **Returns** an [`Outcome`] — `Solved(actions)`, `Infeasible` or
+//! `OutOfBudget(limit)` — with [`SearchStats`]; [`single_robot_plan`] turns a sequence into a
+//! primitive one-robot [`Plan`] made of shortest trips.
+//!
+//! **Guarantees.**
+//! - Abstract actions: ADD of a goal block; ADD of a length-1 scaffold in the cone of cells below
+//!   the goal ([`Problem::scaffold_cells`]); REMOVE of a placed scaffold. Goal blocks are never
+//!   removed. Every action in a returned sequence is executable (paper Def. 14 under RULES.md):
+//!   target cells empty, supported, nothing directly above, and some access location reachable
+//!   from the depot before and back to it after, carrying the right thing.
+//! - The state is the occupancy. The two rotations of a scaffold fill the same cell, so they
+//!   are one state; the state remembers which rotations the ADD allowed, and the REMOVE picks one
+//!   of those that it allows too (exact duplicate detection over that key).
+//! - Reachability per carried length is kept as a forest updated incrementally from the parent
+//!   state ([`reach::ReachForest::updated`]); it answers exactly as a breadth-first search.
+//! - Deterministic: no hash-order iteration influences the result.
+//! - Every search ends: node, time and memory budgets give `OutOfBudget`.
+
+pub mod heuristic;
+pub mod reach;
+pub mod search;
+
+pub use heuristic::HeuristicKind;
+pub use search::{Budget, Limit, Outcome, Problem, SearchMode, SearchOptions, SearchStats, search};
+
+use macc_world::{BlockAction, Plan, TripError, World, shortest_trip};
+
+/// Plans a goal structure with the given options.
+pub fn plan(dims: macc_world::Dims, goal: &[macc_world::Block], options: &SearchOptions) -> (Outcome, SearchStats) {
+    let problem = Problem::new(dims, goal);
+    search(&problem, options)
+}
+
+/// A one-robot primitive plan doing `actions` in order from `start`, each by a shortest trip.
+pub fn single_robot_plan(start: &World, actions: &[BlockAction]) -> Result<Plan, (usize, TripError)> {
+    let mut world = start.clone();
+    let mut primitives = Vec::new();
+    for (i, action) in actions.iter().enumerate() {
+        let trip = shortest_trip(&world, *action).map_err(|e| (i, e))?;
+        primitives.extend(trip.actions);
+        world.apply(action).map_err(|_| {
+            (
+                i,
+                TripError::Rule {
+                    action: *action,
+                    rule: macc_world::Rule::NoSuchBlock,
+                },
+            )
+        })?;
+    }
+    Ok(Plan::new(vec![primitives]))
+}

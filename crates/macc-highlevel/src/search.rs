@@ -1,0 +1,639 @@
+//! A* over world states whose edges are executable abstract ADD/REMOVE actions.
+
+use crate::heuristic::{HeuristicKind, staircase_scaffolds};
+use crate::reach::{ReachForest, ReachScratch};
+use hashbrown::HashTable;
+use macc_world::{
+    Block, BlockAction, BlockLength, Carry, Cell, Dims, Occupancy, Rotation, is_clear_above, placeability,
+};
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap, VecDeque};
+use std::hash::{BuildHasher, Hasher};
+use std::rc::Rc;
+use std::time::{Duration, Instant};
+
+/// How the search orders its frontier.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SearchMode {
+    /// `f = g + h`.
+    AStar,
+    /// `f = g + w·h` (bounded-suboptimal for an admissible `h`).
+    Weighted(f64),
+    /// `f = h`.
+    Greedy,
+}
+
+/// Limits of one search. Every search ends with an explicit [`Outcome`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Budget {
+    /// Most states generated.
+    pub max_nodes: usize,
+    /// Wall-clock limit.
+    pub time_limit: Duration,
+    /// Limit on the memory the search's own tables take (estimated from their sizes).
+    pub max_memory_bytes: usize,
+}
+
+impl Default for Budget {
+    fn default() -> Self {
+        Budget {
+            max_nodes: 20_000_000,
+            time_limit: Duration::from_secs(60),
+            max_memory_bytes: 2 << 30,
+        }
+    }
+}
+
+/// The options of a high-level search.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SearchOptions {
+    pub heuristic: HeuristicKind,
+    pub mode: SearchMode,
+    pub budget: Budget,
+    /// How many states' reachability forests to keep for incremental updates.
+    pub forest_cache: usize,
+}
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        SearchOptions {
+            heuristic: HeuristicKind::Staircase,
+            mode: SearchMode::AStar,
+            budget: Budget::default(),
+            forest_cache: 4096,
+        }
+    }
+}
+
+/// Which limit stopped a search.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Limit {
+    Nodes,
+    Time,
+    Memory,
+}
+
+/// Counters of one search.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct SearchStats {
+    pub expanded: usize,
+    pub generated: usize,
+    pub duplicates: usize,
+    pub reopened: usize,
+    pub forest_updates: usize,
+    pub forests_from_scratch: usize,
+    pub scaffold_candidates: usize,
+    /// Children dropped because some goal block can no longer be placed.
+    pub dead_ends: usize,
+    pub peak_memory_bytes: usize,
+    pub seconds: f64,
+}
+
+/// How a search ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// A shortest (for an admissible heuristic in A* mode) action sequence from the start world.
+    Solved(Vec<BlockAction>),
+    /// Every reachable state was expanded without reaching the goal.
+    Infeasible,
+    /// A limit was reached first.
+    OutOfBudget(Limit),
+}
+
+/// The search problem: a goal structure built from the empty world.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    dims: Dims,
+    goal: Vec<Block>,
+    goal_occ: Occupancy,
+    /// Cells where length-1 scaffolding may go.
+    scaffold_cells: Vec<Cell>,
+    /// The carried lengths whose reachability matters, `None` (empty-handed) first.
+    carries: Vec<Carry>,
+}
+
+impl Problem {
+    /// Scaffold candidates: every empty cell of the cone below each goal cell, widening by one
+    /// cell (Manhattan) per level down, without the goal's own cells.
+    pub fn new(dims: Dims, goal: &[Block]) -> Self {
+        let mut goal_occ = Occupancy::empty(dims);
+        for b in goal {
+            goal_occ.set_block(b, true);
+        }
+        let mut cone = Occupancy::empty(dims);
+        for b in goal {
+            for c in b.cells() {
+                for dz in 1..=c.z {
+                    for dx in -dz..=dz {
+                        let r = dz - dx.abs();
+                        for dy in -r..=r {
+                            let s = c.offset(dx, dy, -dz);
+                            if dims.contains(s) && !goal_occ.is_filled(s) {
+                                cone.set(s, true);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let scaffold_cells: Vec<Cell> = cone.filled_cells().collect();
+        let mut carries: Vec<Carry> = vec![None, Some(BlockLength::ONE)];
+        for b in goal {
+            if !carries.contains(&Some(b.length)) {
+                carries.push(Some(b.length));
+            }
+        }
+        carries[1..].sort();
+        Problem {
+            dims,
+            goal: goal.to_vec(),
+            goal_occ,
+            scaffold_cells,
+            carries,
+        }
+    }
+
+    pub fn dims(&self) -> Dims {
+        self.dims
+    }
+
+    pub fn scaffold_cells(&self) -> &[Cell] {
+        &self.scaffold_cells
+    }
+
+    fn carry_slot(&self, carry: Carry) -> usize {
+        self.carries.iter().position(|&c| c == carry).expect("every needed carry has a slot")
+    }
+}
+
+/// A state key: goal blocks present, then scaffolds whose ADD was executable with rotation 0,
+/// then with rotation 1 (a scaffold is present iff either bit is set).
+struct Layout {
+    goal_words: usize,
+    scaffold_words: usize,
+}
+
+impl Layout {
+    fn words(&self) -> usize {
+        self.goal_words + 2 * self.scaffold_words
+    }
+    fn get(key: &[u64], bit: usize) -> bool {
+        key[bit / 64] >> (bit % 64) & 1 == 1
+    }
+    fn set(key: &mut [u64], bit: usize, on: bool) {
+        if on {
+            key[bit / 64] |= 1 << (bit % 64);
+        } else {
+            key[bit / 64] &= !(1 << (bit % 64));
+        }
+    }
+    fn goal_bit(&self, g: usize) -> usize {
+        g
+    }
+    fn rot_bit(&self, s: usize, r: Rotation) -> usize {
+        64 * (self.goal_words + r.code() as usize * self.scaffold_words) + s
+    }
+    fn has_scaffold(&self, key: &[u64], s: usize) -> bool {
+        Self::get(key, self.rot_bit(s, Rotation::AlongX)) || Self::get(key, self.rot_bit(s, Rotation::AlongY))
+    }
+}
+
+struct Node {
+    parent: u32,
+    g: u32,
+    h: u32,
+    action: Option<BlockAction>,
+    closed: bool,
+}
+
+type Forests = Rc<Vec<ReachForest>>;
+
+struct Search<'a> {
+    problem: &'a Problem,
+    options: &'a SearchOptions,
+    layout: Layout,
+    keys: Vec<u64>,
+    nodes: Vec<Node>,
+    table: HashTable<u32>,
+    hasher: hashbrown::DefaultHashBuilder,
+    open: BinaryHeap<Reverse<(u64, u32, u32, u32)>>,
+    forest_cache: HashMap<u32, Forests>,
+    forest_order: VecDeque<u32>,
+    scratch: ReachScratch,
+    stats: SearchStats,
+    seq: u32,
+}
+
+/// Runs the search. Deterministic: the same problem and options give the same outcome.
+pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchStats) {
+    let layout = Layout {
+        goal_words: problem.goal.len().div_ceil(64).max(1),
+        scaffold_words: problem.scaffold_cells.len().div_ceil(64).max(1),
+    };
+    let mut s = Search {
+        problem,
+        options,
+        keys: Vec::new(),
+        layout,
+        nodes: Vec::new(),
+        table: HashTable::new(),
+        hasher: hashbrown::DefaultHashBuilder::default(),
+        open: BinaryHeap::new(),
+        forest_cache: HashMap::new(),
+        forest_order: VecDeque::new(),
+        scratch: ReachScratch::default(),
+        stats: SearchStats {
+            scaffold_candidates: problem.scaffold_cells.len(),
+            ..SearchStats::default()
+        },
+        seq: 0,
+    };
+    let start = Instant::now();
+    let outcome = s.run(start);
+    s.stats.seconds = start.elapsed().as_secs_f64();
+    (outcome, s.stats)
+}
+
+impl Search<'_> {
+    fn key(&self, id: u32) -> &[u64] {
+        let w = self.layout.words();
+        &self.keys[id as usize * w..(id as usize + 1) * w]
+    }
+
+    fn hash_key(&self, key: &[u64]) -> u64 {
+        let mut h = self.hasher.build_hasher();
+        for &w in key {
+            h.write_u64(w);
+        }
+        h.finish()
+    }
+
+    fn memory_bytes(&self) -> usize {
+        let forest_bytes: usize = self
+            .forest_cache
+            .values()
+            .map(|f| f.len() * 8 * self.problem.dims.cell_count())
+            .sum();
+        self.keys.capacity() * 8
+            + self.nodes.capacity() * std::mem::size_of::<Node>()
+            + self.table.capacity() * 8
+            + self.open.capacity() * 20
+            + forest_bytes
+    }
+
+    fn occupancy(&self, key: &[u64]) -> Occupancy {
+        let mut occ = Occupancy::empty(self.problem.dims);
+        for (g, b) in self.problem.goal.iter().enumerate() {
+            if Layout::get(key, self.layout.goal_bit(g)) {
+                occ.set_block(b, true);
+            }
+        }
+        for (s, &c) in self.problem.scaffold_cells.iter().enumerate() {
+            if self.layout.has_scaffold(key, s) {
+                occ.set(c, true);
+            }
+        }
+        occ
+    }
+
+    fn priority(&self, g: u32, h: u32) -> u64 {
+        match self.options.mode {
+            SearchMode::AStar => (g + h) as u64 * 1000,
+            SearchMode::Weighted(w) => ((g as f64 + w * h as f64) * 1000.0) as u64,
+            SearchMode::Greedy => h as u64 * 1000,
+        }
+    }
+
+    /// Adds or improves a state; returns whether it was new or improved.
+    fn offer(&mut self, key: Vec<u64>, parent: u32, g: u32, action: Option<BlockAction>, forests: Option<&Forests>) {
+        let hash = self.hash_key(&key);
+        let w = self.layout.words();
+        let found = self
+            .table
+            .find(hash, |&id| self.keys[id as usize * w..(id as usize + 1) * w] == key[..])
+            .copied();
+        self.stats.generated += 1;
+        match found {
+            Some(id) => {
+                self.stats.duplicates += 1;
+                let node = &mut self.nodes[id as usize];
+                if g < node.g {
+                    node.g = g;
+                    node.parent = parent;
+                    node.action = action;
+                    if node.closed {
+                        node.closed = false;
+                        self.stats.reopened += 1;
+                    }
+                    let h = node.h;
+                    let f = self.priority(g, h);
+                    self.seq += 1;
+                    self.open.push(Reverse((f, h, u32::MAX - self.seq, id)));
+                    self.forest_cache.remove(&id);
+                }
+            }
+            None => {
+                let occ = self.occupancy(&key);
+                let Some(h) = self.heuristic(&key, &occ, forests) else {
+                    self.stats.dead_ends += 1;
+                    return;
+                };
+                let id = self.nodes.len() as u32;
+                self.keys.extend_from_slice(&key);
+                self.nodes.push(Node {
+                    parent,
+                    g,
+                    h,
+                    action,
+                    closed: false,
+                });
+                let keys = &self.keys;
+                let hasher = &self.hasher;
+                self.table.insert_unique(hash, id, |&i| {
+                    let mut h = hasher.build_hasher();
+                    for &w_ in &keys[i as usize * w..(i as usize + 1) * w] {
+                        h.write_u64(w_);
+                    }
+                    h.finish()
+                });
+                let f = self.priority(g, h);
+                self.seq += 1;
+                self.open.push(Reverse((f, h, u32::MAX - self.seq, id)));
+            }
+        }
+    }
+
+    /// The estimate of the actions still needed, or `None` for a dead end: an unplaced goal block
+    /// that placed goal blocks (never removed) make impossible to place.
+    fn heuristic(&mut self, key: &[u64], occ: &Occupancy, parent_forests: Option<&Forests>) -> Option<u32> {
+        let problem = self.problem;
+        let unplaced: Vec<Block> = problem
+            .goal
+            .iter()
+            .enumerate()
+            .filter(|(g, _)| !Layout::get(key, self.layout.goal_bit(*g)))
+            .map(|(_, b)| *b)
+            .collect();
+        let mut placed_goal = Occupancy::empty(problem.dims);
+        for (g, b) in problem.goal.iter().enumerate() {
+            if Layout::get(key, self.layout.goal_bit(g)) {
+                placed_goal.set_block(b, true);
+            }
+        }
+        if unplaced.iter().any(|b| goal_blocks_forbid(&placed_goal, b)) {
+            return None;
+        }
+        let n_g = unplaced.len() as u32;
+        let n_p = (0..problem.scaffold_cells.len())
+            .filter(|&s| self.layout.has_scaffold(key, s))
+            .count() as u32;
+        Some(match self.options.heuristic {
+            HeuristicKind::Zero => 0,
+            HeuristicKind::Staircase => n_g + n_p + 2 * staircase_scaffolds(occ, &problem.goal_occ, &unplaced),
+            HeuristicKind::Paper => {
+                // Reachability in this state, from scratch: this mode exists for comparison.
+                let _ = parent_forests;
+                let mut levels: Vec<i32> = Vec::new();
+                for b in &unplaced {
+                    if levels.contains(&b.centre.z) {
+                        continue;
+                    }
+                    let carry = Some(b.length);
+                    let forest = ReachForest::from_scratch(occ, carry);
+                    let reachable = b.access_locations().iter().any(|&a| forest.contains(a));
+                    if !reachable {
+                        levels.push(b.centre.z);
+                    }
+                }
+                let n = levels.len() as u32;
+                n_g + n_p + n * (n + 1)
+            }
+        })
+    }
+
+    /// The forests of a state, from the cache, or updated from the nearest cached ancestor.
+    fn forests(&mut self, id: u32) -> Forests {
+        if let Some(f) = self.forest_cache.get(&id) {
+            return f.clone();
+        }
+        let mut chain = vec![id];
+        let mut base: Option<Forests> = None;
+        let mut cur = id;
+        while let Some(action) = self.nodes[cur as usize].action {
+            let _ = action;
+            cur = self.nodes[cur as usize].parent;
+            if let Some(f) = self.forest_cache.get(&cur) {
+                base = Some(f.clone());
+                break;
+            }
+            chain.push(cur);
+        }
+        let mut forests = match base {
+            Some(f) => f,
+            None => {
+                // `cur` is the root (no action): the empty world.
+                let root = chain.pop().expect("chain ends at the root");
+                let occ = self.occupancy(&self.key(root).to_vec());
+                self.stats.forests_from_scratch += 1;
+                let f: Forests = Rc::new(
+                    self.problem
+                        .carries
+                        .iter()
+                        .map(|&c| ReachForest::from_scratch(&occ, c))
+                        .collect(),
+                );
+                self.remember(root, f.clone());
+                f
+            }
+        };
+        while let Some(next) = chain.pop() {
+            let action = self.nodes[next as usize].action.expect("non-root nodes have actions");
+            let occ = self.occupancy(&self.key(next).to_vec());
+            let changed: Vec<Cell> = action.block().cells().collect();
+            self.stats.forest_updates += 1;
+            let updated: Vec<ReachForest> = forests
+                .iter()
+                .map(|f| f.updated(&occ, &changed, &mut self.scratch))
+                .collect();
+            forests = Rc::new(updated);
+            self.remember(next, forests.clone());
+        }
+        forests
+    }
+
+    fn remember(&mut self, id: u32, forests: Forests) {
+        if self.options.forest_cache == 0 {
+            return;
+        }
+        while self.forest_order.len() >= self.options.forest_cache {
+            if let Some(old) = self.forest_order.pop_front() {
+                self.forest_cache.remove(&old);
+            }
+        }
+        self.forest_cache.insert(id, forests);
+        self.forest_order.push_back(id);
+    }
+
+    fn run(&mut self, start: Instant) -> Outcome {
+        let root_key = vec![0u64; self.layout.words()];
+        self.offer(root_key, u32::MAX, 0, None, None);
+        let budget = &self.options.budget;
+        let mut check = 0u32;
+        while let Some(Reverse((_, _, _, id))) = self.open.pop() {
+            if self.nodes[id as usize].closed {
+                continue;
+            }
+            self.nodes[id as usize].closed = true;
+            let key = self.key(id).to_vec();
+            if self.is_goal(&key) {
+                return Outcome::Solved(self.path(id));
+            }
+            check += 1;
+            if check % 64 == 0 || self.nodes.len() > budget.max_nodes {
+                if start.elapsed() > budget.time_limit {
+                    return Outcome::OutOfBudget(Limit::Time);
+                }
+                let mem = self.memory_bytes();
+                self.stats.peak_memory_bytes = self.stats.peak_memory_bytes.max(mem);
+                if mem > budget.max_memory_bytes {
+                    return Outcome::OutOfBudget(Limit::Memory);
+                }
+                if self.nodes.len() > budget.max_nodes {
+                    return Outcome::OutOfBudget(Limit::Nodes);
+                }
+            }
+            self.stats.expanded += 1;
+            self.expand(id, &key);
+        }
+        self.stats.peak_memory_bytes = self.stats.peak_memory_bytes.max(self.memory_bytes());
+        Outcome::Infeasible
+    }
+
+    fn is_goal(&self, key: &[u64]) -> bool {
+        let all_goal = (0..self.problem.goal.len()).all(|g| Layout::get(key, self.layout.goal_bit(g)));
+        let no_scaffold = (0..self.problem.scaffold_cells.len()).all(|s| !self.layout.has_scaffold(key, s));
+        all_goal && no_scaffold
+    }
+
+    fn path(&self, mut id: u32) -> Vec<BlockAction> {
+        let mut actions = Vec::new();
+        while let Some(a) = self.nodes[id as usize].action {
+            actions.push(a);
+            id = self.nodes[id as usize].parent;
+        }
+        actions.reverse();
+        resolve_scaffold_rotations(&mut actions);
+        actions
+    }
+
+    fn expand(&mut self, id: u32, key: &[u64]) {
+        let problem = self.problem;
+        let occ = self.occupancy(key);
+        let forests = self.forests(id);
+        let g = self.nodes[id as usize].g + 1;
+        let empty = &forests[problem.carry_slot(None)];
+        let one = &forests[problem.carry_slot(Some(BlockLength::ONE))];
+        let mut children: Vec<(Vec<u64>, BlockAction)> = Vec::new();
+
+        // Goal ADDs, in goal order.
+        for (gi, block) in problem.goal.iter().enumerate() {
+            if Layout::get(key, self.layout.goal_bit(gi)) || placeability(&occ, block).is_err() {
+                continue;
+            }
+            let carried = &forests[problem.carry_slot(Some(block.length))];
+            let mut after = occ.clone();
+            after.set_block(block, true);
+            let changed: Vec<Cell> = block.cells().collect();
+            let ok = block.access_locations().iter().any(|&a| {
+                carried.contains(a) && empty.reachable_after(&after, &changed, a, &mut self.scratch)
+            });
+            if ok {
+                let mut child = key.to_vec();
+                Layout::set(&mut child, self.layout.goal_bit(gi), true);
+                children.push((child, BlockAction::Add(*block)));
+            }
+        }
+
+        // Scaffold REMOVEs, then ADDs.
+        for (si, &cell) in problem.scaffold_cells.iter().enumerate() {
+            let present = self.layout.has_scaffold(key, si);
+            let mut feasible = [false; 2];
+            let mut after = occ.clone();
+            after.set(cell, !present);
+            let changed = [cell];
+            if present {
+                let probe = Block::new(BlockLength::ONE, Rotation::AlongX, cell);
+                if !is_clear_above(&occ, &probe) {
+                    continue;
+                }
+                for r in Rotation::BOTH {
+                    if !Layout::get(key, self.layout.rot_bit(si, r)) {
+                        continue;
+                    }
+                    let block = Block::new(BlockLength::ONE, r, cell);
+                    feasible[r.code() as usize] = block.access_locations().iter().any(|&a| {
+                        empty.contains(a) && one.reachable_after(&after, &changed, a, &mut self.scratch)
+                    });
+                }
+                if let Some(r) = Rotation::BOTH.into_iter().find(|r| feasible[r.code() as usize]) {
+                    let mut child = key.to_vec();
+                    Layout::set(&mut child, self.layout.rot_bit(si, Rotation::AlongX), false);
+                    Layout::set(&mut child, self.layout.rot_bit(si, Rotation::AlongY), false);
+                    children.push((child, BlockAction::Remove(Block::new(BlockLength::ONE, r, cell))));
+                }
+            } else {
+                let probe = Block::new(BlockLength::ONE, Rotation::AlongX, cell);
+                if placeability(&occ, &probe).is_err() {
+                    continue;
+                }
+                for r in Rotation::BOTH {
+                    let block = Block::new(BlockLength::ONE, r, cell);
+                    feasible[r.code() as usize] = block.access_locations().iter().any(|&a| {
+                        one.contains(a) && empty.reachable_after(&after, &changed, a, &mut self.scratch)
+                    });
+                }
+                if feasible.iter().any(|&f| f) {
+                    let mut child = key.to_vec();
+                    for r in Rotation::BOTH {
+                        Layout::set(&mut child, self.layout.rot_bit(si, r), feasible[r.code() as usize]);
+                    }
+                    let r = if feasible[0] { Rotation::AlongX } else { Rotation::AlongY };
+                    children.push((child, BlockAction::Add(Block::new(BlockLength::ONE, r, cell))));
+                }
+            }
+        }
+        for (child, action) in children {
+            self.offer(child, id, g, Some(action), Some(&forests));
+        }
+    }
+}
+
+/// Whether placed goal blocks (which stay forever) make `block` impossible to place: a goal cell
+/// directly above it, or at each access location the robot's cell or its carried block's cells.
+fn goal_blocks_forbid(placed_goal: &Occupancy, block: &Block) -> bool {
+    if block.cells().any(|c| placed_goal.is_filled(c.above())) {
+        return true;
+    }
+    block.access_locations().iter().all(|a| {
+        !placed_goal.dims().contains(a.cell)
+            || macc_world::robot_cells(*a, Some(block.length)).any(|c| placed_goal.is_filled(c))
+    })
+}
+
+/// A scaffold ADD records the first rotation its ADD allows; the matching REMOVE knows which
+/// rotations both allow (the state keeps the ADD's options) and chose one. Give the ADD the
+/// REMOVE's rotation, so both handle the same physical block.
+fn resolve_scaffold_rotations(actions: &mut [BlockAction]) {
+    for i in 0..actions.len() {
+        if let BlockAction::Remove(removed) = actions[i] {
+            if let Some(j) = (0..i)
+                .rev()
+                .find(|&j| matches!(actions[j], BlockAction::Add(b) if b.centre == removed.centre))
+            {
+                actions[j] = BlockAction::Add(removed);
+            }
+        }
+    }
+}

@@ -4,8 +4,8 @@
 
 use std::path::PathBuf;
 
-use macc_cbs::mapf::{MapfInstance, MapfStatus, load_instance, solve_mapf};
 use macc_cbs::CbsConfig;
+use macc_cbs::mapf::{MapfInstance, MapfStatus, load_instance, solve_mapf};
 
 /// The optimal sums of costs of the data README, by number of agents.
 const OPTIMAL: [(usize, u64); 8] = [

@@ -10,7 +10,8 @@ use std::time::Duration;
 use macc_cbs::mapf::{MapfStatus, solve_mapf_files};
 use macc_cbs::{Limits, Objective};
 
-const USAGE: &str = "usage: mapf MAP SCEN --agents K [--json] [--makespan] [--max-nodes N] [--time-limit SECONDS]";
+const USAGE: &str =
+    "usage: mapf MAP SCEN --agents K [--json] [--makespan] [--max-nodes N] [--time-limit SECONDS]";
 
 fn main() -> ExitCode {
     let mut files = Vec::new();
@@ -20,16 +21,17 @@ fn main() -> ExitCode {
     let mut limits = Limits::default();
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
-        let mut value = |name: &str| {
-            args.next()
-                .ok_or_else(|| format!("{name} needs a value"))
-        };
+        let mut value = |name: &str| args.next().ok_or_else(|| format!("{name} needs a value"));
         let parsed: Result<(), String> = match arg.as_str() {
             "--agents" => value("--agents").and_then(|v| {
-                v.parse().map(|k| agents = Some(k)).map_err(|_| format!("bad --agents {v:?}"))
+                v.parse()
+                    .map(|k| agents = Some(k))
+                    .map_err(|_| format!("bad --agents {v:?}"))
             }),
             "--max-nodes" => value("--max-nodes").and_then(|v| {
-                v.parse().map(|n| limits.max_nodes = Some(n)).map_err(|_| format!("bad --max-nodes {v:?}"))
+                v.parse()
+                    .map(|n| limits.max_nodes = Some(n))
+                    .map_err(|_| format!("bad --max-nodes {v:?}"))
             }),
             "--time-limit" => value("--time-limit").and_then(|v| {
                 v.parse::<f64>()
@@ -61,7 +63,10 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    let ([map, scen], Some(agents)) = (<[PathBuf; 2]>::try_from(files).unwrap_or_else(|_| [PathBuf::new(), PathBuf::new()]), agents) else {
+    let ([map, scen], Some(agents)) = (
+        <[PathBuf; 2]>::try_from(files).unwrap_or_else(|_| [PathBuf::new(), PathBuf::new()]),
+        agents,
+    ) else {
         eprintln!("error: need MAP, SCEN and --agents\n{USAGE}");
         return ExitCode::from(2);
     };

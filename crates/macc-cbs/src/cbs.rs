@@ -120,6 +120,12 @@ pub struct CbsResult<S> {
     pub stats: Stats,
 }
 
+/// A node's MDD of one agent: not built yet (`None`), or built (`Some(None)` if it was too large).
+type MddSlot<S> = Option<Rc<Option<Mdd<S>>>>;
+
+/// High-level open list entry: (cost key, number of conflicts, node id), smallest first.
+type OpenEntry = ((Cost, Cost), usize, usize);
+
 struct CtNode<D: Domain> {
     parent: Option<usize>,
     added: Vec<(AgentId, D::Constraint)>,
@@ -127,7 +133,7 @@ struct CtNode<D: Domain> {
     sum_of_costs: Cost,
     makespan: Time,
     conflicts: Vec<D::Conflict>,
-    mdds: Vec<Option<Rc<Option<Mdd<D::State>>>>>,
+    mdds: Vec<MddSlot<D::State>>,
 }
 
 impl<D: Domain> CtNode<D> {
@@ -203,7 +209,7 @@ impl<D: Domain> Search<'_, D> {
         let root = self.make_node(None, Vec::new(), paths, vec![None; n]);
         self.nodes.push(root);
         self.stats.high_level_generated = 1;
-        let mut open: BinaryHeap<Reverse<((Cost, Cost), usize, usize)>> = BinaryHeap::new();
+        let mut open: BinaryHeap<Reverse<OpenEntry>> = BinaryHeap::new();
         let key = self.nodes[0].key(self.config.objective);
         open.push(Reverse((key, self.nodes[0].conflicts.len(), 0)));
 
@@ -356,7 +362,7 @@ impl<D: Domain> Search<'_, D> {
         parent: Option<usize>,
         added: Vec<(AgentId, D::Constraint)>,
         paths: Vec<Rc<Path<D::State>>>,
-        mdds: Vec<Option<Rc<Option<Mdd<D::State>>>>>,
+        mdds: Vec<MddSlot<D::State>>,
     ) -> CtNode<D> {
         let refs: Vec<&Path<D::State>> = paths.iter().map(|p| &**p).collect();
         let mut conflicts = Vec::new();

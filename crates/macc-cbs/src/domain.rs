@@ -84,6 +84,9 @@ pub trait Domain {
     type Conflict: Clone + Debug;
     /// A constraint on one agent, as produced by [`Domain::branches`].
     type Constraint: Clone + Debug;
+    /// A conflict avoidance table for low-level tie-breaking ([`Domain::conflict_table`]); `()`
+    /// if the domain does not break ties by conflicts.
+    type ConflictTable: Default;
 
     /// The number of agents.
     fn num_agents(&self) -> usize;
@@ -159,20 +162,25 @@ pub trait Domain {
     /// vector per child, each a list of `(agent, constraint)` to add (usually one).
     fn branches(&self, conflict: &Self::Conflict) -> Vec<Vec<(AgentId, Self::Constraint)>>;
 
-    /// The number of conflicts the transition `from` (at `time`) → `to` of `agent` has with the
-    /// other agents' current plans (`paths[b]` for `b != agent`; `paths` may be shorter than the
-    /// number of agents while the root is being planned). Used only to break ties in the low
-    /// level, so that it prefers paths that conflict less (a conflict avoidance table). The
-    /// default counts nothing.
+    /// Builds, once per low-level search of `agent`, a conflict avoidance table over the other
+    /// agents' current plans (`paths[b]` for `b != agent`; `paths` may be shorter than the number
+    /// of agents while the root is being planned). The default builds nothing.
+    fn conflict_table(&self, agent: AgentId, paths: &[&Path<Self::State>]) -> Self::ConflictTable {
+        let _ = (agent, paths);
+        Self::ConflictTable::default()
+    }
+
+    /// The number of conflicts the transition `from` (at `time`) → `to` has with the plans of
+    /// `table`. Used only to break ties in the low level, so that it prefers paths that conflict
+    /// less. The default counts nothing.
     fn transition_conflicts(
         &self,
-        agent: AgentId,
+        table: &Self::ConflictTable,
         from: &Self::State,
         to: &Self::State,
         time: Time,
-        paths: &[&Path<Self::State>],
     ) -> u32 {
-        let _ = (agent, from, to, time, paths);
+        let _ = (table, from, to, time);
         0
     }
 }

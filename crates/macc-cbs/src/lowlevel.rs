@@ -112,6 +112,7 @@ pub fn plan_agent<D: Domain>(
     let mut open: BinaryHeap<Reverse<(OpenEntry, u32)>> = BinaryHeap::new();
     let mut expansions = 0u64;
     let mut succ = Vec::new();
+    let table = domain.conflict_table(agent, query.others);
 
     let (start, start_time) = domain.start(agent);
     let no_path = |expansions| LowLevelResult {
@@ -193,13 +194,7 @@ pub fn plan_agent<D: Domain>(
                 continue;
             };
             let g2 = g + step_cost;
-            let conf2 = conf.saturating_add(domain.transition_conflicts(
-                agent,
-                &state,
-                &next,
-                t,
-                query.others,
-            ));
+            let conf2 = conf.saturating_add(domain.transition_conflicts(&table, &state, &next, t));
             let new_idx = nodes.len() as u32;
             match best.entry((next.clone(), key_time(t2))) {
                 Entry::Occupied(mut e) => {

@@ -142,7 +142,8 @@ impl<S: Clone + Eq + std::hash::Hash> Mdd<S> {
         }
         for (i, succs) in tight.into_iter().enumerate() {
             if remap[i] != u32::MAX {
-                nodes[remap[i] as usize].succ = succs.into_iter().map(|v| remap[v as usize]).collect();
+                nodes[remap[i] as usize].succ =
+                    succs.into_iter().map(|v| remap[v as usize]).collect();
             }
         }
         if !on[0] {

@@ -6,8 +6,8 @@ use std::time::{Duration, Instant};
 
 use common::{grid, validate};
 use macc_cbs::mapf::{
-    Cell, InstanceError, MapfDomain, MapfError, MapfInstance, MapfStatus, load_instance, solve_mapf,
-    solve_mapf_files,
+    Cell, InstanceError, MapfDomain, MapfError, MapfInstance, MapfStatus, load_instance,
+    solve_mapf, solve_mapf_files,
 };
 use macc_cbs::{CbsConfig, Limit, Limits, Objective, Outcome, cbs};
 
@@ -29,10 +29,18 @@ fn corridor_with_a_bay_costs_8() {
     let agents = [(c(0, 0), c(4, 0)), (c(1, 0), c(3, 0))];
     for bypass in [false, true] {
         for prioritize_conflicts in [false, true] {
-            let config = CbsConfig { bypass, prioritize_conflicts, ..CbsConfig::default() };
+            let config = CbsConfig {
+                bypass,
+                prioritize_conflicts,
+                ..CbsConfig::default()
+            };
             let r = solve(&[".....", "@@.@@"], &agents, &config);
             assert_eq!(r.status, MapfStatus::Solved);
-            assert_eq!(r.sum_of_costs, Some(8), "bypass {bypass} prio {prioritize_conflicts}");
+            assert_eq!(
+                r.sum_of_costs,
+                Some(8),
+                "bypass {bypass} prio {prioritize_conflicts}"
+            );
         }
     }
 }
@@ -59,14 +67,22 @@ fn agent_at_goal_blocks_later_passers() {
     let agents = [(c(0, 0), c(4, 0)), (c(2, 0), c(2, 0))];
     let r = solve(&[".....", "@@.@@"], &agents, &CbsConfig::default());
     assert_eq!(r.sum_of_costs, Some(7));
-    assert_eq!(r.paths[1].len(), 3 + 1, "agent 1 leaves, waits a step, returns: {:?}", r.paths[1]);
+    assert_eq!(
+        r.paths[1].len(),
+        3 + 1,
+        "agent 1 leaves, waits a step, returns: {:?}",
+        r.paths[1]
+    );
 }
 
 #[test]
 fn makespan_objective_trades_cost_for_time() {
     // Makespan first: both finish by the makespan, and the sum of costs is minimal among those.
     let agents = [(c(0, 0), c(4, 0)), (c(1, 0), c(3, 0))];
-    let config = CbsConfig { objective: Objective::MakespanThenSumOfCosts, ..CbsConfig::default() };
+    let config = CbsConfig {
+        objective: Objective::MakespanThenSumOfCosts,
+        ..CbsConfig::default()
+    };
     let r = solve(&[".....", "@@.@@"], &agents, &config);
     assert_eq!(r.status, MapfStatus::Solved);
     let soc = solve(&[".....", "@@.@@"], &agents, &CbsConfig::default());
@@ -85,7 +101,10 @@ fn assert_infeasible_fast(rows: &[&str], agents: &[(Cell, Cell)]) {
 
 #[test]
 fn boxed_in_agent_is_infeasible() {
-    assert_infeasible_fast(&[".@...", "@@...", "....."], &[(c(0, 0), c(4, 2)), (c(2, 0), c(3, 0))]);
+    assert_infeasible_fast(
+        &[".@...", "@@...", "....."],
+        &[(c(0, 0), c(4, 2)), (c(2, 0), c(3, 0))],
+    );
 }
 
 #[test]
@@ -97,7 +116,10 @@ fn walled_off_goal_is_infeasible() {
 fn swap_in_dead_end_corridor_is_infeasible() {
     assert_infeasible_fast(&["......"], &[(c(0, 0), c(5, 0)), (c(5, 0), c(0, 0))]);
     // Each agent reaches its goal alone; together they cannot pass in the corridor.
-    assert_infeasible_fast(&["....", "@.@@"], &[(c(0, 0), c(3, 0)), (c(2, 0), c(0, 0)), (c(1, 1), c(1, 0))]);
+    assert_infeasible_fast(
+        &["....", "@.@@"],
+        &[(c(0, 0), c(3, 0)), (c(2, 0), c(0, 0)), (c(1, 1), c(1, 0))],
+    );
 }
 
 #[test]
@@ -118,24 +140,43 @@ fn tiny_node_limit_is_reported() {
     let agents = [(c(0, 0), c(4, 0)), (c(1, 0), c(3, 0))];
     let inst = MapfInstance::new(grid(&[".....", "@@.@@"]), &agents).unwrap();
     let config = CbsConfig {
-        limits: Limits { max_nodes: Some(1), ..Limits::default() },
+        limits: Limits {
+            max_nodes: Some(1),
+            ..Limits::default()
+        },
         ..CbsConfig::default()
     };
     let r = cbs(&MapfDomain::new(inst.clone()), &config);
-    assert_eq!(r.outcome, Outcome::LimitReached { which: Limit::HighLevelNodes });
+    assert_eq!(
+        r.outcome,
+        Outcome::LimitReached {
+            which: Limit::HighLevelNodes
+        }
+    );
     assert_eq!(r.stats.high_level_generated, 1);
     let report = solve_mapf(&inst, &config);
     assert_eq!(report.status, MapfStatus::LimitReached);
     assert_eq!(report.limit, Some(Limit::HighLevelNodes));
     // A zero time limit and a tiny expansion limit are honoured too.
     let config = CbsConfig {
-        limits: Limits { low_level_expansions: Some(2), ..Limits::default() },
+        limits: Limits {
+            low_level_expansions: Some(2),
+            ..Limits::default()
+        },
         ..CbsConfig::default()
     };
     let r = cbs(&MapfDomain::new(inst.clone()), &config);
-    assert_eq!(r.outcome, Outcome::LimitReached { which: Limit::LowLevelExpansions });
+    assert_eq!(
+        r.outcome,
+        Outcome::LimitReached {
+            which: Limit::LowLevelExpansions
+        }
+    );
     let config = CbsConfig {
-        limits: Limits { time: Some(Duration::ZERO), ..Limits::default() },
+        limits: Limits {
+            time: Some(Duration::ZERO),
+            ..Limits::default()
+        },
         ..CbsConfig::default()
     };
     let r = cbs(&MapfDomain::new(inst), &config);
@@ -155,7 +196,11 @@ fn invalid_instances_are_errors() {
     ));
     assert!(matches!(
         MapfInstance::new(g, &[(c(0, 0), c(0, 1)), (c(0, 0), c(1, 0))]),
-        Err(InstanceError::SharedStart { first: 0, second: 1, .. })
+        Err(InstanceError::SharedStart {
+            first: 0,
+            second: 1,
+            ..
+        })
     ));
 }
 
@@ -181,19 +226,43 @@ fn loader_errors_name_file_and_line() {
     assert_eq!(json["paths"].as_array().unwrap().len(), 2);
 
     let err = load_instance(&m, &s, 3).unwrap_err();
-    assert!(matches!(err, MapfError::NotEnoughAgents { requested: 3, available: 2, .. }), "{err}");
+    assert!(
+        matches!(
+            err,
+            MapfError::NotEnoughAgents {
+                requested: 3,
+                available: 2,
+                ..
+            }
+        ),
+        "{err}"
+    );
 
-    let (m2, s2) = temp_files("obstacle", map, "version 1\n0\ta.map\t5\t2\t0\t0\t4\t0\t4\n0\ta.map\t5\t2\t0\t1\t3\t0\t2\n");
+    let (m2, s2) = temp_files(
+        "obstacle",
+        map,
+        "version 1\n0\ta.map\t5\t2\t0\t0\t4\t0\t4\n0\ta.map\t5\t2\t0\t1\t3\t0\t2\n",
+    );
     let err = load_instance(&m2, &s2, 2).unwrap_err().to_string();
-    assert!(err.contains("a.scen:3:") && err.contains("obstacle"), "{err}");
+    assert!(
+        err.contains("a.scen:3:") && err.contains("obstacle"),
+        "{err}"
+    );
 
     let (m3, s3) = temp_files("size", map, "version 1\n0\ta.map\t6\t2\t0\t0\t4\t0\t4\n");
     let err = load_instance(&m3, &s3, 1).unwrap_err().to_string();
     assert!(err.contains("a.scen:2:") && err.contains("6x2"), "{err}");
 
-    let (m4, s4) = temp_files("badmap", "type octile\nheight 2\nwidth 5\nmap\n.....\n", scen);
+    let (m4, s4) = temp_files(
+        "badmap",
+        "type octile\nheight 2\nwidth 5\nmap\n.....\n",
+        scen,
+    );
     let err = load_instance(&m4, &s4, 1).unwrap_err().to_string();
-    assert!(err.contains("a.map") && err.contains("1 rows, expected 2"), "{err}");
+    assert!(
+        err.contains("a.map") && err.contains("1 rows, expected 2"),
+        "{err}"
+    );
 
     let err = load_instance(&m.with_extension("missing"), &s, 1).unwrap_err();
     assert!(matches!(err, MapfError::Io { .. }), "{err}");

@@ -3,8 +3,8 @@
 mod common;
 
 use common::{shared_mapf, validate};
-use macc_cbs::mapf::{MapfStatus, load_instance, solve_mapf};
 use macc_cbs::CbsConfig;
+use macc_cbs::mapf::{MapfStatus, load_instance, solve_mapf};
 
 fn check(k: usize, want: u64) {
     let dir = shared_mapf();
@@ -45,7 +45,16 @@ fn k10_costs_200() {
 #[test]
 #[ignore = "runs k up to 30; use --release -- --ignored"]
 fn every_k_of_the_table() {
-    for (k, want) in [(1, 36), (2, 52), (5, 132), (10, 200), (15, 328), (20, 413), (25, 528), (30, 637)] {
+    for (k, want) in [
+        (1, 36),
+        (2, 52),
+        (5, 132),
+        (10, 200),
+        (15, 328),
+        (20, 413),
+        (25, 528),
+        (30, 637),
+    ] {
         check(k, want);
     }
 }

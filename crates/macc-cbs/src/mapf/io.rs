@@ -48,16 +48,27 @@ pub fn read_map(path: &Path) -> Result<Grid, MapfError> {
 }
 
 fn parse_map(path: &Path, text: &str) -> Result<Grid, MapfError> {
-    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
     let eof_line = text.lines().count() + 1;
     let mut next_header = |what: &str| {
         lines.next().ok_or_else(|| {
-            parse_err(path, eof_line, format!("unexpected end of file, expected {what}"))
+            parse_err(
+                path,
+                eof_line,
+                format!("unexpected end of file, expected {what}"),
+            )
         })
     };
     let (n, first) = next_header("`type`")?;
     if first.split_whitespace().next() != Some("type") {
-        return Err(parse_err(path, n, format!("expected `type ...`, found {first:?}")));
+        return Err(parse_err(
+            path,
+            n,
+            format!("expected `type ...`, found {first:?}"),
+        ));
     }
     let (mut width, mut height) = (None, None);
     for _ in 0..2 {
@@ -66,13 +77,21 @@ fn parse_map(path: &Path, text: &str) -> Result<Grid, MapfError> {
         let key = words.next();
         let value = words.next().and_then(|v| v.parse::<u32>().ok());
         let (Some(value), None) = (value, words.next()) else {
-            return Err(parse_err(path, n, format!("expected `height N` or `width N`, found {line:?}")));
+            return Err(parse_err(
+                path,
+                n,
+                format!("expected `height N` or `width N`, found {line:?}"),
+            ));
         };
         let slot = match key {
             Some("height") => &mut height,
             Some("width") => &mut width,
             _ => {
-                return Err(parse_err(path, n, format!("expected `height N` or `width N`, found {line:?}")));
+                return Err(parse_err(
+                    path,
+                    n,
+                    format!("expected `height N` or `width N`, found {line:?}"),
+                ));
             }
         };
         if slot.replace(value).is_some() {
@@ -84,11 +103,19 @@ fn parse_map(path: &Path, text: &str) -> Result<Grid, MapfError> {
     };
     let (n, line) = next_header("`map`")?;
     if line.trim() != "map" {
-        return Err(parse_err(path, n, format!("expected `map`, found {line:?}")));
+        return Err(parse_err(
+            path,
+            n,
+            format!("expected `map`, found {line:?}"),
+        ));
     }
     let cells = u64::from(width) * u64::from(height);
     if cells > 1 << 28 {
-        return Err(parse_err(path, n, format!("map of {width}x{height} cells is too large")));
+        return Err(parse_err(
+            path,
+            n,
+            format!("map of {width}x{height} cells is too large"),
+        ));
     }
     let mut free = Vec::with_capacity(cells as usize);
     let mut rows = 0u32;
@@ -97,7 +124,11 @@ fn parse_map(path: &Path, text: &str) -> Result<Grid, MapfError> {
             if line.trim().is_empty() {
                 continue;
             }
-            return Err(parse_err(path, n, format!("more than the {height} rows of the header")));
+            return Err(parse_err(
+                path,
+                n,
+                format!("more than the {height} rows of the header"),
+            ));
         }
         if line.chars().count() != width as usize {
             return Err(parse_err(
@@ -142,10 +173,19 @@ pub fn read_scen(path: &Path) -> Result<Vec<ScenEntry>, MapfError> {
 }
 
 fn parse_scen(path: &Path, text: &str) -> Result<Vec<ScenEntry>, MapfError> {
-    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
     match lines.next() {
         Some((_, l)) if l.split_whitespace().eq(["version", "1"]) => {}
-        Some((n, l)) => return Err(parse_err(path, n, format!("expected `version 1`, found {l:?}"))),
+        Some((n, l)) => {
+            return Err(parse_err(
+                path,
+                n,
+                format!("expected `version 1`, found {l:?}"),
+            ));
+        }
         None => return Err(parse_err(path, 1, "empty file, expected `version 1`")),
     }
     let mut entries = Vec::new();
@@ -162,15 +202,21 @@ fn parse_scen(path: &Path, text: &str) -> Result<Vec<ScenEntry>, MapfError> {
             ));
         }
         let num = |i: usize, name: &str| {
-            fields[i]
-                .trim()
-                .parse::<u32>()
-                .map_err(|_| parse_err(path, n, format!("{name} {:?} is not a non-negative integer", fields[i])))
+            fields[i].trim().parse::<u32>().map_err(|_| {
+                parse_err(
+                    path,
+                    n,
+                    format!("{name} {:?} is not a non-negative integer", fields[i]),
+                )
+            })
         };
-        let optimal_length = fields[8]
-            .trim()
-            .parse::<f64>()
-            .map_err(|_| parse_err(path, n, format!("optimal_length {:?} is not a number", fields[8])))?;
+        let optimal_length = fields[8].trim().parse::<f64>().map_err(|_| {
+            parse_err(
+                path,
+                n,
+                format!("optimal_length {:?} is not a number", fields[8]),
+            )
+        })?;
         entries.push(ScenEntry {
             line: n,
             bucket: num(0, "bucket")?,
@@ -257,10 +303,22 @@ mod tests {
             ("typo octile\n", "t.map:1:"),
             ("type octile\nheight x\n", "t.map:2:"),
             ("type octile\nheight 2\nwidth 3\nmop\n", "t.map:4:"),
-            ("type octile\nheight 2\nwidth 3\nmap\n..\n", "t.map:5: row has 2 cells"),
-            ("type octile\nheight 2\nwidth 3\nmap\n...\n.x.\n", "t.map:6: unknown terrain"),
-            ("type octile\nheight 2\nwidth 3\nmap\n...\n", "1 rows, expected 2"),
-            ("type octile\nheight 1\nwidth 3\nmap\n...\n...\n", "t.map:6: more than"),
+            (
+                "type octile\nheight 2\nwidth 3\nmap\n..\n",
+                "t.map:5: row has 2 cells",
+            ),
+            (
+                "type octile\nheight 2\nwidth 3\nmap\n...\n.x.\n",
+                "t.map:6: unknown terrain",
+            ),
+            (
+                "type octile\nheight 2\nwidth 3\nmap\n...\n",
+                "1 rows, expected 2",
+            ),
+            (
+                "type octile\nheight 1\nwidth 3\nmap\n...\n...\n",
+                "t.map:6: more than",
+            ),
         ];
         for (text, want) in cases {
             let err = parse_map(p(), text).unwrap_err().to_string();
@@ -272,13 +330,27 @@ mod tests {
     fn scen_errors_name_the_line() {
         let good = "1\tm.map\t3\t2\t0\t0\t2\t1\t3.0";
         let s = Path::new("t.scen");
-        assert_eq!(parse_scen(s, &format!("version 1\n{good}\n")).unwrap().len(), 1);
+        assert_eq!(
+            parse_scen(s, &format!("version 1\n{good}\n"))
+                .unwrap()
+                .len(),
+            1
+        );
         let cases = [
             (String::new(), "t.scen:1: empty"),
             ("version 2\n".to_string(), "t.scen:1: expected `version 1`"),
-            (format!("version 1\n{good}\n1\tm.map\t3\n"), "t.scen:3: expected 9"),
-            (format!("version 1\n1\tm.map\t3\t2\t-1\t0\t2\t1\t3.0\n"), "t.scen:2: start_x"),
-            (format!("version 1\n1\tm.map\t3\t2\t0\t0\t2\t1\tabc\n"), "t.scen:2: optimal_length"),
+            (
+                format!("version 1\n{good}\n1\tm.map\t3\n"),
+                "t.scen:3: expected 9",
+            ),
+            (
+                "version 1\n1\tm.map\t3\t2\t-1\t0\t2\t1\t3.0\n".to_string(),
+                "t.scen:2: start_x",
+            ),
+            (
+                "version 1\n1\tm.map\t3\t2\t0\t0\t2\t1\tabc\n".to_string(),
+                "t.scen:2: optimal_length",
+            ),
         ];
         for (text, want) in cases {
             let err = parse_scen(s, &text).unwrap_err().to_string();

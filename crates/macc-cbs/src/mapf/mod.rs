@@ -14,7 +14,7 @@ use std::fmt;
 
 use crate::domain::{AgentId, Cost, Domain, Path, Time};
 
-pub use io::{load_instance, read_map, read_scen, ScenEntry};
+pub use io::{ScenEntry, load_instance, read_map, read_scen};
 pub use solve::{MapfReport, MapfStatus, solve_mapf, solve_mapf_files};
 
 /// Errors of the MAPF domain and its file loader.
@@ -364,6 +364,19 @@ pub enum MapfConflict {
         /// The departure time.
         time: Time,
     },
+    /// `passer` is in `cell` at `time`, the goal where `finished` already stays (target conflict,
+    /// Li et al. 2020): either `finished` ends its plan after `time`, or it ends it by `time` and
+    /// `passer` keeps out of `cell` from `time` on (disjoint branches).
+    Target {
+        /// The agent passing through the other's goal.
+        passer: AgentId,
+        /// The agent staying at its goal.
+        finished: AgentId,
+        /// The goal of `finished`.
+        cell: Cell,
+        /// The time step.
+        time: Time,
+    },
 }
 
 /// A constraint on one agent.
@@ -385,15 +398,64 @@ pub enum MapfConstraint {
         /// The departure time.
         time: Time,
     },
+    /// The agent may not be in `cell` at any time from `time` on (an interval constraint).
+    AvoidFrom {
+        /// The cell.
+        cell: Cell,
+        /// The first forbidden time step.
+        time: Time,
+    },
+    /// The agent must have arrived at its goal for the last time by `time` (a positive
+    /// constraint: its plan has no state later than `time`).
+    FinishBy {
+        /// The latest accepted arrival time.
+        time: Time,
+    },
+    /// The agent's plan must end (its last arrival at its goal) after `time`.
+    FinishAfter {
+        /// The latest time at which the plan may not yet end.
+        time: Time,
+    },
 }
 
 impl MapfConstraint {
-    /// The last time step this constraint restricts.
-    fn last_time(&self) -> Time {
+    /// The time from which this constraint no longer depends on time (it restricts nothing
+    /// later, or restricts every later time alike).
+    fn settled_time(&self) -> Time {
         match *self {
-            MapfConstraint::Vertex { time, .. } => time,
-            MapfConstraint::Edge { time, .. } => time + 1,
+            MapfConstraint::Vertex { time, .. } => time + 1,
+            MapfConstraint::Edge { time, .. } => time + 2,
+            MapfConstraint::AvoidFrom { time, .. }
+            | MapfConstraint::FinishBy { time }
+            | MapfConstraint::FinishAfter { time } => time + 1,
         }
+    }
+
+    /// Whether the constraint forbids being in `cell` at `time`.
+    fn forbids_vertex(&self, cell: Cell, time: Time) -> bool {
+        match *self {
+            MapfConstraint::Vertex { cell: c, time: t } => c == cell && t == time,
+            MapfConstraint::Edge { .. } | MapfConstraint::FinishAfter { .. } => false,
+            MapfConstraint::AvoidFrom { cell: c, time: t } => c == cell && time >= t,
+            MapfConstraint::FinishBy { time: t } => time > t,
+        }
+    }
+}
+
+/// Which agent (plus one; 0 for none) occupies each cell at each time, over the other agents'
+/// plans; after the last arrival, everyone stays put.
+#[derive(Debug, Clone, Default)]
+pub struct OccupancyTable {
+    cells: usize,
+    last: Time,
+    width: usize,
+    occupant: Vec<u16>,
+}
+
+impl OccupancyTable {
+    fn at(&self, c: &Cell, t: Time) -> u16 {
+        let t = t.min(self.last) as usize;
+        self.occupant[t * self.cells + c.y as usize * self.width + c.x as usize]
     }
 }
 
@@ -405,6 +467,7 @@ pub struct MapfDomain {
     /// `goal_dist[a][cell index]`: distance from the cell to agent `a`'s goal.
     goal_dist: Vec<Vec<u32>>,
     free_cells: Time,
+    target_reasoning: bool,
 }
 
 impl MapfDomain {
@@ -420,7 +483,17 @@ impl MapfDomain {
             instance,
             goal_dist,
             free_cells,
+            target_reasoning: true,
         }
+    }
+
+    /// Turns target reasoning on (the default) or off. With it, a conflict with an agent that
+    /// already stays at its goal is a [`MapfConflict::Target`], split into "that agent arrives
+    /// later" and "the other keeps out of the goal from then on" ([`MapfConstraint::AvoidFrom`]);
+    /// without it, it is an ordinary vertex conflict.
+    pub fn with_target_reasoning(mut self, on: bool) -> Self {
+        self.target_reasoning = on;
+        self
     }
 
     /// The instance.
@@ -457,37 +530,72 @@ impl MapfDomain {
         false
     }
 
-    fn conflict_free_step(&self, paths: &[&Path<Cell>], t: Time, out: &mut Vec<MapfConflict>) {
+    /// Appends the conflicts at time `t` (vertex conflicts at `t`, edge conflicts between `t` and
+    /// `t + 1`), using `occupant` (all zero, one entry per cell) as scratch space.
+    fn conflicts_at(
+        &self,
+        paths: &[&Path<Cell>],
+        t: Time,
+        occupant: &mut [u16],
+        out: &mut Vec<MapfConflict>,
+    ) {
+        let grid = &self.instance.grid;
+        let goals = &self.instance.goals;
         let at = |p: &Path<Cell>, t: Time| *p.state_at(t).unwrap_or(&p.states[0]);
-        for (a, pa) in paths.iter().enumerate() {
-            let ca = at(pa, t);
-            for (b, pb) in paths.iter().enumerate().skip(a + 1) {
-                if ca == at(pb, t) {
-                    out.push(MapfConflict::Vertex {
-                        a,
-                        b,
-                        cell: ca,
-                        time: t,
-                    });
-                }
+        for (b, pb) in paths.iter().enumerate() {
+            let cell = at(pb, t);
+            let slot = &mut occupant[grid.index(cell)];
+            if *slot == 0 {
+                *slot = b as u16 + 1;
+                continue;
             }
+            let a = usize::from(*slot - 1);
+            let pa = paths[a];
+            let finished = if t >= pb.end_time() && cell == goals[b] {
+                Some((a, b))
+            } else if t >= pa.end_time() && cell == goals[a] {
+                Some((b, a))
+            } else {
+                None
+            };
+            out.push(match finished {
+                Some((passer, finished)) if self.target_reasoning => MapfConflict::Target {
+                    passer,
+                    finished,
+                    cell,
+                    time: t,
+                },
+                _ => MapfConflict::Vertex {
+                    a,
+                    b,
+                    cell,
+                    time: t,
+                },
+            });
         }
-        for (a, pa) in paths.iter().enumerate() {
-            let (from, to) = (at(pa, t), at(pa, t + 1));
+        // Edge conflicts: `b` moves into the cell `a` occupied at `t` while `a` moves into `b`'s.
+        for (b, pb) in paths.iter().enumerate() {
+            let (from, to) = (at(pb, t), at(pb, t + 1));
             if from == to {
                 continue;
             }
-            for (b, pb) in paths.iter().enumerate().skip(a + 1) {
-                if at(pb, t) == to && at(pb, t + 1) == from {
-                    out.push(MapfConflict::Edge {
-                        a,
-                        b,
-                        from,
-                        to,
-                        time: t,
-                    });
-                }
+            let occ = occupant[grid.index(to)];
+            if occ == 0 {
+                continue;
             }
+            let a = usize::from(occ - 1);
+            if a < b && at(paths[a], t + 1) == from {
+                out.push(MapfConflict::Edge {
+                    a,
+                    b,
+                    from: to,
+                    to: from,
+                    time: t,
+                });
+            }
+        }
+        for p in paths {
+            occupant[grid.index(at(p, t))] = 0;
         }
     }
 }
@@ -527,14 +635,20 @@ fn joint_reachable(inst: &MapfInstance) -> bool {
 }
 
 /// Calls `visit` with every joint successor of `cur` without vertex or swap conflicts.
-fn expand_joint(cur: &[u32], nbrs: &[Vec<u32>], next: &mut Vec<u32>, visit: &mut dyn FnMut(&[u32])) {
+fn expand_joint(
+    cur: &[u32],
+    nbrs: &[Vec<u32>],
+    next: &mut Vec<u32>,
+    visit: &mut dyn FnMut(&[u32]),
+) {
     let i = next.len();
     if i == cur.len() {
         visit(next);
         return;
     }
     for &n in &nbrs[cur[i] as usize] {
-        let clash = (0..i).any(|j| next[j] == n || (n == cur[j] && next[j] == cur[i] && n != cur[i]));
+        let clash =
+            (0..i).any(|j| next[j] == n || (n == cur[j] && next[j] == cur[i] && n != cur[i]));
         if !clash {
             next.push(n);
             expand_joint(cur, nbrs, next, visit);
@@ -547,6 +661,7 @@ impl Domain for MapfDomain {
     type State = Cell;
     type Conflict = MapfConflict;
     type Constraint = MapfConstraint;
+    type ConflictTable = OccupancyTable;
 
     fn num_agents(&self) -> usize {
         self.instance.num_agents()
@@ -570,12 +685,12 @@ impl Domain for MapfDomain {
         constraints: &[MapfConstraint],
     ) -> bool {
         constraints.iter().all(|c| match *c {
-            MapfConstraint::Vertex { cell, time: ct } => !(cell == *to && ct == time + 1),
             MapfConstraint::Edge {
                 from: cf,
                 to: ctt,
                 time: ct,
             } => !(cf == *from && ctt == *to && ct == time),
+            _ => !c.forbids_vertex(*to, time + 1),
         })
     }
 
@@ -593,6 +708,10 @@ impl Domain for MapfDomain {
                 MapfConstraint::Edge { from, to, time: ct } => {
                     !(from == goal && to == goal && ct >= time)
                 }
+                // Staying at the goal forever would violate it sooner or later.
+                MapfConstraint::AvoidFrom { cell, .. } => cell != goal,
+                MapfConstraint::FinishBy { time: t } => time <= t,
+                MapfConstraint::FinishAfter { time: t } => time > t,
             })
     }
 
@@ -605,18 +724,27 @@ impl Domain for MapfDomain {
         self.heuristic(agent, state, time).unwrap_or(0)
     }
 
-    /// After the last constrained time `T` the agent reaches its goal within `free cells - 1`
-    /// steps if at all, so `T + free cells` never cuts an optimal path.
+    /// From the time `T` at which all constraints are settled, the agent reaches its goal within
+    /// `free cells - 1` steps if at all (a shortest path among the cells still allowed), and no
+    /// optimal path is longer than that, so `T + free cells` never cuts an optimal path.
     fn horizon(&self, _agent: AgentId, constraints: &[MapfConstraint]) -> Time {
-        let last = constraints.iter().map(MapfConstraint::last_time).max().unwrap_or(0);
-        last + self.free_cells + 1
+        let settled = constraints
+            .iter()
+            .map(MapfConstraint::settled_time)
+            .max()
+            .unwrap_or(0);
+        settled + self.free_cells
     }
 
-    fn time_independent_after(&self, _agent: AgentId, constraints: &[MapfConstraint]) -> Option<Time> {
+    fn time_independent_after(
+        &self,
+        _agent: AgentId,
+        constraints: &[MapfConstraint],
+    ) -> Option<Time> {
         Some(
             constraints
                 .iter()
-                .map(|c| c.last_time() + 1)
+                .map(MapfConstraint::settled_time)
                 .max()
                 .unwrap_or(0),
         )
@@ -624,8 +752,9 @@ impl Domain for MapfDomain {
 
     fn conflicts(&self, paths: &[&Path<Cell>], out: &mut Vec<MapfConflict>) {
         let end = paths.iter().map(|p| p.end_time()).max().unwrap_or(0);
+        let mut occupant = vec![0u16; self.instance.grid.free.len()];
         for t in 0..=end {
-            self.conflict_free_step(paths, t, out);
+            self.conflicts_at(paths, t, &mut occupant, out);
         }
     }
 
@@ -652,26 +781,64 @@ impl Domain for MapfDomain {
                     },
                 )],
             ],
+            MapfConflict::Target {
+                passer,
+                finished,
+                cell,
+                time,
+            } => vec![
+                vec![(finished, MapfConstraint::FinishAfter { time })],
+                vec![
+                    (passer, MapfConstraint::AvoidFrom { cell, time }),
+                    (finished, MapfConstraint::FinishBy { time }),
+                ],
+            ],
+        }
+    }
+
+    fn conflict_table(&self, agent: AgentId, paths: &[&Path<Cell>]) -> OccupancyTable {
+        let cells = self.instance.grid.free.len();
+        let last = paths
+            .iter()
+            .enumerate()
+            .filter(|&(b, _)| b != agent)
+            .map(|(_, p)| p.end_time())
+            .max()
+            .unwrap_or(0);
+        let mut occupant = vec![0u16; (last as usize + 1) * cells];
+        for (b, p) in paths.iter().enumerate() {
+            if b == agent {
+                continue;
+            }
+            for t in 0..=last {
+                if let Some(&c) = p.state_at(t) {
+                    occupant[t as usize * cells + self.instance.grid.index(c)] = b as u16 + 1;
+                }
+            }
+        }
+        OccupancyTable {
+            cells,
+            last,
+            width: self.instance.grid.width as usize,
+            occupant,
         }
     }
 
     fn transition_conflicts(
         &self,
-        agent: AgentId,
+        table: &OccupancyTable,
         from: &Cell,
         to: &Cell,
         time: Time,
-        paths: &[&Path<Cell>],
     ) -> u32 {
-        let mut n = 0;
-        for (b, p) in paths.iter().enumerate() {
-            if b == agent {
-                continue;
-            }
-            let (Some(&bt), Some(&bt1)) = (p.state_at(time), p.state_at(time + 1)) else {
-                continue;
-            };
-            if bt1 == *to || (from != to && bt == *to && bt1 == *from) {
+        if table.occupant.is_empty() {
+            return 0;
+        }
+        let at = |c: &Cell, t: Time| table.at(c, t);
+        let mut n = u32::from(at(to, time + 1) != 0);
+        if from != to {
+            let b = at(to, time);
+            if b != 0 && at(from, time + 1) == b {
                 n += 1;
             }
         }

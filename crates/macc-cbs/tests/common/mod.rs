@@ -2,8 +2,8 @@
 //! validator and a joint-state optimal oracle.
 #![allow(dead_code)]
 
-use std::collections::{BinaryHeap, HashMap};
 use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
 use std::path::PathBuf;
 
 use macc_cbs::mapf::{Cell, Grid, MapfInstance};
@@ -32,11 +32,21 @@ pub fn validate(inst: &MapfInstance, paths: &[Vec<Cell>]) -> u64 {
         assert_eq!(*p.last().unwrap(), inst.goals()[a], "agent {a} goal");
         for w in p.windows(2) {
             assert!(grid.is_free(w[1]));
-            assert!(w[0].x.abs_diff(w[1].x) + w[0].y.abs_diff(w[1].y) <= 1, "agent {a} jumps");
+            assert!(
+                w[0].x.abs_diff(w[1].x) + w[0].y.abs_diff(w[1].y) <= 1,
+                "agent {a} jumps"
+            );
         }
         // The cost is the last arrival: the path must not end with a redundant wait at the goal.
-        let last_arrival = p.iter().rposition(|&c| c != inst.goals()[a]).map_or(0, |i| i + 1);
-        assert_eq!(last_arrival, p.len() - 1, "agent {a} path has trailing waits");
+        let last_arrival = p
+            .iter()
+            .rposition(|&c| c != inst.goals()[a])
+            .map_or(0, |i| i + 1);
+        assert_eq!(
+            last_arrival,
+            p.len() - 1,
+            "agent {a} path has trailing waits"
+        );
         soc += last_arrival as u64;
     }
     for t in 0..end {
@@ -44,7 +54,9 @@ pub fn validate(inst: &MapfInstance, paths: &[Vec<Cell>]) -> u64 {
             for b in a + 1..paths.len() {
                 assert_ne!(at(a, t), at(b, t), "vertex conflict of {a} and {b} at {t}");
                 if t + 1 < end {
-                    let swap = at(a, t) == at(b, t + 1) && at(a, t + 1) == at(b, t) && at(a, t) != at(a, t + 1);
+                    let swap = at(a, t) == at(b, t + 1)
+                        && at(a, t + 1) == at(b, t)
+                        && at(a, t) != at(a, t + 1);
                     assert!(!swap, "swap of {a} and {b} at {t}");
                 }
             }
@@ -75,22 +87,29 @@ pub fn oracle_soc(inst: &MapfInstance) -> Option<u64> {
     let mut dist: HashMap<S, u64> = HashMap::new();
     let mut heap = BinaryHeap::new();
     // Agents already at their goal may finish at time 0.
-    let push_finishing = |pos: Vec<Cell>, mask: u32, d: u64, dist: &mut HashMap<S, u64>, heap: &mut BinaryHeap<Reverse<(u64, Vec<Cell>, u32)>>| {
-        let can: Vec<usize> = (0..k).filter(|&a| mask & (1 << a) == 0 && pos[a] == goals[a]).collect();
-        for sub in 0..(1u32 << can.len()) {
-            let mut m = mask;
-            for (i, &a) in can.iter().enumerate() {
-                if sub & (1 << i) != 0 {
-                    m |= 1 << a;
+    let push_finishing =
+        |pos: Vec<Cell>,
+         mask: u32,
+         d: u64,
+         dist: &mut HashMap<S, u64>,
+         heap: &mut BinaryHeap<Reverse<(u64, Vec<Cell>, u32)>>| {
+            let can: Vec<usize> = (0..k)
+                .filter(|&a| mask & (1 << a) == 0 && pos[a] == goals[a])
+                .collect();
+            for sub in 0..(1u32 << can.len()) {
+                let mut m = mask;
+                for (i, &a) in can.iter().enumerate() {
+                    if sub & (1 << i) != 0 {
+                        m |= 1 << a;
+                    }
+                }
+                let key = (pos.clone(), m);
+                if dist.get(&key).is_none_or(|&old| d < old) {
+                    dist.insert(key, d);
+                    heap.push(Reverse((d, pos.clone(), m)));
                 }
             }
-            let key = (pos.clone(), m);
-            if dist.get(&key).is_none_or(|&old| d < old) {
-                dist.insert(key, d);
-                heap.push(Reverse((d, pos.clone(), m)));
-            }
-        }
-    };
+        };
     push_finishing(starts, 0, 0, &mut dist, &mut heap);
     let all = (1u32 << k) - 1;
     while let Some(Reverse((d, pos, mask))) = heap.pop() {
@@ -103,14 +122,21 @@ pub fn oracle_soc(inst: &MapfInstance) -> Option<u64> {
         let step_cost = (0..k).filter(|&a| mask & (1 << a) == 0).count() as u64;
         // Enumerate joint moves.
         let options: Vec<Vec<Cell>> = (0..k)
-            .map(|a| if mask & (1 << a) != 0 { vec![pos[a]] } else { moves(pos[a]) })
+            .map(|a| {
+                if mask & (1 << a) != 0 {
+                    vec![pos[a]]
+                } else {
+                    moves(pos[a])
+                }
+            })
             .collect();
         let mut idx = vec![0usize; k];
         loop {
             let next: Vec<Cell> = (0..k).map(|a| options[a][idx[a]]).collect();
             let ok = (0..k).all(|a| {
                 (a + 1..k).all(|b| {
-                    next[a] != next[b] && !(next[a] == pos[b] && next[b] == pos[a] && pos[a] != next[a])
+                    next[a] != next[b]
+                        && !(next[a] == pos[b] && next[b] == pos[a] && pos[a] != next[a])
                 })
             });
             if ok {

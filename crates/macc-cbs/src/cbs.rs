@@ -260,6 +260,9 @@ impl<D: Domain> Search<'_, D> {
                         let parent = &mut self.nodes[id];
                         parent.paths = child.paths;
                         parent.conflicts = child.conflicts;
+                        // Equal keys; under the sum of costs the makespan may still differ.
+                        parent.sum_of_costs = child.sum_of_costs;
+                        parent.makespan = child.makespan;
                         continue 'node;
                     }
                     children.push(child);

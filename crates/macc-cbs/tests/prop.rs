@@ -2,11 +2,11 @@
 
 mod common;
 
-use common::{oracle_soc, validate};
+use common::{oracle_makespan, oracle_soc, validate};
 use std::cell::Cell as Counter;
 
 use macc_cbs::mapf::{Cell, Grid, MapfDomain, MapfInstance, MapfStatus, solve_mapf};
-use macc_cbs::{CbsConfig, Limits, Outcome, cbs};
+use macc_cbs::{CbsConfig, Limits, Objective, Outcome, cbs};
 use proptest::prelude::*;
 use proptest::test_runner::{RngSeed, TestRunner};
 
@@ -87,6 +87,22 @@ fn cbs_matches_joint_oracle() {
             None => {
                 prop_assert_eq!(report.status, MapfStatus::Infeasible);
                 infeasible.set(infeasible.get() + 1);
+            }
+        }
+        // The makespan objective finds the optimal makespan (joint breadth-first search) and,
+        // for it, a sum of costs no better than the unconstrained optimum.
+        let by_time = CbsConfig {
+            objective: Objective::MakespanThenSumOfCosts,
+            ..config
+        };
+        let r = solve_mapf(&inst, &by_time);
+        if r.status != MapfStatus::LimitReached {
+            prop_assert_eq!(r.status, report.status);
+            prop_assert_eq!(r.makespan, oracle_makespan(&inst));
+            if let (Some(soc), Some(ms)) = (r.sum_of_costs, report.makespan) {
+                prop_assert_eq!(validate(&inst, &r.paths), soc);
+                prop_assert!(soc >= report.sum_of_costs.unwrap_or(0));
+                prop_assert!(r.makespan <= Some(ms));
             }
         }
         // The plain engine (no bypass, no prioritisation, no target reasoning) agrees whenever

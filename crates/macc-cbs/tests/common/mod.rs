@@ -163,3 +163,55 @@ pub fn oracle_soc(inst: &MapfInstance) -> Option<u64> {
 pub fn grid(rows: &[&str]) -> Grid {
     Grid::from_rows(rows)
 }
+
+/// The optimal makespan: breadth-first search over joint configurations (every agent waits or
+/// moves each step, no vertex or swap conflicts) from the starts to the goals.
+pub fn oracle_makespan(inst: &MapfInstance) -> Option<u64> {
+    let grid = inst.grid();
+    let k = inst.num_agents();
+    let moves = |c: Cell| -> Vec<Cell> {
+        let mut v = vec![c];
+        v.extend(grid.neighbours(c));
+        v
+    };
+    let start: Vec<Cell> = inst.starts().to_vec();
+    let goal: Vec<Cell> = inst.goals().to_vec();
+    let mut dist: HashMap<Vec<Cell>, u64> = HashMap::new();
+    let mut queue = std::collections::VecDeque::new();
+    dist.insert(start.clone(), 0);
+    queue.push_back(start);
+    while let Some(pos) = queue.pop_front() {
+        let d = dist[&pos];
+        if pos == goal {
+            return Some(d);
+        }
+        let options: Vec<Vec<Cell>> = pos.iter().map(|&c| moves(c)).collect();
+        let mut idx = vec![0usize; k];
+        loop {
+            let next: Vec<Cell> = (0..k).map(|a| options[a][idx[a]]).collect();
+            let ok = (0..k).all(|a| {
+                (a + 1..k).all(|b| {
+                    next[a] != next[b]
+                        && !(next[a] == pos[b] && next[b] == pos[a] && pos[a] != next[a])
+                })
+            });
+            if ok && !dist.contains_key(&next) {
+                dist.insert(next.clone(), d + 1);
+                queue.push_back(next);
+            }
+            let mut i = 0;
+            while i < k {
+                idx[i] += 1;
+                if idx[i] < options[i].len() {
+                    break;
+                }
+                idx[i] = 0;
+                i += 1;
+            }
+            if i == k {
+                break;
+            }
+        }
+    }
+    None
+}

@@ -3,11 +3,12 @@
 //! `cargo run -p macc-cbs --release --example mapf -- MAP SCEN --agents K [--json]
 //!  [--makespan] [--max-nodes N] [--time-limit SECONDS]`
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use macc_cbs::mapf::{MapfStatus, solve_mapf_files};
+use macc_cbs::mapf::{MapfReport, MapfStatus, solve_mapf_files};
 use macc_cbs::{Limits, Objective};
 
 const USAGE: &str =
@@ -63,17 +64,14 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    let ([map, scen], Some(agents)) = (
-        <[PathBuf; 2]>::try_from(files).unwrap_or_else(|_| [PathBuf::new(), PathBuf::new()]),
-        agents,
-    ) else {
-        eprintln!("error: need MAP, SCEN and --agents\n{USAGE}");
-        return ExitCode::from(2);
-    };
-    if map.as_os_str().is_empty() {
+    let Ok([map, scen]) = <[PathBuf; 2]>::try_from(files) else {
         eprintln!("error: need exactly two files, MAP and SCEN\n{USAGE}");
         return ExitCode::from(2);
-    }
+    };
+    let Some(agents) = agents else {
+        eprintln!("error: need --agents K\n{USAGE}");
+        return ExitCode::from(2);
+    };
     let report = match solve_mapf_files(&map, &scen, agents, limits, objective) {
         Ok(r) => r,
         Err(e) => {
@@ -81,36 +79,38 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    // Write errors (a closed pipe, say) end the program quietly instead of panicking.
+    let _ = print_report(&report, json);
+    ExitCode::SUCCESS
+}
+
+fn print_report(report: &MapfReport, json: bool) -> std::io::Result<()> {
+    let mut out = std::io::stdout().lock();
     if json {
-        match serde_json::to_string_pretty(&report) {
-            Ok(s) => println!("{s}"),
-            Err(e) => {
-                eprintln!("error: {e}");
-                return ExitCode::FAILURE;
-            }
-        }
-    } else {
-        println!("status: {:?}", report.status);
-        if let Some(l) = report.limit {
-            println!("limit: {l:?}");
-        }
-        if let (Some(soc), Some(ms)) = (report.sum_of_costs, report.makespan) {
-            println!("sum of costs: {soc}\nmakespan: {ms}");
-        }
-        println!(
-            "high-level nodes: {} generated, {} expanded\nlow-level: {} calls, {} expansions\ntime: {:.3} ms",
-            report.high_level_generated,
-            report.high_level_expanded,
-            report.low_level_calls,
-            report.low_level_expansions,
-            report.time_ms
-        );
-        if report.status == MapfStatus::Solved {
-            for (a, p) in report.paths.iter().enumerate() {
-                let cells: Vec<String> = p.iter().map(|c| format!("({},{})", c.x, c.y)).collect();
-                println!("agent {a}: {}", cells.join(" "));
-            }
+        let text = serde_json::to_string_pretty(report).map_err(std::io::Error::other)?;
+        return writeln!(out, "{text}");
+    }
+    writeln!(out, "status: {:?}", report.status)?;
+    if let Some(l) = report.limit {
+        writeln!(out, "limit: {l:?}")?;
+    }
+    if let (Some(soc), Some(ms)) = (report.sum_of_costs, report.makespan) {
+        writeln!(out, "sum of costs: {soc}\nmakespan: {ms}")?;
+    }
+    writeln!(
+        out,
+        "high-level nodes: {} generated, {} expanded\nlow-level: {} calls, {} expansions\ntime: {:.3} ms",
+        report.high_level_generated,
+        report.high_level_expanded,
+        report.low_level_calls,
+        report.low_level_expansions,
+        report.time_ms
+    )?;
+    if report.status == MapfStatus::Solved {
+        for (a, p) in report.paths.iter().enumerate() {
+            let cells: Vec<String> = p.iter().map(|c| format!("({},{})", c.x, c.y)).collect();
+            writeln!(out, "agent {a}: {}", cells.join(" "))?;
         }
     }
-    ExitCode::SUCCESS
+    Ok(())
 }

@@ -155,10 +155,10 @@ impl Domain for Line {
                     else {
                         continue;
                     };
-                    if let (S::Cell { x, .. }, S::Cell { x: y, .. }) = (sa, sb) {
-                        if x == y {
-                            out.push(Conflict::Vertex { a, b, x, time: t });
-                        }
+                    if let (S::Cell { x, .. }, S::Cell { x: y, .. }) = (sa, sb)
+                        && x == y
+                    {
+                        out.push(Conflict::Vertex { a, b, x, time: t });
                     }
                     let (Some(&na), Some(&nb)) =
                         (paths[a].state_at(t + 1), paths[b].state_at(t + 1))

@@ -88,13 +88,20 @@ const NO_PARENT: u32 = u32::MAX;
 /// list is ordered by f (under the makespan objective: `(max(t + h_t, makespan_lb), g + h)`),
 /// then by fewer conflicts with `query.others`, then by smaller h, then by insertion order, so the
 /// result is deterministic. Nodes later than [`Domain::horizon`] are never generated, so the
-/// search terminates whenever the domain has finitely many successors per node.
+/// search terminates whenever the domain has finitely many successors per node. An `agent` out of
+/// range (`>= domain.num_agents()`) gets [`LowLevelOutcome::NoPath`] without calling the domain.
 pub fn plan_agent<D: Domain>(
     domain: &D,
     agent: AgentId,
     constraints: &[D::Constraint],
     query: &LowLevelQuery<'_, D::State>,
 ) -> LowLevelResult<D::State> {
+    if agent >= domain.num_agents() {
+        return LowLevelResult {
+            outcome: LowLevelOutcome::NoPath,
+            expansions: 0,
+        };
+    }
     let time_first = query.objective == Objective::MakespanThenSumOfCosts;
     let horizon = domain.horizon(agent, constraints);
     let collapse = if time_first {

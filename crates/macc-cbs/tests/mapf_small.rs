@@ -267,3 +267,14 @@ fn loader_errors_name_file_and_line() {
     let err = load_instance(&m.with_extension("missing"), &s, 1).unwrap_err();
     assert!(matches!(err, MapfError::Io { .. }), "{err}");
 }
+
+#[test]
+fn out_of_range_agent_gets_no_path_not_a_panic() {
+    use macc_cbs::{LowLevelOutcome, LowLevelQuery, plan_agent};
+    let inst = MapfInstance::new(grid(&["..."]), &[(c(0, 0), c(2, 0))]).unwrap();
+    let d = MapfDomain::new(inst);
+    let r = plan_agent(&d, 5, &[], &LowLevelQuery::new(Objective::SumOfCosts));
+    assert_eq!(r.outcome, LowLevelOutcome::NoPath);
+    let r = plan_agent(&d, 0, &[], &LowLevelQuery::new(Objective::SumOfCosts));
+    assert!(matches!(r.outcome, LowLevelOutcome::Found(p) if p.cost == 2));
+}

@@ -40,21 +40,10 @@ fn k10_costs_200() {
     check(10, 200);
 }
 
-/// Every k of the README table; slow in debug builds, so run it with
-/// `cargo test -p macc-cbs --release -- --ignored`.
+/// The larger k of the README table (about half a second in the test profile).
 #[test]
-#[ignore = "runs k up to 30; use --release -- --ignored"]
-fn every_k_of_the_table() {
-    for (k, want) in [
-        (1, 36),
-        (2, 52),
-        (5, 132),
-        (10, 200),
-        (15, 328),
-        (20, 413),
-        (25, 528),
-        (30, 637),
-    ] {
+fn k15_to_k30_give_the_table() {
+    for (k, want) in [(15, 328), (20, 413), (25, 528), (30, 637)] {
         check(k, want);
     }
 }

@@ -269,7 +269,7 @@ pub fn load_instance(map: &Path, scen: &Path, agents: usize) -> Result<MapfInsta
             super::InstanceError::OutOfGrid { agent, .. }
             | super::InstanceError::OnObstacle { agent, .. } => *agent,
             super::InstanceError::SharedStart { second, .. } => *second,
-            super::InstanceError::GridSize { .. } => 0,
+            super::InstanceError::GridSize { .. } | super::InstanceError::TooManyAgents { .. } => 0,
         };
         MapfError::BadAgent {
             path: scen.to_path_buf(),

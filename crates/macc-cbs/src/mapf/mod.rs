@@ -100,6 +100,12 @@ pub enum InstanceError {
         /// The cell.
         cell: Cell,
     },
+    /// More agents than the solver's tables hold.
+    #[error("{agents} agents; at most {MAX_AGENTS} are supported")]
+    TooManyAgents {
+        /// The number of agents given.
+        agents: usize,
+    },
     /// Two agents start in the same cell.
     #[error("agents {first} and {second} both start at {cell}")]
     SharedStart {
@@ -111,6 +117,9 @@ pub enum InstanceError {
         cell: Cell,
     },
 }
+
+/// The largest number of agents of an instance.
+pub const MAX_AGENTS: usize = u16::MAX as usize - 1;
 
 /// Start or goal of an agent.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -282,6 +291,11 @@ impl MapfInstance {
     /// An instance; `agents[a]` is `(start, goal)` of agent `a`. Fails if a start or goal is
     /// outside the grid or blocked, or two agents share a start.
     pub fn new(grid: Grid, agents: &[(Cell, Cell)]) -> Result<Self, InstanceError> {
+        if agents.len() > MAX_AGENTS {
+            return Err(InstanceError::TooManyAgents {
+                agents: agents.len(),
+            });
+        }
         for (agent, &(start, goal)) in agents.iter().enumerate() {
             for (endpoint, cell) in [(Endpoint::Start, start), (Endpoint::Goal, goal)] {
                 if !grid.contains(cell) {

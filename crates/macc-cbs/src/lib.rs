@@ -5,10 +5,12 @@
 //! A [`Domain`]: the agents' start states and start times, their time-dependent successors with
 //! costs, an admissible heuristic, a goal test over `(state, time)` and the agent's constraints, a
 //! horizon bounding the time of any path, the conflicts of a joint plan, and the constraints of
-//! each branch of a conflict. Conflicts and constraints are the domain's associated types, so a
-//! domain may use point, edge, interval or any other kind: the engine only collects each agent's
-//! constraints along the constraint tree and hands them back to
-//! [`Domain::transition_allowed`] and [`Domain::is_goal`]. And a [`CbsConfig`]: the
+//! each branch of a conflict, and optionally a conflict avoidance table for low-level
+//! tie-breaking ([`Domain::conflict_table`], [`Domain::transition_conflicts`]). Conflicts and
+//! constraints are the domain's associated types, so a domain may use point, edge, interval,
+//! positive or any other kind: the engine only collects each agent's constraints along the
+//! constraint tree and hands them back to [`Domain::transition_allowed`] and
+//! [`Domain::is_goal`]. And a [`CbsConfig`]: the
 //! [`Objective`] (sum of costs, or makespan then sum of costs), [`Limits`] (high-level nodes,
 //! wall-clock time, expansions of one low-level search), and the bypass and conflict
 //! prioritisation switches.
@@ -45,7 +47,14 @@
 //! makespan grows, the other agents are replanned against the new bound so each node's cost is the
 //! best for its constraints.
 //!
-//! See the crate README for a complete small domain.
+//! # The MAPF domain
+//!
+//! [`mapf`] implements classic MAPF on 4-connected grids (vertex and swap conflicts, agents stay
+//! at their goals, cost = last arrival time) with target reasoning, a MovingAI `.map`/`.scen`
+//! loader and the entry point [`mapf::solve_mapf_files`] returning a serialisable
+//! [`mapf::MapfReport`].
+//!
+//! See the crate README for a complete small domain of one's own.
 
 mod cbs;
 mod domain;

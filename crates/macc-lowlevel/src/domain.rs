@@ -1,0 +1,925 @@
+//! The construction domain for the CBS engine: one agent per task of a round.
+//!
+//! An agent's state is where its robot is (the depot, or a pose) and whether its block action is
+//! done; what it carries follows from the phase (the action's block before a place, nothing
+//! before a pick-up, and the reverse after). Transitions are RULES.md §3 primitive actions, each
+//! of one step; waiting is only possible at the depot and costs 0.
+//!
+//! What a transition is checked against:
+//! - the committed timeline `W^c_t` (earlier rounds' blocks at their steps), with the other
+//!   round agents' block actions as *pending* (paper Defs. 16–20): a cell is *surely filled* if
+//!   filled in `W^c_t` and no other round agent will empty it, *possibly filled* if filled or some
+//!   other agent will fill it. An end state needs no surely filled cell and, above the floor, a
+//!   possibly filled cell below it, in both `W_t` and `W_{t+1}`; a turn needs its square free of
+//!   surely filled cells in both; the agent's own change shows in the worlds after its action.
+//! - the committed robots (Cell-Set constraints, Def. 15): the swept cells of a step must avoid
+//!   every cell a committed robot sweeps in the same step.
+//! - the committed paths' future: a block action of step `t` may not change a cell that a
+//!   committed robot uses at any step `≥ t` (that would invalidate the committed path).
+//! - the ADG: the block action happens at a step `≥` every parent's step + 1.
+//!
+//! Wrong guesses about the pending actions' timing show up as world conflicts in the joint plan
+//! (Robot-World, Action-World, Edge-World, Defs. 21–23), which come before robot-robot vertex and
+//! edge conflicts.
+
+use crate::timeline::Committed;
+use macc_cbs::{AgentId, Cost, Domain, Path, Time};
+use macc_world::{
+    Action, Block, BlockAction, Carry, Cell, Dims, Occupancy, Pose, Rotation, robot_cells,
+    turn_square,
+};
+use std::collections::BinaryHeap;
+
+/// An agent state: bit 0 = action done; the rest = pose index + 1, or 0 at the depot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub(crate) struct St(u32);
+
+impl St {
+    pub(crate) const fn depot(done: bool) -> Self {
+        St(done as u32)
+    }
+    fn at(dims: Dims, pose: Pose, done: bool) -> Self {
+        let i = pose.index(dims).expect("in-world pose") as u32;
+        St(((i + 1) << 1) | done as u32)
+    }
+    pub(crate) fn done(self) -> bool {
+        self.0 & 1 == 1
+    }
+    fn pose_index(self) -> Option<usize> {
+        let p = self.0 >> 1;
+        (p != 0).then(|| (p - 1) as usize)
+    }
+    pub(crate) fn pose(self, dims: Dims) -> Option<Pose> {
+        self.pose_index().map(|i| Pose::from_index(dims, i))
+    }
+}
+
+/// A constraint on one agent (the domain's own type; the engine only collects them).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) enum Constraint {
+    /// Not in `state` at `time`.
+    Vertex { state: St, time: Time },
+    /// Not the transition `from → to` in step `time`.
+    Edge { from: St, to: St, time: Time },
+    /// Not in `state` at any time in `lo..=hi`.
+    StateBan { state: St, lo: Time, hi: Time },
+    /// No turn from `state` in any step in `lo..=hi`.
+    TurnBan { state: St, lo: Time, hi: Time },
+    /// The block action not in any step in `lo..=hi`.
+    ActionBan { lo: Time, hi: Time },
+}
+
+impl Constraint {
+    fn latest_time(&self) -> Time {
+        match *self {
+            Constraint::Vertex { time, .. } | Constraint::Edge { time, .. } => time,
+            Constraint::StateBan { lo, hi, .. }
+            | Constraint::TurnBan { lo, hi, .. }
+            | Constraint::ActionBan { lo, hi } => {
+                if hi == Time::MAX {
+                    lo
+                } else {
+                    hi
+                }
+            }
+        }
+    }
+}
+
+/// What a world conflict is about, on the victim's side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Item {
+    /// Its state at a time.
+    State(St),
+    /// Its turn from a state in a step.
+    Turn(St),
+    /// Its block action in a step.
+    Action,
+}
+
+/// The kinds of conflict, in the order they are resolved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) enum Kind {
+    ActionWorld,
+    RobotWorld,
+    EdgeWorld,
+    Vertex,
+    Edge,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) enum Conflict {
+    /// Agent `victim`'s `item` at `time` is invalid because of agent `culprit`'s block action:
+    /// done too early (its change already shows in the world `last`) or too late (it does not
+    /// show yet in the world `first`). `first..=last` are the worlds the item is checked in.
+    World {
+        kind: Kind,
+        victim: AgentId,
+        culprit: AgentId,
+        item: Item,
+        time: Time,
+        first: Time,
+        last: Time,
+        early: bool,
+    },
+    /// Two robots' occupied cells meet at `time`.
+    Vertex {
+        a: AgentId,
+        sa: St,
+        b: AgentId,
+        sb: St,
+        time: Time,
+    },
+    /// Two robots' swept cells meet in step `time`.
+    Edge {
+        a: AgentId,
+        fa: St,
+        ta: St,
+        b: AgentId,
+        fb: St,
+        tb: St,
+        time: Time,
+    },
+}
+
+impl Conflict {
+    fn key(&self) -> (Kind, Time) {
+        match *self {
+            Conflict::World { kind, time, .. } => (kind, time),
+            Conflict::Vertex { time, .. } => (Kind::Vertex, time),
+            Conflict::Edge { time, .. } => (Kind::Edge, time),
+        }
+    }
+}
+
+/// The maybe-view of a world for one agent: surely and possibly filled cells.
+#[derive(Clone, Debug)]
+struct View {
+    sure: Occupancy,
+    poss: Occupancy,
+}
+
+impl View {
+    fn legal(&self, pose: Pose, carry: Carry) -> bool {
+        let c = pose.cell;
+        if !self.sure.dims().contains(c) {
+            return false;
+        }
+        if c.z > 0 && !self.poss.is_filled(c.below()) {
+            return false;
+        }
+        robot_cells(pose, carry).all(|x| !self.sure.is_filled(x))
+    }
+    fn turn_clear(&self, pose: Pose, carry: Carry) -> bool {
+        turn_square(pose, carry).all(|x| !self.sure.is_filled(x))
+    }
+    fn supported(&self, b: &Block) -> bool {
+        macc_world::is_supported(&self.poss, b)
+    }
+    /// Maybe-feasible block action (Def. 18) in this view.
+    fn feasible(&self, action: &BlockAction, present: bool) -> bool {
+        let b = action.block();
+        let dims = self.sure.dims();
+        let above_clear = b.cells().all(|c| !self.sure.is_filled(c.above()));
+        match action {
+            BlockAction::Add(_) => {
+                above_clear
+                    && self.supported(&b)
+                    && b.cells().all(|c| dims.contains(c) && !self.sure.is_filled(c))
+            }
+            BlockAction::Remove(_) => above_clear && present,
+        }
+    }
+}
+
+/// One task of a round, as an agent.
+#[derive(Clone, Debug)]
+pub(crate) struct Agent {
+    pub(crate) action: BlockAction,
+    pub(crate) start: Time,
+    /// The block action may happen in no step before this one (ADG parents).
+    pub(crate) earliest: Time,
+    /// Length of the task's ADG trip (a feasible duration in the sequential world).
+    pub(crate) trip_len: Time,
+    carry: [Carry; 2],
+    access: [Pose; 2],
+    /// `views[epoch][done]`.
+    views: Vec<[View; 2]>,
+    /// Relaxed cost-to-go per pose index, before and after the action (`u32::MAX`: none).
+    h: [Vec<u32>; 2],
+    h_depot: u32,
+    min_back: u32,
+}
+
+/// The task of one agent as the caller gives it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TaskSpec {
+    pub(crate) action: BlockAction,
+    pub(crate) start: Time,
+    pub(crate) earliest: Time,
+    pub(crate) trip_len: Time,
+}
+
+/// The agents of one round against the committed timeline.
+#[derive(Debug)]
+pub(crate) struct RoundDomain<'a> {
+    dims: Dims,
+    committed: &'a Committed,
+    pub(crate) agents: Vec<Agent>,
+    /// Per cell index: the round agent whose action changes it, and whether it adds.
+    owner: Vec<Option<(AgentId, bool)>>,
+    boundary: Vec<Pose>,
+    slack: Time,
+}
+
+const INF: u32 = u32::MAX;
+
+impl<'a> RoundDomain<'a> {
+    pub(crate) fn new(committed: &'a Committed, tasks: &[TaskSpec]) -> Self {
+        let dims = committed.dims();
+        let mut owner = vec![None; dims.cell_count()];
+        for (a, t) in tasks.iter().enumerate() {
+            for c in t.action.block().cells() {
+                if let Some(i) = dims.index(c) {
+                    owner[i] = Some((a, matches!(t.action, BlockAction::Add(_))));
+                }
+            }
+        }
+        let boundary: Vec<Pose> = dims
+            .boundary_cells()
+            .flat_map(|c| Rotation::BOTH.map(|r| Pose::new(c, r)))
+            .collect();
+        let round_start = tasks.iter().map(|t| t.start).min().unwrap_or(0);
+        let first_epoch = committed.epoch_index(round_start);
+        // Relaxed world for the heuristics: cells filled at every time from the round start on
+        // and emptied by nobody, and cells filled at some time or by some pending action.
+        let epochs = &committed.epochs()[first_epoch..];
+        let mut always = epochs[0].1.occupancy().clone();
+        let mut ever = epochs[0].1.occupancy().clone();
+        for (_, w) in &epochs[1..] {
+            for i in 0..dims.cell_count() {
+                let c = dims.cell(i);
+                let f = w.occupancy().is_filled(c);
+                if !f {
+                    always.set(c, false);
+                } else {
+                    ever.set(c, true);
+                }
+            }
+        }
+        for t in tasks {
+            let b = t.action.block();
+            match t.action {
+                BlockAction::Add(_) => ever.set_block(&b, true),
+                BlockAction::Remove(_) => always.set_block(&b, false),
+            }
+        }
+        let relaxed = View {
+            sure: always,
+            poss: ever,
+        };
+        let mut depot_dist: Vec<(Carry, Vec<u32>)> = Vec::new();
+        let mut agents = Vec::with_capacity(tasks.len());
+        for (a, t) in tasks.iter().enumerate() {
+            let carry = [t.action.carry_before(), t.action.carry_after()];
+            for c in carry {
+                if !depot_dist.iter().any(|(k, _)| *k == c) {
+                    depot_dist.push((c, relaxed_bfs(dims, &relaxed, c, &boundary)));
+                }
+            }
+            let dist = |c: Carry| &depot_dist.iter().find(|(k, _)| *k == c).expect("computed").1;
+            let back = dist(carry[1]).clone();
+            let access = t.action.block().access_locations();
+            let sources: Vec<(usize, u32)> = access
+                .iter()
+                .filter_map(|p| {
+                    let i = p.index(dims)?;
+                    (back[i] != INF && relaxed.legal(*p, carry[0])).then(|| (i, back[i] + 1))
+                })
+                .collect();
+            let min_back = sources.iter().map(|&(_, d)| d - 1).min().unwrap_or(INF);
+            let h0 = relaxed_dijkstra(dims, &relaxed, carry[0], &sources);
+            let h_depot = boundary
+                .iter()
+                .filter(|p| relaxed.legal(**p, carry[0]))
+                .filter_map(|p| {
+                    let d = h0[p.index(dims)?];
+                    (d != INF).then_some(d + 1)
+                })
+                .min()
+                .unwrap_or(INF);
+            let views = committed
+                .epochs()
+                .iter()
+                .map(|(_, w)| {
+                    [false, true].map(|done| agent_view(w.occupancy(), tasks, a, done, &owner))
+                })
+                .collect();
+            agents.push(Agent {
+                action: t.action,
+                start: t.start,
+                earliest: t.earliest,
+                trip_len: t.trip_len,
+                carry,
+                access,
+                views,
+                h: [h0, back],
+                h_depot,
+                min_back,
+            });
+        }
+        let slack = tasks.iter().map(|t| t.trip_len).sum::<Time>() + 16;
+        RoundDomain {
+            dims,
+            committed,
+            agents,
+            owner,
+            boundary,
+            slack,
+        }
+    }
+
+    /// Whether the swept cells avoid the committed robots' cells of step `t`.
+    fn free(&self, t: Time, cells: impl IntoIterator<Item = Cell>) -> bool {
+        match self.committed.reserved_at(t) {
+            None => true,
+            Some(r) => cells.into_iter().all(|c| !r.is_filled(c)),
+        }
+    }
+
+    /// Converts a path of agent `a` to primitive actions, from its start time.
+    pub(crate) fn actions(&self, a: AgentId, path: &Path<St>) -> Vec<Action> {
+        let ag = &self.agents[a];
+        path.states
+            .windows(2)
+            .map(|w| self.action_between(ag, w[0], w[1]))
+            .collect()
+    }
+
+    fn action_between(&self, ag: &Agent, from: St, to: St) -> Action {
+        let carry = ag.carry[from.done() as usize];
+        match (from.pose(self.dims), to.pose(self.dims)) {
+            (None, None) => Action::Wait,
+            (None, Some(p)) => Action::Enter {
+                at: p.cell,
+                rotation: p.rotation,
+                carry,
+            },
+            (Some(_), None) => Action::Exit,
+            (Some(p), Some(q)) => {
+                if from.done() != to.done() {
+                    ag.action.primitive()
+                } else if p.cell == q.cell {
+                    Action::Turn
+                } else {
+                    Action::Move { to: q.cell }
+                }
+            }
+        }
+    }
+
+    /// Whether the committed world holds exactly `b` at `x` (for a pick-up).
+    fn present(&self, x: Time, b: &Block) -> bool {
+        self.committed.world_at(x).contains(b)
+    }
+
+    /// Whether cell `c` is filled in the actual world `W_x` of the joint plan, given each round
+    /// agent's action step.
+    fn actual_filled(&self, c: Cell, x: Time, steps: &[Option<Time>]) -> bool {
+        if let Some(i) = self.dims.index(c)
+            && let Some((j, add)) = self.owner[i]
+            && steps[j].is_some_and(|tj| tj < x)
+        {
+            return add;
+        }
+        self.committed.world_at(x).occupancy().is_filled(c)
+    }
+
+    /// The first requirement of agent `i` on cell `c` (`filled` = it must be filled) in worlds
+    /// `first..=last` that another round agent's action breaks: `(culprit, early)`.
+    fn culprit(
+        &self,
+        i: AgentId,
+        c: Cell,
+        filled: bool,
+        first: Time,
+        last: Time,
+        steps: &[Option<Time>],
+    ) -> Option<(AgentId, bool)> {
+        let ci = self.dims.index(c)?;
+        let (j, add) = self.owner[ci]?;
+        if j == i {
+            return None;
+        }
+        for x in [first, last] {
+            if self.actual_filled(c, x, steps) != filled {
+                // Filled when it must be empty: an ADD already done is early, a REMOVE not done
+                // yet is late; empty when it must be filled: the reverse.
+                return Some((j, add != filled));
+            }
+        }
+        None
+    }
+}
+
+/// The view of agent `a` (phase `done`) of one committed world.
+fn agent_view(
+    occ: &Occupancy,
+    tasks: &[TaskSpec],
+    a: usize,
+    done: bool,
+    _owner: &[Option<(AgentId, bool)>],
+) -> View {
+    let mut sure = occ.clone();
+    let mut poss = occ.clone();
+    for (j, t) in tasks.iter().enumerate() {
+        let b = t.action.block();
+        if j == a {
+            if done {
+                t.action.apply_to(&mut sure);
+                t.action.apply_to(&mut poss);
+            }
+            continue;
+        }
+        match t.action {
+            BlockAction::Add(_) => poss.set_block(&b, true),
+            BlockAction::Remove(_) => sure.set_block(&b, false),
+        }
+    }
+    View { sure, poss }
+}
+
+/// Neighbouring legal poses (moves and the turn) in a view, for the relaxed searches.
+fn relaxed_neighbours(view: &View, p: Pose, carry: Carry, out: &mut Vec<Pose>) {
+    out.clear();
+    for flat in p.drive_neighbours() {
+        for dz in [0, 1, -1] {
+            let q = Pose::new(flat.offset(0, 0, dz), p.rotation);
+            if view.legal(q, carry) {
+                out.push(q);
+            }
+        }
+    }
+    let q = Pose::new(p.cell, p.rotation.flipped());
+    if view.turn_clear(p, carry) && view.legal(q, carry) {
+        out.push(q);
+    }
+}
+
+/// Distances from the depot (enter = 1) in a relaxed view.
+fn relaxed_bfs(dims: Dims, view: &View, carry: Carry, boundary: &[Pose]) -> Vec<u32> {
+    let sources: Vec<(usize, u32)> = boundary
+        .iter()
+        .filter(|p| view.legal(**p, carry))
+        .map(|p| (p.index(dims).expect("in world"), 1))
+        .collect();
+    relaxed_dijkstra(dims, view, carry, &sources)
+}
+
+/// Unit-cost shortest distances from several sources with initial values. The relaxed motion
+/// graph is symmetric, so these are also distances *to* the sources.
+fn relaxed_dijkstra(dims: Dims, view: &View, carry: Carry, sources: &[(usize, u32)]) -> Vec<u32> {
+    let mut dist = vec![INF; 2 * dims.cell_count()];
+    let mut heap = BinaryHeap::new();
+    for &(i, d) in sources {
+        if d < dist[i] {
+            dist[i] = d;
+            heap.push(std::cmp::Reverse((d, i)));
+        }
+    }
+    let mut nb = Vec::new();
+    while let Some(std::cmp::Reverse((d, i))) = heap.pop() {
+        if d > dist[i] {
+            continue;
+        }
+        relaxed_neighbours(view, Pose::from_index(dims, i), carry, &mut nb);
+        for q in &nb {
+            let qi = q.index(dims).expect("legal poses are in the world");
+            if d + 1 < dist[qi] {
+                dist[qi] = d + 1;
+                heap.push(std::cmp::Reverse((d + 1, qi)));
+            }
+        }
+    }
+    dist
+}
+
+impl Domain for RoundDomain<'_> {
+    type State = St;
+    type Conflict = Conflict;
+    type Constraint = Constraint;
+    type ConflictTable = ();
+
+    fn num_agents(&self) -> usize {
+        self.agents.len()
+    }
+
+    fn start(&self, agent: AgentId) -> (St, Time) {
+        (St::depot(false), self.agents[agent].start)
+    }
+
+    fn successors(&self, agent: AgentId, s: &St, t: Time, out: &mut Vec<(St, Cost)>) {
+        let dims = self.dims;
+        let ag = &self.agents[agent];
+        let done = s.done();
+        let d = done as usize;
+        let (e0, e1) = (
+            self.committed.epoch_index(t),
+            self.committed.epoch_index(t + 1),
+        );
+        let (v0, v1) = (&ag.views[e0][d], &ag.views[e1][d]);
+        let carry = ag.carry[d];
+        let Some(p) = s.pose(dims) else {
+            out.push((*s, 0));
+            if !done {
+                for &q in &self.boundary {
+                    if v0.legal(q, carry) && v1.legal(q, carry) && self.free(t, robot_cells(q, carry))
+                    {
+                        out.push((St::at(dims, q, false), 1));
+                    }
+                }
+            }
+            return;
+        };
+        let here = || robot_cells(p, carry);
+        for flat in p.drive_neighbours() {
+            for dz in [0, 1, -1] {
+                let q = Pose::new(flat.offset(0, 0, dz), p.rotation);
+                if v0.legal(q, carry)
+                    && v1.legal(q, carry)
+                    && self.free(t, here().chain(robot_cells(q, carry)))
+                {
+                    out.push((St::at(dims, q, done), 1));
+                }
+            }
+        }
+        let q = Pose::new(p.cell, p.rotation.flipped());
+        if v0.turn_clear(p, carry)
+            && v1.turn_clear(p, carry)
+            && v0.legal(q, carry)
+            && v1.legal(q, carry)
+            && self.free(
+                t,
+                here()
+                    .chain(robot_cells(q, carry))
+                    .chain(turn_square(p, carry)),
+            )
+        {
+            out.push((St::at(dims, q, done), 1));
+        }
+        if dims.is_boundary(p.cell) && self.free(t, here()) {
+            out.push((St::depot(done), 1));
+        }
+        if !done && t >= ag.earliest && ag.access.contains(&p) {
+            let b = ag.action.block();
+            let after = ag.carry[1];
+            let v1_after = &ag.views[e1][1];
+            let unused_later = b.cells().all(|c| {
+                dims.index(c)
+                    .and_then(|i| self.committed.last_use(i))
+                    .is_none_or(|u| u < t)
+            });
+            if unused_later
+                && v0.feasible(&ag.action, self.present(t, &b))
+                && v0.legal(p, after)
+                && v1_after.legal(p, after)
+                && self.free(
+                    t,
+                    here()
+                        .chain(robot_cells(p, after))
+                        .chain(b.cells().flat_map(|c| [c, c.above()])),
+                )
+            {
+                out.push((St::at(dims, p, true), 1));
+            }
+        }
+    }
+
+    fn transition_allowed(
+        &self,
+        _agent: AgentId,
+        from: &St,
+        to: &St,
+        time: Time,
+        constraints: &[Constraint],
+    ) -> bool {
+        let turn = || {
+            from.done() == to.done()
+                && matches!((from.pose_index(), to.pose_index()), (Some(a), Some(b)) if a ^ 1 == b)
+        };
+        constraints.iter().all(|c| match *c {
+            Constraint::Vertex { state, time: ct } => !(state == *to && ct == time + 1),
+            Constraint::Edge {
+                from: cf,
+                to: ctt,
+                time: ct,
+            } => !(cf == *from && ctt == *to && ct == time),
+            Constraint::StateBan { state, lo, hi } => {
+                !(state == *to && (lo..=hi).contains(&(time + 1)))
+            }
+            Constraint::TurnBan { state, lo, hi } => {
+                !(state == *from && (lo..=hi).contains(&time) && turn())
+            }
+            Constraint::ActionBan { lo, hi } => {
+                !(!from.done() && to.done() && (lo..=hi).contains(&time))
+            }
+        })
+    }
+
+    fn is_goal(&self, _agent: AgentId, s: &St, _t: Time, _c: &[Constraint]) -> bool {
+        *s == St::depot(true)
+    }
+
+    fn heuristic(&self, agent: AgentId, s: &St, _t: Time) -> Option<Cost> {
+        let ag = &self.agents[agent];
+        let h = match s.pose_index() {
+            None if s.done() => 0,
+            None => ag.h_depot,
+            Some(i) => ag.h[s.done() as usize][i],
+        };
+        (h != INF).then_some(h as Cost)
+    }
+
+    fn time_heuristic(&self, agent: AgentId, s: &St, t: Time) -> Time {
+        let h = self.heuristic(agent, s, t).unwrap_or(0);
+        if s.done() {
+            return h;
+        }
+        let ag = &self.agents[agent];
+        let by_parents = (ag.earliest + 1 + ag.min_back as Time).saturating_sub(t);
+        h.max(by_parents)
+    }
+
+    fn horizon(&self, agent: AgentId, constraints: &[Constraint]) -> Time {
+        let ag = &self.agents[agent];
+        let latest = constraints
+            .iter()
+            .map(Constraint::latest_time)
+            .max()
+            .unwrap_or(0);
+        self.committed
+            .end()
+            .max(ag.start)
+            .max(ag.earliest)
+            .max(latest)
+            + 2 * ag.trip_len
+            + self.slack
+    }
+
+    fn conflicts(&self, paths: &[&Path<St>], out: &mut Vec<Conflict>) {
+        let dims = self.dims;
+        let n = paths.len();
+        // The step of each agent's block action.
+        let steps: Vec<Option<Time>> = paths
+            .iter()
+            .map(|p| {
+                p.states
+                    .windows(2)
+                    .position(|w| !w[0].done() && w[1].done())
+                    .map(|k| p.start_time + k as Time)
+            })
+            .collect();
+        let mut found: Vec<Conflict> = Vec::new();
+        for (i, path) in paths.iter().enumerate() {
+            let ag = &self.agents[i];
+            for (k, w) in path.states.windows(2).enumerate() {
+                let t = path.start_time + k as Time;
+                let (from, to) = (w[0], w[1]);
+                let world = |kind, culprit: (AgentId, bool), item, time, first, last| {
+                    Conflict::World {
+                        kind,
+                        victim: i,
+                        culprit: culprit.0,
+                        item,
+                        time,
+                        first,
+                        last,
+                        early: culprit.1,
+                    }
+                };
+                // Action-World: the block action against W_t.
+                if !from.done() && to.done() {
+                    let b = ag.action.block();
+                    let mut hit = b
+                        .cells()
+                        .flat_map(|c| [c, c.above()])
+                        .find_map(|c| self.culprit(i, c, false, t, t, &steps));
+                    if hit.is_none() && matches!(ag.action, BlockAction::Add(_)) {
+                        let mut occ = self.committed.world_at(t).occupancy().clone();
+                        for c in support_cells(&b) {
+                            occ.set(c, self.actual_filled(c, t, &steps));
+                        }
+                        if !macc_world::is_supported(&occ, &b) {
+                            hit = support_cells(&b)
+                                .find_map(|c| self.culprit(i, c, true, t, t, &steps));
+                        }
+                    }
+                    if let Some(h) = hit {
+                        found.push(world(Kind::ActionWorld, h, Item::Action, t, t, t));
+                    }
+                }
+                // Robot-World: the end state against W_t and W_{t+1}.
+                if let Some(q) = to.pose(dims) {
+                    let carry = ag.carry[to.done() as usize];
+                    let mut hit = robot_cells(q, carry)
+                        .find_map(|c| self.culprit(i, c, false, t, t + 1, &steps));
+                    if hit.is_none() && q.cell.z > 0 {
+                        hit = self.culprit(i, q.cell.below(), true, t, t + 1, &steps);
+                    }
+                    if let Some(h) = hit {
+                        found.push(world(Kind::RobotWorld, h, Item::State(to), t + 1, t, t + 1));
+                    }
+                }
+                // Edge-World: a turn's square against W_t and W_{t+1}.
+                if let (Some(p), Some(q)) = (from.pose(dims), to.pose(dims))
+                    && p.cell == q.cell
+                    && from.done() == to.done()
+                {
+                    let carry = ag.carry[from.done() as usize];
+                    if let Some(h) = turn_square(p, carry)
+                        .find_map(|c| self.culprit(i, c, false, t, t + 1, &steps))
+                    {
+                        found.push(world(Kind::EdgeWorld, h, Item::Turn(from), t, t, t + 1));
+                    }
+                }
+            }
+        }
+        // Robot-robot: occupied cells at each time, swept cells of each step.
+        let t0 = paths.iter().map(|p| p.start_time).min().unwrap_or(0);
+        let t1 = paths.iter().map(|p| p.end_time()).max().unwrap_or(0);
+        let mut owner_v: Vec<u32> = vec![u32::MAX; dims.cell_count()];
+        let mut owner_e: Vec<u32> = vec![u32::MAX; dims.cell_count()];
+        let mut stamp_v: Vec<Time> = vec![Time::MAX; dims.cell_count()];
+        let mut stamp_e: Vec<Time> = vec![Time::MAX; dims.cell_count()];
+        let state_at = |a: usize, x: Time| -> St {
+            paths[a]
+                .state_at(x)
+                .copied()
+                .unwrap_or(St::depot(false))
+        };
+        let mut pairs_v: Vec<(usize, usize)> = Vec::new();
+        for t in t0..t1 {
+            pairs_v.clear();
+            for a in 0..n {
+                let (from, to) = (state_at(a, t), state_at(a, t + 1));
+                let ag = &self.agents[a];
+                if let Some(q) = to.pose(dims) {
+                    for c in robot_cells(q, ag.carry[to.done() as usize]) {
+                        let Some(ci) = dims.index(c) else { continue };
+                        if stamp_v[ci] == t && owner_v[ci] as usize != a {
+                            let b = owner_v[ci] as usize;
+                            if !pairs_v.contains(&(b, a)) {
+                                pairs_v.push((b, a));
+                                found.push(Conflict::Vertex {
+                                    a: b,
+                                    sa: state_at(b, t + 1),
+                                    b: a,
+                                    sb: to,
+                                    time: t + 1,
+                                });
+                            }
+                        } else {
+                            stamp_v[ci] = t;
+                            owner_v[ci] = a as u32;
+                        }
+                    }
+                }
+                if from == to && from.pose_index().is_none() {
+                    continue;
+                }
+                for c in self.swept(ag, from, to) {
+                    let Some(ci) = dims.index(c) else { continue };
+                    if stamp_e[ci] == t && owner_e[ci] as usize != a {
+                        let b = owner_e[ci] as usize;
+                        if !pairs_v.contains(&(b, a)) {
+                            pairs_v.push((b, a));
+                            found.push(Conflict::Edge {
+                                a: b,
+                                fa: state_at(b, t),
+                                ta: state_at(b, t + 1),
+                                b: a,
+                                fb: from,
+                                tb: to,
+                                time: t,
+                            });
+                        }
+                    } else {
+                        stamp_e[ci] = t;
+                        owner_e[ci] = a as u32;
+                    }
+                }
+            }
+        }
+        found.sort_by_key(Conflict::key);
+        out.extend(found);
+    }
+
+    fn branches(&self, conflict: &Conflict) -> Vec<Vec<(AgentId, Constraint)>> {
+        match *conflict {
+            Conflict::World {
+                victim,
+                culprit,
+                item,
+                time,
+                first,
+                last,
+                early,
+                ..
+            } => {
+                // Too early: the culprit acts at a step >= last, or the victim's item is
+                // banned from `time` on. Too late: the culprit acts at a step < first, or the
+                // item is banned up to `time`. Either pair admits every valid joint plan.
+                let (culprit_ban, lo, hi) = if early {
+                    (
+                        Constraint::ActionBan {
+                            lo: 0,
+                            hi: last.saturating_sub(1),
+                        },
+                        time,
+                        Time::MAX,
+                    )
+                } else {
+                    (
+                        Constraint::ActionBan {
+                            lo: first,
+                            hi: Time::MAX,
+                        },
+                        0,
+                        time,
+                    )
+                };
+                let victim_ban = match item {
+                    Item::State(state) => Constraint::StateBan { state, lo, hi },
+                    Item::Turn(state) => Constraint::TurnBan { state, lo, hi },
+                    Item::Action => Constraint::ActionBan { lo, hi },
+                };
+                vec![vec![(victim, victim_ban)], vec![(culprit, culprit_ban)]]
+            }
+            Conflict::Vertex {
+                a,
+                sa,
+                b,
+                sb,
+                time,
+            } => vec![
+                vec![(a, Constraint::Vertex { state: sa, time })],
+                vec![(b, Constraint::Vertex { state: sb, time })],
+            ],
+            Conflict::Edge {
+                a,
+                fa,
+                ta,
+                b,
+                fb,
+                tb,
+                time,
+            } => vec![
+                vec![(
+                    a,
+                    Constraint::Edge {
+                        from: fa,
+                        to: ta,
+                        time,
+                    },
+                )],
+                vec![(
+                    b,
+                    Constraint::Edge {
+                        from: fb,
+                        to: tb,
+                        time,
+                    },
+                )],
+            ],
+        }
+    }
+}
+
+impl RoundDomain<'_> {
+    /// The swept cells of a transition of agent `ag` (RULES.md §3).
+    fn swept(&self, ag: &Agent, from: St, to: St) -> Vec<Cell> {
+        let dims = self.dims;
+        let mut cells = Vec::new();
+        let cf = ag.carry[from.done() as usize];
+        let ct = ag.carry[to.done() as usize];
+        if let Some(p) = from.pose(dims) {
+            cells.extend(robot_cells(p, cf));
+        }
+        if let Some(q) = to.pose(dims) {
+            cells.extend(robot_cells(q, ct));
+            if let Some(p) = from.pose(dims) {
+                if from.done() != to.done() {
+                    cells.extend(ag.action.block().cells().flat_map(|c| [c, c.above()]));
+                } else if p.cell == q.cell {
+                    cells.extend(turn_square(p, cf));
+                }
+            }
+        }
+        cells
+    }
+}
+
+/// The cells whose filling can support a block (below its centre and below the cells at ±d).
+fn support_cells(b: &Block) -> impl Iterator<Item = Cell> + use<> {
+    b.cells().map(|c| c.below())
+}

@@ -1,0 +1,519 @@
+//! # macc-lowlevel — from an action dependency graph to a validated multi-robot plan
+//!
+//! The low level of the hierarchical cuboid-MACC planner (paper §4.3 under RULES.md).
+//!
+//! **Takes** the start world (normally empty), the [`ActionGraph`] of the high level's abstract
+//! action sequence, and [`LowLevelOptions`]: the fleet ([`Fleet::Auto`]: every task may have its
+//! own robot, as the published planner; [`Fleet::Limited`]: at most `N` robots), a wall-clock
+//! limit and CBS limits.
+//!
+//! **Returns** a [`LowLevelOutcome`]: [`LowLevelOutcome::Solved`] with a [`LowLevelPlan`] — the
+//! primitive [`Plan`] (one action list per robot, all starting at the depot at `t = 0`), one
+//! [`RoundReport`] per (sub-)round, robots used, makespan, sum of costs and [`LowLevelStats`] —
+//! or [`LowLevelOutcome::Infeasible`] / [`LowLevelOutcome::OutOfBudget`] with a reason.
+//!
+//! **Guarantees.**
+//! - A returned plan has passed the independent [`macc_world::validate`] from `start` to the
+//!   graph's final world (checked inside [`plan`] before returning; a plan that fails it is never
+//!   returned).
+//! - Every round gets solved: CBS first; if CBS hits a limit, prioritized planning (one agent at
+//!   a time against the ones already planned); if one agent still fails, it runs its ADG trip
+//!   once everything planned so far is finished ("sequential"), which is valid because the ADG
+//!   trip of an action is valid in any world reached by a topological prefix. Each
+//!   [`RoundReport`] names the method.
+//! - Once the time limit has passed, the remaining tasks are sequentialised (cheap), so a graph
+//!   that the ADG accepted essentially always gets a plan; `OutOfBudget` is only reported if even
+//!   that cannot be built in time.
+//! - Deterministic: the same input gives the same plan (fixed tie-breaking, no hash order).
+//!
+//! ## Design
+//!
+//! Rounds are the ADG's source layers. For each round, tasks get robots by
+//! [`macc_alloc::min_max_assignment`] on the estimated completion time (robot available time,
+//! then the ADG trip to the access location, no earlier than the parents allow, plus the way
+//! back). Robots go back to the depot after every task and are available there from their return
+//! time. With a limited fleet a round larger than the fleet is split into sub-rounds (earliest
+//! estimated tasks first).
+//!
+//! A round is solved by [`macc_cbs::cbs`] on a construction domain (see `domain.rs`): states are
+//! (depot | pose, action done), the world changes over time by the committed rounds' block
+//! actions (a timeline of worlds), the other round agents' actions are pending ("maybe valid"
+//! edges, Defs. 16–20), the committed robots' swept cells are Cell-Set constraints (Def. 15),
+//! and a block action may not change a cell a committed robot still uses later. Conflicts are,
+//! in this order, Action-World, Robot-World, Edge-World (Defs. 21–23; branch on whether the
+//! other agent's block action happens before or after a threshold step), vertex and edge
+//! (swept-cell) conflicts. The objective is lexicographic (makespan, sum of costs).
+
+mod domain;
+mod timeline;
+
+use domain::{RoundDomain, TaskSpec};
+use macc_adg::ActionGraph;
+use macc_cbs::{CbsConfig, Limit, Limits, Objective, Outcome, Time};
+use macc_world::{Action, Plan, World};
+use serde::Serialize;
+use std::num::NonZeroUsize;
+use std::time::{Duration, Instant};
+use timeline::Committed;
+
+/// How many robots the low level may use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Fleet {
+    /// Every task may have its own fresh robot (robots that are back at the depot are reused
+    /// when that is no worse), as the published planner does (`--robots auto`).
+    #[default]
+    Auto,
+    /// At most this many robots (`--robots N`).
+    Limited(NonZeroUsize),
+}
+
+/// Options of [`plan`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LowLevelOptions {
+    pub fleet: Fleet,
+    /// Wall-clock limit for the whole low level.
+    pub time_limit: Duration,
+    /// CBS constraint-tree nodes per round before falling back to prioritized planning.
+    pub max_cbs_nodes: usize,
+    /// Expansions of one single-agent search before it gives up.
+    pub max_low_level_expansions: usize,
+}
+
+impl Default for LowLevelOptions {
+    fn default() -> Self {
+        LowLevelOptions {
+            fleet: Fleet::Auto,
+            time_limit: Duration::from_secs(30),
+            max_cbs_nodes: 256,
+            max_low_level_expansions: 200_000,
+        }
+    }
+}
+
+/// How the low level ended.
+#[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)]
+pub enum LowLevelOutcome {
+    /// A plan that passed [`macc_world::validate`].
+    Solved(LowLevelPlan),
+    /// No plan exists for this graph (or the graph is unusable), and why.
+    Infeasible { reason: String },
+    /// The budget ran out before a plan was complete.
+    OutOfBudget { reason: String },
+}
+
+/// A validated multi-robot plan and how it was found.
+#[derive(Clone, Debug)]
+pub struct LowLevelPlan {
+    pub plan: Plan,
+    pub rounds: Vec<RoundReport>,
+    pub robots_used: usize,
+    pub makespan: usize,
+    pub sum_of_costs: u64,
+    pub stats: LowLevelStats,
+}
+
+/// How a (sub-)round was solved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RoundMethod {
+    /// CBS over the round's agents (optimal for (makespan, SoC) within the domain).
+    Cbs,
+    /// CBS hit a limit; agents planned one at a time.
+    Prioritized,
+    /// Some agent ran its ADG trip after everything before it had finished.
+    Sequential,
+}
+
+/// One (sub-)round: which tasks, which robots, when, and how it was solved.
+#[derive(Clone, Debug, Serialize)]
+pub struct RoundReport {
+    /// Task (ADG node) indices.
+    pub tasks: Vec<usize>,
+    /// The robot (plan index) of each task.
+    pub robots: Vec<usize>,
+    /// The earliest step at which a robot of the round leaves the depot.
+    pub start_time: u64,
+    /// The time by which every robot of the round is back at the depot.
+    pub end_time: u64,
+    /// CBS constraint-tree nodes generated.
+    pub cbs_nodes: usize,
+    /// Wall-clock seconds spent on the round (allocation and search).
+    pub seconds: f64,
+    pub method: RoundMethod,
+    /// Why CBS did not solve the round, if it did not.
+    pub fallback_reason: Option<String>,
+}
+
+/// Counters of the whole low level.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct LowLevelStats {
+    pub cbs_nodes: u64,
+    pub low_level_expansions: u64,
+    pub allocation_seconds: f64,
+    pub cbs_seconds: f64,
+    pub rounds_cbs: usize,
+    pub rounds_prioritized: usize,
+    pub rounds_sequential: usize,
+    /// Per (sub-)round: CBS nodes, low-level expansions, allocation and search seconds.
+    pub per_round: Vec<RoundStats>,
+    /// Set when the first plan failed the validator and the whole graph was re-planned
+    /// sequentially (the safety net); holds the violation. Should never happen.
+    pub invalid_first_plan: Option<String>,
+}
+
+/// Counters of one (sub-)round.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct RoundStats {
+    pub cbs_nodes: u64,
+    pub low_level_expansions: u64,
+    pub allocation_seconds: f64,
+    pub cbs_seconds: f64,
+}
+
+/// A robot of the fleet: its actions so far; it is at the depot from `actions.len()` on.
+#[derive(Clone, Debug, Default)]
+struct Robot {
+    actions: Vec<Action>,
+}
+
+impl Robot {
+    fn available(&self) -> Time {
+        self.actions.len() as Time
+    }
+}
+
+/// The state of a low-level run.
+struct Run<'g> {
+    graph: &'g ActionGraph,
+    options: LowLevelOptions,
+    deadline: Instant,
+    committed: Committed,
+    robots: Vec<Robot>,
+    /// The step of each task's block action, once planned.
+    action_step: Vec<Option<Time>>,
+    reports: Vec<RoundReport>,
+    stats: LowLevelStats,
+    /// Plan every task sequentially (the safety net).
+    sequential_only: bool,
+}
+
+/// Plans the robots for `graph` from `start`. See the crate documentation.
+pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> LowLevelOutcome {
+    if start != graph.start_world() {
+        return LowLevelOutcome::Infeasible {
+            reason: "the start world differs from the world the action graph was built from"
+                .to_string(),
+        };
+    }
+    let goal: Vec<macc_world::Block> = graph.final_world().blocks().copied().collect();
+    let started = Instant::now();
+    let deadline = started + options.time_limit;
+    let first = Run::new(start, graph, options, deadline, false).solve();
+    match macc_world::validate(start, &goal, &first.plan) {
+        Ok(_) => LowLevelOutcome::Solved(first),
+        Err(violation) => {
+            // Never hand out an invalid plan: redo everything sequentially, which is valid by
+            // the ADG's guarantee.
+            let mut safe = Run::new(start, graph, options, deadline, true).solve();
+            match macc_world::validate(start, &goal, &safe.plan) {
+                Ok(_) => {
+                    safe.stats.invalid_first_plan = Some(violation.to_string());
+                    LowLevelOutcome::Solved(safe)
+                }
+                Err(v2) => LowLevelOutcome::Infeasible {
+                    reason: format!(
+                        "internal error: the planned multi-robot plan is invalid ({violation}) \
+                         and so is the sequential one ({v2})"
+                    ),
+                },
+            }
+        }
+    }
+}
+
+impl<'g> Run<'g> {
+    fn new(
+        start: &World,
+        graph: &'g ActionGraph,
+        options: &LowLevelOptions,
+        deadline: Instant,
+        sequential_only: bool,
+    ) -> Self {
+        let robots = match options.fleet {
+            Fleet::Auto => Vec::new(),
+            Fleet::Limited(n) => vec![Robot::default(); n.get()],
+        };
+        Run {
+            graph,
+            options: options.clone(),
+            deadline,
+            committed: Committed::new(start),
+            robots,
+            action_step: vec![None; graph.len()],
+            reports: Vec::new(),
+            stats: LowLevelStats::default(),
+            sequential_only,
+        }
+    }
+
+    fn solve(mut self) -> LowLevelPlan {
+        for round in self.graph.rounds() {
+            let mut remaining = round;
+            while !remaining.is_empty() {
+                remaining = self.sub_round(remaining);
+            }
+        }
+        let plan = Plan::new(self.robots.iter().map(|r| r.actions.clone()).collect());
+        let robots_used = self
+            .robots
+            .iter()
+            .filter(|r| r.actions.iter().any(|a| matches!(a, Action::Enter { .. })))
+            .count();
+        LowLevelPlan {
+            makespan: plan.makespan(),
+            sum_of_costs: plan.sum_of_costs(),
+            robots_used,
+            plan,
+            rounds: self.reports,
+            stats: self.stats,
+        }
+    }
+
+    /// The earliest step of task `k`'s block action (its ADG parents' steps + 1).
+    fn earliest(&self, k: usize) -> Time {
+        self.graph
+            .predecessors(k)
+            .iter()
+            .map(|&p| self.action_step[p].expect("parents are planned in earlier rounds") + 1)
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// Estimated completion time of task `k` by a robot available at `avail`.
+    fn estimate(&self, k: usize, avail: Time) -> Time {
+        let trip = &self.graph.trips()[k];
+        let to = trip.action_step() as Time;
+        let back = trip.cost() - to - 1;
+        (avail + to).max(self.earliest(k)) + 1 + back
+    }
+
+    /// Plans one sub-round from `tasks` (as many as free robots allow); returns the rest.
+    fn sub_round(&mut self, tasks: Vec<usize>) -> Vec<usize> {
+        let began = Instant::now();
+        // Candidate robots: the fleet, plus (Auto) one fresh robot per task after it.
+        let existing = self.robots.len();
+        let fresh = match self.options.fleet {
+            Fleet::Auto => tasks.len(),
+            Fleet::Limited(_) => 0,
+        };
+        let pool = existing + fresh;
+        let avail = |r: usize| -> Time {
+            if r < existing {
+                self.robots[r].available()
+            } else {
+                0
+            }
+        };
+        // With fewer robots than tasks: the tasks that could finish first (ties: index).
+        let mut chosen = tasks.clone();
+        let mut rest = Vec::new();
+        if tasks.len() > pool {
+            let best_avail = (0..pool).map(avail).min().unwrap_or(0);
+            chosen.sort_by_key(|&k| (self.estimate(k, best_avail), k));
+            rest = chosen.split_off(pool);
+            chosen.sort_unstable();
+            rest.sort_unstable();
+        }
+        let costs = macc_alloc::CostMatrix::from_fn(chosen.len(), pool, |t, r| {
+            Some(self.estimate(chosen[t], avail(r)))
+        });
+        let assignment = match macc_alloc::min_max_assignment(&costs) {
+            Ok(a) => a.agents().to_vec(),
+            // Cannot happen (pool >= tasks, every entry possible); fall back to robot order.
+            Err(_) => (0..chosen.len()).collect(),
+        };
+        let mut robot_of = Vec::with_capacity(chosen.len());
+        for &r in &assignment {
+            if r < existing {
+                robot_of.push(r);
+            } else {
+                robot_of.push(self.robots.len());
+                self.robots.push(Robot::default());
+            }
+        }
+        let allocation_seconds = began.elapsed().as_secs_f64();
+        let mut round_stats = RoundStats {
+            allocation_seconds,
+            ..RoundStats::default()
+        };
+        let searched = Instant::now();
+        let (method, cbs_nodes, fallback_reason) =
+            self.solve_group(&chosen, &robot_of, &mut round_stats);
+        round_stats.cbs_seconds = searched.elapsed().as_secs_f64();
+        self.stats.allocation_seconds += allocation_seconds;
+        self.stats.cbs_seconds += round_stats.cbs_seconds;
+        self.stats.cbs_nodes += round_stats.cbs_nodes;
+        self.stats.low_level_expansions += round_stats.low_level_expansions;
+        match method {
+            RoundMethod::Cbs => self.stats.rounds_cbs += 1,
+            RoundMethod::Prioritized => self.stats.rounds_prioritized += 1,
+            RoundMethod::Sequential => self.stats.rounds_sequential += 1,
+        }
+        self.stats.per_round.push(round_stats);
+        let start_time = robot_of
+            .iter()
+            .filter_map(|&r| {
+                self.robots[r]
+                    .actions
+                    .iter()
+                    .rposition(|a| matches!(a, Action::Enter { .. }))
+                    .map(|i| i as u64)
+            })
+            .min()
+            .unwrap_or(0);
+        let end_time = robot_of
+            .iter()
+            .map(|&r| self.robots[r].available())
+            .max()
+            .unwrap_or(0);
+        self.reports.push(RoundReport {
+            tasks: chosen,
+            robots: robot_of,
+            start_time,
+            end_time,
+            cbs_nodes: cbs_nodes as usize,
+            seconds: began.elapsed().as_secs_f64(),
+            method,
+            fallback_reason,
+        });
+        rest
+    }
+
+    fn spec(&self, k: usize, robot: usize) -> TaskSpec {
+        TaskSpec {
+            action: self.graph.actions()[k],
+            start: self.robots[robot].available(),
+            earliest: self.earliest(k),
+            trip_len: self.graph.trips()[k].cost(),
+        }
+    }
+
+    fn cbs_config(&self, max_nodes: usize) -> Option<CbsConfig> {
+        let left = self.deadline.checked_duration_since(Instant::now())?;
+        Some(CbsConfig {
+            objective: Objective::MakespanThenSumOfCosts,
+            limits: Limits {
+                max_nodes: Some(max_nodes as u64),
+                time: Some(left),
+                low_level_expansions: Some(self.options.max_low_level_expansions as u64),
+            },
+            bypass: true,
+            prioritize_conflicts: false,
+        })
+    }
+
+    /// Solves and commits tasks `tasks` with robots `robots`; returns the method, the CBS nodes
+    /// and why CBS did not do it.
+    fn solve_group(
+        &mut self,
+        tasks: &[usize],
+        robots: &[usize],
+        stats: &mut RoundStats,
+    ) -> (RoundMethod, u64, Option<String>) {
+        let specs: Vec<TaskSpec> = tasks
+            .iter()
+            .zip(robots)
+            .map(|(&k, &r)| self.spec(k, r))
+            .collect();
+        let reason;
+        if self.sequential_only {
+            reason = Some("sequential re-plan after an invalid plan".to_string());
+        } else if let Some(config) = self.cbs_config(self.options.max_cbs_nodes) {
+            let domain = RoundDomain::new(&self.committed, &specs);
+            let result = macc_cbs::cbs(&domain, &config);
+            stats.cbs_nodes += result.stats.high_level_generated;
+            stats.low_level_expansions += result.stats.low_level_expansions;
+            match result.outcome {
+                Outcome::Solved(solution) => {
+                    let planned: Vec<(Time, Vec<Action>)> = solution
+                        .paths
+                        .iter()
+                        .enumerate()
+                        .map(|(a, p)| (p.start_time, domain.actions(a, p)))
+                        .collect();
+                    drop(domain);
+                    for (i, (start, actions)) in planned.into_iter().enumerate() {
+                        self.commit(tasks[i], robots[i], start, actions);
+                    }
+                    return (RoundMethod::Cbs, stats.cbs_nodes, None);
+                }
+                Outcome::Infeasible => reason = Some("CBS found no joint plan".to_string()),
+                Outcome::LimitReached { which } => {
+                    reason = Some(format!("CBS limit: {}", limit_name(which)));
+                }
+            }
+        } else {
+            reason = Some("time limit reached".to_string());
+        }
+        // Prioritized: one agent at a time, in order of estimated completion.
+        let mut order: Vec<usize> = (0..tasks.len()).collect();
+        order.sort_by_key(|&i| (self.estimate(tasks[i], specs[i].start), tasks[i]));
+        let mut method = RoundMethod::Prioritized;
+        for i in order {
+            let spec = self.spec(tasks[i], robots[i]);
+            let mut done = false;
+            if !self.sequential_only
+                && let Some(config) = self.cbs_config(1)
+            {
+                let domain = RoundDomain::new(&self.committed, &[spec]);
+                let result = macc_cbs::cbs(&domain, &config);
+                stats.low_level_expansions += result.stats.low_level_expansions;
+                if let Outcome::Solved(solution) = result.outcome {
+                    let p = &solution.paths[0];
+                    let actions = domain.actions(0, p);
+                    let start = p.start_time;
+                    drop(domain);
+                    self.commit(tasks[i], robots[i], start, actions);
+                    done = true;
+                }
+            }
+            if !done {
+                method = RoundMethod::Sequential;
+                let start = self.committed.end().max(spec.start);
+                let actions = self.graph.trips()[tasks[i]].actions.clone();
+                self.commit(tasks[i], robots[i], start, actions);
+            }
+        }
+        (method, stats.cbs_nodes, reason)
+    }
+
+    /// Appends `actions` (first in step `start`) to robot `robot`'s plan as task `k`.
+    fn commit(&mut self, k: usize, robot: usize, start: Time, actions: Vec<Action>) {
+        let r = &mut self.robots[robot];
+        debug_assert!(r.available() <= start);
+        while r.available() < start {
+            r.actions.push(Action::Wait);
+        }
+        let step = actions
+            .iter()
+            .position(|a| matches!(a, Action::Place(_) | Action::Pickup(_)))
+            .expect("a task's path contains its block action");
+        self.action_step[k] = Some(start + step as Time);
+        self.committed.commit(start, &actions);
+        // Leading waits cost nothing; drop trailing waits so availability is the return time.
+        let mut actions = actions;
+        while actions.last() == Some(&Action::Wait) {
+            actions.pop();
+        }
+        r.actions.extend(actions);
+    }
+}
+
+fn limit_name(l: Limit) -> &'static str {
+    match l {
+        Limit::HighLevelNodes => "constraint-tree nodes",
+        Limit::Time => "time",
+        Limit::LowLevelExpansions => "single-agent expansions",
+    }
+}

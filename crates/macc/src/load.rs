@@ -2,9 +2,13 @@
 
 use crate::error::CliError;
 use clap::Args;
+use macc_driver::{HighLevel, Robots, SolveOptions};
+use macc_highlevel::{HeuristicKind, SearchMode};
+use macc_tree::TreeMethod;
 use macc_world::plan::Plan;
 use macc_world::{Dims, Scenario};
 use std::path::Path;
+use std::time::Duration;
 
 /// The `--world XxYxZ` option, for every subcommand that reads a scenario. `.npy` structures
 /// need it; for `.ron` files it must match the file; for heightmaps it overrides the default.
@@ -28,4 +32,113 @@ pub fn scenario(path: &Path, world: WorldArg) -> Result<Scenario, CliError> {
 /// Loads a plan file (`.json` or `.ron`); every failure is bad input and names the file.
 pub fn plan(path: &Path) -> Result<Plan, CliError> {
     Ok(Plan::load(path)?)
+}
+
+/// The planner options shared by `solve`, `batch` and `adg`.
+#[derive(Args, Debug, Clone)]
+pub struct PlannerArgs {
+    /// Fleet: a number of robots, or `auto` (one robot per task if useful). 1 runs the one-robot
+    /// planner.
+    #[arg(long, value_name = "N|auto", default_value = "auto")]
+    pub robots: Robots,
+    /// Total time budget in seconds: the high level gets all of it, the low level what remains.
+    #[arg(long, value_name = "S", default_value_t = 60.0, value_parser = parse_seconds)]
+    pub time_limit: f64,
+    /// Memory budget of the high level, in MiB.
+    #[arg(long, value_name = "MiB", default_value_t = 2048)]
+    pub memory_limit: usize,
+    /// Which high level makes the abstract ADD/REMOVE sequence.
+    #[arg(long, value_enum, default_value_t = HighLevelArg::Astar)]
+    pub high_level: HighLevelArg,
+    /// A* heuristic.
+    #[arg(long, value_enum, default_value_t = HeuristicArg::Staircase)]
+    pub heuristic: HeuristicArg,
+    /// Weighted A*: f = g + W·h (W = 1 is plain A*).
+    #[arg(long, value_name = "W", value_parser = parse_weight)]
+    pub weight: Option<f64>,
+    /// Greedy best-first search (f = h) instead of A*.
+    #[arg(long, conflicts_with = "weight")]
+    pub greedy: bool,
+    /// Most states the A* may generate.
+    #[arg(long, value_name = "N")]
+    pub max_nodes: Option<usize>,
+    /// Tree method for `--high-level tree`.
+    #[arg(long, value_name = "METHOD", default_value = "rmst")]
+    pub tree_method: TreeMethod,
+}
+
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HighLevelArg {
+    /// A* over ADD/REMOVE actions (macc-highlevel).
+    Astar,
+    /// The tree-based planner (macc-tree), for heightmap goals.
+    Tree,
+}
+
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HeuristicArg {
+    /// Ours: goal blocks left plus twice a staircase estimate of the scaffolding.
+    Staircase,
+    /// The paper's.
+    Paper,
+    /// None (uniform-cost search).
+    Zero,
+}
+
+fn parse_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if (0.0..1e9).contains(&s) => Ok(s),
+        _ => Err(format!("`{text}` is not a number of seconds")),
+    }
+}
+
+fn parse_weight(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(w) if w.is_finite() && w >= 1.0 => Ok(w),
+        _ => Err(format!("`{text}` is not a weight >= 1")),
+    }
+}
+
+impl PlannerArgs {
+    pub fn options(&self) -> SolveOptions {
+        let defaults = SolveOptions::default();
+        let high_level = match self.high_level {
+            HighLevelArg::Tree => HighLevel::Tree(self.tree_method),
+            HighLevelArg::Astar => {
+                let heuristic = match self.heuristic {
+                    HeuristicArg::Staircase => HeuristicKind::Staircase,
+                    HeuristicArg::Paper => HeuristicKind::Paper,
+                    HeuristicArg::Zero => HeuristicKind::Zero,
+                };
+                let mode = match (self.greedy, self.weight) {
+                    (true, _) => SearchMode::Greedy,
+                    (false, Some(w)) if w > 1.0 => SearchMode::Weighted(w),
+                    _ => SearchMode::AStar,
+                };
+                let max_nodes = match (self.max_nodes, &defaults.high_level) {
+                    (Some(n), _) => n,
+                    (None, HighLevel::AStar { max_nodes, .. }) => *max_nodes,
+                    (None, HighLevel::Tree(_)) => usize::MAX,
+                };
+                HighLevel::AStar {
+                    heuristic,
+                    mode,
+                    max_nodes,
+                }
+            }
+        };
+        SolveOptions {
+            robots: self.robots,
+            time_limit: Duration::from_secs_f64(self.time_limit),
+            memory_limit_bytes: self.memory_limit.saturating_mul(1 << 20),
+            high_level,
+        }
+    }
+}
+
+/// Loads a scenario for planning: named after its file (RULES.md §7 `scenario`).
+pub fn named_scenario(path: &Path, world: WorldArg) -> Result<Scenario, CliError> {
+    let mut s = scenario(path, world)?;
+    s.name = macc_driver::batch::scenario_name(path);
+    Ok(s)
 }

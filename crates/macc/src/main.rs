@@ -31,12 +31,44 @@ enum Command {
     Validate(commands::validate::ValidateArgs),
     /// Print a scenario's goal structure layer by layer.
     Show(commands::show::ShowArgs),
+    /// Plan a structure: high level, ADG, low level, independent validation (exit 1 if unsolved).
+    Solve(commands::solve::SolveArgs),
+    /// Solve many structures in parallel: JSON lines, CSV and a Table 1 summary.
+    Batch(commands::batch::BatchArgs),
+    /// Write random test structures like the paper's.
+    Generate(commands::generate::GenerateArgs),
+    /// Plain MAPF with CBS on MovingAI files (exit 1 if infeasible or out of limits).
+    Mapf(commands::mapf::MapfArgs),
+    /// The tree-based planner on a heightmap.
+    Tree(commands::tree::TreeArgs),
+    /// Run the high level and print the action dependency graph (summary or DOT).
+    Adg(commands::adg::AdgArgs),
+    /// Write a validated plan as a self-contained 3D HTML page.
+    View(commands::view::ViewArgs),
+}
+
+impl Command {
+    /// Where to write a Chrome trace, for the subcommands that have `--trace`.
+    fn trace(&self) -> Option<&std::path::Path> {
+        match self {
+            Command::Solve(a) => a.trace.as_deref(),
+            Command::Batch(a) => a.trace.as_deref(),
+            _ => None,
+        }
+    }
 }
 
 fn dispatch(command: Command) -> Result<(), CliError> {
     match command {
         Command::Validate(args) => commands::validate::run(args),
         Command::Show(args) => commands::show::run(args),
+        Command::Solve(args) => commands::solve::run(args),
+        Command::Batch(args) => commands::batch::run(args),
+        Command::Generate(args) => commands::generate::run(args),
+        Command::Mapf(args) => commands::mapf::run(args),
+        Command::Tree(args) => commands::tree::run(args),
+        Command::Adg(args) => commands::adg::run(args),
+        Command::View(args) => commands::view::run(args),
     }
 }
 
@@ -45,6 +77,13 @@ fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => return usage_error(e),
+    };
+    let _trace_guard = match init_tracing(cli.command.trace()) {
+        Ok(guard) => guard,
+        Err(e) => {
+            eprintln!("macc: {e}");
+            return e.exit_code();
+        }
     };
     // The code is written not to panic on any input; this is the last line of defence so that
     // a bug still gives exit 2 and one line on stderr rather than a backtrace and exit 101.
@@ -81,6 +120,41 @@ fn usage_error(e: clap::Error) -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// Logs go to stderr, filtered by `RUST_LOG` (default: warnings only); with `--trace FILE` every
+/// span at level info or finer (stages, rounds) also goes to a Chrome trace, written when the
+/// returned guard is dropped.
+fn init_tracing(
+    trace: Option<&std::path::Path>,
+) -> Result<Option<tracing_chrome::FlushGuard>, CliError> {
+    use tracing_subscriber::prelude::*;
+    use tracing_subscriber::{EnvFilter, filter::LevelFilter};
+    let env = EnvFilter::builder()
+        .with_default_directive(LevelFilter::WARN.into())
+        .from_env_lossy();
+    let fmt = tracing_subscriber::fmt::layer()
+        .with_writer(std::io::stderr)
+        .with_filter(env);
+    let (chrome, guard) = match trace {
+        Some(path) => {
+            // Fail early with a clear reason rather than when the guard is dropped.
+            std::fs::File::create(path)
+                .map_err(|e| CliError::BadInput(anyhow::anyhow!("{}: {e}", path.display())))?;
+            let (layer, guard) = tracing_chrome::ChromeLayerBuilder::new()
+                .file(path)
+                .include_args(true)
+                .build();
+            (Some(layer.with_filter(LevelFilter::INFO)), Some(guard))
+        }
+        None => (None, None),
+    };
+    // Only fails if a subscriber is already set, which main never does twice.
+    let _ = tracing_subscriber::registry()
+        .with(fmt)
+        .with(chrome)
+        .try_init();
+    Ok(guard)
 }
 
 /// Replaces the default multi-line panic report by one line naming the bug's location.

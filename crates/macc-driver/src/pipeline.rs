@@ -1,0 +1,362 @@
+//! [`solve`]: high level → ADG → low level (or the one-robot planner) → independent validation.
+
+use crate::bound::soc_lower_bound;
+use crate::lowlevel::{self, LowLevelResult};
+use crate::report::{SolveReport, Stage, Status, one_line};
+use macc_highlevel::{Budget, HeuristicKind, Limit, Outcome, SearchMode, SearchOptions};
+use macc_tree::TreeMethod;
+use macc_world::{BlockAction, Plan, Scenario, World, validate};
+use std::fmt;
+use std::num::NonZeroUsize;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::str::FromStr;
+use std::time::{Duration, Instant};
+use tracing::{Span, info_span};
+
+/// The fleet: `--robots N` or `--robots auto` (RULES.md §4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Robots {
+    /// Every task may have its own robot, as in the published planner.
+    Auto,
+    /// At most this many robots; one robot runs the one-robot planner of the high level.
+    Limited(NonZeroUsize),
+}
+
+impl Robots {
+    /// One robot.
+    pub const ONE: Robots = Robots::Limited(NonZeroUsize::MIN);
+}
+
+impl fmt::Display for Robots {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Robots::Auto => f.write_str("auto"),
+            Robots::Limited(n) => write!(f, "{n}"),
+        }
+    }
+}
+
+impl FromStr for Robots {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        if s.eq_ignore_ascii_case("auto") {
+            return Ok(Robots::Auto);
+        }
+        s.parse::<NonZeroUsize>()
+            .map(Robots::Limited)
+            .map_err(|_| format!("`{s}` is not a positive number of robots or `auto`"))
+    }
+}
+
+/// Which high level produces the abstract ADD/REMOVE sequence.
+#[derive(Clone, Debug, PartialEq)]
+pub enum HighLevel {
+    /// The A* of `macc-highlevel`.
+    AStar {
+        heuristic: HeuristicKind,
+        mode: SearchMode,
+        /// Most states generated.
+        max_nodes: usize,
+    },
+    /// The tree-based planner of `macc-tree`, for heightmap goals (all blocks of length 1).
+    Tree(TreeMethod),
+}
+
+impl HighLevel {
+    /// The name reported in the JSON (`astar`, `tree`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            HighLevel::AStar { .. } => "astar",
+            HighLevel::Tree(_) => "tree",
+        }
+    }
+}
+
+impl Default for HighLevel {
+    fn default() -> Self {
+        let defaults = SearchOptions::default();
+        HighLevel::AStar {
+            heuristic: defaults.heuristic,
+            mode: defaults.mode,
+            max_nodes: defaults.budget.max_nodes,
+        }
+    }
+}
+
+/// The options of one [`solve`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolveOptions {
+    pub robots: Robots,
+    /// The total time budget: the high level gets all of it, the low level what remains.
+    pub time_limit: Duration,
+    /// The high level's memory budget.
+    pub memory_limit_bytes: usize,
+    pub high_level: HighLevel,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            robots: Robots::Auto,
+            time_limit: Duration::from_secs(60),
+            memory_limit_bytes: 2048 << 20,
+            high_level: HighLevel::default(),
+        }
+    }
+}
+
+/// Why a stage stopped the pipeline.
+struct Failure {
+    status: Status,
+    reason: String,
+}
+
+impl Failure {
+    fn error(reason: impl Into<String>) -> Self {
+        Failure {
+            status: Status::Error,
+            reason: reason.into(),
+        }
+    }
+}
+
+/// Runs the whole pipeline on one scenario. Never panics on a stage's panic: it becomes status
+/// `error` at that stage. `solved` only when [`validate`] accepted the plan.
+pub fn solve(scenario: &Scenario, options: &SolveOptions) -> SolveReport {
+    let span = info_span!("solve", scenario = %scenario.name, robots = %options.robots);
+    let _entered = span.enter();
+    let started = Instant::now();
+    let mut report = SolveReport::new(
+        &scenario.name,
+        options.robots.to_string(),
+        options.high_level.name().to_string(),
+    );
+    let dims = scenario.dims;
+    report.world = Some([dims.x(), dims.y(), dims.z()]);
+    report.goal_blocks = Some(scenario.goal.len());
+    report.soc_lower_bound = Some(soc_lower_bound(dims, &scenario.goal));
+    let result = run_stages(scenario, options, started, &mut report);
+    if let Err((stage, failure)) = result {
+        report.status = failure.status;
+        report.stage = Some(stage);
+        report.reason = Some(one_line(&failure.reason));
+        tracing::info!(stage = stage.name(), status = failure.status.name(), reason = %failure.reason, "not solved");
+    } else {
+        report.status = Status::Solved;
+    }
+    report.time_s.total = started.elapsed().as_secs_f64();
+    report
+}
+
+fn run_stages(
+    scenario: &Scenario,
+    options: &SolveOptions,
+    started: Instant,
+    report: &mut SolveReport,
+) -> Result<(), (Stage, Failure)> {
+    let start_world = World::empty(scenario.dims);
+
+    let mut expanded = None;
+    let (actions, secs) = timed(
+        info_span!("high_level", seconds = tracing::field::Empty),
+        || {
+            let (result, n) = abstract_plan(scenario, options);
+            expanded = n;
+            result.map_err(|(status, reason)| Failure { status, reason })
+        },
+    );
+    report.time_s.high_level = Some(secs);
+    report.high_level_expanded = expanded;
+    let actions = actions.map_err(|f| (Stage::HighLevel, f))?;
+    report.abstract_actions = Some(actions.len());
+    report.scaffold_blocks = Some(
+        actions
+            .iter()
+            .filter(|a| match a {
+                BlockAction::Add(b) => !scenario.goal.iter().any(|g| g.same_goal_block(b)),
+                BlockAction::Remove(_) => false,
+            })
+            .count(),
+    );
+
+    let (graph, secs) = timed(
+        info_span!(
+            "interface",
+            actions = actions.len(),
+            seconds = tracing::field::Empty
+        ),
+        || macc_adg::build(&start_world, &actions).map_err(|e| Failure::error(e.to_string())),
+    );
+    report.time_s.interface = Some(secs);
+    let graph = graph.map_err(|f| (Stage::Interface, f))?;
+    let summary = graph.summary();
+    report.rounds = Some(summary.rounds);
+    report.largest_round = Some(summary.largest_round);
+    report.critical_path = Some(summary.critical_path);
+
+    let remaining = options.time_limit.saturating_sub(started.elapsed());
+    let (plan, secs) = timed(
+        info_span!("low_level", robots = %options.robots, seconds = tracing::field::Empty),
+        || low_level(&start_world, &actions, &graph, options.robots, remaining),
+    );
+    report.time_s.low_level = Some(secs);
+    let plan = plan.map_err(|f| (Stage::LowLevel, f))?;
+
+    let (verdict, secs) = timed(
+        info_span!("validation", seconds = tracing::field::Empty),
+        || Ok(validate(&start_world, &scenario.goal, &plan)),
+    );
+    report.time_s.validation = Some(secs);
+    let verdict = verdict.map_err(|f| (Stage::LowLevel, f))?;
+    report.plan = Some(plan);
+    match verdict {
+        Ok(v) => {
+            report.valid = Some(true);
+            report.robots_used = Some(v.robots_used);
+            report.sum_of_costs = Some(v.sum_of_costs);
+            report.makespan = Some(v.makespan);
+            Ok(())
+        }
+        Err(violation) => {
+            report.valid = Some(false);
+            Err((
+                Stage::LowLevel,
+                Failure::error(format!("the validator rejected the plan: {violation}")),
+            ))
+        }
+    }
+}
+
+/// Runs `f` inside `span`, catching a panic; returns its result and the seconds it took. The
+/// span records the same duration (`seconds`), so traces and JSON agree.
+fn timed<T>(span: Span, f: impl FnOnce() -> Result<T, Failure>) -> (Result<T, Failure>, f64) {
+    let _entered = span.enter();
+    let t0 = Instant::now();
+    let result = match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(payload) => Err(Failure::error(format!(
+            "internal error (panic): {}",
+            panic_message(payload.as_ref())
+        ))),
+    };
+    let secs = t0.elapsed().as_secs_f64();
+    span.record("seconds", secs);
+    tracing::debug!(seconds = secs, "stage done");
+    (result, secs)
+}
+
+/// The text of a panic payload.
+pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".to_string())
+}
+
+/// The abstract sequence, or the status and the reason of the high level's failure.
+pub type HighLevelResult = Result<Vec<BlockAction>, (Status, String)>;
+
+/// Runs the high level alone: the abstract ADD/REMOVE sequence, or the status and reason of its
+/// failure; with the number of states the A* expanded (`None` for the tree planner).
+pub fn abstract_plan(
+    scenario: &Scenario,
+    options: &SolveOptions,
+) -> (HighLevelResult, Option<usize>) {
+    match &options.high_level {
+        HighLevel::AStar {
+            heuristic,
+            mode,
+            max_nodes,
+        } => {
+            let search = SearchOptions {
+                heuristic: *heuristic,
+                mode: *mode,
+                budget: Budget {
+                    max_nodes: *max_nodes,
+                    time_limit: options.time_limit,
+                    max_memory_bytes: options.memory_limit_bytes,
+                },
+                ..SearchOptions::default()
+            };
+            let (outcome, stats) = macc_highlevel::plan(scenario.dims, &scenario.goal, &search);
+            tracing::debug!(
+                expanded = stats.expanded,
+                generated = stats.generated,
+                "high level"
+            );
+            let result = match outcome {
+                Outcome::Solved(actions) => Ok(actions),
+                Outcome::Infeasible => Err((
+                    Status::Infeasible,
+                    format!(
+                        "the high level expanded all {} reachable states without building the goal",
+                        stats.expanded
+                    ),
+                )),
+                Outcome::OutOfBudget(Limit::Time) => Err((
+                    Status::Timeout,
+                    format!(
+                        "high-level time limit of {} s reached after {} states",
+                        options.time_limit.as_secs_f64(),
+                        stats.expanded
+                    ),
+                )),
+                Outcome::OutOfBudget(Limit::Nodes) => Err((
+                    Status::Timeout,
+                    format!("high-level node limit of {max_nodes} states reached"),
+                )),
+                Outcome::OutOfBudget(Limit::Memory) => Err((
+                    Status::OutOfMemory,
+                    format!(
+                        "high-level memory limit of {} MiB reached after {} states",
+                        options.memory_limit_bytes >> 20,
+                        stats.expanded
+                    ),
+                )),
+            };
+            (result, Some(stats.expanded))
+        }
+        HighLevel::Tree(method) => (
+            crate::tree::abstract_actions(scenario, *method).map_err(|r| (Status::Error, r)),
+            None,
+        ),
+    }
+}
+
+fn low_level(
+    start: &World,
+    actions: &[BlockAction],
+    graph: &macc_adg::ActionGraph,
+    robots: Robots,
+    remaining: Duration,
+) -> Result<Plan, Failure> {
+    if robots == Robots::ONE {
+        return macc_highlevel::single_robot_plan(start, actions).map_err(|(i, e)| {
+            Failure::error(format!("the one-robot planner failed at action {i}: {e}"))
+        });
+    }
+    if remaining.is_zero() {
+        return Err(Failure {
+            status: Status::Timeout,
+            reason: "no time left for the low level".to_string(),
+        });
+    }
+    let fleet = match robots {
+        Robots::Auto => None,
+        Robots::Limited(n) => Some(n),
+    };
+    match lowlevel::run(start, graph, fleet, remaining) {
+        LowLevelResult::Solved(plan) => Ok(plan),
+        LowLevelResult::Infeasible(reason) => Err(Failure {
+            status: Status::Infeasible,
+            reason,
+        }),
+        LowLevelResult::OutOfBudget(reason) => Err(Failure {
+            status: Status::Timeout,
+            reason,
+        }),
+        LowLevelResult::Unavailable(reason) => Err(Failure::error(reason)),
+    }
+}

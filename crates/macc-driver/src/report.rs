@@ -1,0 +1,187 @@
+//! The report of one structure: the JSON object of RULES.md §7.
+
+use macc_world::Plan;
+use serde::{Deserialize, Serialize};
+
+/// How a structure ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// A plan was found and the independent validator accepted it.
+    Solved,
+    /// A stage proved that it cannot succeed (e.g. the high level exhausted its state space).
+    Infeasible,
+    /// The time (or node) budget ran out.
+    Timeout,
+    /// The high level's memory budget ran out.
+    OutOfMemory,
+    /// Anything else: bad input, a stage that failed, a plan the validator rejected.
+    Error,
+}
+
+impl Status {
+    /// Every status, in report order.
+    pub const ALL: [Status; 5] = [
+        Status::Solved,
+        Status::Infeasible,
+        Status::Timeout,
+        Status::OutOfMemory,
+        Status::Error,
+    ];
+
+    /// The JSON name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Solved => "solved",
+            Status::Infeasible => "infeasible",
+            Status::Timeout => "timeout",
+            Status::OutOfMemory => "out_of_memory",
+            Status::Error => "error",
+        }
+    }
+}
+
+/// A stage of the pipeline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stage {
+    /// Reading the structure (only in batch reports; `macc solve` exits 2 instead).
+    Load,
+    /// The abstract ADD/REMOVE sequence.
+    HighLevel,
+    /// The action dependency graph.
+    Interface,
+    /// Robots, paths and timing (or the one-robot planner), and the validation of their plan.
+    LowLevel,
+}
+
+impl Stage {
+    /// Every stage, in pipeline order.
+    pub const ALL: [Stage; 4] = [
+        Stage::Load,
+        Stage::HighLevel,
+        Stage::Interface,
+        Stage::LowLevel,
+    ];
+
+    /// The JSON name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Load => "load",
+            Stage::HighLevel => "high_level",
+            Stage::Interface => "interface",
+            Stage::LowLevel => "low_level",
+        }
+    }
+}
+
+/// Seconds spent per stage; `None` for a stage that did not run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StageTimes {
+    pub high_level: Option<f64>,
+    pub interface: Option<f64>,
+    pub low_level: Option<f64>,
+    /// The independent validation of the emitted plan.
+    pub validation: Option<f64>,
+    /// Everything, loading excluded.
+    pub total: f64,
+}
+
+/// The outcome of one structure, serialised as the object of RULES.md §7 (field order as there).
+///
+/// Fields a failed stage could not fill are `None` (JSON `null`). The plan is kept for
+/// `--plan-out` and the viewer but not serialised.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SolveReport {
+    /// The file name without its extension.
+    pub scenario: String,
+    pub status: Status,
+    /// The stage that failed (`None` when solved).
+    pub stage: Option<Stage>,
+    /// Why it failed, one line (`None` when solved).
+    pub reason: Option<String>,
+    /// The world size `[X, Y, Z]`.
+    pub world: Option<[i32; 3]>,
+    pub goal_blocks: Option<usize>,
+    /// Robots that entered the world (the validator's count).
+    pub robots_used: Option<usize>,
+    /// ADD + REMOVE actions of the high-level sequence.
+    pub abstract_actions: Option<usize>,
+    /// Scaffold ADDs of the high-level sequence.
+    pub scaffold_blocks: Option<usize>,
+    /// The validator's sum of costs.
+    pub sum_of_costs: Option<u64>,
+    /// The validator's makespan.
+    pub makespan: Option<usize>,
+    /// See [`crate::soc_lower_bound`].
+    pub soc_lower_bound: Option<u64>,
+    /// The validator's verdict on the emitted plan (`None` when no plan was emitted).
+    pub valid: Option<bool>,
+    pub time_s: StageTimes,
+    /// Rounds (source layers) of the ADG.
+    pub rounds: Option<usize>,
+    /// Actions in the largest round.
+    pub largest_round: Option<usize>,
+    /// Actions on the longest path of the ADG.
+    pub critical_path: Option<usize>,
+    /// The fleet asked for: `"1"`, `"N"` or `"auto"`.
+    pub robots: String,
+    /// Which high level ran (`astar`, `tree`).
+    pub high_level: String,
+    /// High-level states expanded (A* only).
+    pub high_level_expanded: Option<usize>,
+    #[serde(skip)]
+    pub plan: Option<Plan>,
+}
+
+impl SolveReport {
+    /// An empty report for a scenario: status `error` until a stage says otherwise.
+    pub(crate) fn new(scenario: &str, robots: String, high_level: String) -> Self {
+        SolveReport {
+            scenario: scenario.to_string(),
+            status: Status::Error,
+            stage: None,
+            reason: None,
+            world: None,
+            goal_blocks: None,
+            robots_used: None,
+            abstract_actions: None,
+            scaffold_blocks: None,
+            sum_of_costs: None,
+            makespan: None,
+            soc_lower_bound: None,
+            valid: None,
+            time_s: StageTimes::default(),
+            rounds: None,
+            largest_round: None,
+            critical_path: None,
+            robots,
+            high_level,
+            high_level_expanded: None,
+            plan: None,
+        }
+    }
+
+    /// The report of a structure that could not be read.
+    pub fn load_error(scenario: &str, robots: String, high_level: String, reason: String) -> Self {
+        let mut r = SolveReport::new(scenario, robots, high_level);
+        r.stage = Some(Stage::Load);
+        r.reason = Some(one_line(&reason));
+        r
+    }
+
+    /// The report as one JSON line (no trailing newline).
+    pub fn to_json_line(&self) -> String {
+        serde_json::to_string(self).expect("reports always serialise")
+    }
+
+    /// Whether the structure was solved.
+    pub fn is_solved(&self) -> bool {
+        self.status == Status::Solved
+    }
+}
+
+/// Collapses whitespace runs (line breaks included) into single spaces.
+pub(crate) fn one_line(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}

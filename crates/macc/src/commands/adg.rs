@@ -1,0 +1,53 @@
+//! `macc adg SCENARIO`: runs the high level and prints the action dependency graph's summary,
+//! or the graph in Graphviz DOT.
+
+use crate::error::CliError;
+use crate::load::{self, PlannerArgs, WorldArg};
+use clap::Args;
+use macc_world::World;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct AdgArgs {
+    /// Scenario file (.ron, .npy with --world, or heightmap .txt).
+    pub scenario: PathBuf,
+    #[command(flatten)]
+    pub world: WorldArg,
+    #[command(flatten)]
+    pub planner: PlannerArgs,
+    /// Print the graph in Graphviz DOT instead of its summary.
+    #[arg(long, conflicts_with = "json")]
+    pub dot: bool,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: AdgArgs) -> Result<(), CliError> {
+    let scenario = load::named_scenario(&args.scenario, args.world)?;
+    let (actions, _) = macc_driver::abstract_plan(&scenario, &args.planner.options());
+    let actions = actions.map_err(|(status, reason)| {
+        CliError::Negative(format!("high level: {}: {reason}", status.name()))
+    })?;
+    let graph = macc_adg::build(&World::empty(scenario.dims), &actions)
+        .map_err(|e| CliError::Negative(format!("interface: {e}")))?;
+    if args.dot {
+        print!("{}", graph.to_dot());
+    } else if args.json {
+        println!("{}", serde_json::to_string(&graph.summary())?);
+    } else {
+        let s = graph.summary();
+        println!(
+            "{}: {} actions, {} edges ({} conflicts before reduction), {} rounds (largest {}), critical path {} actions / {} steps",
+            scenario.name,
+            s.actions,
+            s.edges,
+            s.conflict_edges,
+            s.rounds,
+            s.largest_round,
+            s.critical_path,
+            s.critical_path_steps
+        );
+    }
+    Ok(())
+}

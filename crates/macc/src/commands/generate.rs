@@ -1,0 +1,43 @@
+//! `macc generate`: random test structures like the paper's (see `macc_driver::generate`).
+
+use crate::error::CliError;
+use clap::Args;
+use macc_world::Dims;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct GenerateArgs {
+    /// Number of structures.
+    #[arg(long, value_name = "N")]
+    pub count: u64,
+    /// Seed; structure i of a seed is always the same.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// World size XxYxZ.
+    #[arg(long, value_name = "XxYxZ", value_parser = parse_world)]
+    pub world: Dims,
+    /// Blocks per structure.
+    #[arg(long, value_name = "B")]
+    pub blocks: usize,
+    /// Folder to write random_<X>x<Y>x<Z>_<B>block_s<S>_n<i>.ron into.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+fn parse_world(text: &str) -> Result<Dims, String> {
+    Dims::parse(text).map_err(|e| e.to_string())
+}
+
+pub fn run(args: GenerateArgs) -> Result<(), CliError> {
+    let paths = macc_driver::generate::write_suite(
+        &args.out,
+        args.world,
+        args.blocks,
+        args.seed,
+        args.count,
+    )?;
+    for p in &paths {
+        println!("{}", p.display());
+    }
+    Ok(())
+}

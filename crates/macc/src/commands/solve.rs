@@ -1,0 +1,107 @@
+//! `macc solve SCENARIO`: the whole pipeline on one structure (RULES.md §7).
+
+use crate::error::CliError;
+use crate::load::{self, PlannerArgs, WorldArg};
+use clap::Args;
+use macc_driver::{SolveReport, solve};
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct SolveArgs {
+    /// Scenario file (.ron, .npy with --world, or heightmap .txt).
+    pub scenario: PathBuf,
+    #[command(flatten)]
+    pub world: WorldArg,
+    #[command(flatten)]
+    pub planner: PlannerArgs,
+    /// Write the plan (when solved) to this file (.json or .ron).
+    #[arg(long, value_name = "FILE")]
+    pub plan_out: Option<PathBuf>,
+    /// Write an HTML 3D view of the plan (when solved).
+    #[arg(long, value_name = "FILE.html")]
+    pub view: Option<PathBuf>,
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Write a Chrome trace of the stages (open it in Perfetto).
+    #[arg(long, value_name = "FILE.json")]
+    pub trace: Option<PathBuf>,
+}
+
+pub fn run(args: SolveArgs) -> Result<(), CliError> {
+    let scenario = load::named_scenario(&args.scenario, args.world)?;
+    let report = solve(&scenario, &args.planner.options());
+    if args.json {
+        println!("{}", report.to_json_line());
+    } else {
+        print!("{}", human(&report));
+    }
+    if let Some(plan) = report.plan.as_ref().filter(|_| report.is_solved()) {
+        if let Some(path) = &args.plan_out {
+            plan.save(path)?;
+        }
+        if let Some(path) = &args.view {
+            let timeline = macc_driver::timeline::timeline(&scenario, plan)?;
+            macc_view::write_html(&timeline, path)?;
+        }
+    }
+    if report.is_solved() {
+        Ok(())
+    } else {
+        let stage = report.stage.map_or("?", |s| s.name());
+        let reason = report.reason.as_deref().unwrap_or("no reason given");
+        let message = format!(
+            "{}: {} in {stage}: {reason}",
+            report.scenario,
+            report.status.name()
+        );
+        Err(CliError::Negative(message))
+    }
+}
+
+fn opt<T: ToString>(v: Option<T>) -> String {
+    v.map_or_else(|| "-".to_string(), |v| v.to_string())
+}
+
+fn secs(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".to_string(), |v| format!("{v:.3} s"))
+}
+
+/// The human summary: what was solved, its figures, the time per stage.
+pub fn human(r: &SolveReport) -> String {
+    let mut out = format!("{}: {}", r.scenario, r.status.name());
+    if let Some(stage) = r.stage {
+        out.push_str(&format!(" in {}", stage.name()));
+    }
+    if let Some(reason) = &r.reason {
+        out.push_str(&format!(" ({reason})"));
+    }
+    out.push('\n');
+    out.push_str(&format!(
+        "  world {}, {} goal blocks, {} abstract actions ({} scaffold), ADG rounds {} (largest {}), critical path {}\n",
+        opt(r.world.map(|[x, y, z]| format!("{x}x{y}x{z}"))),
+        opt(r.goal_blocks),
+        opt(r.abstract_actions),
+        opt(r.scaffold_blocks),
+        opt(r.rounds),
+        opt(r.largest_round),
+        opt(r.critical_path),
+    ));
+    out.push_str(&format!(
+        "  robots used {}, makespan {}, sum of costs {} (lower bound {}), valid {}\n",
+        opt(r.robots_used),
+        opt(r.makespan),
+        opt(r.sum_of_costs),
+        opt(r.soc_lower_bound),
+        opt(r.valid),
+    ));
+    out.push_str(&format!(
+        "  time: high level {}, interface {}, low level {}, validation {}, total {}\n",
+        secs(r.time_s.high_level),
+        secs(r.time_s.interface),
+        secs(r.time_s.low_level),
+        secs(r.time_s.validation),
+        secs(Some(r.time_s.total)),
+    ));
+    out
+}

@@ -923,3 +923,198 @@ impl RoundDomain<'_> {
 fn support_cells(b: &Block) -> impl Iterator<Item = Cell> + use<> {
     b.cells().map(|c| c.below())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use macc_world::{BlockLength, World};
+
+    fn b1(x: i32, y: i32) -> Block {
+        Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(x, y, 0))
+    }
+
+    fn dims() -> Dims {
+        Dims::new(7, 7, 1).expect("dims")
+    }
+
+    fn at(x: i32, y: i32, done: bool) -> St {
+        St::at(dims(), Pose::new(Cell::new(x, y, 0), Rotation::AlongX), done)
+    }
+
+    fn spec(action: BlockAction) -> TaskSpec {
+        TaskSpec {
+            action,
+            start: 0,
+            earliest: 0,
+            trip_len: 3,
+        }
+    }
+
+    fn path(start_time: Time, states: Vec<St>) -> Path<St> {
+        Path {
+            start_time,
+            cost: 0,
+            states,
+        }
+    }
+
+    /// Agent 0 places a block at (3, 1) in step 1; agent 1 walks over that cell at time 5.
+    #[test]
+    fn robot_world_conflict_too_early() {
+        let committed = Committed::new(&World::empty(dims()));
+        let tasks = [
+            spec(BlockAction::Add(b1(3, 1))),
+            spec(BlockAction::Add(b1(3, 3))),
+        ];
+        let domain = RoundDomain::new(&committed, &tasks);
+        let d = St::depot(false);
+        let p0 = path(0, vec![d, at(3, 0, false), at(3, 0, true), St::depot(true)]);
+        let p1 = path(
+            0,
+            vec![d, d, d, d, at(3, 0, false), at(3, 1, false), at(3, 2, false)],
+        );
+        let mut out = Vec::new();
+        domain.conflicts(&[&p0, &p1], &mut out);
+        let Some(Conflict::World {
+            kind,
+            victim,
+            culprit,
+            time,
+            early,
+            ..
+        }) = out.first().cloned()
+        else {
+            panic!("expected a world conflict first, got {out:?}");
+        };
+        assert_eq!((kind, victim, culprit, time, early), (Kind::RobotWorld, 1, 0, 5, true));
+        let branches = domain.branches(&out[0]);
+        assert_eq!(
+            branches,
+            vec![
+                vec![(
+                    1,
+                    Constraint::StateBan {
+                        state: at(3, 1, false),
+                        lo: 5,
+                        hi: Time::MAX
+                    }
+                )],
+                vec![(0, Constraint::ActionBan { lo: 0, hi: 4 })],
+            ]
+        );
+        // Each branch forbids the current joint plan.
+        let allowed = |a: usize, p: &Path<St>, c: &Constraint| {
+            p.states.windows(2).enumerate().all(|(k, w)| {
+                domain.transition_allowed(a, &w[0], &w[1], p.start_time + k as Time, &[c.clone()])
+            })
+        };
+        assert!(!allowed(1, &p1, &branches[0][0].1));
+        assert!(!allowed(0, &p0, &branches[1][0].1));
+    }
+
+    /// Agent 0 removes a block at (3, 1) in step 4; agent 1 relies on the removal at time 2.
+    #[test]
+    fn robot_world_conflict_too_late() {
+        let start = World::with_blocks(dims(), [b1(3, 1)]).expect("world");
+        let committed = Committed::new(&start);
+        let tasks = [
+            spec(BlockAction::Remove(b1(3, 1))),
+            spec(BlockAction::Add(b1(3, 3))),
+        ];
+        let domain = RoundDomain::new(&committed, &tasks);
+        let d = St::depot(false);
+        let p0 = path(
+            0,
+            vec![d, d, d, d, at(3, 0, false), at(3, 0, true), St::depot(true)],
+        );
+        let p1 = path(0, vec![d, at(3, 0, false), at(3, 1, false), at(3, 2, false)]);
+        // The maybe-view lets agent 1 plan through the pending removal.
+        let mut succ = Vec::new();
+        domain.successors(1, &at(3, 0, false), 1, &mut succ);
+        assert!(succ.iter().any(|(s, _)| *s == at(3, 1, false)));
+        let mut out = Vec::new();
+        domain.conflicts(&[&p0, &p1], &mut out);
+        let Some(Conflict::World {
+            kind,
+            victim,
+            culprit,
+            time,
+            early,
+            first,
+            ..
+        }) = out.first().cloned()
+        else {
+            panic!("expected a world conflict first, got {out:?}");
+        };
+        assert_eq!(
+            (kind, victim, culprit, time, early, first),
+            (Kind::RobotWorld, 1, 0, 2, false, 1)
+        );
+        let branches = domain.branches(&out[0]);
+        assert_eq!(
+            branches[1],
+            vec![(
+                0,
+                Constraint::ActionBan {
+                    lo: 1,
+                    hi: Time::MAX
+                }
+            )]
+        );
+        assert_eq!(
+            branches[0],
+            vec![(
+                1,
+                Constraint::StateBan {
+                    state: at(3, 1, false),
+                    lo: 0,
+                    hi: 2
+                }
+            )]
+        );
+    }
+
+    /// A block action may not fill a cell that a committed robot still passes later.
+    #[test]
+    fn block_action_respects_later_committed_use() {
+        let mut committed = Committed::new(&World::empty(dims()));
+        // A committed robot waits 4 steps, enters at (3, 0), is at (3, 1) at time 6 and leaves it
+        // in step 6, so (3, 1) may be filled from step 7 on.
+        let pose = |y| Pose::new(Cell::new(3, y, 0), Rotation::AlongX);
+        let mut actions = vec![Action::Wait; 4];
+        actions.push(Action::Enter {
+            at: pose(0).cell,
+            rotation: Rotation::AlongX,
+            carry: None,
+        });
+        actions.push(Action::Move { to: pose(1).cell });
+        actions.push(Action::Move { to: pose(0).cell });
+        actions.push(Action::Exit);
+        committed.commit(0, &actions);
+        let tasks = [spec(BlockAction::Add(Block::new(
+            BlockLength::ONE,
+            Rotation::AlongY,
+            Cell::new(3, 1, 0),
+        )))];
+        let domain = RoundDomain::new(&committed, &tasks);
+        let from = St::at(dims(), Pose::new(Cell::new(2, 1, 0), Rotation::AlongY), false);
+        let done = St::at(dims(), Pose::new(Cell::new(2, 1, 0), Rotation::AlongY), true);
+        for (t, expect) in [(2, false), (6, false), (7, true), (9, true)] {
+            let mut succ = Vec::new();
+            domain.successors(0, &from, t, &mut succ);
+            assert_eq!(
+                succ.iter().any(|(s, _)| *s == done),
+                expect,
+                "block action in step {t}"
+            );
+        }
+        // The committed robot's swept cells are reserved: no entering (3, 0) in step 4.
+        let mut succ = Vec::new();
+        domain.successors(0, &St::depot(false), 4, &mut succ);
+        let entry = St::at(dims(), Pose::new(Cell::new(3, 0, 0), Rotation::AlongY), false);
+        assert!(!succ.iter().any(|(s, _)| *s == entry));
+        succ.clear();
+        domain.successors(0, &St::depot(false), 8, &mut succ);
+        assert!(succ.iter().any(|(s, _)| *s == entry));
+    }
+}

@@ -22,3 +22,136 @@ fn two_independent_blocks_run_in_parallel() {
     assert_eq!(p.rounds.len(), 1);
     assert_eq!(p.rounds[0].method, RoundMethod::Cbs);
 }
+
+/// A wall-less world without a second level: carried blocks are above the top and never collide.
+fn flat(x: i64, y: i64) -> Dims {
+    dims(x, y, 1)
+}
+
+#[test]
+fn scaffold_is_placed_used_and_removed_in_three_rounds() {
+    // Two pillars and a length-3 beam on them at z = 1; the beam's access locations are at
+    // z = 1, so the robot needs a scaffold at (3, 2, 0) to stand on, removed at the end.
+    let scaffold = block(1, 0, 3, 2, 0);
+    let actions = [
+        BlockAction::Add(block(1, 0, 2, 3, 0)),
+        BlockAction::Add(block(1, 0, 4, 3, 0)),
+        BlockAction::Add(scaffold),
+        BlockAction::Add(block(3, 0, 3, 3, 1)),
+        BlockAction::Remove(scaffold),
+    ];
+    let (graph, p) = plan_and_validate(dims(7, 7, 3), &actions, &options(Fleet::Auto));
+    let rounds = graph.rounds();
+    assert_eq!(rounds.len(), 3, "rounds {rounds:?}");
+    assert_eq!(rounds[1], vec![3]);
+    assert_eq!(rounds[2], vec![4]);
+    assert_eq!(p.rounds.len(), 3);
+    assert!(p.makespan < sequential_makespan(&graph));
+}
+
+/// Both tasks are reached only through a one-cell corridor from (3, 0): their shortest paths
+/// meet at the entry, and CBS must separate them.
+#[test]
+fn robots_sharing_a_corridor_are_separated() {
+    let d = flat(7, 6);
+    let mut walls = Vec::new();
+    for y in 1..6 {
+        for x in 0..7 {
+            let room = (3..=4).contains(&y) && (1..=5).contains(&x);
+            let corridor = x == 3 && (1..=2).contains(&y);
+            if !room && !corridor {
+                walls.push(block(1, 0, x, y, 0));
+            }
+        }
+    }
+    let start = macc_world::World::with_blocks(d, walls).expect("walls");
+    let actions = [
+        BlockAction::Add(block(1, 0, 1, 4, 0)),
+        BlockAction::Add(block(1, 0, 5, 4, 0)),
+    ];
+    let graph = macc_adg::build(&start, &actions).expect("executable");
+    assert_eq!(graph.rounds().len(), 1);
+    let result = macc_lowlevel::plan(&start, &graph, &options(Fleet::Auto));
+    let macc_lowlevel::LowLevelOutcome::Solved(p) = result else {
+        panic!("not solved: {result:?}");
+    };
+    let goal: Vec<_> = graph.final_world().blocks().copied().collect();
+    macc_world::validate(&start, &goal, &p.plan).expect("valid");
+    assert_eq!(p.stats.invalid_first_plan, None);
+    assert_eq!(p.rounds[0].method, RoundMethod::Cbs);
+    assert!(p.rounds[0].cbs_nodes > 1, "a conflict had to be resolved");
+    let longest = graph.trips().iter().map(|t| t.actions.len()).max().unwrap();
+    assert!(p.makespan > longest, "both robots cannot use the corridor at once");
+    assert!(p.makespan < sequential_makespan(&graph));
+}
+
+/// Robot 1's quickest way to (3, 3) passes (3, 1), which robot 0 fills in the same round (the
+/// ADG trip of robot 1 avoids it because it is computed after robot 0's block). The world
+/// conflict must be resolved: the validator rejects walking into a placed block.
+#[test]
+fn same_round_block_in_a_path_is_resolved() {
+    let actions = [
+        BlockAction::Add(block(1, 0, 3, 1, 0)),
+        BlockAction::Add(block(1, 0, 3, 3, 0)),
+    ];
+    let (graph, p) = plan_and_validate(flat(7, 7), &actions, &options(Fleet::Auto));
+    assert_eq!(graph.rounds().len(), 1, "independent actions");
+    // The ADG trip of action 1 avoids the cell (3, 1, 0) and is longer than the straight one.
+    assert!(graph.trips()[1].actions.len() > 5);
+    assert_eq!(p.rounds[0].method, RoundMethod::Cbs);
+    assert!(p.rounds[0].cbs_nodes > 1);
+}
+
+#[test]
+fn one_robot_fleet_gives_a_single_robot_plan() {
+    let actions = [
+        BlockAction::Add(block(1, 0, 1, 1, 0)),
+        BlockAction::Add(block(1, 0, 5, 5, 0)),
+        BlockAction::Add(block(3, 1, 3, 3, 0)),
+    ];
+    let (graph, p) = plan_and_validate(dims(7, 7, 3), &actions, &options(limited(1)));
+    assert_eq!(p.robots_used, 1);
+    assert_eq!(p.plan.robots.len(), 1);
+    assert_eq!(p.rounds.len(), 3, "one sub-round per task");
+    assert!(p.makespan <= sequential_makespan(&graph));
+}
+
+#[test]
+fn two_robot_fleet_splits_a_four_task_round() {
+    let actions = [
+        BlockAction::Add(block(1, 0, 1, 1, 0)),
+        BlockAction::Add(block(1, 0, 5, 5, 0)),
+        BlockAction::Add(block(1, 0, 1, 5, 0)),
+        BlockAction::Add(block(1, 0, 5, 1, 0)),
+    ];
+    let (graph, p) = plan_and_validate(dims(7, 7, 3), &actions, &options(limited(2)));
+    assert_eq!(graph.rounds().len(), 1);
+    assert_eq!(p.plan.robots.len(), 2);
+    assert_eq!(p.robots_used, 2);
+    assert_eq!(p.rounds.len(), 2);
+    for r in &p.rounds {
+        assert_eq!(r.tasks.len(), 2);
+    }
+    let (_, auto) = plan_and_validate(dims(7, 7, 3), &actions, &options(Fleet::Auto));
+    assert_eq!(auto.robots_used, 4);
+    assert!(auto.makespan <= p.makespan);
+    assert!(p.makespan < sequential_makespan(&graph));
+}
+
+#[test]
+fn same_input_same_plan() {
+    let actions = [
+        BlockAction::Add(block(1, 0, 3, 1, 0)),
+        BlockAction::Add(block(1, 0, 3, 3, 0)),
+        BlockAction::Add(block(3, 0, 3, 5, 0)),
+    ];
+    let (_, a) = plan_and_validate(flat(7, 7), &actions, &options(Fleet::Auto));
+    let (_, b) = plan_and_validate(flat(7, 7), &actions, &options(Fleet::Auto));
+    assert_eq!(a.plan, b.plan);
+}
+
+#[test]
+fn empty_graph_gives_an_empty_plan() {
+    let (_, p) = plan_and_validate(dims(5, 5, 2), &[], &options(Fleet::Auto));
+    assert_eq!((p.makespan, p.sum_of_costs, p.robots_used), (0, 0, 0));
+}

@@ -38,19 +38,34 @@ fn main() {
     let mut ll_time = 30.0f64;
     let mut files = Vec::new();
     while let Some(a) = args.next() {
-        let mut value = |name: &str| args.next().unwrap_or_else(|| usage(&format!("{name} needs a value")));
+        let mut value = |name: &str| {
+            args.next()
+                .unwrap_or_else(|| usage(&format!("{name} needs a value")))
+        };
         match a.as_str() {
             "--robots" => {
                 let v = value("--robots");
                 fleet = if v == "auto" {
                     Fleet::Auto
                 } else {
-                    let n: usize = v.parse().unwrap_or_else(|_| usage("--robots takes auto or N"));
-                    Fleet::Limited(NonZeroUsize::new(n).unwrap_or_else(|| usage("--robots must be > 0")))
+                    let n: usize = v
+                        .parse()
+                        .unwrap_or_else(|_| usage("--robots takes auto or N"));
+                    Fleet::Limited(
+                        NonZeroUsize::new(n).unwrap_or_else(|| usage("--robots must be > 0")),
+                    )
                 };
             }
-            "--hl-time" => hl_time = value("--hl-time").parse().unwrap_or_else(|_| usage("bad --hl-time")),
-            "--time-limit" => ll_time = value("--time-limit").parse().unwrap_or_else(|_| usage("bad --time-limit")),
+            "--hl-time" => {
+                hl_time = value("--hl-time")
+                    .parse()
+                    .unwrap_or_else(|_| usage("bad --hl-time"))
+            }
+            "--time-limit" => {
+                ll_time = value("--time-limit")
+                    .parse()
+                    .unwrap_or_else(|_| usage("bad --time-limit"))
+            }
             _ => files.push(a),
         }
     }
@@ -59,7 +74,17 @@ fn main() {
     }
     println!(
         "{:<44} {:>9} {:>5} {:>6} {:>6} {:>4} {:>5} {:>8} {:>8} {:>8} {:>8}  methods",
-        "structure", "status", "acts", "rounds", "robots", "mk", "soc", "hl_s", "adg_s", "ll_s", "total_s"
+        "structure",
+        "status",
+        "acts",
+        "rounds",
+        "robots",
+        "mk",
+        "soc",
+        "hl_s",
+        "adg_s",
+        "ll_s",
+        "total_s"
     );
     let (mut solved, mut total) = (0usize, 0usize);
     for f in &files {
@@ -130,7 +155,11 @@ fn main() {
                     s.rounds_prioritized,
                     s.rounds_sequential,
                     s.cbs_nodes,
-                    if s.invalid_first_plan.is_some() { " SAFETY-NET" } else { "" }
+                    if s.invalid_first_plan.is_some() {
+                        " SAFETY-NET"
+                    } else {
+                        ""
+                    }
                 );
                 if let Some(v) = &s.invalid_first_plan {
                     println!("    first plan invalid: {v}");

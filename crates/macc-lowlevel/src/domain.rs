@@ -185,7 +185,8 @@ impl View {
             BlockAction::Add(_) => {
                 above_clear
                     && self.supported(&b)
-                    && b.cells().all(|c| dims.contains(c) && !self.sure.is_filled(c))
+                    && b.cells()
+                        .all(|c| dims.contains(c) && !self.sure.is_filled(c))
             }
             BlockAction::Remove(_) => above_clear && present,
         }
@@ -230,6 +231,8 @@ pub(crate) struct RoundDomain<'a> {
     owner: Vec<Option<(AgentId, bool)>>,
     boundary: Vec<Pose>,
     slack: Time,
+    /// Conflicts split on, by [`Kind`] (in its order).
+    splits: std::cell::Cell<[u64; 5]>,
 }
 
 const INF: u32 = u32::MAX;
@@ -287,7 +290,13 @@ impl<'a> RoundDomain<'a> {
                     depot_dist.push((c, relaxed_bfs(dims, &relaxed, c, &boundary)));
                 }
             }
-            let dist = |c: Carry| &depot_dist.iter().find(|(k, _)| *k == c).expect("computed").1;
+            let dist = |c: Carry| {
+                &depot_dist
+                    .iter()
+                    .find(|(k, _)| *k == c)
+                    .expect("computed")
+                    .1
+            };
             let back = dist(carry[1]).clone();
             let access = t.action.block().access_locations();
             let sources: Vec<(usize, u32)> = access
@@ -304,7 +313,7 @@ impl<'a> RoundDomain<'a> {
                 .filter(|p| relaxed.legal(**p, carry[0]))
                 .filter_map(|p| {
                     let d = h0[p.index(dims)?];
-                    (d != INF).then_some(d + 1)
+                    (d != INF).then(|| d + 1)
                 })
                 .min()
                 .unwrap_or(INF);
@@ -336,6 +345,7 @@ impl<'a> RoundDomain<'a> {
             owner,
             boundary,
             slack,
+            splits: std::cell::Cell::new([0; 5]),
         }
     }
 
@@ -533,7 +543,9 @@ impl Domain for RoundDomain<'_> {
             out.push((*s, 0));
             if !done {
                 for &q in &self.boundary {
-                    if v0.legal(q, carry) && v1.legal(q, carry) && self.free(t, robot_cells(q, carry))
+                    if v0.legal(q, carry)
+                        && v1.legal(q, carry)
+                        && self.free(t, robot_cells(q, carry))
                     {
                         out.push((St::at(dims, q, false), 1));
                     }
@@ -685,8 +697,8 @@ impl Domain for RoundDomain<'_> {
             for (k, w) in path.states.windows(2).enumerate() {
                 let t = path.start_time + k as Time;
                 let (from, to) = (w[0], w[1]);
-                let world = |kind, culprit: (AgentId, bool), item, time, first, last| {
-                    Conflict::World {
+                let world =
+                    |kind, culprit: (AgentId, bool), item, time, first, last| Conflict::World {
                         kind,
                         victim: i,
                         culprit: culprit.0,
@@ -695,8 +707,7 @@ impl Domain for RoundDomain<'_> {
                         first,
                         last,
                         early: culprit.1,
-                    }
-                };
+                    };
                 // Action-World: the block action against W_t.
                 if !from.done() && to.done() {
                     let b = ag.action.block();
@@ -751,12 +762,8 @@ impl Domain for RoundDomain<'_> {
         let mut owner_e: Vec<u32> = vec![u32::MAX; dims.cell_count()];
         let mut stamp_v: Vec<Time> = vec![Time::MAX; dims.cell_count()];
         let mut stamp_e: Vec<Time> = vec![Time::MAX; dims.cell_count()];
-        let state_at = |a: usize, x: Time| -> St {
-            paths[a]
-                .state_at(x)
-                .copied()
-                .unwrap_or(St::depot(false))
-        };
+        let state_at =
+            |a: usize, x: Time| -> St { paths[a].state_at(x).copied().unwrap_or(St::depot(false)) };
         let mut pairs_v: Vec<(usize, usize)> = Vec::new();
         for t in t0..t1 {
             pairs_v.clear();
@@ -815,6 +822,9 @@ impl Domain for RoundDomain<'_> {
     }
 
     fn branches(&self, conflict: &Conflict) -> Vec<Vec<(AgentId, Constraint)>> {
+        let mut splits = self.splits.get();
+        splits[conflict.key().0 as usize] += 1;
+        self.splits.set(splits);
         match *conflict {
             Conflict::World {
                 victim,
@@ -855,13 +865,7 @@ impl Domain for RoundDomain<'_> {
                 };
                 vec![vec![(victim, victim_ban)], vec![(culprit, culprit_ban)]]
             }
-            Conflict::Vertex {
-                a,
-                sa,
-                b,
-                sb,
-                time,
-            } => vec![
+            Conflict::Vertex { a, sa, b, sb, time } => vec![
                 vec![(a, Constraint::Vertex { state: sa, time })],
                 vec![(b, Constraint::Vertex { state: sb, time })],
             ],
@@ -896,6 +900,12 @@ impl Domain for RoundDomain<'_> {
 }
 
 impl RoundDomain<'_> {
+    /// How many conflicts of each kind CBS split on: action-world, robot-world, edge-world,
+    /// vertex, edge.
+    pub(crate) fn splits(&self) -> [u64; 5] {
+        self.splits.get()
+    }
+
     /// The swept cells of a transition of agent `ag` (RULES.md §3).
     fn swept(&self, ag: &Agent, from: St, to: St) -> Vec<Cell> {
         let dims = self.dims;
@@ -938,7 +948,11 @@ mod tests {
     }
 
     fn at(x: i32, y: i32, done: bool) -> St {
-        St::at(dims(), Pose::new(Cell::new(x, y, 0), Rotation::AlongX), done)
+        St::at(
+            dims(),
+            Pose::new(Cell::new(x, y, 0), Rotation::AlongX),
+            done,
+        )
     }
 
     fn spec(action: BlockAction) -> TaskSpec {
@@ -971,7 +985,15 @@ mod tests {
         let p0 = path(0, vec![d, at(3, 0, false), at(3, 0, true), St::depot(true)]);
         let p1 = path(
             0,
-            vec![d, d, d, d, at(3, 0, false), at(3, 1, false), at(3, 2, false)],
+            vec![
+                d,
+                d,
+                d,
+                d,
+                at(3, 0, false),
+                at(3, 1, false),
+                at(3, 2, false),
+            ],
         );
         let mut out = Vec::new();
         domain.conflicts(&[&p0, &p1], &mut out);
@@ -986,7 +1008,10 @@ mod tests {
         else {
             panic!("expected a world conflict first, got {out:?}");
         };
-        assert_eq!((kind, victim, culprit, time, early), (Kind::RobotWorld, 1, 0, 5, true));
+        assert_eq!(
+            (kind, victim, culprit, time, early),
+            (Kind::RobotWorld, 1, 0, 5, true)
+        );
         let branches = domain.branches(&out[0]);
         assert_eq!(
             branches,
@@ -1005,7 +1030,13 @@ mod tests {
         // Each branch forbids the current joint plan.
         let allowed = |a: usize, p: &Path<St>, c: &Constraint| {
             p.states.windows(2).enumerate().all(|(k, w)| {
-                domain.transition_allowed(a, &w[0], &w[1], p.start_time + k as Time, &[c.clone()])
+                domain.transition_allowed(
+                    a,
+                    &w[0],
+                    &w[1],
+                    p.start_time + k as Time,
+                    std::slice::from_ref(c),
+                )
             })
         };
         assert!(!allowed(1, &p1, &branches[0][0].1));
@@ -1027,7 +1058,10 @@ mod tests {
             0,
             vec![d, d, d, d, at(3, 0, false), at(3, 0, true), St::depot(true)],
         );
-        let p1 = path(0, vec![d, at(3, 0, false), at(3, 1, false), at(3, 2, false)]);
+        let p1 = path(
+            0,
+            vec![d, at(3, 0, false), at(3, 1, false), at(3, 2, false)],
+        );
         // The maybe-view lets agent 1 plan through the pending removal.
         let mut succ = Vec::new();
         domain.successors(1, &at(3, 0, false), 1, &mut succ);
@@ -1097,8 +1131,16 @@ mod tests {
             Cell::new(3, 1, 0),
         )))];
         let domain = RoundDomain::new(&committed, &tasks);
-        let from = St::at(dims(), Pose::new(Cell::new(2, 1, 0), Rotation::AlongY), false);
-        let done = St::at(dims(), Pose::new(Cell::new(2, 1, 0), Rotation::AlongY), true);
+        let from = St::at(
+            dims(),
+            Pose::new(Cell::new(2, 1, 0), Rotation::AlongY),
+            false,
+        );
+        let done = St::at(
+            dims(),
+            Pose::new(Cell::new(2, 1, 0), Rotation::AlongY),
+            true,
+        );
         for (t, expect) in [(2, false), (6, false), (7, true), (9, true)] {
             let mut succ = Vec::new();
             domain.successors(0, &from, t, &mut succ);
@@ -1111,7 +1153,11 @@ mod tests {
         // The committed robot's swept cells are reserved: no entering (3, 0) in step 4.
         let mut succ = Vec::new();
         domain.successors(0, &St::depot(false), 4, &mut succ);
-        let entry = St::at(dims(), Pose::new(Cell::new(3, 0, 0), Rotation::AlongY), false);
+        let entry = St::at(
+            dims(),
+            Pose::new(Cell::new(3, 0, 0), Rotation::AlongY),
+            false,
+        );
         assert!(!succ.iter().any(|(s, _)| *s == entry));
         succ.clear();
         domain.successors(0, &St::depot(false), 8, &mut succ);

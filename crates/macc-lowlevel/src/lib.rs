@@ -155,11 +155,33 @@ pub struct LowLevelStats {
     pub rounds_cbs: usize,
     pub rounds_prioritized: usize,
     pub rounds_sequential: usize,
+    /// Conflicts CBS split on, by kind.
+    pub conflicts: ConflictCounts,
     /// Per (sub-)round: CBS nodes, low-level expansions, allocation and search seconds.
     pub per_round: Vec<RoundStats>,
     /// Set when the first plan failed the validator and the whole graph was re-planned
     /// sequentially (the safety net); holds the violation. Should never happen.
     pub invalid_first_plan: Option<String>,
+}
+
+/// Conflicts split on, by kind (paper Defs. 21–23, then robot-robot).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct ConflictCounts {
+    pub action_world: u64,
+    pub robot_world: u64,
+    pub edge_world: u64,
+    pub vertex: u64,
+    pub edge: u64,
+}
+
+impl ConflictCounts {
+    fn add(&mut self, s: [u64; 5]) {
+        self.action_world += s[0];
+        self.robot_world += s[1];
+        self.edge_world += s[2];
+        self.vertex += s[3];
+        self.edge += s[4];
+    }
 }
 
 /// Counters of one (sub-)round.
@@ -432,6 +454,7 @@ impl<'g> Run<'g> {
         } else if let Some(config) = self.cbs_config(self.options.max_cbs_nodes) {
             let domain = RoundDomain::new(&self.committed, &specs);
             let result = macc_cbs::cbs(&domain, &config);
+            self.stats.conflicts.add(domain.splits());
             stats.cbs_nodes += result.stats.high_level_generated;
             stats.low_level_expansions += result.stats.low_level_expansions;
             match result.outcome {

@@ -117,7 +117,11 @@ impl Committed {
             }
             state = next;
         }
-        debug_assert_eq!(state, RobotState::Depot, "committed robots end at the depot");
+        debug_assert_eq!(
+            state,
+            RobotState::Depot,
+            "committed robots end at the depot"
+        );
         if changed {
             self.rebuild_epochs();
         }

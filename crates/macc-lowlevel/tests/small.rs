@@ -18,7 +18,12 @@ fn two_independent_blocks_run_in_parallel() {
     let (graph, p) = plan_and_validate(dims(7, 7, 3), &actions, &options(Fleet::Auto));
     assert_eq!(graph.rounds().len(), 1);
     assert_eq!(p.robots_used, 2);
-    assert!(p.makespan < sequential_makespan(&graph), "{} vs {}", p.makespan, sequential_makespan(&graph));
+    assert!(
+        p.makespan < sequential_makespan(&graph),
+        "{} vs {}",
+        p.makespan,
+        sequential_makespan(&graph)
+    );
     assert_eq!(p.rounds.len(), 1);
     assert_eq!(p.rounds[0].method, RoundMethod::Cbs);
 }
@@ -80,8 +85,12 @@ fn robots_sharing_a_corridor_are_separated() {
     assert_eq!(p.stats.invalid_first_plan, None);
     assert_eq!(p.rounds[0].method, RoundMethod::Cbs);
     assert!(p.rounds[0].cbs_nodes > 1, "a conflict had to be resolved");
+    assert!(p.stats.conflicts.vertex + p.stats.conflicts.edge > 0);
     let longest = graph.trips().iter().map(|t| t.actions.len()).max().unwrap();
-    assert!(p.makespan > longest, "both robots cannot use the corridor at once");
+    assert!(
+        p.makespan > longest,
+        "both robots cannot use the corridor at once"
+    );
     assert!(p.makespan < sequential_makespan(&graph));
 }
 
@@ -100,6 +109,11 @@ fn same_round_block_in_a_path_is_resolved() {
     assert!(graph.trips()[1].actions.len() > 5);
     assert_eq!(p.rounds[0].method, RoundMethod::Cbs);
     assert!(p.rounds[0].cbs_nodes > 1);
+    let c = p.stats.conflicts;
+    assert!(
+        c.robot_world + c.edge_world + c.action_world > 0,
+        "a world conflict was split on: {c:?}"
+    );
 }
 
 #[test]

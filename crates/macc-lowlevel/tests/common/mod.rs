@@ -40,7 +40,10 @@ pub fn plan_and_validate(
     let goal: Vec<Block> = graph.final_world().blocks().copied().collect();
     let report = macc_world::validate(&start, &goal, &p.plan)
         .unwrap_or_else(|v| panic!("invalid plan: {v}\n{}", p.plan.to_json()));
-    assert_eq!(p.stats.invalid_first_plan, None, "the safety net was needed");
+    assert_eq!(
+        p.stats.invalid_first_plan, None,
+        "the safety net was needed"
+    );
     assert_eq!(report.makespan, p.makespan);
     assert_eq!(report.sum_of_costs, p.sum_of_costs);
     assert_eq!(report.robots_used, p.robots_used);

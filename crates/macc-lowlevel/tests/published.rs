@@ -1,0 +1,96 @@
+//! The full chain on published random structures: high level → ADG → low level, every plan
+//! checked by the independent validator, with `--robots auto` and `--robots 4`.
+
+mod common;
+use common::*;
+use macc_lowlevel::Fleet;
+use macc_world::{Dims, Scenario, World};
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// Structures the high level has been seen to solve in well under a second (release build).
+const STRUCTURES: &[&str] = &[
+    "random_10x10x4_15block_n0",
+    "random_10x10x4_15block_n4",
+    "random_10x10x4_15block_n14",
+    "random_10x10x4_15block_n39",
+    "random_10x10x4_15block_n54",
+    "random_10x10x4_15block_n56",
+    "random_10x10x4_15block_n102",
+    "random_10x10x4_15block_n105",
+    "random_10x10x4_15block_n109",
+    "random_10x10x4_15block_n113",
+    "random_10x10x4_15block_n131",
+    "random_10x10x4_15block_n153",
+];
+
+fn suite_dir() -> PathBuf {
+    let shared = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared"));
+    let dir = shared.join("suites/dars24-random-200");
+    assert!(
+        dir.is_dir(),
+        "the published suite is missing: expected {} (the shared data directory next to the \
+         repository)",
+        dir.display()
+    );
+    dir
+}
+
+#[test]
+fn published_structures_get_valid_plans() {
+    let dir = suite_dir();
+    let dims = Dims::new(10, 10, 5).expect("dims");
+    let mut planned = 0;
+    let mut skipped = Vec::new();
+    for name in STRUCTURES {
+        let path = dir.join(format!("{name}.npy"));
+        let scenario = Scenario::load(&path, Some(dims))
+            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
+        let mut hl = macc_highlevel::SearchOptions::default();
+        hl.budget.time_limit = Duration::from_secs(3);
+        let (outcome, _) = macc_highlevel::plan(dims, &scenario.goal, &hl);
+        let macc_highlevel::Outcome::Solved(actions) = outcome else {
+            skipped.push(*name);
+            continue;
+        };
+        let start = World::empty(dims);
+        let graph =
+            macc_adg::build(&start, &actions).expect("the high level's sequence is executable");
+        let single =
+            macc_highlevel::single_robot_plan(&start, &actions).expect("single-robot plan");
+        let single_makespan = single.makespan();
+        for fleet in [Fleet::Auto, limited(4)] {
+            let (_, p) = plan_and_validate(dims, &actions, &options(fleet));
+            // plan_and_validate already checked the plan with the independent validator.
+            assert!(
+                p.makespan <= single_makespan,
+                "{name} {fleet:?}: makespan {} worse than one robot's {single_makespan}",
+                p.makespan
+            );
+            if let Fleet::Limited(n) = fleet {
+                assert!(p.robots_used <= n.get());
+            }
+            println!(
+                "{name:<32} {:<12} actions {:>3} rounds {:>3} robots {:>3} makespan {:>4} soc {:>5} (one robot: {single_makespan}) methods cbs/prio/seq {}/{}/{}",
+                format!("{fleet:?}"),
+                actions.len(),
+                graph.round_count(),
+                p.robots_used,
+                p.makespan,
+                p.sum_of_costs,
+                p.stats.rounds_cbs,
+                p.stats.rounds_prioritized,
+                p.stats.rounds_sequential,
+            );
+        }
+        planned += 1;
+    }
+    println!(
+        "planned {planned}, skipped {} (high level not quick enough): {skipped:?}",
+        skipped.len()
+    );
+    assert!(
+        planned > 0,
+        "the high level solved none of the structures quickly"
+    );
+}

@@ -284,7 +284,7 @@ pub fn read_reports(path: &Path) -> Result<Vec<SolveReport>, BatchError> {
 pub const CSV_HEADER: &str = "scenario,status,stage,reason,world,goal_blocks,robots_used,abstract_actions,\
 scaffold_blocks,sum_of_costs,makespan,soc_lower_bound,valid,t_high_level_s,t_interface_s,\
 t_low_level_s,t_validation_s,t_total_s,rounds,largest_round,critical_path,robots,high_level,\
-high_level_expanded";
+high_level_expanded,rounds_cbs,rounds_prioritized,rounds_sequential";
 
 /// One CSV row (no newline); empty cells for `null`.
 pub fn csv_row(r: &SolveReport) -> String {
@@ -326,6 +326,9 @@ pub fn csv_row(r: &SolveReport) -> String {
         quote(&r.robots),
         quote(&r.high_level),
         opt(r.high_level_expanded),
+        opt(r.rounds_cbs),
+        opt(r.rounds_prioritized),
+        opt(r.rounds_sequential),
     ]
     .join(",")
 }

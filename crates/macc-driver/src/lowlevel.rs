@@ -1,31 +1,55 @@
-//! The multi-robot low level behind one small interface, so that the pipeline does not change
-//! when the `macc-lowlevel` crate lands.
+//! The multi-robot low level (`macc-lowlevel`) behind one small interface.
 
 use macc_adg::ActionGraph;
-use macc_world::{Plan, World};
+use macc_lowlevel::{Fleet, LowLevelOptions, LowLevelOutcome, LowLevelPlan};
+use macc_world::World;
 use std::num::NonZeroUsize;
 use std::time::Duration;
 
 /// Whether this build has the multi-robot low level (`--robots N` with N > 1, `--robots auto`).
-pub const LOW_LEVEL_AVAILABLE: bool = false;
+pub const LOW_LEVEL_AVAILABLE: bool = true;
 
 /// How a low-level run ended.
 #[derive(Debug)]
-// Until `macc-lowlevel` is wired in, only `Unavailable` is built.
-#[allow(dead_code)]
 pub(crate) enum LowLevelResult {
-    Solved(Plan),
+    Solved(Box<LowLevelPlan>),
     Infeasible(String),
     OutOfBudget(String),
-    Unavailable(String),
 }
 
 /// Runs the low level on the ADG with at most `fleet` robots (`None`: one robot per task).
+/// Each (sub-)round is logged as a `round` event (tasks, robots, steps, method, seconds); the
+/// low level runs its rounds inside one call, so the trace shows them as events inside the
+/// `low_level` span.
 pub(crate) fn run(
-    _start: &World,
-    _graph: &ActionGraph,
-    _fleet: Option<NonZeroUsize>,
-    _time_limit: Duration,
+    start: &World,
+    graph: &ActionGraph,
+    fleet: Option<NonZeroUsize>,
+    time_limit: Duration,
 ) -> LowLevelResult {
-    LowLevelResult::Unavailable("low level not available".to_string())
+    let options = LowLevelOptions {
+        fleet: fleet.map_or(Fleet::Auto, Fleet::Limited),
+        time_limit,
+        ..LowLevelOptions::default()
+    };
+    match macc_lowlevel::plan(start, graph, &options) {
+        LowLevelOutcome::Solved(plan) => {
+            for (i, r) in plan.rounds.iter().enumerate() {
+                tracing::info!(
+                    round = i,
+                    tasks = r.tasks.len(),
+                    robots = r.robots.len(),
+                    start_step = r.start_time,
+                    end_step = r.end_time,
+                    cbs_nodes = r.cbs_nodes,
+                    method = ?r.method,
+                    seconds = r.seconds,
+                    "round"
+                );
+            }
+            LowLevelResult::Solved(Box::new(plan))
+        }
+        LowLevelOutcome::Infeasible { reason } => LowLevelResult::Infeasible(reason),
+        LowLevelOutcome::OutOfBudget { reason } => LowLevelResult::OutOfBudget(reason),
+    }
 }

@@ -196,11 +196,26 @@ fn run_stages(
     report.critical_path = Some(summary.critical_path);
 
     let remaining = options.time_limit.saturating_sub(started.elapsed());
+    let mut methods = None;
     let (plan, secs) = timed(
         info_span!("low_level", robots = %options.robots, seconds = tracing::field::Empty),
-        || low_level(&start_world, &actions, &graph, options.robots, remaining),
+        || {
+            low_level(
+                &start_world,
+                &actions,
+                &graph,
+                options.robots,
+                remaining,
+                &mut methods,
+            )
+        },
     );
     report.time_s.low_level = Some(secs);
+    if let Some([cbs, prioritized, sequential]) = methods {
+        report.rounds_cbs = Some(cbs);
+        report.rounds_prioritized = Some(prioritized);
+        report.rounds_sequential = Some(sequential);
+    }
     let plan = plan.map_err(|f| (Stage::LowLevel, f))?;
 
     let (verdict, secs) = timed(
@@ -303,15 +318,20 @@ pub fn abstract_plan(
                         stats.expanded
                     ),
                 )),
-                Outcome::OutOfBudget(Limit::Nodes) => Err((
-                    Status::Timeout,
-                    format!("high-level node limit of {max_nodes} states reached"),
-                )),
                 Outcome::OutOfBudget(Limit::Memory) => Err((
                     Status::OutOfMemory,
                     format!(
                         "high-level memory limit of {} MiB reached after {} states",
                         options.memory_limit_bytes >> 20,
+                        stats.expanded
+                    ),
+                )),
+                // The node budget (and any count budget of the search's own).
+                Outcome::OutOfBudget(limit) => Err((
+                    Status::Timeout,
+                    format!(
+                        "high-level {} budget reached after {} states (node limit {max_nodes})",
+                        format!("{limit:?}").to_lowercase(),
                         stats.expanded
                     ),
                 )),
@@ -331,6 +351,7 @@ fn low_level(
     graph: &macc_adg::ActionGraph,
     robots: Robots,
     remaining: Duration,
+    methods: &mut Option<[usize; 3]>,
 ) -> Result<Plan, Failure> {
     if robots == Robots::ONE {
         return macc_highlevel::single_robot_plan(start, actions).map_err(|(i, e)| {
@@ -348,7 +369,14 @@ fn low_level(
         Robots::Limited(n) => Some(n),
     };
     match lowlevel::run(start, graph, fleet, remaining) {
-        LowLevelResult::Solved(plan) => Ok(plan),
+        LowLevelResult::Solved(ll) => {
+            *methods = Some([
+                ll.stats.rounds_cbs,
+                ll.stats.rounds_prioritized,
+                ll.stats.rounds_sequential,
+            ]);
+            Ok(ll.plan)
+        }
         LowLevelResult::Infeasible(reason) => Err(Failure {
             status: Status::Infeasible,
             reason,
@@ -357,6 +385,5 @@ fn low_level(
             status: Status::Timeout,
             reason,
         }),
-        LowLevelResult::Unavailable(reason) => Err(Failure::error(reason)),
     }
 }

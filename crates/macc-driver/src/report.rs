@@ -130,6 +130,11 @@ pub struct SolveReport {
     pub high_level: String,
     /// High-level states expanded (A* only).
     pub high_level_expanded: Option<usize>,
+    /// Low-level (sub-)rounds solved by CBS, by prioritized planning and sequentially
+    /// (multi-robot low level only).
+    pub rounds_cbs: Option<usize>,
+    pub rounds_prioritized: Option<usize>,
+    pub rounds_sequential: Option<usize>,
     #[serde(skip)]
     pub plan: Option<Plan>,
 }
@@ -158,6 +163,9 @@ impl SolveReport {
             robots,
             high_level,
             high_level_expanded: None,
+            rounds_cbs: None,
+            rounds_prioritized: None,
+            rounds_sequential: None,
             plan: None,
         }
     }

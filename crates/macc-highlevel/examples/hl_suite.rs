@@ -12,9 +12,21 @@ fn main() {
     let heuristic = match std::env::var("MACC_HEURISTIC").as_deref() {
         Ok("paper") => HeuristicKind::Paper,
         Ok("zero") => HeuristicKind::Zero,
+        Ok("pose") => HeuristicKind::PoseStaircase,
         _ => HeuristicKind::Staircase,
     };
-    let options = SearchOptions { heuristic, ..SearchOptions::default() };
+    let mode = match std::env::var("MACC_WEIGHT").ok().and_then(|w| w.parse::<f64>().ok()) {
+        Some(w) if w > 50.0 => macc_highlevel::SearchMode::Greedy,
+        Some(w) => macc_highlevel::SearchMode::Weighted(w),
+        None => macc_highlevel::SearchMode::AStar,
+    };
+    let mut options = SearchOptions { heuristic, mode, ..SearchOptions::default() };
+    if std::env::var_os("MACC_WEIGHT").is_some() {
+        options.passes.clear();
+    }
+    if let Some(t) = std::env::var("MACC_TIME").ok().and_then(|t| t.parse::<f64>().ok()) {
+        options.budget.time_limit = std::time::Duration::from_secs_f64(t);
+    }
     for file in args {
         let path = Path::new(&file);
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
@@ -33,6 +45,11 @@ fn main() {
         let (outcome, stats) = plan(scenario.dims, &scenario.goal, &options);
         match outcome {
             Outcome::Solved(actions) => {
+                if std::env::var_os("MACC_HL_PRINT").is_some() {
+                    for a in &actions {
+                        println!("  {a}");
+                    }
+                }
                 let start = World::empty(scenario.dims);
                 let plan = single_robot_plan(&start, &actions).expect("executable");
                 let report = validate(&start, &scenario.goal, &plan);
@@ -45,7 +62,7 @@ fn main() {
                     stats.expanded,
                     stats.generated,
                     stats.duplicates,
-                    stats.dead_ends,
+                    format!("{} passes={}", stats.dead_ends, stats.passes),
                     match report { Ok(r) => format!("valid soc={}", r.sum_of_costs), Err(v) => format!("INVALID {v}") }
                 );
             }

@@ -28,7 +28,9 @@ pub mod reach;
 pub mod search;
 
 pub use heuristic::HeuristicKind;
-pub use search::{Budget, Limit, Outcome, Problem, SearchMode, SearchOptions, SearchStats, search};
+pub use search::{
+    Budget, Focus, Limit, Outcome, Pass, Problem, SearchMode, SearchOptions, SearchStats, default_passes, search,
+};
 
 use macc_world::{BlockAction, Plan, TripError, World, shortest_trip};
 

@@ -1,6 +1,6 @@
 //! A* over world states whose edges are executable abstract ADD/REMOVE actions.
 
-use crate::heuristic::{HeuristicKind, staircase_scaffolds};
+use crate::heuristic::{HeuristicKind, StaircaseEstimator, pose_staircase_scaffolds};
 use crate::reach::{ReachForest, ReachScratch};
 use hashbrown::HashTable;
 use macc_world::{
@@ -53,6 +53,8 @@ pub struct SearchOptions {
     pub budget: Budget,
     /// How many states' reachability forests to keep for incremental updates.
     pub forest_cache: usize,
+    /// The portfolio of passes (see [`search`]); empty for a single pass in `mode`.
+    pub passes: Vec<Pass>,
 }
 
 impl Default for SearchOptions {
@@ -62,6 +64,7 @@ impl Default for SearchOptions {
             mode: SearchMode::AStar,
             budget: Budget::default(),
             forest_cache: 4096,
+            passes: default_passes(),
         }
     }
 }
@@ -71,6 +74,8 @@ impl Default for SearchOptions {
 #[serde(rename_all = "snake_case")]
 pub enum Limit {
     Nodes,
+    /// A pass's own expansion budget (see [`Pass`]).
+    Expansions,
     Time,
     Memory,
 }
@@ -89,6 +94,23 @@ pub struct SearchStats {
     pub dead_ends: usize,
     pub peak_memory_bytes: usize,
     pub seconds: f64,
+    /// Portfolio passes run (the last one found the answer).
+    pub passes: usize,
+}
+
+impl SearchStats {
+    fn absorb(&mut self, pass: &SearchStats) {
+        self.expanded += pass.expanded;
+        self.generated += pass.generated;
+        self.duplicates += pass.duplicates;
+        self.reopened += pass.reopened;
+        self.dead_ends += pass.dead_ends;
+        self.forest_updates += pass.forest_updates;
+        self.forests_from_scratch += pass.forests_from_scratch;
+        self.scaffold_candidates = pass.scaffold_candidates;
+        self.peak_memory_bytes = self.peak_memory_bytes.max(pass.peak_memory_bytes);
+        self.seconds = pass.seconds;
+    }
 }
 
 /// How a search ended.
@@ -203,7 +225,10 @@ impl Layout {
 struct Node {
     parent: u32,
     g: u32,
+    /// The heuristic value; until `evaluated`, the parent's value minus one (a lower bound for a
+    /// consistent estimate), so that children that are never expanded are never evaluated.
     h: u32,
+    evaluated: bool,
     action: Option<BlockAction>,
     closed: bool,
 }
@@ -222,12 +247,81 @@ struct Search<'a> {
     forest_cache: HashMap<u32, Forests>,
     forest_order: VecDeque<u32>,
     scratch: ReachScratch,
+    estimator: StaircaseEstimator,
+    /// Where scaffold ADDs are offered in this pass.
+    focus: Focus,
+    mode: SearchMode,
     stats: SearchStats,
     seq: u32,
 }
 
+/// Where a pass offers scaffold ADDs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Focus {
+    /// On the staircases the estimate counts, and next to them.
+    Staircase,
+    /// In the cones below the unplaced goal blocks.
+    UnplacedCones,
+    /// Anywhere in the cone below the goal ([`Problem::scaffold_cells`]).
+    Everywhere,
+}
+
+/// One pass of the portfolio [`search`] runs.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Pass {
+    pub focus: Focus,
+    pub mode: SearchMode,
+    /// Expansions this pass may make (a count, not a time, so results do not depend on the
+    /// machine's speed or load).
+    pub max_expansions: usize,
+}
+
+/// The default portfolio: narrow, exact passes first (shortest sequences), then wider and
+/// weighted ones (always find something), each with its own expansion budget.
+pub fn default_passes() -> Vec<Pass> {
+    vec![
+        Pass { focus: Focus::Staircase, mode: SearchMode::AStar, max_expansions: 4_000 },
+        Pass { focus: Focus::UnplacedCones, mode: SearchMode::AStar, max_expansions: 4_000 },
+        Pass { focus: Focus::UnplacedCones, mode: SearchMode::Weighted(1.5), max_expansions: 10_000 },
+        Pass { focus: Focus::Everywhere, mode: SearchMode::Weighted(1.5), max_expansions: 20_000 },
+        Pass { focus: Focus::Everywhere, mode: SearchMode::Weighted(3.0), max_expansions: usize::MAX },
+    ]
+}
+
 /// Runs the search. Deterministic: the same problem and options give the same outcome.
+///
+/// With `options.passes` empty, one pass in `options.mode` over every scaffold cell. Otherwise the
+/// passes run in order until one solves the problem; a pass that exhausts its space without a
+/// solution only proves infeasibility when it offered every scaffold cell. Node, time and memory
+/// budgets hold for all passes together.
 pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchStats) {
+    let start = Instant::now();
+    let passes = if options.passes.is_empty() {
+        vec![Pass { focus: Focus::Everywhere, mode: options.mode, max_expansions: usize::MAX }]
+    } else {
+        options.passes.clone()
+    };
+    let mut stats = SearchStats::default();
+    let mut last = Outcome::Infeasible;
+    for (i, pass) in passes.iter().enumerate() {
+        let (outcome, pass_stats) = search_pass(problem, options, pass, start);
+        stats.absorb(&pass_stats);
+        stats.passes = i + 1;
+        match outcome {
+            Outcome::Solved(_) => return (outcome, stats),
+            Outcome::Infeasible if pass.focus == Focus::Everywhere => return (outcome, stats),
+            Outcome::OutOfBudget(Limit::Time | Limit::Memory | Limit::Nodes) if pass.max_expansions == usize::MAX => {
+                return (outcome, stats);
+            }
+            Outcome::OutOfBudget(Limit::Time | Limit::Memory) => return (outcome, stats),
+            other => last = other,
+        }
+    }
+    (last, stats)
+}
+
+fn search_pass(problem: &Problem, options: &SearchOptions, pass: &Pass, start: Instant) -> (Outcome, SearchStats) {
     let layout = Layout {
         goal_words: problem.goal.len().div_ceil(64).max(1),
         scaffold_words: problem.scaffold_cells.len().div_ceil(64).max(1),
@@ -244,14 +338,16 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
         forest_cache: HashMap::new(),
         forest_order: VecDeque::new(),
         scratch: ReachScratch::default(),
+        estimator: StaircaseEstimator::default(),
+        focus: pass.focus,
+        mode: pass.mode,
         stats: SearchStats {
             scaffold_candidates: problem.scaffold_cells.len(),
             ..SearchStats::default()
         },
         seq: 0,
     };
-    let start = Instant::now();
-    let outcome = s.run(start);
+    let outcome = s.run(start, pass.max_expansions);
     s.stats.seconds = start.elapsed().as_secs_f64();
     (outcome, s.stats)
 }
@@ -299,7 +395,7 @@ impl Search<'_> {
     }
 
     fn priority(&self, g: u32, h: u32) -> u64 {
-        match self.options.mode {
+        match self.mode {
             SearchMode::AStar => (g + h) as u64 * 1000,
             SearchMode::Weighted(w) => ((g as f64 + w * h as f64) * 1000.0) as u64,
             SearchMode::Greedy => h as u64 * 1000,
@@ -307,7 +403,7 @@ impl Search<'_> {
     }
 
     /// Adds or improves a state; returns whether it was new or improved.
-    fn offer(&mut self, key: Vec<u64>, parent: u32, g: u32, action: Option<BlockAction>, forests: Option<&Forests>) {
+    fn offer(&mut self, key: Vec<u64>, parent: u32, g: u32, action: Option<BlockAction>) {
         let hash = self.hash_key(&key);
         let w = self.layout.words();
         let found = self
@@ -335,10 +431,15 @@ impl Search<'_> {
                 }
             }
             None => {
-                let occ = self.occupancy(&key);
-                let Some(h) = self.heuristic(&key, &occ, forests) else {
-                    self.stats.dead_ends += 1;
-                    return;
+                let (h, evaluated) = match self.nodes.get(parent as usize) {
+                    Some(p) => (p.h.saturating_sub(1), false),
+                    None => {
+                        let occ = self.occupancy(&key);
+                        match self.heuristic(&key, &occ) {
+                            Some(h) => (h, true),
+                            None => return,
+                        }
+                    }
                 };
                 let id = self.nodes.len() as u32;
                 self.keys.extend_from_slice(&key);
@@ -346,6 +447,7 @@ impl Search<'_> {
                     parent,
                     g,
                     h,
+                    evaluated,
                     action,
                     closed: false,
                 });
@@ -367,7 +469,7 @@ impl Search<'_> {
 
     /// The estimate of the actions still needed, or `None` for a dead end: an unplaced goal block
     /// that placed goal blocks (never removed) make impossible to place.
-    fn heuristic(&mut self, key: &[u64], occ: &Occupancy, parent_forests: Option<&Forests>) -> Option<u32> {
+    fn heuristic(&mut self, key: &[u64], occ: &Occupancy) -> Option<u32> {
         let problem = self.problem;
         let unplaced: Vec<Block> = problem
             .goal
@@ -391,10 +493,14 @@ impl Search<'_> {
             .count() as u32;
         Some(match self.options.heuristic {
             HeuristicKind::Zero => 0,
-            HeuristicKind::Staircase => n_g + n_p + 2 * staircase_scaffolds(occ, &problem.goal_occ, &unplaced),
+            HeuristicKind::Staircase => {
+                n_g + n_p + 2 * self.estimator.estimate(occ, &problem.goal_occ, &unplaced, None)
+            }
+            HeuristicKind::PoseStaircase => {
+                n_g + n_p + 2 * pose_staircase_scaffolds(occ, &problem.goal_occ, &unplaced)
+            }
             HeuristicKind::Paper => {
                 // Reachability in this state, from scratch: this mode exists for comparison.
-                let _ = parent_forests;
                 let mut levels: Vec<i32> = Vec::new();
                 for b in &unplaced {
                     if levels.contains(&b.centre.z) {
@@ -463,6 +569,46 @@ impl Search<'_> {
         forests
     }
 
+    /// In the focused pass, the cells where scaffold ADDs are offered: the cubes of the staircases
+    /// the estimate counts, and their horizontal neighbours (another side of the same climb).
+    fn focus_cells(&mut self, key: &[u64], occ: &Occupancy) -> Option<Occupancy> {
+        let problem = self.problem;
+        if self.focus == Focus::Everywhere {
+            return None;
+        }
+        let unplaced: Vec<Block> = problem
+            .goal
+            .iter()
+            .enumerate()
+            .filter(|(g, _)| !Layout::get(key, self.layout.goal_bit(*g)))
+            .map(|(_, b)| *b)
+            .collect();
+        let mut focus = Occupancy::empty(problem.dims);
+        if self.focus == Focus::UnplacedCones {
+            for b in &unplaced {
+                for c in b.cells() {
+                    for dz in 1..=c.z {
+                        for dx in -dz..=dz {
+                            let r = dz - dx.abs();
+                            for dy in -r..=r {
+                                focus.set(c.offset(dx, dy, -dz), true);
+                            }
+                        }
+                    }
+                }
+            }
+            return Some(focus);
+        }
+        let mut cells = Vec::new();
+        self.estimator.estimate(occ, &problem.goal_occ, &unplaced, Some(&mut cells));
+        for c in cells {
+            for (dx, dy) in [(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)] {
+                focus.set(c.offset(dx, dy, 0), true);
+            }
+        }
+        Some(focus)
+    }
+
     fn remember(&mut self, id: u32, forests: Forests) {
         if self.options.forest_cache == 0 {
             return;
@@ -476,17 +622,36 @@ impl Search<'_> {
         self.forest_order.push_back(id);
     }
 
-    fn run(&mut self, start: Instant) -> Outcome {
+    fn run(&mut self, start: Instant, max_expansions: usize) -> Outcome {
         let root_key = vec![0u64; self.layout.words()];
-        self.offer(root_key, u32::MAX, 0, None, None);
+        self.offer(root_key, u32::MAX, 0, None);
         let budget = &self.options.budget;
         let mut check = 0u32;
-        while let Some(Reverse((_, _, _, id))) = self.open.pop() {
+        while let Some(Reverse((f, _, _, id))) = self.open.pop() {
             if self.nodes[id as usize].closed {
                 continue;
             }
-            self.nodes[id as usize].closed = true;
             let key = self.key(id).to_vec();
+            if !self.nodes[id as usize].evaluated {
+                let occ = self.occupancy(&key);
+                let node_h = self.heuristic(&key, &occ);
+                let node = &mut self.nodes[id as usize];
+                node.evaluated = true;
+                let Some(h) = node_h else {
+                    node.closed = true;
+                    self.stats.dead_ends += 1;
+                    continue;
+                };
+                node.h = h;
+                let g = node.g;
+                let real = self.priority(g, h);
+                if real > f {
+                    self.seq += 1;
+                    self.open.push(Reverse((real, h, u32::MAX - self.seq, id)));
+                    continue;
+                }
+            }
+            self.nodes[id as usize].closed = true;
             if self.is_goal(&key) {
                 return Outcome::Solved(self.path(id));
             }
@@ -504,7 +669,14 @@ impl Search<'_> {
                     return Outcome::OutOfBudget(Limit::Nodes);
                 }
             }
+            if self.stats.expanded >= max_expansions {
+                return Outcome::OutOfBudget(Limit::Expansions);
+            }
             self.stats.expanded += 1;
+            if std::env::var_os("MACC_HL_DEBUG").is_some() {
+                let n = &self.nodes[id as usize];
+                eprintln!("expand g={} h={} f={}", n.g, n.h, n.g + n.h);
+            }
             self.expand(id, &key);
         }
         self.stats.peak_memory_bytes = self.stats.peak_memory_bytes.max(self.memory_bytes());
@@ -557,8 +729,12 @@ impl Search<'_> {
         }
 
         // Scaffold REMOVEs, then ADDs.
+        let focus = self.focus_cells(key, &occ);
         for (si, &cell) in problem.scaffold_cells.iter().enumerate() {
             let present = self.layout.has_scaffold(key, si);
+            if !present && focus.as_ref().is_some_and(|f| !f.is_filled(cell)) {
+                continue;
+            }
             let mut feasible = [false; 2];
             let mut after = occ.clone();
             after.set(cell, !present);
@@ -605,7 +781,7 @@ impl Search<'_> {
             }
         }
         for (child, action) in children {
-            self.offer(child, id, g, Some(action), Some(&forests));
+            self.offer(child, id, g, Some(action));
         }
     }
 }

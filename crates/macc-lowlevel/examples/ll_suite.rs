@@ -161,6 +161,16 @@ fn main() {
                         ""
                     }
                 );
+                if std::env::var_os("LL_SUITE_ROUNDS").is_some() {
+                    for (r, st) in p.rounds.iter().zip(&s.per_round) {
+                        println!(
+                            "    round tasks {:?} method {:?} nodes {} expansions {} t {}..{} {:.3}s {}",
+                            r.tasks, r.method, st.cbs_nodes, st.low_level_expansions, r.start_time, r.end_time, r.seconds,
+                            r.fallback_reason.as_deref().unwrap_or("")
+                        );
+                    }
+                    println!("    conflicts {:?}", s.conflicts);
+                }
                 if let Some(v) = &s.invalid_first_plan {
                     println!("    first plan invalid: {v}");
                 }

@@ -57,25 +57,28 @@ impl St {
 /// A constraint on one agent (the domain's own type; the engine only collects them).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) enum Constraint {
-    /// Not in `state` at `time`.
-    Vertex { state: St, time: Time },
-    /// Not the transition `from → to` in step `time`.
-    Edge { from: St, to: St, time: Time },
-    /// Not in `state` at any time in `lo..=hi`.
-    StateBan { state: St, lo: Time, hi: Time },
-    /// No turn from `state` in any step in `lo..=hi`.
-    TurnBan { state: St, lo: Time, hi: Time },
+    /// `cell` not in the robot's or its carried block's cells at any time in `lo..=hi`.
+    /// (Constraining cells rather than states keeps an agent from dodging a conflict by
+    /// merely turning or changing phase on the same cell.)
+    Occupy { cell: Cell, lo: Time, hi: Time },
+    /// `cell` not in the swept cells of step `time`.
+    Sweep { cell: Cell, time: Time },
+    /// Not standing on `cell` (the cell below the robot) at any time in `lo..=hi`.
+    Stand { cell: Cell, lo: Time, hi: Time },
+    /// No turn whose square holds `cell` in any step in `lo..=hi`.
+    Turn { cell: Cell, lo: Time, hi: Time },
     /// The block action not in any step in `lo..=hi`.
-    ActionBan { lo: Time, hi: Time },
+    Action { lo: Time, hi: Time },
 }
 
 impl Constraint {
     fn latest_time(&self) -> Time {
         match *self {
-            Constraint::Vertex { time, .. } | Constraint::Edge { time, .. } => time,
-            Constraint::StateBan { lo, hi, .. }
-            | Constraint::TurnBan { lo, hi, .. }
-            | Constraint::ActionBan { lo, hi } => {
+            Constraint::Sweep { time, .. } => time,
+            Constraint::Occupy { lo, hi, .. }
+            | Constraint::Stand { lo, hi, .. }
+            | Constraint::Turn { lo, hi, .. }
+            | Constraint::Action { lo, hi } => {
                 if hi == Time::MAX {
                     lo
                 } else {
@@ -89,10 +92,12 @@ impl Constraint {
 /// What a world conflict is about, on the victim's side.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Item {
-    /// Its state at a time.
-    State(St),
-    /// Its turn from a state in a step.
-    Turn(St),
+    /// Its state at a time occupies the cell.
+    Occupy(Cell),
+    /// Its state at a time stands on the cell.
+    Stand(Cell),
+    /// Its turn in a step sweeps the cell.
+    Turn(Cell),
     /// Its block action in a step.
     Action,
 }
@@ -125,19 +130,15 @@ pub(crate) enum Conflict {
     /// Two robots' occupied cells meet at `time`.
     Vertex {
         a: AgentId,
-        sa: St,
         b: AgentId,
-        sb: St,
+        cell: Cell,
         time: Time,
     },
     /// Two robots' swept cells meet in step `time`.
     Edge {
         a: AgentId,
-        fa: St,
-        ta: St,
         b: AgentId,
-        fb: St,
-        tb: St,
+        cell: Cell,
         time: Time,
     },
 }
@@ -191,6 +192,16 @@ impl View {
             BlockAction::Remove(_) => above_clear && present,
         }
     }
+}
+
+/// The other agents' cells for conflict-avoidance tie-breaking: per time the occupied cells,
+/// per step the swept cells (in-world, as bitsets).
+#[derive(Debug, Default)]
+pub(crate) struct Table {
+    agent: AgentId,
+    start: Time,
+    occupied: Vec<Occupancy>,
+    swept: Vec<Occupancy>,
 }
 
 /// One task of a round, as an agent.
@@ -415,7 +426,7 @@ impl<'a> RoundDomain<'a> {
         first: Time,
         last: Time,
         steps: &[Option<Time>],
-    ) -> Option<(AgentId, bool)> {
+    ) -> Option<(AgentId, bool, Cell)> {
         let ci = self.dims.index(c)?;
         let (j, add) = self.owner[ci]?;
         if j == i {
@@ -425,7 +436,7 @@ impl<'a> RoundDomain<'a> {
             if self.actual_filled(c, x, steps) != filled {
                 // Filled when it must be empty: an ADD already done is early, a REMOVE not done
                 // yet is late; empty when it must be filled: the reverse.
-                return Some((j, add != filled));
+                return Some((j, add != filled, c));
             }
         }
         None
@@ -518,7 +529,7 @@ impl Domain for RoundDomain<'_> {
     type State = St;
     type Conflict = Conflict;
     type Constraint = Constraint;
-    type ConflictTable = ();
+    type ConflictTable = Table;
 
     fn num_agents(&self) -> usize {
         self.agents.len()
@@ -609,30 +620,39 @@ impl Domain for RoundDomain<'_> {
 
     fn transition_allowed(
         &self,
-        _agent: AgentId,
+        agent: AgentId,
         from: &St,
         to: &St,
         time: Time,
         constraints: &[Constraint],
     ) -> bool {
-        let turn = || {
-            from.done() == to.done()
-                && matches!((from.pose_index(), to.pose_index()), (Some(a), Some(b)) if a ^ 1 == b)
+        if constraints.is_empty() {
+            return true;
+        }
+        let dims = self.dims;
+        let ag = &self.agents[agent];
+        let end = to.pose(dims);
+        let occupies = |cell: Cell| {
+            end.is_some_and(|q| robot_cells(q, ag.carry[to.done() as usize]).any(|c| c == cell))
         };
+        let stands = |cell: Cell| end.is_some_and(|q| q.cell.z > 0 && q.cell.below() == cell);
+        let turn_square_has = |cell: Cell| match (from.pose(dims), end) {
+            (Some(p), Some(q)) if p.cell == q.cell && from.done() == to.done() => {
+                turn_square(p, ag.carry[from.done() as usize]).any(|c| c == cell)
+            }
+            _ => false,
+        };
+        let s1 = time + 1;
         constraints.iter().all(|c| match *c {
-            Constraint::Vertex { state, time: ct } => !(state == *to && ct == time + 1),
-            Constraint::Edge {
-                from: cf,
-                to: ctt,
-                time: ct,
-            } => !(cf == *from && ctt == *to && ct == time),
-            Constraint::StateBan { state, lo, hi } => {
-                !(state == *to && (lo..=hi).contains(&(time + 1)))
+            Constraint::Occupy { cell, lo, hi } => !((lo..=hi).contains(&s1) && occupies(cell)),
+            Constraint::Stand { cell, lo, hi } => !((lo..=hi).contains(&s1) && stands(cell)),
+            Constraint::Sweep { cell, time: ct } => {
+                !(ct == time && self.swept(ag, *from, *to).contains(&cell))
             }
-            Constraint::TurnBan { state, lo, hi } => {
-                !(state == *from && (lo..=hi).contains(&time) && turn())
+            Constraint::Turn { cell, lo, hi } => {
+                !((lo..=hi).contains(&time) && turn_square_has(cell))
             }
-            Constraint::ActionBan { lo, hi } => {
+            Constraint::Action { lo, hi } => {
                 !(!from.done() && to.done() && (lo..=hi).contains(&time))
             }
         })
@@ -678,6 +698,69 @@ impl Domain for RoundDomain<'_> {
             + self.slack
     }
 
+    fn conflict_table(&self, agent: AgentId, paths: &[&Path<St>]) -> Table {
+        let dims = self.dims;
+        let others = || paths.iter().enumerate().filter(|&(b, _)| b != agent);
+        let start = others().map(|(_, p)| p.start_time).min().unwrap_or(0);
+        let end = others().map(|(_, p)| p.end_time()).max().unwrap_or(0);
+        let len = end.saturating_sub(start) as usize + 2;
+        let mut table = Table {
+            agent,
+            start,
+            occupied: vec![Occupancy::empty(dims); len],
+            swept: vec![Occupancy::empty(dims); len],
+        };
+        for (b, p) in others() {
+            let ag = &self.agents[b];
+            for (k, w) in p.states.windows(2).enumerate() {
+                let i = (p.start_time + k as Time - start) as usize;
+                if let Some(q) = w[1].pose(dims) {
+                    for c in robot_cells(q, ag.carry[w[1].done() as usize]) {
+                        table.occupied[i + 1].set(c, true);
+                    }
+                }
+                for c in self.swept(ag, w[0], w[1]) {
+                    table.swept[i].set(c, true);
+                }
+            }
+        }
+        table
+    }
+
+    fn transition_conflicts(&self, table: &Table, from: &St, to: &St, time: Time) -> u32 {
+        if to.pose_index().is_none() && from.pose_index().is_none() {
+            return 0;
+        }
+        let ag = &self.agents[table.agent];
+        let mut n = 0;
+        // Relying on, or getting in the way of, another round agent's block.
+        if let Some(q) = to.pose(self.dims) {
+            let cells = robot_cells(q, ag.carry[to.done() as usize]).chain([q.cell.below()]);
+            for c in cells {
+                if let Some(i) = self.dims.index(c)
+                    && self.owner[i].is_some_and(|(j, _)| j != table.agent)
+                {
+                    n += 1;
+                }
+            }
+        }
+        if time < table.start {
+            return n;
+        }
+        let i = (time - table.start) as usize;
+        if let Some(sw) = table.swept.get(i) {
+            if self.swept(ag, *from, *to).iter().any(|&c| sw.is_filled(c)) {
+                n += 1;
+            }
+            if let (Some(q), Some(occ)) = (to.pose(self.dims), table.occupied.get(i + 1))
+                && robot_cells(q, ag.carry[to.done() as usize]).any(|c| occ.is_filled(c))
+            {
+                n += 1;
+            }
+        }
+        n
+    }
+
     fn conflicts(&self, paths: &[&Path<St>], out: &mut Vec<Conflict>) {
         let dims = self.dims;
         let n = paths.len();
@@ -697,17 +780,21 @@ impl Domain for RoundDomain<'_> {
             for (k, w) in path.states.windows(2).enumerate() {
                 let t = path.start_time + k as Time;
                 let (from, to) = (w[0], w[1]);
-                let world =
-                    |kind, culprit: (AgentId, bool), item, time, first, last| Conflict::World {
-                        kind,
-                        victim: i,
-                        culprit: culprit.0,
-                        item,
-                        time,
-                        first,
-                        last,
-                        early: culprit.1,
-                    };
+                let world = |kind,
+                             culprit: (AgentId, bool, Cell),
+                             item: fn(Cell) -> Item,
+                             time,
+                             first,
+                             last| Conflict::World {
+                    kind,
+                    victim: i,
+                    culprit: culprit.0,
+                    item: item(culprit.2),
+                    time,
+                    first,
+                    last,
+                    early: culprit.1,
+                };
                 // Action-World: the block action against W_t.
                 if !from.done() && to.done() {
                     let b = ag.action.block();
@@ -726,19 +813,20 @@ impl Domain for RoundDomain<'_> {
                         }
                     }
                     if let Some(h) = hit {
-                        found.push(world(Kind::ActionWorld, h, Item::Action, t, t, t));
+                        found.push(world(Kind::ActionWorld, h, |_| Item::Action, t, t, t));
                     }
                 }
                 // Robot-World: the end state against W_t and W_{t+1}.
                 if let Some(q) = to.pose(dims) {
                     let carry = ag.carry[to.done() as usize];
-                    let mut hit = robot_cells(q, carry)
+                    let hit = robot_cells(q, carry)
                         .find_map(|c| self.culprit(i, c, false, t, t + 1, &steps));
-                    if hit.is_none() && q.cell.z > 0 {
-                        hit = self.culprit(i, q.cell.below(), true, t, t + 1, &steps);
-                    }
                     if let Some(h) = hit {
-                        found.push(world(Kind::RobotWorld, h, Item::State(to), t + 1, t, t + 1));
+                        found.push(world(Kind::RobotWorld, h, Item::Occupy, t + 1, t, t + 1));
+                    } else if q.cell.z > 0
+                        && let Some(h) = self.culprit(i, q.cell.below(), true, t, t + 1, &steps)
+                    {
+                        found.push(world(Kind::RobotWorld, h, Item::Stand, t + 1, t, t + 1));
                     }
                 }
                 // Edge-World: a turn's square against W_t and W_{t+1}.
@@ -750,7 +838,7 @@ impl Domain for RoundDomain<'_> {
                     if let Some(h) = turn_square(p, carry)
                         .find_map(|c| self.culprit(i, c, false, t, t + 1, &steps))
                     {
-                        found.push(world(Kind::EdgeWorld, h, Item::Turn(from), t, t, t + 1));
+                        found.push(world(Kind::EdgeWorld, h, Item::Turn, t, t, t + 1));
                     }
                 }
             }
@@ -779,9 +867,8 @@ impl Domain for RoundDomain<'_> {
                                 pairs_v.push((b, a));
                                 found.push(Conflict::Vertex {
                                     a: b,
-                                    sa: state_at(b, t + 1),
                                     b: a,
-                                    sb: to,
+                                    cell: c,
                                     time: t + 1,
                                 });
                             }
@@ -802,11 +889,8 @@ impl Domain for RoundDomain<'_> {
                             pairs_v.push((b, a));
                             found.push(Conflict::Edge {
                                 a: b,
-                                fa: state_at(b, t),
-                                ta: state_at(b, t + 1),
                                 b: a,
-                                fb: from,
-                                tb: to,
+                                cell: c,
                                 time: t,
                             });
                         }
@@ -825,6 +909,9 @@ impl Domain for RoundDomain<'_> {
         let mut splits = self.splits.get();
         splits[conflict.key().0 as usize] += 1;
         self.splits.set(splits);
+        if std::env::var_os("LL_DEBUG").is_some() {
+            eprintln!("split {:?}", conflict);
+        }
         match *conflict {
             Conflict::World {
                 victim,
@@ -841,7 +928,7 @@ impl Domain for RoundDomain<'_> {
                 // item is banned up to `time`. Either pair admits every valid joint plan.
                 let (culprit_ban, lo, hi) = if early {
                     (
-                        Constraint::ActionBan {
+                        Constraint::Action {
                             lo: 0,
                             hi: last.saturating_sub(1),
                         },
@@ -850,7 +937,7 @@ impl Domain for RoundDomain<'_> {
                     )
                 } else {
                     (
-                        Constraint::ActionBan {
+                        Constraint::Action {
                             lo: first,
                             hi: Time::MAX,
                         },
@@ -859,41 +946,34 @@ impl Domain for RoundDomain<'_> {
                     )
                 };
                 let victim_ban = match item {
-                    Item::State(state) => Constraint::StateBan { state, lo, hi },
-                    Item::Turn(state) => Constraint::TurnBan { state, lo, hi },
-                    Item::Action => Constraint::ActionBan { lo, hi },
+                    Item::Occupy(cell) => Constraint::Occupy { cell, lo, hi },
+                    Item::Stand(cell) => Constraint::Stand { cell, lo, hi },
+                    Item::Turn(cell) => Constraint::Turn { cell, lo, hi },
+                    Item::Action => Constraint::Action { lo, hi },
                 };
                 vec![vec![(victim, victim_ban)], vec![(culprit, culprit_ban)]]
             }
-            Conflict::Vertex { a, sa, b, sb, time } => vec![
-                vec![(a, Constraint::Vertex { state: sa, time })],
-                vec![(b, Constraint::Vertex { state: sb, time })],
-            ],
-            Conflict::Edge {
-                a,
-                fa,
-                ta,
-                b,
-                fb,
-                tb,
-                time,
-            } => vec![
+            Conflict::Vertex { a, b, cell, time } => vec![
                 vec![(
                     a,
-                    Constraint::Edge {
-                        from: fa,
-                        to: ta,
-                        time,
+                    Constraint::Occupy {
+                        cell,
+                        lo: time,
+                        hi: time,
                     },
                 )],
                 vec![(
                     b,
-                    Constraint::Edge {
-                        from: fb,
-                        to: tb,
-                        time,
+                    Constraint::Occupy {
+                        cell,
+                        lo: time,
+                        hi: time,
                     },
                 )],
+            ],
+            Conflict::Edge { a, b, cell, time } => vec![
+                vec![(a, Constraint::Sweep { cell, time })],
+                vec![(b, Constraint::Sweep { cell, time })],
             ],
         }
     }
@@ -1018,13 +1098,13 @@ mod tests {
             vec![
                 vec![(
                     1,
-                    Constraint::StateBan {
-                        state: at(3, 1, false),
+                    Constraint::Occupy {
+                        cell: Cell::new(3, 1, 0),
                         lo: 5,
                         hi: Time::MAX
                     }
                 )],
-                vec![(0, Constraint::ActionBan { lo: 0, hi: 4 })],
+                vec![(0, Constraint::Action { lo: 0, hi: 4 })],
             ]
         );
         // Each branch forbids the current joint plan.
@@ -1089,7 +1169,7 @@ mod tests {
             branches[1],
             vec![(
                 0,
-                Constraint::ActionBan {
+                Constraint::Action {
                     lo: 1,
                     hi: Time::MAX
                 }
@@ -1099,8 +1179,8 @@ mod tests {
             branches[0],
             vec![(
                 1,
-                Constraint::StateBan {
-                    state: at(3, 1, false),
+                Constraint::Occupy {
+                    cell: Cell::new(3, 1, 0),
                     lo: 0,
                     hi: 2
                 }

@@ -84,7 +84,7 @@ impl Default for LowLevelOptions {
         LowLevelOptions {
             fleet: Fleet::Auto,
             time_limit: Duration::from_secs(30),
-            max_cbs_nodes: 256,
+            max_cbs_nodes: 64,
             max_low_level_expansions: 200_000,
         }
     }

@@ -41,6 +41,7 @@ fn published_structures_get_valid_plans() {
     let dir = suite_dir();
     let dims = Dims::new(10, 10, 5).expect("dims");
     let mut planned = 0;
+    let mut world_conflicts = 0;
     let mut skipped = Vec::new();
     for name in STRUCTURES {
         let path = dir.join(format!("{name}.npy"));
@@ -61,6 +62,8 @@ fn published_structures_get_valid_plans() {
         let single_makespan = single.makespan();
         for fleet in [Fleet::Auto, limited(4)] {
             let (_, p) = plan_and_validate(dims, &actions, &options(fleet));
+            let c = p.stats.conflicts;
+            world_conflicts += c.robot_world + c.action_world + c.edge_world;
             // plan_and_validate already checked the plan with the independent validator.
             assert!(
                 p.makespan <= single_makespan,

@@ -1,0 +1,265 @@
+//! End to end through the driver library: the project's scenarios solve and validate, the report
+//! has the fields of RULES.md §7 with `null` where a failed stage could not fill them, and the
+//! tree high level works on a small heightmap.
+
+use macc_driver::{HighLevel, Robots, SolveOptions, SolveReport, Stage, Status, solve};
+use macc_world::{Scenario, World, validate};
+use std::num::NonZeroUsize;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn project_scenarios() -> Vec<Scenario> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(root().join("scenarios"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    paths.sort();
+    assert!(paths.len() >= 3, "the project has its scenarios");
+    paths
+        .iter()
+        .map(|p| Scenario::load(p, None).unwrap())
+        .collect()
+}
+
+fn options(robots: Robots) -> SolveOptions {
+    SolveOptions {
+        robots,
+        time_limit: Duration::from_secs(30),
+        ..SolveOptions::default()
+    }
+}
+
+/// The report agrees with an independent replay of its plan.
+fn check_solved(s: &Scenario, r: &SolveReport) {
+    assert_eq!(r.status, Status::Solved, "{}: {:?}", s.name, r.reason);
+    assert_eq!(r.valid, Some(true));
+    assert_eq!(r.stage, None);
+    assert_eq!(r.reason, None);
+    let plan = r.plan.as_ref().expect("a solved report keeps its plan");
+    let v = validate(&World::empty(s.dims), &s.goal, plan).expect("the plan is valid");
+    assert_eq!(r.sum_of_costs, Some(v.sum_of_costs));
+    assert_eq!(r.makespan, Some(v.makespan));
+    assert_eq!(r.robots_used, Some(v.robots_used));
+    assert!(r.sum_of_costs.unwrap() >= r.soc_lower_bound.unwrap());
+    assert!(r.abstract_actions.unwrap() >= s.goal.len());
+    assert_eq!(
+        r.abstract_actions.unwrap(),
+        s.goal.len() + 2 * r.scaffold_blocks.unwrap(),
+        "every scaffold is added and removed again"
+    );
+    let t = r.time_s;
+    let stages = t.high_level.unwrap() + t.interface.unwrap() + t.low_level.unwrap();
+    assert!(stages <= t.total + 1e-9);
+}
+
+#[test]
+fn project_scenarios_solve_with_one_robot() {
+    for s in project_scenarios() {
+        let r = solve(&s, &options(Robots::ONE));
+        check_solved(&s, &r);
+        assert_eq!(r.robots_used, Some(1));
+        // One robot: the plan is the trips in sequence, so makespan = sum of costs.
+        assert_eq!(r.makespan.map(|m| m as u64), r.sum_of_costs);
+    }
+}
+
+#[test]
+fn project_scenarios_solve_with_the_low_level() {
+    for s in project_scenarios() {
+        for robots in [
+            Robots::Auto,
+            Robots::Limited(NonZeroUsize::new(4).unwrap()),
+            Robots::Limited(NonZeroUsize::new(2).unwrap()),
+        ] {
+            let r = solve(&s, &options(robots));
+            check_solved(&s, &r);
+            if let Robots::Limited(n) = robots {
+                assert!(r.robots_used.unwrap() <= n.get(), "{}: fleet {n}", s.name);
+            }
+            let one = solve(&s, &options(Robots::ONE));
+            assert!(
+                r.makespan.unwrap() <= one.makespan.unwrap(),
+                "{} with {robots}: the multi-robot makespan is no worse than one robot's",
+                s.name
+            );
+        }
+    }
+}
+
+const RULES_FIELDS: [&str; 17] = [
+    "scenario",
+    "status",
+    "stage",
+    "reason",
+    "world",
+    "goal_blocks",
+    "robots_used",
+    "abstract_actions",
+    "scaffold_blocks",
+    "sum_of_costs",
+    "makespan",
+    "soc_lower_bound",
+    "valid",
+    "time_s",
+    "rounds",
+    "largest_round",
+    "critical_path",
+];
+
+fn json(r: &SolveReport) -> serde_json::Map<String, serde_json::Value> {
+    match serde_json::from_str(&r.to_json_line()).unwrap() {
+        serde_json::Value::Object(m) => m,
+        other => panic!("not an object: {other}"),
+    }
+}
+
+#[test]
+fn solved_json_has_every_field_filled() {
+    let s = &project_scenarios()[0];
+    let m = json(&solve(s, &options(Robots::ONE)));
+    for key in RULES_FIELDS {
+        assert!(m.contains_key(key), "missing {key}");
+    }
+    for key in ["stage", "reason"] {
+        assert!(m[key].is_null(), "{key} is null when solved");
+    }
+    for key in RULES_FIELDS
+        .iter()
+        .filter(|k| !["stage", "reason"].contains(k))
+    {
+        assert!(!m[*key].is_null(), "{key} is filled when solved");
+    }
+    assert_eq!(m["status"], "solved");
+    assert_eq!(m["valid"], true);
+    let times = m["time_s"].as_object().unwrap();
+    for key in ["high_level", "interface", "low_level", "total"] {
+        assert!(times[key].as_f64().unwrap() >= 0.0, "time_s.{key}");
+    }
+    // The plan is kept for --plan-out but is not part of the object.
+    assert!(!m.contains_key("plan"));
+}
+
+#[test]
+fn high_level_timeout_leaves_later_fields_null() {
+    let s = project_scenarios()
+        .into_iter()
+        .find(|s| s.name.starts_with("cantilever"))
+        .unwrap();
+    let opts = SolveOptions {
+        robots: Robots::ONE,
+        high_level: HighLevel::AStar {
+            heuristic: macc_highlevel::HeuristicKind::Staircase,
+            mode: macc_highlevel::SearchMode::AStar,
+            max_nodes: 1,
+        },
+        ..SolveOptions::default()
+    };
+    let r = solve(&s, &opts);
+    assert_eq!(r.status, Status::Timeout, "{:?}", r.reason);
+    assert_eq!(r.stage, Some(Stage::HighLevel));
+    assert!(
+        r.reason
+            .as_deref()
+            .is_some_and(|t| !t.is_empty() && !t.contains('\n'))
+    );
+    assert!(r.plan.is_none());
+    let m = json(&r);
+    for key in RULES_FIELDS {
+        assert!(m.contains_key(key), "missing {key}");
+    }
+    for key in [
+        "robots_used",
+        "abstract_actions",
+        "scaffold_blocks",
+        "sum_of_costs",
+        "makespan",
+        "valid",
+        "rounds",
+        "largest_round",
+        "critical_path",
+    ] {
+        assert!(m[key].is_null(), "{key} is null after a high-level failure");
+    }
+    for key in ["world", "goal_blocks", "soc_lower_bound"] {
+        assert!(!m[key].is_null(), "{key} is known before any stage runs");
+    }
+    let times = m["time_s"].as_object().unwrap();
+    assert!(times["high_level"].is_number());
+    assert!(times["interface"].is_null() && times["low_level"].is_null());
+}
+
+#[test]
+fn zero_time_limit_is_a_timeout_not_a_failure_to_report() {
+    let s = project_scenarios()
+        .into_iter()
+        .find(|s| s.name.starts_with("cantilever"))
+        .unwrap();
+    let r = solve(
+        &s,
+        &SolveOptions {
+            time_limit: Duration::ZERO,
+            ..options(Robots::Auto)
+        },
+    );
+    assert_eq!(r.status, Status::Timeout, "{:?}", r.reason);
+    assert!(r.valid.is_none());
+}
+
+fn heightmap(text: &str) -> Scenario {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("solve-tests");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("two_towers.txt");
+    std::fs::write(&path, text).unwrap();
+    Scenario::load(Path::new(&path), None).unwrap()
+}
+
+#[test]
+fn tree_high_level_solves_a_small_heightmap() {
+    // Towers 3, 1 and 2 high with room around them for the tree planner's ramps.
+    let s = heightmap(
+        "0 0 0 0 0 0 0\n0 0 0 0 0 0 0\n0 0 3 0 1 0 0\n0 0 0 0 2 0 0\n0 0 0 0 0 0 0\n0 0 0 0 0 0 0\n",
+    );
+    for robots in [Robots::ONE, Robots::Auto] {
+        let r = solve(
+            &s,
+            &SolveOptions {
+                high_level: HighLevel::Tree(macc_tree::TreeMethod::Rmst),
+                ..options(robots)
+            },
+        );
+        check_solved(&s, &r);
+        assert_eq!(r.high_level, "tree");
+        let tree = macc_tree::plan(
+            &macc_driver::tree::heightmap_of(&s).unwrap(),
+            macc_tree::TreeMethod::Rmst,
+            &macc_tree::SearchOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(
+            r.abstract_actions,
+            Some(tree.total()),
+            "one abstract action per operation"
+        );
+        assert_eq!(r.scaffold_blocks, Some(tree.removals));
+    }
+}
+
+#[test]
+fn tree_high_level_refuses_a_ramp_outside_the_world() {
+    let s = heightmap("2 0\n0 0\n");
+    let r = solve(
+        &s,
+        &SolveOptions {
+            high_level: HighLevel::Tree(macc_tree::TreeMethod::Rmst),
+            ..options(Robots::ONE)
+        },
+    );
+    assert_eq!(r.status, Status::Error);
+    assert_eq!(r.stage, Some(Stage::HighLevel));
+    assert!(r.reason.unwrap().contains("outside the"));
+}

@@ -178,7 +178,7 @@ fn resume_skips_what_is_done_and_repairs_a_cut_line() {
 #[test]
 fn shards_partition_the_sorted_list() {
     let suite = suite("shards");
-    let all = batch::collect_inputs(&[suite.clone()]).unwrap();
+    let all = batch::collect_inputs(std::slice::from_ref(&suite)).unwrap();
     let mut sorted = all.clone();
     sorted.sort();
     assert_eq!(all, sorted, "a folder expands sorted");

@@ -165,7 +165,13 @@ fn main() {
                     for (r, st) in p.rounds.iter().zip(&s.per_round) {
                         println!(
                             "    round tasks {:?} method {:?} nodes {} expansions {} t {}..{} {:.3}s {}",
-                            r.tasks, r.method, st.cbs_nodes, st.low_level_expansions, r.start_time, r.end_time, r.seconds,
+                            r.tasks,
+                            r.method,
+                            st.cbs_nodes,
+                            st.low_level_expansions,
+                            r.start_time,
+                            r.end_time,
+                            r.seconds,
                             r.fallback_reason.as_deref().unwrap_or("")
                         );
                     }

@@ -909,9 +909,6 @@ impl Domain for RoundDomain<'_> {
         let mut splits = self.splits.get();
         splits[conflict.key().0 as usize] += 1;
         self.splits.set(splits);
-        if std::env::var_os("LL_DEBUG").is_some() {
-            eprintln!("split {:?}", conflict);
-        }
         match *conflict {
             Conflict::World {
                 victim,

@@ -96,4 +96,9 @@ fn published_structures_get_valid_plans() {
         planned > 0,
         "the high level solved none of the structures quickly"
     );
+    println!("world conflicts split on: {world_conflicts}");
+    assert!(
+        planned < 3 || world_conflicts > 0,
+        "world conflicts are exercised"
+    );
 }

@@ -40,9 +40,16 @@
 //! actions (a timeline of worlds), the other round agents' actions are pending ("maybe valid"
 //! edges, Defs. 16–20), the committed robots' swept cells are Cell-Set constraints (Def. 15),
 //! and a block action may not change a cell a committed robot still uses later. Conflicts are,
-//! in this order, Action-World, Robot-World, Edge-World (Defs. 21–23; branch on whether the
-//! other agent's block action happens before or after a threshold step), vertex and edge
-//! (swept-cell) conflicts. The objective is lexicographic (makespan, sum of costs).
+//! in this order, Action-World, Robot-World, Edge-World (Defs. 21–23), vertex (occupied cells)
+//! and edge (swept cells). A world conflict names the victim's item (a cell it occupies or
+//! stands on at a time, a cell its turn sweeps, or its block action) and the culprit's block
+//! action, done too early or too late: one branch moves the culprit's action to the other side
+//! of the threshold step, the other bans the victim's item from that time on (too early) or up
+//! to it (too late) — unlike the paper's Defs. 21–23, the pair admits every valid joint plan.
+//! Vertex and edge branches ban the conflicting *cell* at that time (so an agent cannot dodge
+//! by turning in place). Ties in the single-agent searches prefer fewer conflicts with the
+//! other agents' current paths and with the cells of their pending blocks. The objective is
+//! lexicographic (makespan, sum of costs); waiting at the depot costs 0.
 
 mod domain;
 mod timeline;

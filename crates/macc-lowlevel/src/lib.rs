@@ -13,7 +13,7 @@
 //! or [`LowLevelOutcome::Infeasible`] / [`LowLevelOutcome::OutOfBudget`] with a reason.
 //!
 //! **Guarantees.**
-//! - A returned plan has passed the independent [`macc_world::validate`] from `start` to the
+//! - A returned plan has passed the independent [`macc_world::validate()`] from `start` to the
 //!   graph's final world (checked inside [`plan`] before returning; a plan that fails it is never
 //!   returned).
 //! - Every round gets solved: CBS first; if CBS hits a limit, prioritized planning (one agent at
@@ -101,7 +101,7 @@ impl Default for LowLevelOptions {
 #[derive(Clone, Debug)]
 #[allow(clippy::large_enum_variant)]
 pub enum LowLevelOutcome {
-    /// A plan that passed [`macc_world::validate`].
+    /// A plan that passed [`macc_world::validate()`].
     Solved(LowLevelPlan),
     /// No plan exists for this graph (or the graph is unusable), and why.
     Infeasible { reason: String },

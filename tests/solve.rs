@@ -154,7 +154,7 @@ fn high_level_timeout_leaves_later_fields_null() {
         robots: Robots::ONE,
         high_level: HighLevel::AStar {
             heuristic: macc_highlevel::HeuristicKind::Staircase,
-            mode: macc_highlevel::SearchMode::AStar,
+            mode: Some(macc_highlevel::SearchMode::AStar),
             max_nodes: 1,
         },
         ..SolveOptions::default()

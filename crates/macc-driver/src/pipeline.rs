@@ -55,7 +55,9 @@ pub enum HighLevel {
     /// The A* of `macc-highlevel`.
     AStar {
         heuristic: HeuristicKind,
-        mode: SearchMode,
+        /// `None`: the search's default portfolio of passes; `Some(mode)`: one pass in that mode
+        /// over every scaffold cell.
+        mode: Option<SearchMode>,
         /// Most states generated.
         max_nodes: usize,
     },
@@ -78,7 +80,7 @@ impl Default for HighLevel {
         let defaults = SearchOptions::default();
         HighLevel::AStar {
             heuristic: defaults.heuristic,
-            mode: defaults.mode,
+            mode: None,
             max_nodes: defaults.budget.max_nodes,
         }
     }
@@ -285,9 +287,15 @@ pub fn abstract_plan(
             mode,
             max_nodes,
         } => {
+            let defaults = SearchOptions::default();
             let search = SearchOptions {
                 heuristic: *heuristic,
-                mode: *mode,
+                mode: mode.unwrap_or(defaults.mode),
+                passes: if mode.is_some() {
+                    Vec::new()
+                } else {
+                    defaults.passes.clone()
+                },
                 budget: Budget {
                     max_nodes: *max_nodes,
                     time_limit: options.time_limit,

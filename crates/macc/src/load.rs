@@ -53,10 +53,13 @@ pub struct PlannerArgs {
     /// A* heuristic.
     #[arg(long, value_enum, default_value_t = HeuristicArg::Staircase)]
     pub heuristic: HeuristicArg,
-    /// Weighted A*: f = g + W·h (W = 1 is plain A*).
+    /// One plain A* pass over every scaffold cell instead of the default portfolio of passes.
+    #[arg(long)]
+    pub single_pass: bool,
+    /// One weighted A* pass: f = g + W·h (W = 1 is plain A*), instead of the portfolio.
     #[arg(long, value_name = "W", value_parser = parse_weight)]
     pub weight: Option<f64>,
-    /// Greedy best-first search (f = h) instead of A*.
+    /// One greedy best-first pass (f = h) instead of the portfolio.
     #[arg(long, conflicts_with = "weight")]
     pub greedy: bool,
     /// Most states the A* may generate.
@@ -110,10 +113,11 @@ impl PlannerArgs {
                     HeuristicArg::Paper => HeuristicKind::Paper,
                     HeuristicArg::Zero => HeuristicKind::Zero,
                 };
-                let mode = match (self.greedy, self.weight) {
-                    (true, _) => SearchMode::Greedy,
-                    (false, Some(w)) if w > 1.0 => SearchMode::Weighted(w),
-                    _ => SearchMode::AStar,
+                let mode = match (self.greedy, self.weight, self.single_pass) {
+                    (true, _, _) => Some(SearchMode::Greedy),
+                    (false, Some(w), _) if w > 1.0 => Some(SearchMode::Weighted(w)),
+                    (false, Some(_), _) | (false, None, true) => Some(SearchMode::AStar),
+                    (false, None, false) => None,
                 };
                 let max_nodes = match (self.max_nodes, &defaults.high_level) {
                     (Some(n), _) => n,

@@ -1,0 +1,377 @@
+//! The planning subcommands end to end: solve, batch, generate, adg, view, tree, mapf — exit
+//! codes 0 / 1 / 2, one-line reasons, outputs that other subcommands accept.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn macc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_macc"))
+        .args(args)
+        .current_dir(root())
+        .env_remove("RUST_LOG")
+        .output()
+        .expect("the macc binary runs")
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("pipeline-cli")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn s(p: &std::path::Path) -> String {
+    p.to_string_lossy().into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Asserts the exit code and that stderr is one line `macc: …` (or empty on success).
+fn expect(o: &Output, code: i32) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(code), "stderr: {err}");
+    if code == 0 {
+        assert!(err.is_empty(), "stderr on success: {err}");
+    } else {
+        assert_eq!(err.lines().count(), 1, "one line on stderr: {err:?}");
+        assert!(err.starts_with("macc: "), "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    err
+}
+
+fn json(o: &Output) -> serde_json::Value {
+    serde_json::from_str(stdout(o).trim()).expect("one JSON object on stdout")
+}
+
+#[test]
+fn solve_json_plan_out_and_view() {
+    let dir = scratch("solve");
+    let plan = dir.join("tower.json");
+    let html = dir.join("tower.html");
+    for robots in ["1", "auto", "3"] {
+        let o = macc(&[
+            "solve",
+            "scenarios/tower_5x5x4.ron",
+            "--robots",
+            robots,
+            "--json",
+            "--plan-out",
+            &s(&plan),
+            "--view",
+            &s(&html),
+        ]);
+        expect(&o, 0);
+        let v = json(&o);
+        assert_eq!(v["scenario"], "tower_5x5x4");
+        assert_eq!(v["status"], "solved");
+        assert_eq!(v["valid"], true);
+        assert_eq!(v["world"], serde_json::json!([5, 5, 4]));
+        assert!(v["stage"].is_null() && v["reason"].is_null());
+        // The saved plan passes the validator subcommand with the same figures.
+        let check = macc(&["validate", "scenarios/tower_5x5x4.ron", &s(&plan), "--json"]);
+        expect(&check, 0);
+        let c = json(&check);
+        assert_eq!(c["makespan"], v["makespan"]);
+        assert_eq!(c["sum_of_costs"], v["sum_of_costs"]);
+        let page = std::fs::read_to_string(&html).unwrap();
+        assert!(page.contains("<html") && page.contains("tower_5x5x4"));
+    }
+}
+
+#[test]
+fn solve_human_summary() {
+    let o = macc(&["solve", "scenarios/bridge_7x5x3.ron", "--robots", "1"]);
+    expect(&o, 0);
+    let out = stdout(&o);
+    assert!(out.starts_with("bridge_7x5x3: solved\n"), "{out}");
+    assert!(out.contains("valid true"), "{out}");
+}
+
+#[test]
+fn solve_not_solved_exits_one_with_the_json_still_printed() {
+    let o = macc(&[
+        "solve",
+        "scenarios/cantilever_9x7x4.ron",
+        "--time-limit",
+        "0",
+        "--json",
+    ]);
+    let err = expect(&o, 1);
+    assert!(err.contains("timeout"), "{err}");
+    let v = json(&o);
+    assert_eq!(v["status"], "timeout");
+    assert!(v["sum_of_costs"].is_null() && v["valid"].is_null());
+}
+
+#[test]
+fn solve_bad_input_exits_two() {
+    for args in [
+        vec!["solve", "scenarios/missing.ron"],
+        vec!["solve", "scenarios/tower_5x5x4.ron", "--robots", "0"],
+        vec!["solve", "scenarios/tower_5x5x4.ron", "--robots", "many"],
+        vec!["solve", "scenarios/tower_5x5x4.ron", "--time-limit", "-3"],
+        vec!["solve", "scenarios/tower_5x5x4.ron", "--weight", "0.5"],
+        vec![
+            "solve",
+            "scenarios/tower_5x5x4.ron",
+            "--high-level",
+            "magic",
+        ],
+        vec!["solve", "scenarios/tower_5x5x4.ron", "--world", "3x3"],
+        vec!["solve", "scenarios/plans/tower_5x5x4.json"],
+        vec![
+            "solve",
+            "scenarios/tower_5x5x4.ron",
+            "--trace",
+            "/nonexistent/dir/t.json",
+        ],
+    ] {
+        expect(&macc(&args), 2);
+    }
+}
+
+#[test]
+fn solve_trace_is_a_chrome_trace_with_the_stages() {
+    let dir = scratch("trace");
+    let trace = dir.join("trace.json");
+    let o = macc(&[
+        "solve",
+        "scenarios/bridge_7x5x3.ron",
+        "--robots",
+        "auto",
+        "--trace",
+        &s(&trace),
+    ]);
+    expect(&o, 0);
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let events: serde_json::Value = serde_json::from_str(&text).expect("the trace is JSON");
+    let names: Vec<&str> = events
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|e| e["name"].as_str())
+        .collect();
+    for stage in [
+        "solve",
+        "high_level",
+        "interface",
+        "low_level",
+        "validation",
+    ] {
+        assert!(names.contains(&stage), "span {stage} in {names:?}");
+    }
+}
+
+#[test]
+fn batch_writes_lines_csv_and_a_summary() {
+    let dir = scratch("batch");
+    let out = dir.join("out.jsonl");
+    let csv = dir.join("out.csv");
+    let o = macc(&[
+        "batch",
+        "scenarios",
+        "--robots",
+        "1",
+        "--jobs",
+        "2",
+        "--out",
+        &s(&out),
+        "--csv",
+        &s(&csv),
+    ]);
+    expect(&o, 0);
+    let summary = stdout(&o);
+    assert!(summary.starts_with("structures: 3 (solved 3,"), "{summary}");
+    assert!(summary.contains("| high level (s) |"), "{summary}");
+    let lines = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(lines.lines().count(), 3);
+    for l in lines.lines() {
+        let v: serde_json::Value = serde_json::from_str(l).unwrap();
+        assert_eq!(v["status"], "solved");
+    }
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 4);
+    // A second run with --resume has nothing left to do.
+    let again = macc(&[
+        "batch",
+        "scenarios",
+        "--robots",
+        "1",
+        "--out",
+        &s(&out),
+        "--resume",
+    ]);
+    expect(&again, 0);
+    assert_eq!(std::fs::read_to_string(&out).unwrap().lines().count(), 3);
+}
+
+#[test]
+fn batch_bad_input_exits_two() {
+    for args in [
+        vec!["batch", "no/such/folder"],
+        vec!["batch", "scenarios", "--jobs", "0"],
+        vec!["batch", "scenarios", "--shard", "2/2"],
+        vec!["batch", "scenarios", "--resume"],
+        vec!["batch"],
+    ] {
+        expect(&macc(&args), 2);
+    }
+}
+
+#[test]
+fn generate_then_solve() {
+    let dir = scratch("generate");
+    let o = macc(&[
+        "generate",
+        "--count",
+        "2",
+        "--seed",
+        "3",
+        "--world",
+        "6x6x3",
+        "--blocks",
+        "4",
+        "--out",
+        &s(&dir),
+    ]);
+    expect(&o, 0);
+    let paths: Vec<String> = stdout(&o).lines().map(str::to_string).collect();
+    assert_eq!(paths.len(), 2);
+    assert!(paths[0].ends_with("random_6x6x3_4block_s3_n0.ron"));
+    for p in &paths {
+        expect(&macc(&["show", p]), 0);
+    }
+    let bad = macc(&[
+        "generate",
+        "--count",
+        "1",
+        "--world",
+        "2x2x1",
+        "--blocks",
+        "9",
+        "--out",
+        &s(&dir),
+    ]);
+    expect(&bad, 2);
+    expect(
+        &macc(&[
+            "generate",
+            "--count",
+            "1",
+            "--world",
+            "0x2x1",
+            "--blocks",
+            "1",
+            "--out",
+            &s(&dir),
+        ]),
+        2,
+    );
+}
+
+#[test]
+fn adg_summary_json_and_dot() {
+    let o = macc(&["adg", "scenarios/cantilever_9x7x4.ron", "--json"]);
+    expect(&o, 0);
+    let v = json(&o);
+    assert!(v["rounds"].as_u64().unwrap() >= 1);
+    assert!(v["critical_path"].as_u64().unwrap() >= 1);
+    let dot = macc(&["adg", "scenarios/cantilever_9x7x4.ron", "--dot"]);
+    expect(&dot, 0);
+    assert!(stdout(&dot).trim_start().starts_with("digraph"));
+}
+
+#[test]
+fn view_of_a_plan_file_and_of_an_invalid_plan() {
+    let dir = scratch("view");
+    let html = dir.join("bridge.html");
+    let o = macc(&[
+        "view",
+        "scenarios/bridge_7x5x3.ron",
+        "scenarios/plans/bridge_7x5x3.json",
+        "-o",
+        &s(&html),
+    ]);
+    expect(&o, 0);
+    assert!(
+        std::fs::read_to_string(&html)
+            .unwrap()
+            .contains("bridge_7x5x3")
+    );
+    // The tower's plan does not build the bridge.
+    let wrong = macc(&[
+        "view",
+        "scenarios/bridge_7x5x3.ron",
+        "scenarios/plans/tower_5x5x4.json",
+        "-o",
+        &s(&html),
+    ]);
+    let err = expect(&wrong, 1);
+    assert!(err.contains("invalid"), "{err}");
+}
+
+#[test]
+fn tree_subcommand_and_tree_high_level() {
+    let dir = scratch("tree");
+    let map = dir.join("towers.txt");
+    std::fs::write(
+        &map,
+        "0 0 0 0 0 0\n0 0 0 0 0 0\n0 0 2 1 0 0\n0 0 0 0 0 0\n0 0 0 0 0 0\n",
+    )
+    .unwrap();
+    let o = macc(&["tree", &s(&map), "--method", "rmst", "--json"]);
+    expect(&o, 0);
+    let v = json(&o);
+    assert_eq!(v["method"], "rmst");
+    assert_eq!(v["valid"], true);
+    assert_eq!(
+        v["operations"].as_u64(),
+        Some(v["additions"].as_u64().unwrap() + v["removals"].as_u64().unwrap())
+    );
+    let solved = macc(&[
+        "solve",
+        &s(&map),
+        "--high-level",
+        "tree",
+        "--robots",
+        "1",
+        "--json",
+    ]);
+    expect(&solved, 0);
+    let sv = json(&solved);
+    assert_eq!(sv["high_level"], "tree");
+    assert_eq!(sv["abstract_actions"], v["operations"]);
+    expect(&macc(&["tree", &s(&map), "--method", "nope"]), 2);
+    expect(&macc(&["tree", "no/such.txt", "--method", "mst"]), 2);
+}
+
+#[test]
+fn mapf_on_the_shared_grid() {
+    let shared = root().join("../shared/mapf");
+    assert!(
+        shared.is_dir(),
+        "../shared/mapf (the public benchmark data) is absent beside the repository"
+    );
+    let map = shared.join("random-32-32-20.map");
+    let scen = shared.join("random-32-32-20-random-1.scen");
+    let o = macc(&["mapf", &s(&map), &s(&scen), "--agents", "5", "--json"]);
+    expect(&o, 0);
+    let v = json(&o);
+    assert_eq!(v["status"], "solved");
+    assert!(v["sum_of_costs"].as_u64().unwrap() >= v["makespan"].as_u64().unwrap());
+    let human = macc(&["mapf", &s(&map), &s(&scen), "--agents", "5"]);
+    expect(&human, 0);
+    assert!(stdout(&human).contains("sum of costs"));
+    expect(
+        &macc(&["mapf", &s(&map), &s(&scen), "--agents", "100000"]),
+        2,
+    );
+}

@@ -24,15 +24,17 @@ pub enum HeuristicKind {
 /// A robot *spot* is a column and a level `(c, k)` with the cell `(c, k)` empty now. Standing
 /// there needs every cell of the column from the highest cell below `k` that is filled (now, in
 /// the goal, or by a staircase already counted) up to `k − 1` filled: `cost(c, k)` cubes. Robots
-/// move between horizontally adjacent spots whose levels differ by at most one, starting anywhere
-/// on the floor. A Dijkstra search over spots gives the cheapest climb to every spot; a goal block
+/// move between horizontally adjacent spots whose levels differ by at most one, entering at the
+/// boundary; spots are blocked only by placed goal blocks (scaffolds can be taken away). A
+/// Dijkstra search over spots gives the cheapest climb to every spot; a goal block
 /// at level `z` needs the cheapest climb to one of its access locations.
 ///
 /// Blocks are served greedily: the block with the largest need gets its cheapest staircase, whose
 /// cubes then count as present, and the others are re-estimated, until no block needs more. The
 /// estimate is the total: separate high blocks need separate staircases, and a shared staircase
-/// is counted once. It ignores the robot's rotation, turning squares and carried block.
-pub fn staircase_scaffolds(current: &Occupancy, goal_occ: &Occupancy, unplaced: &[Block]) -> u32 {
+/// is counted once. It ignores the robot's rotation, turning squares and carried block. A block
+/// that cannot be reached even so is walled in for good: the estimate is `None` (a dead end).
+pub fn staircase_scaffolds(current: &Occupancy, goal_occ: &Occupancy, unplaced: &[Block]) -> Option<u32> {
     StaircaseEstimator::default().estimate(current, goal_occ, unplaced, None)
 }
 
@@ -49,24 +51,24 @@ pub struct StaircaseEstimator {
 }
 
 impl StaircaseEstimator {
+    /// The estimate, or `None` when some unplaced goal block cannot be reached even in this
+    /// relaxation (walled in by placed goal blocks, which stay forever): a dead end.
     pub fn estimate(
         &mut self,
         current: &Occupancy,
         goal_occ: &Occupancy,
         unplaced: &[Block],
         mut staircase: Option<&mut Vec<Cell>>,
-    ) -> u32 {
+    ) -> Option<u32> {
     let top = unplaced.iter().map(|b| b.centre.z).max().unwrap_or(0);
-    if top <= 0 {
-        return 0;
-    }
     let dims = current.dims();
     let (nx, ny) = (dims.x(), dims.y());
     let levels = (top + 1).min(dims.z());
     let cols = (nx * ny) as usize;
     let spot = |x: i32, y: i32, k: i32| k as usize * cols + (y * nx + x) as usize;
     let n = cols * levels as usize;
-    // Cells counted as present for support: now, in the goal, or on a counted staircase.
+    // Spots are blocked only by placed goal blocks (scaffolds can be taken away); cells count as
+    // present for support: now, in the goal, or on a counted staircase.
     let Self { support, empty_now, cost, dist, from, buckets } = self;
     support.clear();
     support.resize(n, false);
@@ -83,12 +85,13 @@ impl StaircaseEstimator {
             for x in 0..nx {
                 let c = Cell::new(x, y, k);
                 let i = spot(x, y, k);
-                empty_now[i] = !current.is_filled(c);
-                support[i] = !empty_now[i] || goal_occ.is_filled(c);
+                let filled = current.is_filled(c);
+                empty_now[i] = !(filled && goal_occ.is_filled(c));
+                support[i] = filled || goal_occ.is_filled(c);
             }
         }
     }
-    let mut high: Vec<&Block> = unplaced.iter().filter(|b| b.centre.z > 0 && b.centre.z < levels).collect();
+    let mut high: Vec<&Block> = unplaced.iter().filter(|b| b.centre.z < levels).collect();
     let mut total = 0u32;
     while !high.is_empty() {
         for x in 0..nx {
@@ -108,7 +111,9 @@ impl StaircaseEstimator {
         if buckets.is_empty() {
             buckets.push(Vec::new());
         }
-        for i in 0..cols {
+        // Robots enter at the boundary.
+        for c in dims.boundary_cells() {
+            let i = spot(c.x, c.y, 0);
             if cost[i] == 0 {
                 dist[i] = 0;
                 from[i] = u32::MAX;
@@ -158,9 +163,10 @@ impl StaircaseEstimator {
                     .unwrap_or((u32::MAX, 0))
             })
             .collect();
-        let worst = (0..high.len())
-            .filter(|&i| needs[i].0 != u32::MAX)
-            .max_by_key(|&i| (needs[i].0, std::cmp::Reverse(i)));
+        if needs.iter().any(|n| n.0 == u32::MAX) {
+            return None;
+        }
+        let worst = (0..high.len()).max_by_key(|&i| (needs[i].0, std::cmp::Reverse(i)));
         let Some(w) = worst else { break };
         let (need, mut at) = needs[w];
         if need == 0 {
@@ -173,7 +179,9 @@ impl StaircaseEstimator {
             let mut z = k - 1;
             while z >= 0 && !support[z as usize * cols + c] {
                 support[z as usize * cols + c] = true;
-                if let Some(out) = staircase.as_deref_mut() {
+                if let Some(out) = staircase.as_deref_mut()
+                    && !current.is_filled(Cell::new(c as i32 % nx, c as i32 / nx, z))
+                {
                     out.push(Cell::new(c as i32 % nx, c as i32 / nx, z));
                 }
                 z -= 1;
@@ -185,7 +193,7 @@ impl StaircaseEstimator {
         }
         high.remove(w);
     }
-    total
+    Some(total)
     }
 }
 

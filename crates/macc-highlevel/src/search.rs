@@ -281,10 +281,9 @@ pub struct Pass {
 /// weighted ones (always find something), each with its own expansion budget.
 pub fn default_passes() -> Vec<Pass> {
     vec![
-        Pass { focus: Focus::Staircase, mode: SearchMode::AStar, max_expansions: 4_000 },
-        Pass { focus: Focus::UnplacedCones, mode: SearchMode::AStar, max_expansions: 4_000 },
+        Pass { focus: Focus::Staircase, mode: SearchMode::AStar, max_expansions: 12_000 },
+        Pass { focus: Focus::Everywhere, mode: SearchMode::Weighted(1.5), max_expansions: 6_000 },
         Pass { focus: Focus::UnplacedCones, mode: SearchMode::Weighted(1.5), max_expansions: 10_000 },
-        Pass { focus: Focus::Everywhere, mode: SearchMode::Weighted(1.5), max_expansions: 20_000 },
         Pass { focus: Focus::Everywhere, mode: SearchMode::Weighted(3.0), max_expansions: usize::MAX },
     ]
 }
@@ -494,7 +493,7 @@ impl Search<'_> {
         Some(match self.options.heuristic {
             HeuristicKind::Zero => 0,
             HeuristicKind::Staircase => {
-                n_g + n_p + 2 * self.estimator.estimate(occ, &problem.goal_occ, &unplaced, None)
+                n_g + n_p + 2 * self.estimator.estimate(occ, &problem.goal_occ, &unplaced, None)?
             }
             HeuristicKind::PoseStaircase => {
                 n_g + n_p + 2 * pose_staircase_scaffolds(occ, &problem.goal_occ, &unplaced)

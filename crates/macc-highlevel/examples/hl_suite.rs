@@ -1,41 +1,52 @@
-//! Runs the high level over scenario files and prints one line per structure:
+//! Runs the high level over scenario files, one line per structure (tab-separated: name, status,
+//! actions, removes, seconds, expanded, generated, passes, validation):
 //! `cargo run --release -p macc-highlevel --example hl_suite -- 10x10x5 FILES...`
-//! (a world of `auto` takes it from the file name's last `_XxYxZ`).
+//! A world of `auto` takes it from the file name's last `_XxYxZ`. `MACC_TIME=S` sets the time
+//! budget, `MACC_HEURISTIC=paper|zero|staircase|pose` the estimate, `MACC_PRINT=1` prints the
+//! actions.
 
 use macc_highlevel::{HeuristicKind, Outcome, SearchOptions, plan, single_robot_plan};
-use macc_world::{Dims, Scenario, World, validate};
+use macc_world::{BlockAction, Dims, Scenario, World, validate};
 use std::path::Path;
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let world = args.next().expect("world size or auto");
+    let Some(world) = args.next() else {
+        eprintln!("usage: hl_suite WORLD|auto FILES...");
+        std::process::exit(2);
+    };
     let heuristic = match std::env::var("MACC_HEURISTIC").as_deref() {
         Ok("paper") => HeuristicKind::Paper,
         Ok("zero") => HeuristicKind::Zero,
         Ok("pose") => HeuristicKind::PoseStaircase,
         _ => HeuristicKind::Staircase,
     };
-    let mode = match std::env::var("MACC_WEIGHT").ok().and_then(|w| w.parse::<f64>().ok()) {
-        Some(w) if w > 50.0 => macc_highlevel::SearchMode::Greedy,
-        Some(w) => macc_highlevel::SearchMode::Weighted(w),
-        None => macc_highlevel::SearchMode::AStar,
+    let mut options = SearchOptions {
+        heuristic,
+        ..SearchOptions::default()
     };
-    let mut options = SearchOptions { heuristic, mode, ..SearchOptions::default() };
-    if std::env::var_os("MACC_WEIGHT").is_some() {
-        options.passes.clear();
-    }
-    if let Some(t) = std::env::var("MACC_TIME").ok().and_then(|t| t.parse::<f64>().ok()) {
+    if let Some(t) = std::env::var("MACC_TIME")
+        .ok()
+        .and_then(|t| t.parse::<f64>().ok())
+    {
         options.budget.time_limit = std::time::Duration::from_secs_f64(t);
     }
     for file in args {
         let path = Path::new(&file);
-        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let name = path
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
         let dims = if world == "auto" {
-            Dims::parse(name.rsplit('_').next().unwrap()).unwrap()
+            Dims::parse(name.rsplit('_').next().unwrap_or(""))
         } else {
-            Dims::parse(&world).unwrap()
+            Dims::parse(&world)
         };
-        let scenario = match Scenario::load(path, Some(dims)) {
+        let scenario = match dims
+            .map_err(|e| e.to_string())
+            .and_then(|d| Scenario::load(path, Some(d)).map_err(|e| e.to_string()))
+        {
             Ok(s) => s,
             Err(e) => {
                 println!("{name}\terror\t{e}");
@@ -43,30 +54,35 @@ fn main() {
             }
         };
         let (outcome, stats) = plan(scenario.dims, &scenario.goal, &options);
-        match outcome {
-            Outcome::Solved(actions) => {
-                if std::env::var_os("MACC_HL_PRINT").is_some() {
-                    for a in &actions {
-                        println!("  {a}");
-                    }
-                }
-                let start = World::empty(scenario.dims);
-                let plan = single_robot_plan(&start, &actions).expect("executable");
-                let report = validate(&start, &scenario.goal, &plan);
-                let removes = actions.iter().filter(|a| matches!(a, macc_world::BlockAction::Remove(_))).count();
-                println!(
-                    "{name}\tsolved\t{}\t{}\t{:.4}\t{}\t{}\t{}\t{}\t{}",
-                    actions.len(),
-                    removes,
-                    stats.seconds,
-                    stats.expanded,
-                    stats.generated,
-                    stats.duplicates,
-                    format!("{} passes={}", stats.dead_ends, stats.passes),
-                    match report { Ok(r) => format!("valid soc={}", r.sum_of_costs), Err(v) => format!("INVALID {v}") }
-                );
-            }
-            other => println!("{name}\t{other:?}\t\t\t{:.4}\t{}\t{}", stats.seconds, stats.expanded, stats.generated),
+        let Outcome::Solved(actions) = outcome else {
+            println!(
+                "{name}\t{outcome:?}\t\t\t{:.4}\t{}\t{}\tpasses={}",
+                stats.seconds, stats.expanded, stats.generated, stats.passes
+            );
+            continue;
+        };
+        if std::env::var_os("MACC_PRINT").is_some() {
+            actions.iter().for_each(|a| println!("  {a}"));
         }
+        let start = World::empty(scenario.dims);
+        let verdict = match single_robot_plan(&start, &actions)
+            .map(|p| validate(&start, &scenario.goal, &p))
+        {
+            Ok(Ok(r)) => format!("valid soc={}", r.sum_of_costs),
+            Ok(Err(v)) => format!("INVALID {v}"),
+            Err((i, e)) => format!("INVALID action {i}: {e}"),
+        };
+        let removes = actions
+            .iter()
+            .filter(|a| matches!(a, BlockAction::Remove(_)))
+            .count();
+        println!(
+            "{name}\tsolved\t{}\t{removes}\t{:.4}\t{}\t{}\tpasses={}\t{verdict}",
+            actions.len(),
+            stats.seconds,
+            stats.expanded,
+            stats.generated,
+            stats.passes
+        );
     }
 }

@@ -29,19 +29,27 @@ pub mod search;
 
 pub use heuristic::HeuristicKind;
 pub use search::{
-    Budget, Focus, Limit, Outcome, Pass, Problem, SearchMode, SearchOptions, SearchStats, default_passes, search,
+    Budget, Focus, Limit, Outcome, Pass, Problem, SearchMode, SearchOptions, SearchStats,
+    default_passes, search,
 };
 
 use macc_world::{BlockAction, Plan, TripError, World, shortest_trip};
 
 /// Plans a goal structure with the given options.
-pub fn plan(dims: macc_world::Dims, goal: &[macc_world::Block], options: &SearchOptions) -> (Outcome, SearchStats) {
+pub fn plan(
+    dims: macc_world::Dims,
+    goal: &[macc_world::Block],
+    options: &SearchOptions,
+) -> (Outcome, SearchStats) {
     let problem = Problem::new(dims, goal);
     search(&problem, options)
 }
 
 /// A one-robot primitive plan doing `actions` in order from `start`, each by a shortest trip.
-pub fn single_robot_plan(start: &World, actions: &[BlockAction]) -> Result<Plan, (usize, TripError)> {
+pub fn single_robot_plan(
+    start: &World,
+    actions: &[BlockAction],
+) -> Result<Plan, (usize, TripError)> {
     let mut world = start.clone();
     let mut primitives = Vec::new();
     for (i, action) in actions.iter().enumerate() {

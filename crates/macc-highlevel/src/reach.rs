@@ -18,7 +18,9 @@
 //! reachable pose outside the kept forest has, on its path from the depot, a first pose outside
 //! it, and that pose is an orphan or an affected pose next to the kept forest.
 
-use macc_world::{Carry, Cell, Dims, Occupancy, Pose, entry_poses, is_legal, motions, turn_is_clear};
+use macc_world::{
+    Carry, Cell, Dims, Occupancy, Pose, entry_poses, is_legal, motions, turn_is_clear,
+};
 
 const NONE: u32 = u32::MAX;
 const DEPOT: u32 = u32::MAX - 1;
@@ -88,7 +90,11 @@ impl ReachForest {
                 }
             }
         }
-        Self { dims, carry, parent }
+        Self {
+            dims,
+            carry,
+            parent,
+        }
     }
 
     pub fn carry(&self) -> Carry {
@@ -102,7 +108,8 @@ impl ReachForest {
     /// The pose is reachable from the depot (and back: motions are reversible).
     #[inline]
     pub fn contains(&self, pose: Pose) -> bool {
-        pose.index(self.dims).is_some_and(|i| self.parent[i] != NONE)
+        pose.index(self.dims)
+            .is_some_and(|i| self.parent[i] != NONE)
     }
 
     /// Number of reachable poses.
@@ -126,7 +133,10 @@ impl ReachForest {
         if p == DEPOT || p == NONE {
             return true;
         }
-        let (a, b) = (Pose::from_index(self.dims, i), Pose::from_index(self.dims, p as usize));
+        let (a, b) = (
+            Pose::from_index(self.dims, i),
+            Pose::from_index(self.dims, p as usize),
+        );
         a.cell != b.cell || turn_is_clear(occ, b, self.carry)
     }
 
@@ -178,7 +188,9 @@ impl ReachForest {
         }
         loop {
             let pose = Pose::from_index(self.dims, i);
-            if near_change(pose.cell, changed, self.carry) && (!is_legal(occ, pose, self.carry) || !self.edge_ok(occ, i)) {
+            if near_change(pose.cell, changed, self.carry)
+                && (!is_legal(occ, pose, self.carry) || !self.edge_ok(occ, i))
+            {
                 return false;
             }
             match self.parent[i] {
@@ -190,7 +202,12 @@ impl ReachForest {
 
     /// The forest of the world `occ`, which differs from this forest's world in the cells
     /// `changed` only.
-    pub fn updated(&self, occ: &Occupancy, changed: &[Cell], scratch: &mut ReachScratch) -> ReachForest {
+    pub fn updated(
+        &self,
+        occ: &Occupancy,
+        changed: &[Cell],
+        scratch: &mut ReachScratch,
+    ) -> ReachForest {
         let dims = self.dims;
         let n = self.parent.len();
         let affected = affected_poses(dims, changed, self.carry);
@@ -272,7 +289,11 @@ impl ReachForest {
             for (_, q) in motions(occ, Pose::from_index(dims, pi), self.carry) {
                 let qi = q.index(dims).expect("legal poses lie in the world");
                 if next.parent[qi] == NONE {
-                    next.parent[qi] = if dims.is_boundary(q.cell) { DEPOT } else { pi as u32 };
+                    next.parent[qi] = if dims.is_boundary(q.cell) {
+                        DEPOT
+                    } else {
+                        pi as u32
+                    };
                     queue.push(qi as u32);
                 }
             }
@@ -287,7 +308,10 @@ fn near_change(cell: Cell, changed: &[Cell], carry: Carry) -> bool {
     let h = carry.map_or(0, |l| l.half());
     changed.iter().any(|k| {
         (k.x == cell.x && k.y == cell.y && (k.z == cell.z || k.z == cell.z - 1))
-            || (k.z == cell.z + 1 && carry.is_some() && (k.x - cell.x).abs() <= h && (k.y - cell.y).abs() <= h)
+            || (k.z == cell.z + 1
+                && carry.is_some()
+                && (k.x - cell.x).abs() <= h
+                && (k.y - cell.y).abs() <= h)
     })
 }
 

@@ -4,7 +4,8 @@ use crate::heuristic::{HeuristicKind, StaircaseEstimator, pose_staircase_scaffol
 use crate::reach::{ReachForest, ReachScratch};
 use hashbrown::HashTable;
 use macc_world::{
-    Block, BlockAction, BlockLength, Carry, Cell, Dims, Occupancy, Rotation, is_clear_above, placeability,
+    Block, BlockAction, BlockLength, Carry, Cell, Dims, Occupancy, Rotation, is_clear_above,
+    placeability,
 };
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap, VecDeque};
@@ -186,7 +187,10 @@ impl Problem {
     }
 
     fn carry_slot(&self, carry: Carry) -> usize {
-        self.carries.iter().position(|&c| c == carry).expect("every needed carry has a slot")
+        self.carries
+            .iter()
+            .position(|&c| c == carry)
+            .expect("every needed carry has a slot")
     }
 }
 
@@ -218,7 +222,8 @@ impl Layout {
         64 * (self.goal_words + r.code() as usize * self.scaffold_words) + s
     }
     fn has_scaffold(&self, key: &[u64], s: usize) -> bool {
-        Self::get(key, self.rot_bit(s, Rotation::AlongX)) || Self::get(key, self.rot_bit(s, Rotation::AlongY))
+        Self::get(key, self.rot_bit(s, Rotation::AlongX))
+            || Self::get(key, self.rot_bit(s, Rotation::AlongY))
     }
 }
 
@@ -281,10 +286,26 @@ pub struct Pass {
 /// weighted ones (always find something), each with its own expansion budget.
 pub fn default_passes() -> Vec<Pass> {
     vec![
-        Pass { focus: Focus::Staircase, mode: SearchMode::AStar, max_expansions: 12_000 },
-        Pass { focus: Focus::Everywhere, mode: SearchMode::Weighted(1.5), max_expansions: 6_000 },
-        Pass { focus: Focus::UnplacedCones, mode: SearchMode::Weighted(1.5), max_expansions: 10_000 },
-        Pass { focus: Focus::Everywhere, mode: SearchMode::Weighted(3.0), max_expansions: usize::MAX },
+        Pass {
+            focus: Focus::Staircase,
+            mode: SearchMode::AStar,
+            max_expansions: 12_000,
+        },
+        Pass {
+            focus: Focus::Everywhere,
+            mode: SearchMode::Weighted(1.5),
+            max_expansions: 6_000,
+        },
+        Pass {
+            focus: Focus::UnplacedCones,
+            mode: SearchMode::Weighted(1.5),
+            max_expansions: 10_000,
+        },
+        Pass {
+            focus: Focus::Everywhere,
+            mode: SearchMode::Weighted(3.0),
+            max_expansions: usize::MAX,
+        },
     ]
 }
 
@@ -297,7 +318,11 @@ pub fn default_passes() -> Vec<Pass> {
 pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchStats) {
     let start = Instant::now();
     let passes = if options.passes.is_empty() {
-        vec![Pass { focus: Focus::Everywhere, mode: options.mode, max_expansions: usize::MAX }]
+        vec![Pass {
+            focus: Focus::Everywhere,
+            mode: options.mode,
+            max_expansions: usize::MAX,
+        }]
     } else {
         options.passes.clone()
     };
@@ -310,7 +335,9 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
         match outcome {
             Outcome::Solved(_) => return (outcome, stats),
             Outcome::Infeasible if pass.focus == Focus::Everywhere => return (outcome, stats),
-            Outcome::OutOfBudget(Limit::Time | Limit::Memory | Limit::Nodes) if pass.max_expansions == usize::MAX => {
+            Outcome::OutOfBudget(Limit::Time | Limit::Memory | Limit::Nodes)
+                if pass.max_expansions == usize::MAX =>
+            {
                 return (outcome, stats);
             }
             Outcome::OutOfBudget(Limit::Time | Limit::Memory) => return (outcome, stats),
@@ -320,7 +347,12 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
     (last, stats)
 }
 
-fn search_pass(problem: &Problem, options: &SearchOptions, pass: &Pass, start: Instant) -> (Outcome, SearchStats) {
+fn search_pass(
+    problem: &Problem,
+    options: &SearchOptions,
+    pass: &Pass,
+    start: Instant,
+) -> (Outcome, SearchStats) {
     let layout = Layout {
         goal_words: problem.goal.len().div_ceil(64).max(1),
         scaffold_words: problem.scaffold_cells.len().div_ceil(64).max(1),
@@ -407,7 +439,9 @@ impl Search<'_> {
         let w = self.layout.words();
         let found = self
             .table
-            .find(hash, |&id| self.keys[id as usize * w..(id as usize + 1) * w] == key[..])
+            .find(hash, |&id| {
+                self.keys[id as usize * w..(id as usize + 1) * w] == key[..]
+            })
             .copied();
         self.stats.generated += 1;
         match found {
@@ -493,7 +527,10 @@ impl Search<'_> {
         Some(match self.options.heuristic {
             HeuristicKind::Zero => 0,
             HeuristicKind::Staircase => {
-                n_g + n_p + 2 * self.estimator.estimate(occ, &problem.goal_occ, &unplaced, None)?
+                n_g + n_p
+                    + 2 * self
+                        .estimator
+                        .estimate(occ, &problem.goal_occ, &unplaced, None)?
             }
             HeuristicKind::PoseStaircase => {
                 n_g + n_p + 2 * pose_staircase_scaffolds(occ, &problem.goal_occ, &unplaced)
@@ -540,7 +577,7 @@ impl Search<'_> {
             None => {
                 // `cur` is the root (no action): the empty world.
                 let root = chain.pop().expect("chain ends at the root");
-                let occ = self.occupancy(&self.key(root).to_vec());
+                let occ = self.occupancy(self.key(root));
                 self.stats.forests_from_scratch += 1;
                 let f: Forests = Rc::new(
                     self.problem
@@ -554,8 +591,10 @@ impl Search<'_> {
             }
         };
         while let Some(next) = chain.pop() {
-            let action = self.nodes[next as usize].action.expect("non-root nodes have actions");
-            let occ = self.occupancy(&self.key(next).to_vec());
+            let action = self.nodes[next as usize]
+                .action
+                .expect("non-root nodes have actions");
+            let occ = self.occupancy(self.key(next));
             let changed: Vec<Cell> = action.block().cells().collect();
             self.stats.forest_updates += 1;
             let updated: Vec<ReachForest> = forests
@@ -599,7 +638,8 @@ impl Search<'_> {
             return Some(focus);
         }
         let mut cells = Vec::new();
-        self.estimator.estimate(occ, &problem.goal_occ, &unplaced, Some(&mut cells));
+        self.estimator
+            .estimate(occ, &problem.goal_occ, &unplaced, Some(&mut cells));
         for c in cells {
             for (dx, dy) in [(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)] {
                 focus.set(c.offset(dx, dy, 0), true);
@@ -655,7 +695,7 @@ impl Search<'_> {
                 return Outcome::Solved(self.path(id));
             }
             check += 1;
-            if check % 64 == 0 || self.nodes.len() > budget.max_nodes {
+            if check.is_multiple_of(64) || self.nodes.len() > budget.max_nodes {
                 if start.elapsed() > budget.time_limit {
                     return Outcome::OutOfBudget(Limit::Time);
                 }
@@ -672,10 +712,6 @@ impl Search<'_> {
                 return Outcome::OutOfBudget(Limit::Expansions);
             }
             self.stats.expanded += 1;
-            if std::env::var_os("MACC_HL_DEBUG").is_some() {
-                let n = &self.nodes[id as usize];
-                eprintln!("expand g={} h={} f={}", n.g, n.h, n.g + n.h);
-            }
             self.expand(id, &key);
         }
         self.stats.peak_memory_bytes = self.stats.peak_memory_bytes.max(self.memory_bytes());
@@ -683,8 +719,10 @@ impl Search<'_> {
     }
 
     fn is_goal(&self, key: &[u64]) -> bool {
-        let all_goal = (0..self.problem.goal.len()).all(|g| Layout::get(key, self.layout.goal_bit(g)));
-        let no_scaffold = (0..self.problem.scaffold_cells.len()).all(|s| !self.layout.has_scaffold(key, s));
+        let all_goal =
+            (0..self.problem.goal.len()).all(|g| Layout::get(key, self.layout.goal_bit(g)));
+        let no_scaffold =
+            (0..self.problem.scaffold_cells.len()).all(|s| !self.layout.has_scaffold(key, s));
         all_goal && no_scaffold
     }
 
@@ -749,14 +787,21 @@ impl Search<'_> {
                     }
                     let block = Block::new(BlockLength::ONE, r, cell);
                     feasible[r.code() as usize] = block.access_locations().iter().any(|&a| {
-                        empty.contains(a) && one.reachable_after(&after, &changed, a, &mut self.scratch)
+                        empty.contains(a)
+                            && one.reachable_after(&after, &changed, a, &mut self.scratch)
                     });
                 }
-                if let Some(r) = Rotation::BOTH.into_iter().find(|r| feasible[r.code() as usize]) {
+                if let Some(r) = Rotation::BOTH
+                    .into_iter()
+                    .find(|r| feasible[r.code() as usize])
+                {
                     let mut child = key.to_vec();
                     Layout::set(&mut child, self.layout.rot_bit(si, Rotation::AlongX), false);
                     Layout::set(&mut child, self.layout.rot_bit(si, Rotation::AlongY), false);
-                    children.push((child, BlockAction::Remove(Block::new(BlockLength::ONE, r, cell))));
+                    children.push((
+                        child,
+                        BlockAction::Remove(Block::new(BlockLength::ONE, r, cell)),
+                    ));
                 }
             } else {
                 let probe = Block::new(BlockLength::ONE, Rotation::AlongX, cell);
@@ -766,16 +811,28 @@ impl Search<'_> {
                 for r in Rotation::BOTH {
                     let block = Block::new(BlockLength::ONE, r, cell);
                     feasible[r.code() as usize] = block.access_locations().iter().any(|&a| {
-                        one.contains(a) && empty.reachable_after(&after, &changed, a, &mut self.scratch)
+                        one.contains(a)
+                            && empty.reachable_after(&after, &changed, a, &mut self.scratch)
                     });
                 }
                 if feasible.iter().any(|&f| f) {
                     let mut child = key.to_vec();
                     for r in Rotation::BOTH {
-                        Layout::set(&mut child, self.layout.rot_bit(si, r), feasible[r.code() as usize]);
+                        Layout::set(
+                            &mut child,
+                            self.layout.rot_bit(si, r),
+                            feasible[r.code() as usize],
+                        );
                     }
-                    let r = if feasible[0] { Rotation::AlongX } else { Rotation::AlongY };
-                    children.push((child, BlockAction::Add(Block::new(BlockLength::ONE, r, cell))));
+                    let r = if feasible[0] {
+                        Rotation::AlongX
+                    } else {
+                        Rotation::AlongY
+                    };
+                    children.push((
+                        child,
+                        BlockAction::Add(Block::new(BlockLength::ONE, r, cell)),
+                    ));
                 }
             }
         }
@@ -802,13 +859,12 @@ fn goal_blocks_forbid(placed_goal: &Occupancy, block: &Block) -> bool {
 /// REMOVE's rotation, so both handle the same physical block.
 fn resolve_scaffold_rotations(actions: &mut [BlockAction]) {
     for i in 0..actions.len() {
-        if let BlockAction::Remove(removed) = actions[i] {
-            if let Some(j) = (0..i)
+        if let BlockAction::Remove(removed) = actions[i]
+            && let Some(j) = (0..i)
                 .rev()
                 .find(|&j| matches!(actions[j], BlockAction::Add(b) if b.centre == removed.centre))
-            {
-                actions[j] = BlockAction::Add(removed);
-            }
+        {
+            actions[j] = BlockAction::Add(removed);
         }
     }
 }

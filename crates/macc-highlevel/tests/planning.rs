@@ -11,7 +11,11 @@ fn repo() -> PathBuf {
 
 fn shared() -> PathBuf {
     let dir = repo().join("../shared");
-    assert!(dir.join("suites").is_dir(), "../shared (the public benchmark data) is absent: expected {}", dir.display());
+    assert!(
+        dir.join("suites").is_dir(),
+        "../shared (the public benchmark data) is absent: expected {}",
+        dir.display()
+    );
     dir
 }
 
@@ -28,9 +32,17 @@ fn check(s: &Scenario, actions: &[BlockAction]) {
     let plan = single_robot_plan(&start, actions).unwrap_or_else(|e| panic!("{}: {e:?}", s.name));
     let report = validate(&start, &s.goal, &plan).unwrap_or_else(|v| panic!("{}: {v}", s.name));
     assert_eq!(report.robots_used, 1);
-    let adds = actions.iter().filter(|a| matches!(a, BlockAction::Add(_))).count();
+    let adds = actions
+        .iter()
+        .filter(|a| matches!(a, BlockAction::Add(_)))
+        .count();
     let removes = actions.len() - adds;
-    assert_eq!(adds - removes, s.goal.len(), "{}: every scaffold is removed", s.name);
+    assert_eq!(
+        adds - removes,
+        s.goal.len(),
+        "{}: every scaffold is removed",
+        s.name
+    );
 }
 
 #[test]
@@ -50,7 +62,12 @@ fn project_scenarios_are_solved_with_scaffolding_where_needed() {
 fn published_structures_give_valid_sequences() {
     let dims = Dims::new(10, 10, 5).unwrap();
     let dir = shared().join("suites/dars24-random-200");
-    for name in ["random_10x10x4_15block_n0", "random_10x10x4_15block_n4", "struct_10x10x4_n0", "struct_10x10x4_n3"] {
+    for name in [
+        "random_10x10x4_15block_n0",
+        "random_10x10x4_15block_n4",
+        "struct_10x10x4_n0",
+        "struct_10x10x4_n3",
+    ] {
         let s = Scenario::load(&dir.join(format!("{name}.npy")), Some(dims)).unwrap();
         let actions = solve(&s);
         check(&s, &actions);
@@ -70,12 +87,36 @@ fn budgets_end_the_search_with_an_explicit_outcome() {
     let dims = Dims::new(10, 10, 5).unwrap();
     let path = shared().join("suites/dars24-random-200/random_10x10x4_15block_n3.npy");
     let s = Scenario::load(&path, Some(dims)).unwrap();
-    let tiny = |budget: Budget| SearchOptions { budget, ..SearchOptions::default() };
-    let (outcome, _) = plan(s.dims, &s.goal, &tiny(Budget { max_nodes: 50, ..Budget::default() }));
+    let tiny = |budget: Budget| SearchOptions {
+        budget,
+        ..SearchOptions::default()
+    };
+    let (outcome, _) = plan(
+        s.dims,
+        &s.goal,
+        &tiny(Budget {
+            max_nodes: 50,
+            ..Budget::default()
+        }),
+    );
     assert_eq!(outcome, Outcome::OutOfBudget(Limit::Nodes));
-    let (outcome, _) = plan(s.dims, &s.goal, &tiny(Budget { time_limit: Duration::ZERO, ..Budget::default() }));
+    let (outcome, _) = plan(
+        s.dims,
+        &s.goal,
+        &tiny(Budget {
+            time_limit: Duration::ZERO,
+            ..Budget::default()
+        }),
+    );
     assert_eq!(outcome, Outcome::OutOfBudget(Limit::Time));
-    let (outcome, _) = plan(s.dims, &s.goal, &tiny(Budget { max_memory_bytes: 1, ..Budget::default() }));
+    let (outcome, _) = plan(
+        s.dims,
+        &s.goal,
+        &tiny(Budget {
+            max_memory_bytes: 1,
+            ..Budget::default()
+        }),
+    );
     assert_eq!(outcome, Outcome::OutOfBudget(Limit::Memory));
 }
 

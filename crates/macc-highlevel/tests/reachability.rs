@@ -9,8 +9,16 @@ fn random_change(occ: &Occupancy, pick: (i32, i32, i32, u8, u8)) -> Option<(Bloc
     let dims = occ.dims();
     let (x, y, z, l, r) = pick;
     let length = BlockLength::new([1, 1, 3, 5][l as usize % 4]).unwrap();
-    let rotation = if r % 2 == 0 { Rotation::AlongX } else { Rotation::AlongY };
-    let block = Block::new(length, rotation, Cell::new(x % dims.x(), y % dims.y(), z % dims.z()));
+    let rotation = if r % 2 == 0 {
+        Rotation::AlongX
+    } else {
+        Rotation::AlongY
+    };
+    let block = Block::new(
+        length,
+        rotation,
+        Cell::new(x % dims.x(), y % dims.y(), z % dims.z()),
+    );
     let inside = block.cells().all(|c| dims.contains(c));
     if !inside {
         return None;

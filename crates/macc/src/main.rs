@@ -135,6 +135,7 @@ fn init_tracing(
         .from_env_lossy();
     let fmt = tracing_subscriber::fmt::layer()
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .with_filter(env);
     let (chrome, guard) = match trace {
         Some(path) => {

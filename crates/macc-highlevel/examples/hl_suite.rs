@@ -31,6 +31,29 @@ fn main() {
     {
         options.budget.time_limit = std::time::Duration::from_secs_f64(t);
     }
+    // MACC_PASS=focus:weight:expansions runs that single pass instead of the default portfolio.
+    if let Ok(spec) = std::env::var("MACC_PASS") {
+        let parts: Vec<&str> = spec.split(':').collect();
+        let focus = match parts.first().copied() {
+            Some("staircase") => macc_highlevel::Focus::Staircase,
+            Some("cones") => macc_highlevel::Focus::UnplacedCones,
+            _ => macc_highlevel::Focus::Everywhere,
+        };
+        let mode = match parts.get(1).and_then(|w| w.parse::<f64>().ok()) {
+            Some(w) if w > 50.0 => macc_highlevel::SearchMode::Greedy,
+            Some(w) if w > 1.0 => macc_highlevel::SearchMode::Weighted(w),
+            _ => macc_highlevel::SearchMode::AStar,
+        };
+        let max_expansions = parts
+            .get(2)
+            .and_then(|n| n.parse().ok())
+            .unwrap_or(usize::MAX);
+        options.passes = vec![macc_highlevel::Pass {
+            focus,
+            mode,
+            max_expansions,
+        }];
+    }
     for file in args {
         let path = Path::new(&file);
         let name = path

@@ -285,27 +285,17 @@ pub struct Pass {
 /// The default portfolio: narrow, exact passes first (shortest sequences), then wider and
 /// weighted ones (always find something), each with its own expansion budget.
 pub fn default_passes() -> Vec<Pass> {
+    let pass = |focus, mode, max_expansions| Pass {
+        focus,
+        mode,
+        max_expansions,
+    };
     vec![
-        Pass {
-            focus: Focus::Staircase,
-            mode: SearchMode::AStar,
-            max_expansions: 12_000,
-        },
-        Pass {
-            focus: Focus::Everywhere,
-            mode: SearchMode::Weighted(1.5),
-            max_expansions: 6_000,
-        },
-        Pass {
-            focus: Focus::UnplacedCones,
-            mode: SearchMode::Weighted(1.5),
-            max_expansions: 10_000,
-        },
-        Pass {
-            focus: Focus::Everywhere,
-            mode: SearchMode::Weighted(3.0),
-            max_expansions: usize::MAX,
-        },
+        pass(Focus::Staircase, SearchMode::AStar, 8_000),
+        pass(Focus::Staircase, SearchMode::Weighted(1.5), 6_000),
+        pass(Focus::Staircase, SearchMode::Weighted(3.0), 6_000),
+        pass(Focus::UnplacedCones, SearchMode::Weighted(1.5), 6_000),
+        pass(Focus::Everywhere, SearchMode::Weighted(3.0), usize::MAX),
     ]
 }
 

@@ -221,6 +221,9 @@ pub(crate) struct Agent {
     h: [Vec<u32>; 2],
     h_depot: u32,
     min_back: u32,
+    /// Relaxed steps until the block action is done, per pose index, and from the depot.
+    to_action: Vec<u32>,
+    to_action_depot: u32,
 }
 
 /// The task of one agent as the caller gives it.
@@ -242,11 +245,26 @@ pub(crate) struct RoundDomain<'a> {
     owner: Vec<Option<(AgentId, bool)>>,
     boundary: Vec<Pose>,
     slack: Time,
+    /// Per-agent objective "earliest block action, then earliest return, then fewest actions"
+    /// as path costs (use with [`macc_cbs::Objective::SumOfCosts`]); otherwise unit costs.
+    pub(crate) weighted: bool,
+    /// Cells of later rounds' blocks: under the weighted objective, each step a robot spends
+    /// on them costs [`FUTURE_WEIGHT`] (it would delay those blocks' actions).
+    pub(crate) future: Option<Occupancy>,
     /// Conflicts split on, by [`Kind`] (in its order).
     splits: std::cell::Cell<[u64; 5]>,
 }
 
 const INF: u32 = u32::MAX;
+
+/// Under the weighted objective: the cost of each step before the block action is done (so the
+/// action happens as early as possible first) ...
+pub(crate) const ACTION_WEIGHT: Cost = 1_000_000;
+/// ... then of each step in the world after it (so the robot is home early), then 1 per
+/// step on a cell of a later round's block ...
+pub(crate) const RETURN_WEIGHT: Cost = 1_000;
+/// ... then of each such step, then 1 per non-wait action.
+pub(crate) const FUTURE_WEIGHT: Cost = 100;
 
 impl<'a> RoundDomain<'a> {
     pub(crate) fn new(committed: &'a Committed, tasks: &[TaskSpec]) -> Self {
@@ -318,6 +336,17 @@ impl<'a> RoundDomain<'a> {
                 })
                 .collect();
             let min_back = sources.iter().map(|&(_, d)| d - 1).min().unwrap_or(INF);
+            let action_sources: Vec<(usize, u32)> = sources.iter().map(|&(i, _)| (i, 1)).collect();
+            let to_action = relaxed_dijkstra(dims, &relaxed, carry[0], &action_sources);
+            let to_action_depot = boundary
+                .iter()
+                .filter(|p| relaxed.legal(**p, carry[0]))
+                .filter_map(|p| {
+                    let d = to_action[p.index(dims)?];
+                    (d != INF).then(|| d + 1)
+                })
+                .min()
+                .unwrap_or(INF);
             let h0 = relaxed_dijkstra(dims, &relaxed, carry[0], &sources);
             let h_depot = boundary
                 .iter()
@@ -346,6 +375,8 @@ impl<'a> RoundDomain<'a> {
                 h: [h0, back],
                 h_depot,
                 min_back,
+                to_action,
+                to_action_depot,
             });
         }
         let slack = tasks.iter().map(|t| t.trip_len).sum::<Time>() + 16;
@@ -356,6 +387,8 @@ impl<'a> RoundDomain<'a> {
             owner,
             boundary,
             slack,
+            weighted: false,
+            future: None,
             splits: std::cell::Cell::new([0; 5]),
         }
     }
@@ -540,80 +573,24 @@ impl Domain for RoundDomain<'_> {
     }
 
     fn successors(&self, agent: AgentId, s: &St, t: Time, out: &mut Vec<(St, Cost)>) {
-        let dims = self.dims;
-        let ag = &self.agents[agent];
-        let done = s.done();
-        let d = done as usize;
-        let (e0, e1) = (
-            self.committed.epoch_index(t),
-            self.committed.epoch_index(t + 1),
-        );
-        let (v0, v1) = (&ag.views[e0][d], &ag.views[e1][d]);
-        let carry = ag.carry[d];
-        let Some(p) = s.pose(dims) else {
-            out.push((*s, 0));
-            if !done {
-                for &q in &self.boundary {
-                    if v0.legal(q, carry)
-                        && v1.legal(q, carry)
-                        && self.free(t, robot_cells(q, carry))
-                    {
-                        out.push((St::at(dims, q, false), 1));
-                    }
-                }
-            }
-            return;
-        };
-        let here = || robot_cells(p, carry);
-        for flat in p.drive_neighbours() {
-            for dz in [0, 1, -1] {
-                let q = Pose::new(flat.offset(0, 0, dz), p.rotation);
-                if v0.legal(q, carry)
-                    && v1.legal(q, carry)
-                    && self.free(t, here().chain(robot_cells(q, carry)))
+        let first = out.len();
+        self.plain_successors(agent, s, t, out);
+        if self.weighted {
+            let extra = if !s.done() {
+                ACTION_WEIGHT
+            } else if s.pose_index().is_some() {
+                RETURN_WEIGHT
+            } else {
+                0
+            };
+            let ag = &self.agents[agent];
+            for (q, c) in &mut out[first..] {
+                *c += extra;
+                if let (Some(f), Some(p)) = (&self.future, q.pose(self.dims))
+                    && robot_cells(p, ag.carry[q.done() as usize]).any(|x| f.is_filled(x))
                 {
-                    out.push((St::at(dims, q, done), 1));
+                    *c += FUTURE_WEIGHT;
                 }
-            }
-        }
-        let q = Pose::new(p.cell, p.rotation.flipped());
-        if v0.turn_clear(p, carry)
-            && v1.turn_clear(p, carry)
-            && v0.legal(q, carry)
-            && v1.legal(q, carry)
-            && self.free(
-                t,
-                here()
-                    .chain(robot_cells(q, carry))
-                    .chain(turn_square(p, carry)),
-            )
-        {
-            out.push((St::at(dims, q, done), 1));
-        }
-        if dims.is_boundary(p.cell) && self.free(t, here()) {
-            out.push((St::depot(done), 1));
-        }
-        if !done && t >= ag.earliest && ag.access.contains(&p) {
-            let b = ag.action.block();
-            let after = ag.carry[1];
-            let v1_after = &ag.views[e1][1];
-            let unused_later = b.cells().all(|c| {
-                dims.index(c)
-                    .and_then(|i| self.committed.last_use(i))
-                    .is_none_or(|u| u < t)
-            });
-            if unused_later
-                && v0.feasible(&ag.action, self.present(t, &b))
-                && v0.legal(p, after)
-                && v1_after.legal(p, after)
-                && self.free(
-                    t,
-                    here()
-                        .chain(robot_cells(p, after))
-                        .chain(b.cells().flat_map(|c| [c, c.above()])),
-                )
-            {
-                out.push((St::at(dims, p, true), 1));
             }
         }
     }
@@ -626,59 +603,41 @@ impl Domain for RoundDomain<'_> {
         time: Time,
         constraints: &[Constraint],
     ) -> bool {
-        if constraints.is_empty() {
-            return true;
-        }
-        let dims = self.dims;
-        let ag = &self.agents[agent];
-        let end = to.pose(dims);
-        let occupies = |cell: Cell| {
-            end.is_some_and(|q| robot_cells(q, ag.carry[to.done() as usize]).any(|c| c == cell))
-        };
-        let stands = |cell: Cell| end.is_some_and(|q| q.cell.z > 0 && q.cell.below() == cell);
-        let turn_square_has = |cell: Cell| match (from.pose(dims), end) {
-            (Some(p), Some(q)) if p.cell == q.cell && from.done() == to.done() => {
-                turn_square(p, ag.carry[from.done() as usize]).any(|c| c == cell)
-            }
-            _ => false,
-        };
-        let s1 = time + 1;
-        constraints.iter().all(|c| match *c {
-            Constraint::Occupy { cell, lo, hi } => !((lo..=hi).contains(&s1) && occupies(cell)),
-            Constraint::Stand { cell, lo, hi } => !((lo..=hi).contains(&s1) && stands(cell)),
-            Constraint::Sweep { cell, time: ct } => {
-                !(ct == time && self.swept(ag, *from, *to).contains(&cell))
-            }
-            Constraint::Turn { cell, lo, hi } => {
-                !((lo..=hi).contains(&time) && turn_square_has(cell))
-            }
-            Constraint::Action { lo, hi } => {
-                !(!from.done() && to.done() && (lo..=hi).contains(&time))
-            }
-        })
+        self.plain_transition_allowed(agent, from, to, time, constraints)
     }
 
     fn is_goal(&self, _agent: AgentId, s: &St, _t: Time, _c: &[Constraint]) -> bool {
         *s == St::depot(true)
     }
 
-    fn heuristic(&self, agent: AgentId, s: &St, _t: Time) -> Option<Cost> {
+    fn heuristic(&self, agent: AgentId, s: &St, t: Time) -> Option<Cost> {
+        let moves = self.moves_heuristic(agent, s)?;
+        if !self.weighted || (s.done() && s.pose_index().is_none()) {
+            return Some(moves);
+        }
         let ag = &self.agents[agent];
-        let h = match s.pose_index() {
-            None if s.done() => 0,
-            None => ag.h_depot,
-            Some(i) => ag.h[s.done() as usize][i],
+        if s.done() {
+            return Some(moves * (RETURN_WEIGHT + 1));
+        }
+        let to_action = match s.pose_index() {
+            None => ag.to_action_depot,
+            Some(i) => ag.to_action[i],
         };
-        (h != INF).then_some(h as Cost)
+        if to_action == INF || ag.min_back == INF {
+            return None;
+        }
+        let by_parents = (ag.earliest + 1).saturating_sub(t);
+        let steps = (to_action as Time).max(by_parents);
+        Some(steps * ACTION_WEIGHT + ag.min_back as Cost * RETURN_WEIGHT + moves)
     }
 
-    fn time_heuristic(&self, agent: AgentId, s: &St, t: Time) -> Time {
-        let h = self.heuristic(agent, s, t).unwrap_or(0);
+    fn time_heuristic(&self, agent: AgentId, s: &St, _t: Time) -> Time {
+        let h = self.moves_heuristic(agent, s).unwrap_or(0);
         if s.done() {
             return h;
         }
         let ag = &self.agents[agent];
-        let by_parents = (ag.earliest + 1 + ag.min_back as Time).saturating_sub(t);
+        let by_parents = (ag.earliest + 1 + ag.min_back as Time).saturating_sub(_t);
         h.max(by_parents)
     }
 
@@ -977,6 +936,136 @@ impl Domain for RoundDomain<'_> {
 }
 
 impl RoundDomain<'_> {
+    fn plain_successors(&self, agent: AgentId, s: &St, t: Time, out: &mut Vec<(St, Cost)>) {
+        let dims = self.dims;
+        let ag = &self.agents[agent];
+        let done = s.done();
+        let d = done as usize;
+        let (e0, e1) = (
+            self.committed.epoch_index(t),
+            self.committed.epoch_index(t + 1),
+        );
+        let (v0, v1) = (&ag.views[e0][d], &ag.views[e1][d]);
+        let carry = ag.carry[d];
+        let Some(p) = s.pose(dims) else {
+            out.push((*s, 0));
+            if !done {
+                for &q in &self.boundary {
+                    if v0.legal(q, carry)
+                        && v1.legal(q, carry)
+                        && self.free(t, robot_cells(q, carry))
+                    {
+                        out.push((St::at(dims, q, false), 1));
+                    }
+                }
+            }
+            return;
+        };
+        let here = || robot_cells(p, carry);
+        for flat in p.drive_neighbours() {
+            for dz in [0, 1, -1] {
+                let q = Pose::new(flat.offset(0, 0, dz), p.rotation);
+                if v0.legal(q, carry)
+                    && v1.legal(q, carry)
+                    && self.free(t, here().chain(robot_cells(q, carry)))
+                {
+                    out.push((St::at(dims, q, done), 1));
+                }
+            }
+        }
+        let q = Pose::new(p.cell, p.rotation.flipped());
+        if v0.turn_clear(p, carry)
+            && v1.turn_clear(p, carry)
+            && v0.legal(q, carry)
+            && v1.legal(q, carry)
+            && self.free(
+                t,
+                here()
+                    .chain(robot_cells(q, carry))
+                    .chain(turn_square(p, carry)),
+            )
+        {
+            out.push((St::at(dims, q, done), 1));
+        }
+        if dims.is_boundary(p.cell) && self.free(t, here()) {
+            out.push((St::depot(done), 1));
+        }
+        if !done && t >= ag.earliest && ag.access.contains(&p) {
+            let b = ag.action.block();
+            let after = ag.carry[1];
+            let v1_after = &ag.views[e1][1];
+            let unused_later = b.cells().all(|c| {
+                dims.index(c)
+                    .and_then(|i| self.committed.last_use(i))
+                    .is_none_or(|u| u < t)
+            });
+            if unused_later
+                && v0.feasible(&ag.action, self.present(t, &b))
+                && v0.legal(p, after)
+                && v1_after.legal(p, after)
+                && self.free(
+                    t,
+                    here()
+                        .chain(robot_cells(p, after))
+                        .chain(b.cells().flat_map(|c| [c, c.above()])),
+                )
+            {
+                out.push((St::at(dims, p, true), 1));
+            }
+        }
+    }
+
+    fn plain_transition_allowed(
+        &self,
+        agent: AgentId,
+        from: &St,
+        to: &St,
+        time: Time,
+        constraints: &[Constraint],
+    ) -> bool {
+        if constraints.is_empty() {
+            return true;
+        }
+        let dims = self.dims;
+        let ag = &self.agents[agent];
+        let end = to.pose(dims);
+        let occupies = |cell: Cell| {
+            end.is_some_and(|q| robot_cells(q, ag.carry[to.done() as usize]).any(|c| c == cell))
+        };
+        let stands = |cell: Cell| end.is_some_and(|q| q.cell.z > 0 && q.cell.below() == cell);
+        let turn_square_has = |cell: Cell| match (from.pose(dims), end) {
+            (Some(p), Some(q)) if p.cell == q.cell && from.done() == to.done() => {
+                turn_square(p, ag.carry[from.done() as usize]).any(|c| c == cell)
+            }
+            _ => false,
+        };
+        let s1 = time + 1;
+        constraints.iter().all(|c| match *c {
+            Constraint::Occupy { cell, lo, hi } => !((lo..=hi).contains(&s1) && occupies(cell)),
+            Constraint::Stand { cell, lo, hi } => !((lo..=hi).contains(&s1) && stands(cell)),
+            Constraint::Sweep { cell, time: ct } => {
+                !(ct == time && self.swept(ag, *from, *to).contains(&cell))
+            }
+            Constraint::Turn { cell, lo, hi } => {
+                !((lo..=hi).contains(&time) && turn_square_has(cell))
+            }
+            Constraint::Action { lo, hi } => {
+                !(!from.done() && to.done() && (lo..=hi).contains(&time))
+            }
+        })
+    }
+
+    /// The relaxed number of non-wait actions to the goal.
+    fn moves_heuristic(&self, agent: AgentId, s: &St) -> Option<Cost> {
+        let ag = &self.agents[agent];
+        let h = match s.pose_index() {
+            None if s.done() => 0,
+            None => ag.h_depot,
+            Some(i) => ag.h[s.done() as usize][i],
+        };
+        (h != INF).then_some(h as Cost)
+    }
+
     /// How many conflicts of each kind CBS split on: action-world, robot-world, edge-world,
     /// vertex, edge.
     pub(crate) fn splits(&self) -> [u64; 5] {

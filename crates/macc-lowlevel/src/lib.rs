@@ -48,8 +48,15 @@
 //! to it (too late) — unlike the paper's Defs. 21–23, the pair admits every valid joint plan.
 //! Vertex and edge branches ban the conflicting *cell* at that time (so an agent cannot dodge
 //! by turning in place). Ties in the single-agent searches prefer fewer conflicts with the
-//! other agents' current paths and with the cells of their pending blocks. The objective is
-//! lexicographic (makespan, sum of costs); waiting at the depot costs 0.
+//! other agents' current paths and with the cells of their pending blocks.
+//!
+//! Each agent's path cost is lexicographic: the step of its block action first (the next
+//! rounds' tasks wait for it, not for the robot's return), then its return time (the robot
+//! blocks cells and, with a limited fleet, is reused), then a small charge per step on a cell
+//! of a later round's block (which could not be placed while the robot uses it), then its
+//! number of actions; CBS minimises the sum over the round. This gave shorter overall
+//! makespans than minimising each round's own (makespan, sum of costs), at some cost in sum
+//! of costs.
 
 mod domain;
 mod timeline;
@@ -124,7 +131,7 @@ pub struct LowLevelPlan {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RoundMethod {
-    /// CBS over the round's agents (optimal for (makespan, SoC) within the domain).
+    /// CBS over the round's agents (optimal for the agents' weighted costs within the domain).
     Cbs,
     /// CBS hit a limit; agents planned one at a time.
     Prioritized,
@@ -428,10 +435,22 @@ impl<'g> Run<'g> {
         }
     }
 
+    /// The cells of the blocks of the tasks not planned yet, outside `tasks`.
+    fn future_cells(&self, tasks: &[usize]) -> Option<macc_world::Occupancy> {
+        let mut occ = macc_world::Occupancy::empty(self.committed.dims());
+        for (k, a) in self.graph.actions().iter().enumerate() {
+            if self.action_step[k].is_none() && !tasks.contains(&k) {
+                occ.set_block(&a.block(), true);
+            }
+        }
+        Some(occ)
+    }
+
     fn cbs_config(&self, max_nodes: usize) -> Option<CbsConfig> {
         let left = self.deadline.checked_duration_since(Instant::now())?;
         Some(CbsConfig {
-            objective: Objective::MakespanThenSumOfCosts,
+            // The domain's weighted costs: earliest block action, then earliest return.
+            objective: Objective::SumOfCosts,
             limits: Limits {
                 max_nodes: Some(max_nodes as u64),
                 time: Some(left),
@@ -459,7 +478,9 @@ impl<'g> Run<'g> {
         if self.sequential_only {
             reason = Some("sequential re-plan after an invalid plan".to_string());
         } else if let Some(config) = self.cbs_config(self.options.max_cbs_nodes) {
-            let domain = RoundDomain::new(&self.committed, &specs);
+            let mut domain = RoundDomain::new(&self.committed, &specs);
+            domain.weighted = true;
+            domain.future = self.future_cells(tasks);
             let result = macc_cbs::cbs(&domain, &config);
             self.stats.conflicts.add(domain.splits());
             stats.cbs_nodes += result.stats.high_level_generated;
@@ -496,7 +517,9 @@ impl<'g> Run<'g> {
             if !self.sequential_only
                 && let Some(config) = self.cbs_config(1)
             {
-                let domain = RoundDomain::new(&self.committed, &[spec]);
+                let mut domain = RoundDomain::new(&self.committed, &[spec]);
+                domain.weighted = true;
+                domain.future = self.future_cells(tasks);
                 let result = macc_cbs::cbs(&domain, &config);
                 stats.low_level_expansions += result.stats.low_level_expansions;
                 if let Outcome::Solved(solution) = result.outcome {

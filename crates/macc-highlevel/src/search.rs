@@ -490,17 +490,19 @@ impl Search<'_> {
         }
     }
 
+    /// The goal blocks a state still lacks, in goal order.
+    fn unplaced(&self, key: &[u64]) -> Vec<Block> {
+        (self.problem.goal.iter().enumerate())
+            .filter(|(g, _)| !Layout::get(key, self.layout.goal_bit(*g)))
+            .map(|(_, b)| *b)
+            .collect()
+    }
+
     /// The estimate of the actions still needed, or `None` for a dead end: an unplaced goal block
     /// that placed goal blocks (never removed) make impossible to place.
     fn heuristic(&mut self, key: &[u64], occ: &Occupancy) -> Option<u32> {
         let problem = self.problem;
-        let unplaced: Vec<Block> = problem
-            .goal
-            .iter()
-            .enumerate()
-            .filter(|(g, _)| !Layout::get(key, self.layout.goal_bit(*g)))
-            .map(|(_, b)| *b)
-            .collect();
+        let unplaced = self.unplaced(key);
         let mut placed_goal = Occupancy::empty(problem.dims);
         for (g, b) in problem.goal.iter().enumerate() {
             if Layout::get(key, self.layout.goal_bit(g)) {
@@ -604,13 +606,7 @@ impl Search<'_> {
         if self.focus == Focus::Everywhere {
             return None;
         }
-        let unplaced: Vec<Block> = problem
-            .goal
-            .iter()
-            .enumerate()
-            .filter(|(g, _)| !Layout::get(key, self.layout.goal_bit(*g)))
-            .map(|(_, b)| *b)
-            .collect();
+        let unplaced = self.unplaced(key);
         let mut focus = Occupancy::empty(problem.dims);
         if self.focus == Focus::UnplacedCones {
             for b in &unplaced {

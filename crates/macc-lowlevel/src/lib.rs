@@ -510,8 +510,62 @@ impl<'g> Run<'g> {
         // Prioritized: one agent at a time, in order of estimated completion.
         let mut order: Vec<usize> = (0..tasks.len()).collect();
         order.sort_by_key(|&i| (self.estimate(tasks[i], specs[i].start), tasks[i]));
+        // Try the order and its reverse; keep the better (latest action step, then latest
+        // return, then sum of action steps).
+        let mut orders = vec![order.clone()];
+        if order.len() > 1 && !self.sequential_only {
+            orders.push(order.iter().rev().copied().collect());
+        }
+        let snapshot = (
+            self.committed.clone(),
+            self.robots.clone(),
+            self.action_step.clone(),
+        );
+        let mut best: Option<((Time, Time, Time), usize)> = None;
+        let mut method_best = RoundMethod::Prioritized;
+        for (oi, order) in orders.iter().enumerate() {
+            if oi > 0 {
+                (self.committed, self.robots, self.action_step) = snapshot.clone();
+            }
+            let method = self.prioritized(tasks, robots, order, stats);
+            let score = (
+                tasks
+                    .iter()
+                    .filter_map(|&k| self.action_step[k])
+                    .max()
+                    .unwrap_or(0),
+                robots
+                    .iter()
+                    .map(|&r| self.robots[r].available())
+                    .max()
+                    .unwrap_or(0),
+                tasks.iter().filter_map(|&k| self.action_step[k]).sum(),
+            );
+            if best.is_none_or(|(b, _)| score < b) {
+                best = Some((score, oi));
+                method_best = method;
+            }
+        }
+        if let Some((_, oi)) = best
+            && oi + 1 != orders.len()
+        {
+            // Redo the best order (deterministic).
+            (self.committed, self.robots, self.action_step) = snapshot;
+            self.prioritized(tasks, robots, &orders[oi], stats);
+        }
+        (method_best, stats.cbs_nodes, reason)
+    }
+
+    /// Plans and commits `tasks` one at a time in `order` (indices into `tasks`).
+    fn prioritized(
+        &mut self,
+        tasks: &[usize],
+        robots: &[usize],
+        order: &[usize],
+        stats: &mut RoundStats,
+    ) -> RoundMethod {
         let mut method = RoundMethod::Prioritized;
-        for i in order {
+        for &i in order {
             let spec = self.spec(tasks[i], robots[i]);
             let mut done = false;
             if !self.sequential_only
@@ -538,7 +592,7 @@ impl<'g> Run<'g> {
                 self.commit(tasks[i], robots[i], start, actions);
             }
         }
-        (method, stats.cbs_nodes, reason)
+        method
     }
 
     /// Appends `actions` (first in step `start`) to robot `robot`'s plan as task `k`.

@@ -18,9 +18,8 @@ pub(crate) enum LowLevelResult {
 }
 
 /// Runs the low level on the ADG with at most `fleet` robots (`None`: one robot per task).
-/// Each (sub-)round is logged as a `round` event (tasks, robots, steps, method, seconds); the
-/// low level runs its rounds inside one call, so the trace shows them as events inside the
-/// `low_level` span.
+/// The low level opens a `round` span per ADG round inside the `low_level` span; each
+/// (sub-)round's outcome is also logged as a `round` event (tasks, robots, steps, method, seconds).
 pub(crate) fn run(
     start: &World,
     graph: &ActionGraph,

@@ -294,7 +294,9 @@ impl<'g> Run<'g> {
     }
 
     fn solve(mut self) -> LowLevelPlan {
-        for round in self.graph.rounds() {
+        for (index, round) in self.graph.rounds().into_iter().enumerate() {
+            // One span per round (and its sub-rounds), so traces show where the time goes.
+            let _span = tracing::info_span!("round", index, tasks = round.len()).entered();
             let mut remaining = round;
             while !remaining.is_empty() {
                 remaining = self.sub_round(remaining);

@@ -50,6 +50,7 @@ fn main() {
             .unwrap_or(usize::MAX);
         options.passes = vec![macc_highlevel::Pass {
             focus,
+            heuristic: None,
             mode,
             max_expansions,
         }];

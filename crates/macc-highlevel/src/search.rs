@@ -256,6 +256,7 @@ struct Search<'a> {
     /// Where scaffold ADDs are offered in this pass.
     focus: Focus,
     mode: SearchMode,
+    heuristic: HeuristicKind,
     stats: SearchStats,
     seq: u32,
 }
@@ -276,6 +277,8 @@ pub enum Focus {
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Pass {
     pub focus: Focus,
+    /// The estimate this pass uses; `None` takes [`SearchOptions::heuristic`].
+    pub heuristic: Option<HeuristicKind>,
     pub mode: SearchMode,
     /// Expansions this pass may make (a count, not a time, so results do not depend on the
     /// machine's speed or load).
@@ -287,6 +290,15 @@ pub struct Pass {
 pub fn default_passes() -> Vec<Pass> {
     let pass = |focus, mode, max_expansions| Pass {
         focus,
+        heuristic: None,
+        mode,
+        max_expansions,
+    };
+    // The pose estimate is ten times dearer per state but sees driving axes and carried blocks,
+    // which the column estimate misses on the structures where the cheap passes wander.
+    let pose = |focus, mode, max_expansions| Pass {
+        focus,
+        heuristic: Some(HeuristicKind::PoseStaircase),
         mode,
         max_expansions,
     };
@@ -295,6 +307,8 @@ pub fn default_passes() -> Vec<Pass> {
         pass(Focus::Staircase, SearchMode::Weighted(1.5), 6_000),
         pass(Focus::Staircase, SearchMode::Weighted(3.0), 6_000),
         pass(Focus::UnplacedCones, SearchMode::Weighted(1.5), 6_000),
+        pose(Focus::Staircase, SearchMode::Greedy, 3_000),
+        pose(Focus::Everywhere, SearchMode::Weighted(3.0), 3_000),
         pass(Focus::Everywhere, SearchMode::Weighted(3.0), usize::MAX),
     ]
 }
@@ -310,6 +324,7 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
     let passes = if options.passes.is_empty() {
         vec![Pass {
             focus: Focus::Everywhere,
+            heuristic: None,
             mode: options.mode,
             max_expansions: usize::MAX,
         }]
@@ -362,6 +377,7 @@ fn search_pass(
         estimator: StaircaseEstimator::default(),
         focus: pass.focus,
         mode: pass.mode,
+        heuristic: pass.heuristic.unwrap_or(options.heuristic),
         stats: SearchStats {
             scaffold_candidates: problem.scaffold_cells.len(),
             ..SearchStats::default()
@@ -516,7 +532,7 @@ impl Search<'_> {
         let n_p = (0..problem.scaffold_cells.len())
             .filter(|&s| self.layout.has_scaffold(key, s))
             .count() as u32;
-        Some(match self.options.heuristic {
+        Some(match self.heuristic {
             HeuristicKind::Zero => 0,
             HeuristicKind::Staircase => {
                 n_g + n_p

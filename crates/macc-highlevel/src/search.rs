@@ -97,6 +97,8 @@ pub struct SearchStats {
     pub seconds: f64,
     /// Portfolio passes run (the last one found the answer).
     pub passes: usize,
+    /// The improvement pass found a shorter sequence than the portfolio's.
+    pub improved: bool,
 }
 
 impl SearchStats {
@@ -255,6 +257,8 @@ struct Search<'a> {
     estimator: StaircaseEstimator,
     /// Where scaffold ADDs are offered in this pass.
     focus: Focus,
+    /// Only sequences shorter than this are of interest (the improvement pass).
+    bound: Option<u32>,
     mode: SearchMode,
     heuristic: HeuristicKind,
     stats: SearchStats,
@@ -338,7 +342,10 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
         stats.absorb(&pass_stats);
         stats.passes = i + 1;
         match outcome {
-            Outcome::Solved(_) => return (outcome, stats),
+            Outcome::Solved(actions) => {
+                let actions = improve(problem, options, actions, start, &mut stats);
+                return (Outcome::Solved(actions), stats);
+            }
             Outcome::Infeasible if pass.focus == Focus::Everywhere => return (outcome, stats),
             Outcome::OutOfBudget(Limit::Time | Limit::Memory | Limit::Nodes)
                 if pass.max_expansions == usize::MAX =>
@@ -352,11 +359,56 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
     (last, stats)
 }
 
+/// Expansions of the improvement pass that follows a solution with scaffolding.
+const IMPROVEMENT_EXPANSIONS: usize = 5_000;
+
+/// After a pass found `found`, which uses scaffolding (so may not be shortest), one A* pass over
+/// the cones of the unplaced blocks looks for a strictly shorter sequence, pruning every state
+/// whose estimate reaches the incumbent's length; the shorter one wins. A sequence without
+/// scaffolding has one action per goal block and is shortest already.
+fn improve(
+    problem: &Problem,
+    options: &SearchOptions,
+    found: Vec<BlockAction>,
+    start: Instant,
+    stats: &mut SearchStats,
+) -> Vec<BlockAction> {
+    if found.len() <= problem.goal.len() || options.passes.is_empty() {
+        return found;
+    }
+    let pass = Pass {
+        focus: Focus::UnplacedCones,
+        heuristic: None,
+        mode: SearchMode::AStar,
+        max_expansions: IMPROVEMENT_EXPANSIONS,
+    };
+    let (outcome, pass_stats) =
+        search_bounded(problem, options, &pass, start, Some(found.len() as u32));
+    stats.absorb(&pass_stats);
+    match outcome {
+        Outcome::Solved(better) if better.len() < found.len() => {
+            stats.improved = true;
+            better
+        }
+        _ => found,
+    }
+}
+
 fn search_pass(
     problem: &Problem,
     options: &SearchOptions,
     pass: &Pass,
     start: Instant,
+) -> (Outcome, SearchStats) {
+    search_bounded(problem, options, pass, start, None)
+}
+
+fn search_bounded(
+    problem: &Problem,
+    options: &SearchOptions,
+    pass: &Pass,
+    start: Instant,
+    bound: Option<u32>,
 ) -> (Outcome, SearchStats) {
     let layout = Layout {
         goal_words: problem.goal.len().div_ceil(64).max(1),
@@ -376,6 +428,7 @@ fn search_pass(
         scratch: ReachScratch::default(),
         estimator: StaircaseEstimator::default(),
         focus: pass.focus,
+        bound,
         mode: pass.mode,
         heuristic: pass.heuristic.unwrap_or(options.heuristic),
         stats: SearchStats {
@@ -685,6 +738,10 @@ impl Search<'_> {
                 };
                 node.h = h;
                 let g = node.g;
+                if self.bound.is_some_and(|b| g + h >= b) {
+                    node.closed = true;
+                    continue;
+                }
                 let real = self.priority(g, h);
                 if real > f {
                     self.seq += 1;

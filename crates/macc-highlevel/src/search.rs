@@ -149,19 +149,10 @@ impl Problem {
         }
         let mut cone = Occupancy::empty(dims);
         for b in goal {
-            for c in b.cells() {
-                for dz in 1..=c.z {
-                    for dx in -dz..=dz {
-                        let r = dz - dx.abs();
-                        for dy in -r..=r {
-                            let s = c.offset(dx, dy, -dz);
-                            if dims.contains(s) && !goal_occ.is_filled(s) {
-                                cone.set(s, true);
-                            }
-                        }
-                    }
-                }
-            }
+            mark_cone_below(&mut cone, b);
+        }
+        for c in goal_occ.filled_cells() {
+            cone.set(c, false);
         }
         let scaffold_cells: Vec<Cell> = cone.filled_cells().collect();
         let mut carries: Vec<Carry> = vec![None, Some(BlockLength::ONE)];
@@ -624,8 +615,7 @@ impl Search<'_> {
         let mut chain = vec![id];
         let mut base: Option<Forests> = None;
         let mut cur = id;
-        while let Some(action) = self.nodes[cur as usize].action {
-            let _ = action;
+        while self.nodes[cur as usize].action.is_some() {
             cur = self.nodes[cur as usize].parent;
             if let Some(f) = self.forest_cache.get(&cur) {
                 base = Some(f.clone());
@@ -679,16 +669,7 @@ impl Search<'_> {
         let mut focus = Occupancy::empty(problem.dims);
         if self.focus == Focus::UnplacedCones {
             for b in &unplaced {
-                for c in b.cells() {
-                    for dz in 1..=c.z {
-                        for dx in -dz..=dz {
-                            let r = dz - dx.abs();
-                            for dy in -r..=r {
-                                focus.set(c.offset(dx, dy, -dz), true);
-                            }
-                        }
-                    }
-                }
+                mark_cone_below(&mut focus, b);
             }
             return Some(focus);
         }
@@ -831,15 +812,21 @@ impl Search<'_> {
             if !present && focus.as_ref().is_some_and(|f| !f.is_filled(cell)) {
                 continue;
             }
+            // The cheap rule checks first: only a candidate that passes them needs the world after.
+            let probe = Block::new(BlockLength::ONE, Rotation::AlongX, cell);
+            let allowed = if present {
+                is_clear_above(&occ, &probe)
+            } else {
+                placeability(&occ, &probe).is_ok()
+            };
+            if !allowed {
+                continue;
+            }
             let mut feasible = [false; 2];
             let mut after = occ.clone();
             after.set(cell, !present);
             let changed = [cell];
             if present {
-                let probe = Block::new(BlockLength::ONE, Rotation::AlongX, cell);
-                if !is_clear_above(&occ, &probe) {
-                    continue;
-                }
                 for r in Rotation::BOTH {
                     if !Layout::get(key, self.layout.rot_bit(si, r)) {
                         continue;
@@ -863,10 +850,6 @@ impl Search<'_> {
                     ));
                 }
             } else {
-                let probe = Block::new(BlockLength::ONE, Rotation::AlongX, cell);
-                if placeability(&occ, &probe).is_err() {
-                    continue;
-                }
                 for r in Rotation::BOTH {
                     let block = Block::new(BlockLength::ONE, r, cell);
                     feasible[r.code() as usize] = block.access_locations().iter().any(|&a| {
@@ -897,6 +880,21 @@ impl Search<'_> {
         }
         for (child, action) in children {
             self.offer(child, id, g, Some(action));
+        }
+    }
+}
+
+/// Marks the cone below a block's cells: at `dz` levels down, every in-world cell within Manhattan
+/// distance `dz` of one of its cells (where a staircase to the block can stand).
+fn mark_cone_below(cone: &mut Occupancy, block: &Block) {
+    for c in block.cells() {
+        for dz in 1..=c.z {
+            for dx in -dz..=dz {
+                let r = dz - dx.abs();
+                for dy in -r..=r {
+                    cone.set(c.offset(dx, dy, -dz), true);
+                }
+            }
         }
     }
 }

@@ -3,6 +3,9 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
+mod common;
+use common::{expect, stdout};
+
 fn macc(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_macc"))
         .args(args)
@@ -21,24 +24,6 @@ fn scratch(name: &str, text: &[u8]) -> String {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
     path.to_string_lossy().into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-/// Asserts the exit code and that stderr is exactly one line (or empty on success).
-fn expect(o: &Output, code: i32) -> String {
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert_eq!(o.status.code(), Some(code), "stderr: {err}");
-    if code == 0 {
-        assert!(err.is_empty(), "stderr on success: {err}");
-    } else {
-        assert_eq!(err.lines().count(), 1, "one line on stderr: {err:?}");
-        assert!(err.starts_with("macc: "), "{err}");
-        assert!(!err.contains("panicked"), "{err}");
-    }
-    err
 }
 
 #[test]

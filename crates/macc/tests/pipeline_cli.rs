@@ -4,6 +4,9 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
+mod common;
+use common::{expect, stdout};
+
 fn macc(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_macc"))
         .args(args)
@@ -28,24 +31,6 @@ fn scratch(name: &str) -> PathBuf {
 
 fn s(p: &std::path::Path) -> String {
     p.to_string_lossy().into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-/// Asserts the exit code and that stderr is one line `macc: …` (or empty on success).
-fn expect(o: &Output, code: i32) -> String {
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert_eq!(o.status.code(), Some(code), "stderr: {err}");
-    if code == 0 {
-        assert!(err.is_empty(), "stderr on success: {err}");
-    } else {
-        assert_eq!(err.lines().count(), 1, "one line on stderr: {err:?}");
-        assert!(err.starts_with("macc: "), "{err}");
-        assert!(!err.contains("panicked"), "{err}");
-    }
-    err
 }
 
 fn json(o: &Output) -> serde_json::Value {

@@ -27,20 +27,24 @@ pub mod geometry;
 pub mod motion;
 pub mod occupancy;
 pub mod plan;
+pub mod profile;
 pub mod rules;
 pub mod scenario;
 pub mod validate;
 pub mod world;
 
 pub use geometry::{Block, BlockLength, Carry, Cell, Dims, DimsError, Pose, Rotation, span_cells};
-pub use motion::{BlockSet, DistanceField, Trip, TripError, entry_poses, motions, shortest_trip};
+pub use motion::{
+    BlockSet, DistanceField, Trip, TripError, entry_poses, motions, shortest_trip, shortest_trip_in,
+};
 pub use occupancy::Occupancy;
 pub use plan::{Plan, RobotPlan};
+pub use profile::{Profile, UnknownProfile};
 pub use rules::{
     Action, BlockAction, BlockChange, RobotState, Rule, apply_action, can_stand,
     is_access_location, is_clear_above, is_legal, is_supported, legality, placeability,
     robot_cells, swept_cells, turn_is_clear, turn_square,
 };
 pub use scenario::{Scenario, ScenarioError};
-pub use validate::{ValidationReport, Violation, validate};
+pub use validate::{ValidationReport, Violation, validate, validate_with};
 pub use world::{World, WorldError};

@@ -6,6 +6,7 @@
 
 use crate::geometry::{Carry, Dims, Pose};
 use crate::occupancy::Occupancy;
+use crate::profile::Profile;
 use crate::rules::{Action, BlockAction, is_legal, placeability, turn_is_clear};
 use std::collections::VecDeque;
 
@@ -54,24 +55,43 @@ pub struct DistanceField {
 
 impl DistanceField {
     pub fn from_depot(occ: &Occupancy, carry: Carry) -> Self {
+        Self::from_depot_in(Profile::Cuboid, occ, carry)
+    }
+
+    /// [`DistanceField::from_depot`] under a rules profile's motions. Distances still count
+    /// every action (entering included), whatever the profile's cost convention.
+    pub fn from_depot_in(profile: Profile, occ: &Occupancy, carry: Carry) -> Self {
         let dims = occ.dims();
         let n = 2 * dims.cell_count();
         let mut dist = vec![UNREACHED; n];
         let mut parent = vec![UNREACHED; n];
         let mut queue = VecDeque::new();
-        for p in entry_poses(occ, carry) {
+        for p in profile.entry_poses(occ, carry) {
             let i = p.index(dims).expect("entry poses are in the world");
             dist[i] = 1;
             queue.push_back(p);
         }
-        while let Some(p) = queue.pop_front() {
+        let mut visit = |p: Pose, q: Pose, dist: &mut Vec<u32>, queue: &mut VecDeque<Pose>| {
             let pi = p.index(dims).expect("queued poses are in the world");
-            for (_, q) in motions(occ, p, carry) {
-                let qi = q.index(dims).expect("legal poses are in the world");
-                if dist[qi] == UNREACHED {
-                    dist[qi] = dist[pi] + 1;
-                    parent[qi] = pi as u32;
-                    queue.push_back(q);
+            let qi = q.index(dims).expect("legal poses are in the world");
+            if dist[qi] == UNREACHED {
+                dist[qi] = dist[pi] + 1;
+                parent[qi] = pi as u32;
+                queue.push_back(q);
+            }
+        };
+        while let Some(p) = queue.pop_front() {
+            match profile {
+                // The hot path of RULES.md's planners: no intermediate vector.
+                Profile::Cuboid => {
+                    for (_, q) in motions(occ, p, carry) {
+                        visit(p, q, &mut dist, &mut queue);
+                    }
+                }
+                Profile::Macc2020 => {
+                    for (_, q) in profile.motions(occ, p, carry) {
+                        visit(p, q, &mut dist, &mut queue);
+                    }
                 }
             }
         }
@@ -205,7 +225,20 @@ impl BlockSet for crate::world::World {
 ///
 /// Returns the shortest such trip; ties go to the first access location.
 pub fn shortest_trip(world: &impl BlockSet, action: BlockAction) -> Result<Trip, TripError> {
+    shortest_trip_in(Profile::Cuboid, world, action)
+}
+
+/// [`shortest_trip`] under a rules profile: its motions, its access locations, and under
+/// `macc2020` its ban on blocks in the outer ring.
+pub fn shortest_trip_in(
+    profile: Profile,
+    world: &impl BlockSet,
+    action: BlockAction,
+) -> Result<Trip, TripError> {
     let occ = world.occupancy();
+    if let Err((_, rule)) = profile.check_structure(occ.dims(), &[action.block()]) {
+        return Err(TripError::Rule { action, rule });
+    }
     let block = action.block();
     match action {
         BlockAction::Add(b) => {
@@ -228,10 +261,10 @@ pub fn shortest_trip(world: &impl BlockSet, action: BlockAction) -> Result<Trip,
     }
     let mut after = occ.clone();
     action.apply_to(&mut after);
-    let to = DistanceField::from_depot(occ, action.carry_before());
-    let back = DistanceField::from_depot(&after, action.carry_after());
-    let best = block
-        .access_locations()
+    let to = DistanceField::from_depot_in(profile, occ, action.carry_before());
+    let back = DistanceField::from_depot_in(profile, &after, action.carry_after());
+    let best = profile
+        .access_locations(&block)
         .into_iter()
         .filter_map(|a| Some((to.distance(a)? + back.distance(a)?, a)))
         .min_by_key(|&(d, _)| d);

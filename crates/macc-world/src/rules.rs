@@ -165,6 +165,14 @@ pub enum Rule {
     NotBackAtDepot,
     /// At the end the world must equal the goal structure (no scaffolding left).
     GoalMismatch,
+    /// `macc2020`: a move goes to one of the four neighbours, `z` changing by at most 1.
+    MoveNotToNeighbour,
+    /// `macc2020`: robots do not turn.
+    TurnNotInProfile,
+    /// `macc2020`: every block is a cube.
+    NotACube,
+    /// `macc2020`: the outer ring of cells stays free of blocks.
+    OuterRingBlock,
 }
 
 impl fmt::Display for Rule {
@@ -197,6 +205,12 @@ impl fmt::Display for Rule {
             Rule::UnsupportedAfterStep => "a block is unsupported after the step",
             Rule::NotBackAtDepot => "a robot is not back at the depot at the end",
             Rule::GoalMismatch => "the final world is not the goal structure",
+            Rule::MoveNotToNeighbour => {
+                "move goes to one of the four neighbours, z changing by at most 1 (macc2020)"
+            }
+            Rule::TurnNotInProfile => "robots do not turn under the macc2020 rules",
+            Rule::NotACube => "the macc2020 rules handle only cubes (length 1)",
+            Rule::OuterRingBlock => "the macc2020 rules keep the outer ring free of blocks",
         };
         f.write_str(text)
     }

@@ -8,7 +8,8 @@
 
 use crate::geometry::{Block, Cell};
 use crate::plan::Plan;
-use crate::rules::{Action, RobotState, Rule, apply_action, legality, swept_cells, turn_is_clear};
+use crate::profile::Profile;
+use crate::rules::{Action, RobotState, Rule, legality, swept_cells, turn_is_clear};
 use crate::world::World;
 use serde::Serialize;
 use std::collections::HashMap;
@@ -19,7 +20,8 @@ use std::fmt;
 pub struct ValidationReport {
     /// The step after which the last robot is back at the depot.
     pub makespan: usize,
-    /// Non-wait actions of all robots.
+    /// The sum of costs in the profile's convention (RULES.md: non-wait actions of all robots;
+    /// see [`Profile::sum_of_costs`]).
     pub sum_of_costs: u64,
     /// Robots that enter the world at least once.
     pub robots_used: usize,
@@ -64,8 +66,42 @@ impl fmt::Display for Violation {
 impl std::error::Error for Violation {}
 
 /// Replays `plan` from `start` (normally the empty world of the goal's size) and checks that it
-/// ends in `goal`. Returns the plan's figures, or the first violation.
+/// ends in `goal`, under RULES.md's rules. Returns the plan's figures, or the first violation.
 pub fn validate(start: &World, goal: &[Block], plan: &Plan) -> Result<ValidationReport, Violation> {
+    validate_with(start, goal, plan, Profile::Cuboid)
+}
+
+/// [`validate`] under a rules profile. Under [`Profile::Macc2020`] the start and goal must be
+/// allowed by the profile (cubes off the outer ring; otherwise the violation is reported at step
+/// 0), cubes are compared without their rotation, and the sum of costs is the profile's.
+pub fn validate_with(
+    start: &World,
+    goal: &[Block],
+    plan: &Plan,
+    profile: Profile,
+) -> Result<ValidationReport, Violation> {
+    let dims = start.dims();
+    let start_blocks: Vec<Block> = start.blocks().map(|b| profile.canonical(*b)).collect();
+    for (what, blocks) in [("start", start_blocks.as_slice()), ("goal", goal)] {
+        if let Err((i, rule)) = profile.check_structure(dims, blocks) {
+            return Err(Violation {
+                step: 0,
+                robot: None,
+                action: None,
+                other_robot: None,
+                rule,
+                detail: format!("{what} block {i} {}", blocks[i]),
+            });
+        }
+    }
+    let start = &World::with_blocks(dims, start_blocks).map_err(|e| Violation {
+        step: 0,
+        robot: None,
+        action: None,
+        other_robot: None,
+        rule: Rule::TargetOccupied,
+        detail: e.to_string(),
+    })?;
     let robots = plan.robots.len();
     let steps = plan
         .robots
@@ -94,7 +130,9 @@ pub fn validate(start: &World, goal: &[Block], plan: &Plan) -> Result<Validation
         // 1. Each action against W_t.
         let mut ends = Vec::with_capacity(robots);
         for (i, action) in actions.iter().enumerate() {
-            let end = apply_action(world.occupancy(), |b| world.contains(b), states[i], action)
+            let has = |b: &Block| world.contains(&profile.canonical(*b));
+            let end = profile
+                .apply_action(world.occupancy(), has, states[i], action)
                 .map_err(|rule| violation(t, Some(i), Some(*action), rule, String::new()))?;
             ends.push(end);
         }
@@ -103,8 +141,8 @@ pub fn validate(start: &World, goal: &[Block], plan: &Plan) -> Result<Validation
         let mut next = world.clone();
         for (i, action) in actions.iter().enumerate() {
             let result = match action {
-                Action::Place(b) => next.add(*b),
-                Action::Pickup(b) => next.remove(b),
+                Action::Place(b) => next.add(profile.canonical(*b)),
+                Action::Pickup(b) => next.remove(&profile.canonical(*b)),
                 _ => Ok(()),
             };
             if let Err(e) = result {
@@ -223,7 +261,7 @@ pub fn validate(start: &World, goal: &[Block], plan: &Plan) -> Result<Validation
     }
     Ok(ValidationReport {
         makespan: plan.makespan(),
-        sum_of_costs: plan.sum_of_costs(),
+        sum_of_costs: profile.sum_of_costs(plan),
         robots_used: plan
             .robots
             .iter()

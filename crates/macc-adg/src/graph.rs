@@ -1,7 +1,7 @@
 //! Building the action dependency graph and what is computed on it.
 
 use crate::footprint::{Footprint, footprint};
-use macc_world::{BlockAction, Cell, TripError, World, WorldError, shortest_trip};
+use macc_world::{BlockAction, Cell, Profile, TripError, World, WorldError, shortest_trip_in};
 use macc_world::{Rotation, Trip};
 use petgraph::graph::{DiGraph, NodeIndex};
 use serde::Serialize;
@@ -71,14 +71,27 @@ pub struct ActionGraph {
 /// Fails on the first action that `shortest_trip` rejects in the world after the actions
 /// before it. Takes `O(n · BFS + n² · cells / 64)` time.
 pub fn build(start: &World, actions: &[BlockAction]) -> Result<ActionGraph, AdgError> {
+    build_in(Profile::Cuboid, start, actions)
+}
+
+/// [`build`] under a rules profile: the trips are [`shortest_trip_in`] that profile (for
+/// `macc2020`: four-neighbour moves, cubes handled from any side). The edge rule and its
+/// soundness argument are the same, because the footprint of a trip reads the same cells.
+pub fn build_in(
+    profile: Profile,
+    start: &World,
+    actions: &[BlockAction],
+) -> Result<ActionGraph, AdgError> {
     let dims = start.dims();
     let mut world = start.clone();
     let mut trips = Vec::with_capacity(actions.len());
     for (index, &action) in actions.iter().enumerate() {
-        let trip = shortest_trip(&world, action).map_err(|reason| AdgError::NotExecutable {
-            index,
-            action,
-            reason,
+        let trip = shortest_trip_in(profile, &world, action).map_err(|reason| {
+            AdgError::NotExecutable {
+                index,
+                action,
+                reason,
+            }
         })?;
         world
             .apply(&action)

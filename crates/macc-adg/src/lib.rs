@@ -6,7 +6,9 @@
 //! (paper §4.2).
 //!
 //! **What it takes.** A start world (normally empty) and the sequence:
-//! [`build`]`(start: &World, actions: &[BlockAction]) -> Result<ActionGraph, AdgError>`.
+//! [`build`]`(start: &World, actions: &[BlockAction]) -> Result<ActionGraph, AdgError>`, or
+//! [`build_in`]`(profile, start, actions)` for another rules profile (`macc2020`: the trips use
+//! that profile's motions; everything below holds alike).
 //!
 //! **What it returns.** An [`ActionGraph`]:
 //! - [`ActionGraph::trips`]: for each `S[i]` the shortest single-robot trip (depot → do `S[i]` →
@@ -77,7 +79,7 @@
 mod footprint;
 mod graph;
 
-pub use graph::{ActionGraph, AdgError, AdgSummary, build};
+pub use graph::{ActionGraph, AdgError, AdgSummary, build, build_in};
 
 #[doc(no_inline)]
 pub use macc_world::{BlockAction, Trip, World};

@@ -6,6 +6,8 @@
 //!     [--hl-time S] [--time-limit S] FILES...
 //! ```
 //! `WORLD` is `XxYxZ` (e.g. `10x10x5`) or `auto` (the last `_XxYxZ` of each file name).
+//! `--cache DIR` keeps each structure's high-level sequence in `DIR/NAME.json` and reuses it on
+//! later runs (for iterating on the low level alone).
 
 use macc_lowlevel::{Fleet, LowLevelOptions, LowLevelOutcome, plan};
 use macc_world::{Dims, Scenario, World};
@@ -37,6 +39,7 @@ fn main() {
     let mut hl_time = 10.0f64;
     let mut ll_time = 30.0f64;
     let mut files = Vec::new();
+    let mut cache: Option<std::path::PathBuf> = None;
     while let Some(a) = args.next() {
         let mut value = |name: &str| {
             args.next()
@@ -66,6 +69,7 @@ fn main() {
                     .parse()
                     .unwrap_or_else(|_| usage("bad --time-limit"))
             }
+            "--cache" => cache = Some(value("--cache").into()),
             _ => files.push(a),
         }
     }
@@ -105,14 +109,34 @@ fn main() {
             }
         };
         let t0 = Instant::now();
-        let mut hl = macc_highlevel::SearchOptions::default();
-        hl.budget.time_limit = Duration::from_secs_f64(hl_time);
-        let (outcome, _) = macc_highlevel::plan(dims, &scenario.goal, &hl);
-        let t_hl = t0.elapsed().as_secs_f64();
-        let macc_highlevel::Outcome::Solved(actions) = outcome else {
-            println!("{:<44} {:>9} hl_s {t_hl:.3}", scenario.name, "hl_fail");
-            continue;
+        let cached = cache
+            .as_ref()
+            .map(|d| d.join(format!("{}.json", scenario.name)));
+        let from_cache: Option<Vec<macc_world::BlockAction>> = cached
+            .as_ref()
+            .and_then(|p| std::fs::read_to_string(p).ok())
+            .and_then(|s| serde_json::from_str(&s).ok());
+        let actions = match from_cache {
+            Some(a) => a,
+            None => {
+                let mut hl = macc_highlevel::SearchOptions::default();
+                hl.budget.time_limit = Duration::from_secs_f64(hl_time);
+                let (outcome, _) = macc_highlevel::plan(dims, &scenario.goal, &hl);
+                let macc_highlevel::Outcome::Solved(actions) = outcome else {
+                    let t_hl = t0.elapsed().as_secs_f64();
+                    println!("{:<44} {:>9} hl_s {t_hl:.3}", scenario.name, "hl_fail");
+                    continue;
+                };
+                if let Some(p) = &cached {
+                    let json = serde_json::to_string(&actions).expect("actions serialise");
+                    if let Err(e) = std::fs::write(p, json) {
+                        eprintln!("warning: cannot write {}: {e}", p.display());
+                    }
+                }
+                actions
+            }
         };
+        let t_hl = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         let start = World::empty(dims);
         let graph = match macc_adg::build(&start, &actions) {
@@ -139,7 +163,7 @@ fn main() {
                 }
                 let s = &p.stats;
                 println!(
-                    "{:<44} {:>9} {:>5} {:>6} {:>6} {:>4} {:>5} {:>8.3} {:>8.3} {:>8.3} {:>8.3}  cbs={} prio={} seq={} nodes={}{}",
+                    "{:<44} {:>9} {:>5} {:>6} {:>6} {:>4} {:>5} {:>8.3} {:>8.3} {:>8.3} {:>8.3}  cbs={} prio={} seq={} nodes={} before={:?} trips={} changes={} exp={} crit={}{}",
                     scenario.name,
                     if valid { "solved" } else { "INVALID" },
                     actions.len(),
@@ -155,6 +179,11 @@ fn main() {
                     s.rounds_prioritized,
                     s.rounds_sequential,
                     s.cbs_nodes,
+                    s.before_improve,
+                    s.improve_trips,
+                    s.improve_changes,
+                    s.improve_expansions,
+                    s.critical_order,
                     if s.invalid_first_plan.is_some() {
                         " SAFETY-NET"
                     } else {
@@ -176,6 +205,42 @@ fn main() {
                         );
                     }
                     println!("    conflicts {:?}", s.conflicts);
+                }
+                if std::env::var_os("LL_SUITE_TRIPS").is_some() {
+                    // Each task: its block action's step in the plan, its ADG parents, its trip.
+                    let mut step_of = vec![None; graph.len()];
+                    for (r, rp) in p.plan.robots.iter().enumerate() {
+                        let mut enter = 0;
+                        for (t, a) in rp.actions.iter().enumerate() {
+                            match a {
+                                macc_world::Action::Enter { .. } => enter = t,
+                                macc_world::Action::Place(_) | macc_world::Action::Pickup(_) => {
+                                    let exit = t + rp.actions[t..]
+                                        .iter()
+                                        .position(|x| *x == macc_world::Action::Exit)
+                                        .unwrap_or(0);
+                                    let k = graph
+                                        .actions()
+                                        .iter()
+                                        .position(|b| b.primitive() == *a)
+                                        .unwrap_or(usize::MAX);
+                                    step_of[k.min(graph.len() - 1)] = Some((r, enter, t, exit));
+                                }
+                                _ => {}
+                            }
+                        }
+                    }
+                    for (k, step) in step_of.iter().enumerate() {
+                        let trip = &graph.trips()[k];
+                        println!(
+                            "    task {k:>2} {} (robot, enter, act, exit) {:?} parents {:?} adg trip {}+{}",
+                            graph.actions()[k],
+                            step,
+                            graph.predecessors(k),
+                            trip.action_step(),
+                            trip.cost() - trip.action_step() as u64
+                        );
+                    }
                 }
                 if let Some(v) = &s.invalid_first_plan {
                     println!("    first plan invalid: {v}");

@@ -155,13 +155,13 @@ impl Conflict {
 
 /// The maybe-view of a world for one agent: surely and possibly filled cells.
 #[derive(Clone, Debug)]
-struct View {
-    sure: Occupancy,
-    poss: Occupancy,
+pub(crate) struct View {
+    pub(crate) sure: Occupancy,
+    pub(crate) poss: Occupancy,
 }
 
 impl View {
-    fn legal(&self, pose: Pose, carry: Carry) -> bool {
+    pub(crate) fn legal(&self, pose: Pose, carry: Carry) -> bool {
         let c = pose.cell;
         if !self.sure.dims().contains(c) {
             return false;
@@ -255,7 +255,7 @@ pub(crate) struct RoundDomain<'a> {
     splits: std::cell::Cell<[u64; 5]>,
 }
 
-const INF: u32 = u32::MAX;
+pub(crate) const INF: u32 = u32::MAX;
 
 /// Under the weighted objective: the cost of each step before the block action is done (so the
 /// action happens as early as possible first) ...
@@ -521,7 +521,7 @@ fn relaxed_neighbours(view: &View, p: Pose, carry: Carry, out: &mut Vec<Pose>) {
 }
 
 /// Distances from the depot (enter = 1) in a relaxed view.
-fn relaxed_bfs(dims: Dims, view: &View, carry: Carry, boundary: &[Pose]) -> Vec<u32> {
+pub(crate) fn relaxed_bfs(dims: Dims, view: &View, carry: Carry, boundary: &[Pose]) -> Vec<u32> {
     let sources: Vec<(usize, u32)> = boundary
         .iter()
         .filter(|p| view.legal(**p, carry))
@@ -532,7 +532,12 @@ fn relaxed_bfs(dims: Dims, view: &View, carry: Carry, boundary: &[Pose]) -> Vec<
 
 /// Unit-cost shortest distances from several sources with initial values. The relaxed motion
 /// graph is symmetric, so these are also distances *to* the sources.
-fn relaxed_dijkstra(dims: Dims, view: &View, carry: Carry, sources: &[(usize, u32)]) -> Vec<u32> {
+pub(crate) fn relaxed_dijkstra(
+    dims: Dims,
+    view: &View,
+    carry: Carry,
+    sources: &[(usize, u32)],
+) -> Vec<u32> {
     let mut dist = vec![INF; 2 * dims.cell_count()];
     let mut heap = BinaryHeap::new();
     for &(i, d) in sources {

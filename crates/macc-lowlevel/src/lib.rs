@@ -59,6 +59,7 @@
 //! of costs.
 
 mod domain;
+mod improve;
 mod timeline;
 
 use domain::{RoundDomain, TaskSpec};
@@ -173,6 +174,15 @@ pub struct LowLevelStats {
     pub conflicts: ConflictCounts,
     /// Per (sub-)round: CBS nodes, low-level expansions, allocation and search seconds.
     pub per_round: Vec<RoundStats>,
+    /// Post-optimisation (trip re-planning): trips re-planned, changes kept, A* expansions,
+    /// and the (makespan, sum of costs) before it.
+    pub improve_trips: u64,
+    pub improve_changes: u64,
+    pub improve_expansions: u64,
+    pub before_improve: Option<(usize, u64)>,
+    /// Whether the returned plan is the one planned task by task in critical-chain order
+    /// (rather than round by round).
+    pub critical_order: bool,
     /// Set when the first plan failed the validator and the whole graph was re-planned
     /// sequentially (the safety net); holds the violation. Should never happen.
     pub invalid_first_plan: Option<String>,
@@ -247,7 +257,22 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     let deadline = started + options.time_limit;
     let first = Run::new(start, graph, options, deadline, false).solve();
     match macc_world::validate(start, &goal, &first.plan) {
-        Ok(_) => LowLevelOutcome::Solved(first),
+        Ok(_) => {
+            let mut best = post_optimise(start, &goal, first, deadline);
+            // A second plan: tasks one at a time, longest remaining dependency chain first,
+            // then the same post-optimisation; the better (makespan, sum of costs) is kept.
+            if Instant::now() < deadline {
+                let alt = Run::new(start, graph, options, deadline, false).solve_ordered();
+                if macc_world::validate(start, &goal, &alt.plan).is_ok() {
+                    let mut alt = post_optimise(start, &goal, alt, deadline);
+                    if (alt.makespan, alt.sum_of_costs) < (best.makespan, best.sum_of_costs) {
+                        alt.stats.critical_order = true;
+                        best = alt;
+                    }
+                }
+            }
+            LowLevelOutcome::Solved(best)
+        }
         Err(violation) => {
             // Never hand out an invalid plan: redo everything sequentially, which is valid by
             // the ADG's guarantee.
@@ -267,6 +292,36 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
         }
     }
 }
+
+/// Trip re-planning over a validated plan (see `improve.rs`); keeps the result only if it
+/// validates and its (makespan, sum of costs) is lower.
+fn post_optimise(
+    start: &World,
+    goal: &[macc_world::Block],
+    mut done: LowLevelPlan,
+    deadline: Instant,
+) -> LowLevelPlan {
+    let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
+    let (robots, stats) = improve::improve(start, goal, robots, deadline, IMPROVE_PASSES);
+    done.stats.improve_trips = stats.trips_replanned;
+    done.stats.improve_changes = stats.improvements;
+    done.stats.improve_expansions = stats.expansions;
+    if stats.improvements == 0 {
+        return done;
+    }
+    let plan = Plan::new(robots);
+    let key = (plan.makespan(), plan.sum_of_costs());
+    if macc_world::validate(start, goal, &plan).is_ok() && key < (done.makespan, done.sum_of_costs)
+    {
+        done.stats.before_improve = Some((done.makespan, done.sum_of_costs));
+        (done.makespan, done.sum_of_costs) = key;
+        done.plan = plan;
+    }
+    done
+}
+
+/// Passes of trip re-planning over the whole plan (a pass stops the loop if it changes nothing).
+const IMPROVE_PASSES: usize = 4;
 
 impl<'g> Run<'g> {
     fn new(
@@ -302,6 +357,88 @@ impl<'g> Run<'g> {
                 remaining = self.sub_round(remaining);
             }
         }
+        self.finish()
+    }
+
+    /// Plans the tasks one at a time (prioritized), in a topological order that takes the task
+    /// with the longest chain of descendants first (ties: lower ADG round, then index).
+    fn solve_ordered(mut self) -> LowLevelPlan {
+        let n = self.graph.len();
+        let mut tail = vec![0usize; n];
+        for k in (0..n).rev() {
+            // Task indices are a topological order (the high level's sequence).
+            tail[k] = 1 + self
+                .graph
+                .successors(k)
+                .iter()
+                .map(|&s| tail[s])
+                .max()
+                .unwrap_or(0);
+        }
+        let mut missing: Vec<usize> = (0..n).map(|k| self.graph.predecessors(k).len()).collect();
+        let mut ready: Vec<usize> = (0..n).filter(|&k| missing[k] == 0).collect();
+        while !ready.is_empty() {
+            let (pos, &k) = ready
+                .iter()
+                .enumerate()
+                .min_by_key(|&(_, &k)| (std::cmp::Reverse(tail[k]), self.graph.round_of(k), k))
+                .expect("non-empty");
+            ready.swap_remove(pos);
+            let began = Instant::now();
+            let r = self.pick_robot(k);
+            let mut stats = RoundStats::default();
+            let method = self.prioritized(&[k], &[r], &[0], &mut stats);
+            stats.cbs_seconds = began.elapsed().as_secs_f64();
+            self.stats.low_level_expansions += stats.low_level_expansions;
+            self.stats.cbs_seconds += stats.cbs_seconds;
+            match method {
+                RoundMethod::Cbs | RoundMethod::Prioritized => self.stats.rounds_prioritized += 1,
+                RoundMethod::Sequential => self.stats.rounds_sequential += 1,
+            }
+            self.stats.per_round.push(stats);
+            let actions = &self.robots[r].actions;
+            self.reports.push(RoundReport {
+                tasks: vec![k],
+                robots: vec![r],
+                start_time: actions
+                    .iter()
+                    .rposition(|a| matches!(a, Action::Enter { .. }))
+                    .unwrap_or(0) as u64,
+                end_time: self.robots[r].available(),
+                cbs_nodes: 0,
+                seconds: began.elapsed().as_secs_f64(),
+                method,
+                fallback_reason: None,
+            });
+            for s in self.graph.successors(k) {
+                missing[s] -= 1;
+                if missing[s] == 0 {
+                    ready.push(s);
+                }
+            }
+        }
+        self.finish()
+    }
+
+    /// The robot for task `k` planned alone: the one with the earliest estimated completion
+    /// (ties: an existing robot, lower index); with [`Fleet::Auto`] possibly a fresh one.
+    fn pick_robot(&mut self, k: usize) -> usize {
+        let existing = self.robots.len();
+        let fresh = matches!(self.options.fleet, Fleet::Auto);
+        let best = (0..existing)
+            .map(|r| (self.estimate(k, self.robots[r].available()), r))
+            .min();
+        let fresh_estimate = self.estimate(k, 0);
+        match best {
+            Some((e, r)) if !fresh || e <= fresh_estimate => r,
+            _ => {
+                self.robots.push(Robot::default());
+                existing
+            }
+        }
+    }
+
+    fn finish(self) -> LowLevelPlan {
         let plan = Plan::new(self.robots.iter().map(|r| r.actions.clone()).collect());
         let robots_used = self
             .robots

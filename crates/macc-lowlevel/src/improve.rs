@@ -1,0 +1,591 @@
+//! Post-optimisation of a finished plan: trip re-planning.
+//!
+//! A *trip* is one robot's excursion from the depot (its `enter`) back to the depot (its `exit`)
+//! with exactly one block action. Repeatedly, one trip is taken out of the plan and re-planned
+//! optimally by a time-expanded A* against everything else fixed: the world timeline of every
+//! other block action, and every other robot's swept cells at every step (RULES.md §4, rule 2).
+//! The new trip must fit the robot's free time between its previous and next trips. Its block
+//! action may move within a window in which no other block action touches the block's cells,
+//! the cells above or the cells below (so the rest of the world's timeline stays consistent);
+//! whether the other robots' paths still hold in the changed timeline is checked by the
+//! validator, and if not the trip is re-planned with its block action at its old step (then the
+//! world timeline is unchanged and the other robots cannot be affected). A change is kept only
+//! when the plan's (makespan, sum of costs) strictly improves, so this only ever helps.
+
+use crate::domain::{INF, View, relaxed_bfs, relaxed_dijkstra};
+use crate::timeline::next_state;
+use macc_world::{
+    Action, Block, BlockAction, Occupancy, Pose, RobotState, Rotation, World, apply_action,
+    legality, swept_cells, turn_is_clear,
+};
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
+use std::time::Instant;
+
+type Time = u64;
+
+/// What the pass did.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct ImproveStats {
+    pub(crate) trips_replanned: u64,
+    pub(crate) improvements: u64,
+    pub(crate) expansions: u64,
+}
+
+/// One trip of a robot: indices into its action list.
+#[derive(Clone, Copy, Debug)]
+struct Trip {
+    enter: usize,
+    exit: usize,
+    act: usize,
+    action: BlockAction,
+}
+
+/// The trips of one robot's action list; `None` if it is not a sequence of one-action trips.
+fn trips_of(actions: &[Action]) -> Option<Vec<Trip>> {
+    let mut trips = Vec::new();
+    let mut i = 0;
+    while i < actions.len() {
+        match actions[i] {
+            Action::Wait => i += 1,
+            Action::Enter { .. } => {
+                let exit = i + actions[i..].iter().position(|a| *a == Action::Exit)?;
+                let mut act = None;
+                for (k, a) in actions.iter().enumerate().take(exit).skip(i) {
+                    let b = match *a {
+                        Action::Place(b) => BlockAction::Add(b),
+                        Action::Pickup(b) => BlockAction::Remove(b),
+                        _ => continue,
+                    };
+                    if act.is_some() {
+                        return None;
+                    }
+                    act = Some((k, b));
+                }
+                let (act, action) = act?;
+                trips.push(Trip {
+                    enter: i,
+                    exit,
+                    act,
+                    action,
+                });
+                i = exit + 1;
+            }
+            _ => return None,
+        }
+    }
+    Some(trips)
+}
+
+fn trimmed_len(actions: &[Action]) -> usize {
+    actions
+        .iter()
+        .rposition(|a| *a != Action::Wait)
+        .map_or(0, |i| i + 1)
+}
+
+fn block_change(a: &Action) -> Option<BlockAction> {
+    match *a {
+        Action::Place(b) => Some(BlockAction::Add(b)),
+        Action::Pickup(b) => Some(BlockAction::Remove(b)),
+        _ => None,
+    }
+}
+
+/// Improves a valid plan by trip re-planning (see the module documentation); returns the plan
+/// (valid whenever the input was) and what was done.
+pub(crate) fn improve(
+    start: &World,
+    goal: &[Block],
+    robots: Vec<Vec<Action>>,
+    deadline: Instant,
+    max_passes: usize,
+) -> (Vec<Vec<Action>>, ImproveStats) {
+    let mut robots = robots;
+    let mut stats = ImproveStats::default();
+    for _ in 0..max_passes {
+        let mut improved = false;
+        // (robot, trip ordinal), latest exit first: those set the makespan.
+        let mut order: Vec<(usize, usize, usize)> = Vec::new();
+        for (r, acts) in robots.iter().enumerate() {
+            if let Some(trips) = trips_of(acts) {
+                for (k, t) in trips.iter().enumerate() {
+                    order.push((t.exit, r, k));
+                }
+            }
+        }
+        order.sort_by_key(|&(exit, r, k)| (Reverse(exit), r, k));
+        for &(_, r, k) in &order {
+            if Instant::now() >= deadline {
+                return (robots, stats);
+            }
+            stats.trips_replanned += 1;
+            for flexible in [true, false] {
+                let Some(new_list) = replan_trip(start, &robots, r, k, flexible, &mut stats) else {
+                    continue;
+                };
+                let old = std::mem::replace(&mut robots[r], new_list);
+                // In the flexible mode the other robots may be affected: ask the validator.
+                let ok = !flexible
+                    || macc_world::validate(start, goal, &macc_world::Plan::new(robots.clone()))
+                        .is_ok();
+                if ok {
+                    stats.improvements += 1;
+                    improved = true;
+                    break;
+                }
+                robots[r] = old;
+            }
+        }
+        if !improved {
+            break;
+        }
+    }
+    (robots, stats)
+}
+
+/// The world and robots of a plan replayed: `worlds[t]` = `W_t` (occupancy) for `t` up to the
+/// makespan, and the in-world swept cells of each robot in each step.
+struct Replay {
+    worlds: Vec<Occupancy>,
+    /// `swept[r][t]`: robot `r`'s in-world swept cells in step `t`.
+    swept: Vec<Vec<Vec<usize>>>,
+    /// Every block action `(step, robot, action)`.
+    changes: Vec<(usize, usize, BlockAction)>,
+}
+
+fn replay(start: &World, robots: &[Vec<Action>]) -> Replay {
+    let dims = start.dims();
+    let horizon = robots.iter().map(Vec::len).max().unwrap_or(0);
+    let mut changes = Vec::new();
+    let mut swept = Vec::with_capacity(robots.len());
+    for (r, acts) in robots.iter().enumerate() {
+        let mut state = RobotState::Depot;
+        let mut sw = Vec::with_capacity(acts.len());
+        for (t, a) in acts.iter().enumerate() {
+            let next = next_state(state, a);
+            let cells: Vec<usize> = swept_cells(&state, a, &next)
+                .into_iter()
+                .filter_map(|c| dims.index(c))
+                .collect();
+            sw.push(cells);
+            if let Some(b) = block_change(a) {
+                changes.push((t, r, b));
+            }
+            state = next;
+        }
+        swept.push(sw);
+    }
+    changes.sort_by_key(|&(t, r, _)| (t, r));
+    let mut worlds = Vec::with_capacity(horizon + 1);
+    let mut occ = start.occupancy().clone();
+    let mut i = 0;
+    for t in 0..=horizon {
+        worlds.push(occ.clone());
+        while i < changes.len() && changes[i].0 == t {
+            changes[i].2.apply_to(&mut occ);
+            i += 1;
+        }
+    }
+    Replay {
+        worlds,
+        swept,
+        changes,
+    }
+}
+
+/// A search state: the time, then 0 at the depot or pose index + 1, and whether the block action
+/// is done.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+struct Node {
+    t: Time,
+    pose: u32,
+    done: bool,
+}
+
+/// Re-plans trip `k` of robot `r`; returns the robot's new action list if the plan's (makespan,
+/// sum of costs) strictly improves.
+fn replan_trip(
+    start: &World,
+    robots: &[Vec<Action>],
+    r: usize,
+    k: usize,
+    flexible: bool,
+    stats: &mut ImproveStats,
+) -> Option<Vec<Action>> {
+    let dims = start.dims();
+    let trips = trips_of(&robots[r])?;
+    let trip = trips[k];
+    let own = trip.action;
+    let own_block = own.block();
+    let big_t = trip.act as Time;
+    let a = if k > 0 { trips[k - 1].exit + 1 } else { 0 } as Time;
+    let next_enter = trips.get(k + 1).map(|t| t.enter as Time);
+    // The makespan of everything else.
+    let m_rest = robots
+        .iter()
+        .enumerate()
+        .map(|(i, acts)| {
+            if i != r || next_enter.is_some() {
+                trimmed_len(acts) as Time
+            } else {
+                a
+            }
+        })
+        .max()
+        .unwrap_or(0);
+    let old_end = trip.exit as Time + 1;
+    let old_cost = (trip.exit - trip.enter + 1) as Time;
+    let old_key = (old_end.max(m_rest), old_cost);
+    let tmax = next_enter.unwrap_or(old_end.max(m_rest));
+
+    let rp = replay(start, robots);
+    // The window of the block action's step.
+    let (mut lo, mut hi) = (big_t, big_t);
+    if flexible {
+        let mut near = Occupancy::empty(dims);
+        for c in own_block.cells() {
+            for x in [c, c.above(), c.below()] {
+                if dims.contains(x) {
+                    near.set(x, true);
+                }
+            }
+        }
+        lo = a + 1;
+        hi = tmax;
+        for &(s, rr, b) in &rp.changes {
+            if rr == r && s == trip.act {
+                continue;
+            }
+            if !b.block().cells().any(|c| near.is_filled(c)) {
+                continue;
+            }
+            let s = s as Time;
+            if s < big_t {
+                lo = lo.max(s + 1);
+            } else if s > big_t {
+                hi = hi.min(s - 1);
+            } else {
+                (lo, hi) = (big_t, big_t);
+                break;
+            }
+        }
+        lo = lo.min(big_t);
+        hi = hi.max(big_t);
+        if (lo, hi) == (big_t, big_t) {
+            return None; // the fixed mode will do this trip
+        }
+    }
+
+    // Worlds: occupancy at time t given whether the own action is done by then.
+    let last = rp.worlds.len() - 1;
+    let n_times = tmax as usize + 2;
+    let mut normal = Vec::with_capacity(n_times);
+    let mut toggled = Vec::with_capacity(n_times);
+    for t in 0..n_times {
+        let w = rp.worlds[t.min(last)].clone();
+        let mut x = w.clone();
+        if t as Time <= big_t {
+            own.apply_to(&mut x);
+        } else {
+            match own {
+                BlockAction::Add(b) => x.set_block(&b, false),
+                BlockAction::Remove(b) => x.set_block(&b, true),
+            }
+        }
+        normal.push(w);
+        toggled.push(x);
+    }
+    let occ = |t: Time, done: bool| -> &Occupancy {
+        let t = (t as usize).min(n_times - 1);
+        if (t as Time <= big_t) == done {
+            &toggled[t]
+        } else {
+            &normal[t]
+        }
+    };
+    // The other robots' swept cells per step (this trip's steps left out).
+    let mut reserved = vec![Occupancy::empty(dims); n_times];
+    for (i, sw) in rp.swept.iter().enumerate() {
+        for (t, cells) in sw.iter().enumerate().take(n_times) {
+            if i == r && (trip.enter..=trip.exit).contains(&t) {
+                continue;
+            }
+            for &c in cells {
+                reserved[t].set(dims.cell(c), true);
+            }
+        }
+    }
+    // Relaxed view for the heuristics: surely filled at every time, possibly filled at some.
+    let from = a as usize;
+    let mut sure = normal[from].clone();
+    let mut poss = normal[from].clone();
+    for t in from..n_times {
+        for w in [&normal[t], &toggled[t]] {
+            for i in 0..dims.cell_count() {
+                let c = dims.cell(i);
+                if w.is_filled(c) {
+                    poss.set(c, true);
+                } else {
+                    sure.set(c, false);
+                }
+            }
+        }
+    }
+    let view = View { sure, poss };
+    let boundary: Vec<Pose> = dims
+        .boundary_cells()
+        .flat_map(|c| Rotation::BOTH.map(|r| Pose::new(c, r)))
+        .collect();
+    let carry_before = own.carry_before();
+    let carry_after = own.carry_after();
+    let d_back = relaxed_bfs(dims, &view, carry_after, &boundary);
+    let access = own_block.access_locations();
+    let sources: Vec<(usize, u32)> = access
+        .iter()
+        .filter_map(|p| p.index(dims))
+        .map(|i| (i, 0))
+        .collect();
+    let d_acc = relaxed_dijkstra(dims, &view, carry_before, &sources);
+    let min_back = access
+        .iter()
+        .filter_map(|p| p.index(dims))
+        .map(|i| d_back[i])
+        .min()
+        .unwrap_or(INF);
+    let d_acc_depot = boundary
+        .iter()
+        .filter(|p| view.legal(**p, carry_before))
+        .filter_map(|p| {
+            let d = d_acc[p.index(dims)?];
+            (d != INF).then_some(d + 1)
+        })
+        .min()
+        .unwrap_or(INF);
+    if min_back == INF || d_acc_depot == INF {
+        return None;
+    }
+    let min_back = min_back as Time;
+    // (primary, cost-to-go): primary = the earliest possible return time; None = dead end.
+    let estimate = |n: &Node| -> Option<(Time, Time)> {
+        let (end, hc) = match (n.pose, n.done) {
+            (0, true) => (n.t, 0),
+            (p, true) => {
+                let d = d_back[p as usize - 1];
+                if d == INF {
+                    return None;
+                }
+                (n.t + d as Time, d as Time)
+            }
+            (p, false) => {
+                let (d, depot) = if p == 0 {
+                    (d_acc_depot, true)
+                } else {
+                    (d_acc[p as usize - 1], false)
+                };
+                if d == INF {
+                    return None;
+                }
+                let act = (n.t + d as Time).max(lo);
+                if act > hi {
+                    return None;
+                }
+                let in_world = if depot { d as Time } else { act - n.t };
+                (act + 1 + min_back, in_world + 1 + min_back)
+            }
+        };
+        (end <= tmax).then_some((end, hc))
+    };
+    let state_of = |n: &Node| -> RobotState {
+        if n.pose == 0 {
+            RobotState::Depot
+        } else {
+            let carry = if n.done { carry_after } else { carry_before };
+            RobotState::at(Pose::from_index(dims, n.pose as usize - 1), carry)
+        }
+    };
+    let node_of = |t: Time, s: &RobotState, done: bool| -> Node {
+        let pose = match s {
+            RobotState::Depot => 0,
+            RobotState::InWorld { pose, .. } => pose.index(dims).expect("in world") as u32 + 1,
+        };
+        Node { t, pose, done }
+    };
+
+    let start_node = Node {
+        t: a,
+        pose: 0,
+        done: false,
+    };
+    let (p0, h0) = estimate(&start_node)?;
+    let mut heap = BinaryHeap::new();
+    let mut best: HashMap<Node, Time> = HashMap::new();
+    let mut parent: HashMap<Node, (Node, Action)> = HashMap::new();
+    best.insert(start_node, 0);
+    heap.push(Reverse((
+        p0.max(m_rest),
+        h0,
+        Reverse(start_node.t),
+        0,
+        start_node,
+    )));
+    let mut expansions = 0u64;
+    let mut cand: Vec<Action> = Vec::new();
+    let mut goal = None;
+    while let Some(Reverse((_, _, _, g, n))) = heap.pop() {
+        if best.get(&n).is_some_and(|&b| b < g) {
+            continue;
+        }
+        if n.pose == 0 && n.done {
+            goal = Some((n, g));
+            break;
+        }
+        expansions += 1;
+        if expansions > 200_000 {
+            break;
+        }
+        if n.t >= tmax {
+            continue;
+        }
+        let state = state_of(&n);
+        let t = n.t;
+        let w0 = occ(t, n.done);
+        cand.clear();
+        match state {
+            RobotState::Depot => {
+                cand.push(Action::Wait);
+                for q in &boundary {
+                    cand.push(Action::Enter {
+                        at: q.cell,
+                        rotation: q.rotation,
+                        carry: carry_before,
+                    });
+                }
+            }
+            RobotState::InWorld { pose, .. } => {
+                for flat in pose.drive_neighbours() {
+                    for dz in [0, 1, -1] {
+                        let to = flat.offset(0, 0, dz);
+                        if dims.contains(to) {
+                            cand.push(Action::Move { to });
+                        }
+                    }
+                }
+                cand.push(Action::Turn);
+                if dims.is_boundary(pose.cell) {
+                    cand.push(Action::Exit);
+                }
+                if !n.done && (lo..=hi).contains(&t) && access.contains(&pose) {
+                    cand.push(own.primitive());
+                }
+            }
+        }
+        for action in &cand {
+            let is_own = block_change(action).is_some();
+            let Ok(end) = apply_action(w0, |b| *b == own_block, state, action) else {
+                continue;
+            };
+            let done = n.done || is_own;
+            let w1 = occ(t + 1, done);
+            if let RobotState::InWorld { pose, carry } = end
+                && (legality(w0, pose, carry).is_err() || legality(w1, pose, carry).is_err())
+            {
+                continue;
+            }
+            if let (Action::Turn, RobotState::InWorld { pose, carry }) = (action, state)
+                && !turn_is_clear(w1, pose, carry)
+            {
+                continue;
+            }
+            let res = &reserved[t as usize];
+            if swept_cells(&state, action, &end)
+                .into_iter()
+                .any(|c| dims.contains(c) && res.is_filled(c))
+            {
+                continue;
+            }
+            let m = node_of(t + 1, &end, done);
+            let g2 = g + Time::from(*action != Action::Wait);
+            if best.get(&m).is_some_and(|&b| b <= g2) {
+                continue;
+            }
+            let Some((pm, hm)) = estimate(&m) else {
+                continue;
+            };
+            best.insert(m, g2);
+            parent.insert(m, (n, *action));
+            heap.push(Reverse((pm.max(m_rest), g2 + hm, Reverse(m.t), g2, m)));
+        }
+    }
+    stats.expansions += expansions;
+    let (goal, cost) = goal?;
+    if (goal.t.max(m_rest), cost) >= old_key {
+        return None;
+    }
+    let mut path = Vec::new();
+    let mut n = goal;
+    while n != start_node {
+        let (p, act) = parent[&n];
+        path.push(act);
+        n = p;
+    }
+    path.reverse();
+    let old = &robots[r];
+    let mut list: Vec<Action> = old[..a as usize].to_vec();
+    list.extend(path);
+    if let Some(b) = next_enter {
+        while (list.len() as Time) < b {
+            list.push(Action::Wait);
+        }
+        list.extend_from_slice(&old[b as usize..]);
+    }
+    while list.last() == Some(&Action::Wait) {
+        list.pop();
+    }
+    Some(list)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use macc_world::{BlockLength, Cell, Dims, Plan};
+
+    /// A robot that dithers before placing its block gets a shortest trip, and the plan stays
+    /// valid; a plan that is already shortest is left alone.
+    #[test]
+    fn detour_is_removed() {
+        let dims = Dims::new(7, 7, 1).expect("dims");
+        let start = World::empty(dims);
+        let block = Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(3, 3, 0));
+        let at = |y| Cell::new(3, y, 0);
+        let mv = |y| Action::Move { to: at(y) };
+        let detour = vec![
+            Action::Enter {
+                at: at(0),
+                rotation: Rotation::AlongX,
+                carry: Some(BlockLength::ONE),
+            },
+            mv(1),
+            mv(2),
+            mv(1),
+            mv(2),
+            Action::Place(block),
+            mv(1),
+            mv(0),
+            Action::Exit,
+        ];
+        let goal = [block];
+        let before = Plan::new(vec![detour.clone()]);
+        assert!(macc_world::validate(&start, &goal, &before).is_ok());
+        let deadline = Instant::now() + std::time::Duration::from_secs(10);
+        let (robots, stats) = improve(&start, &goal, vec![detour], deadline, 4);
+        let after = Plan::new(robots.clone());
+        assert!(macc_world::validate(&start, &goal, &after).is_ok());
+        assert_eq!(after.sum_of_costs(), 7, "{robots:?}");
+        assert!(after.makespan() <= before.makespan());
+        assert!(stats.improvements >= 1);
+        let (again, stats) = improve(&start, &goal, robots.clone(), deadline, 4);
+        assert_eq!(again, robots);
+        assert_eq!(stats.improvements, 0);
+    }
+}

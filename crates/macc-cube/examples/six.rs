@@ -1,0 +1,77 @@
+//! Solves heightmaps under `macc2020` and prints one line each: the six MACC structures by
+//! default (`../shared/suites/macc-six`), or the files given. `MACC_ROBOTS=n` limits the fleet.
+
+use macc_cube::{CubeProblem, SequenceOptions, SequenceOutcome, plan_sequence, schedule};
+use macc_world::{Profile, Scenario, World, validate_with};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+fn main() {
+    let args: Vec<PathBuf> = std::env::args().skip(1).map(PathBuf::from).collect();
+    let files = if args.is_empty() {
+        let dir = PathBuf::from("../shared/suites/macc-six");
+        let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+            .map(|e| e.expect("entry").path())
+            .filter(|p| p.extension().is_some_and(|e| e == "txt"))
+            .collect();
+        v.sort();
+        v
+    } else {
+        args
+    };
+    let robots = std::env::var("MACC_ROBOTS")
+        .ok()
+        .and_then(|s| s.parse().ok());
+    for file in files {
+        let scenario = Scenario::load(&file, None).expect("loads");
+        let t0 = Instant::now();
+        let problem = CubeProblem::new(scenario.dims, &scenario.goal).expect("a cube goal");
+        let mut options = SequenceOptions::default();
+        // MACC_PASSES="w:exp,w:exp" (weights in tenths) and MACC_TIME override the defaults.
+        if let Ok(passes) = std::env::var("MACC_PASSES") {
+            options.passes = passes
+                .split(',')
+                .map(|p| {
+                    let (w, e) = p.split_once(':').expect("w:exp");
+                    macc_cube::SequencePass {
+                        weight_tenths: w.parse().expect("weight"),
+                        max_expansions: e.parse().expect("expansions"),
+                    }
+                })
+                .collect();
+        }
+        if let Some(t) = std::env::var("MACC_TIME").ok().and_then(|t| t.parse().ok()) {
+            options.time_limit = Duration::from_secs_f64(t);
+        }
+        let outcome = plan_sequence(&problem.columns, &problem.goal, &options);
+        let hl = t0.elapsed().as_secs_f64();
+        let SequenceOutcome::Solved(seq) = outcome else {
+            println!("{}: high level {outcome:?}", scenario.name);
+            continue;
+        };
+        let start = World::empty(scenario.dims);
+        let graph = macc_adg::build_in(Profile::Macc2020, &start, &seq.actions).expect("adg");
+        let deadline = Instant::now() + Duration::from_secs(10);
+        let plan = schedule(&problem.columns, &graph, robots, deadline).expect("schedule");
+        let total = t0.elapsed().as_secs_f64();
+        let verdict = validate_with(&start, &scenario.goal, &plan, Profile::Macc2020);
+        match verdict {
+            Ok(r) => println!(
+                "{:<16} actions {:>3} trips {:>4} soc {:>4} (lb {:>4}) makespan {:>3} robots {:>3} expansions {:>6} w{} hl {:.3}s total {:.3}s",
+                scenario.name,
+                seq.actions.len(),
+                seq.trip_cost,
+                r.sum_of_costs,
+                problem.soc_lower_bound(),
+                r.makespan,
+                r.robots_used,
+                seq.expansions,
+                seq.weight_tenths,
+                hl,
+                total
+            ),
+            Err(v) => println!("{}: INVALID {v}", scenario.name),
+        }
+    }
+}

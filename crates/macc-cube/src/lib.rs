@@ -1,0 +1,108 @@
+//! # macc-cube — the cube-only MACC setting (`--rules macc2020`)
+//!
+//! The setting of the earlier MACC work (the exact 2020 model and the hierarchical planner of
+//! `seeds/hierarchical-macc-2023.txt`): every block is a cube, robots move to any of their four
+//! neighbours without turning, handle a cube from any side, may wait on the grid, the outer
+//! ring stays empty, and the sum of costs counts every step on the grid but not entering
+//! ([`macc_world::Profile::Macc2020`] states the rules; the validator checks them).
+//!
+//! The structure is a heightmap, so this crate plans over heights instead of general block sets:
+//!
+//! **What it takes.** World sizes and a goal of cubes ([`CubeProblem::new`], which rejects
+//! anything the profile forbids), [`SequenceOptions`] for the high level, and for the low level
+//! the action dependency graph that `macc_adg::build_in(Profile::Macc2020, …)` builds from the
+//! high level's sequence.
+//!
+//! **What it returns.**
+//! - [`plan_sequence`]: a best-first search over heightmaps (deliveries and pick-ups of cubes,
+//!   scaffolding only where it can help a goal cube) whose edge costs are the cheapest
+//!   single-robot trips in the profile's convention, with an estimate that counts the trips
+//!   still needed and the scaffold cubes a staircase needs; a deterministic portfolio of weights
+//!   with expansion budgets, the cheapest sequence kept. Outcome: solved, infeasible, out of
+//!   budget.
+//! - [`schedule`]: prioritized space-time planning of every task (one cube action) over the
+//!   timeline of the world's heights, with swept-column reservations and the world-mutation
+//!   rule (module docs of `schedule`); fleets `auto` (one robot per task) or `n` robots.
+//! - [`CubeProblem::soc_lower_bound`]: every goal cube's cheapest conceivable trip.
+//!
+//! **What it guarantees.** Deterministic (no hash-order iteration, no time-dependent choice other
+//! than the time limits). Every sequence is executable by one robot in order (each step was
+//! checked by reachability before and after). The schedule always finds a path for every task
+//! within a bounded horizon (it may wait for the world to settle), and its plans are meant to be
+//! checked by `macc_world::validate_with(…, Profile::Macc2020)`, which the driver does before it
+//! reports anything solved.
+
+mod heights;
+mod schedule;
+mod sequence;
+
+pub use heights::Columns;
+pub use schedule::{ScheduleError, schedule};
+pub use sequence::{
+    CubeSequence, SequenceOptions, SequenceOutcome, SequencePass, goal_heights, plan_sequence,
+};
+
+use macc_world::{Block, Dims, Profile, Rule};
+
+/// A goal the profile does not allow, or that is not a stack of cubes.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CubeError {
+    #[error("goal block {index} {block}: {rule}")]
+    NotAllowed {
+        index: usize,
+        block: Block,
+        rule: Rule,
+    },
+    #[error("goal column ({x}, {y}) has a gap: its cubes do not stand on each other")]
+    Gap { x: i32, y: i32 },
+}
+
+/// A cube structure in its world: the columns and the goal heights.
+#[derive(Clone, Debug)]
+pub struct CubeProblem {
+    pub columns: Columns,
+    pub goal: Vec<u8>,
+}
+
+impl CubeProblem {
+    /// Checks the goal against the `macc2020` profile and turns it into heights.
+    pub fn new(dims: Dims, goal: &[Block]) -> Result<Self, CubeError> {
+        Profile::Macc2020
+            .check_structure(dims, goal)
+            .map_err(|(index, rule)| CubeError::NotAllowed {
+                index,
+                block: goal[index],
+                rule,
+            })?;
+        let columns = Columns::new(dims);
+        let heights = goal_heights(&columns, goal);
+        let mut counts = vec![0usize; columns.len()];
+        for b in goal {
+            counts[columns.index(b.centre.x, b.centre.y)] += 1;
+        }
+        for c in 0..columns.len() {
+            if counts[c] != usize::from(heights[c]) {
+                let (x, y) = columns.xy(c);
+                return Err(CubeError::Gap { x, y });
+            }
+        }
+        Ok(Self {
+            columns,
+            goal: heights,
+        })
+    }
+
+    /// A lower bound of the sum of costs (profile convention): every goal cube at level `z` on a
+    /// column `d` steps from the ring needs a robot at least `max(d − 1, z)` moves in and out,
+    /// the block action and the exit; other robots and scaffolding ignored.
+    pub fn soc_lower_bound(&self) -> u64 {
+        (0..self.columns.len())
+            .flat_map(|c| (0..self.goal[c]).map(move |z| (c, z)))
+            .map(|(c, z)| {
+                let reach =
+                    u64::from(self.columns.ring_distance(c).saturating_sub(1)).max(z.into());
+                2 * reach + 2
+            })
+            .sum()
+    }
+}

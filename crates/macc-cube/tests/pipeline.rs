@@ -1,0 +1,161 @@
+//! The cube pipeline end to end on small heightmaps: sequence, graph, schedule, and the
+//! independent validator under `macc2020`.
+
+use macc_cube::{
+    CubeError, CubeProblem, SequenceOptions, SequenceOutcome, plan_sequence, schedule,
+};
+use macc_world::{Block, BlockLength, Cell, Dims, Plan, Profile, Rotation, World, validate_with};
+use std::time::{Duration, Instant};
+
+fn cubes(heights: &[&[u8]]) -> (Dims, Vec<Block>) {
+    let dims = Dims::new(
+        heights.len() as i64,
+        heights[0].len() as i64,
+        i64::from(*heights.iter().flat_map(|r| r.iter()).max().unwrap()) + 1,
+    )
+    .unwrap();
+    let mut blocks = Vec::new();
+    for (x, row) in heights.iter().enumerate() {
+        for (y, &h) in row.iter().enumerate() {
+            for z in 0..h {
+                blocks.push(Block::new(
+                    BlockLength::ONE,
+                    Rotation::AlongX,
+                    Cell::new(x as i32, y as i32, i32::from(z)),
+                ));
+            }
+        }
+    }
+    (dims, blocks)
+}
+
+fn solve(dims: Dims, goal: &[Block], robots: Option<usize>) -> (usize, Plan, u64) {
+    let problem = CubeProblem::new(dims, goal).expect("a cube goal");
+    let SequenceOutcome::Solved(seq) =
+        plan_sequence(&problem.columns, &problem.goal, &SequenceOptions::default())
+    else {
+        panic!("the high level should solve it");
+    };
+    let start = World::empty(dims);
+    let graph = macc_adg::build_in(Profile::Macc2020, &start, &seq.actions).expect("graph");
+    let plan = schedule(
+        &problem.columns,
+        &graph,
+        robots,
+        Instant::now() + Duration::from_secs(30),
+    )
+    .expect("schedule");
+    let report = validate_with(&start, goal, &plan, Profile::Macc2020).expect("a valid plan");
+    assert!(report.sum_of_costs >= problem.soc_lower_bound());
+    (seq.actions.len(), plan, report.sum_of_costs)
+}
+
+#[test]
+fn a_tower_of_three_needs_and_clears_scaffolding() {
+    let (dims, goal) = cubes(&[
+        &[0, 0, 0, 0, 0, 0, 0],
+        &[0, 0, 0, 0, 0, 0, 0],
+        &[0, 0, 0, 0, 0, 0, 0],
+        &[0, 0, 0, 3, 0, 0, 0],
+        &[0, 0, 0, 0, 0, 0, 0],
+        &[0, 0, 0, 0, 0, 0, 0],
+        &[0, 0, 0, 0, 0, 0, 0],
+    ]);
+    let (actions, plan, _) = solve(dims, &goal, None);
+    // Three goal cubes and at least one scaffold cube placed and removed.
+    assert!(actions >= 5, "{actions} actions");
+    assert!(plan.robots.len() >= 2);
+}
+
+#[test]
+fn a_small_pyramid_needs_no_scaffolding_and_meets_the_bound() {
+    let (dims, goal) = cubes(&[
+        &[0, 0, 0, 0, 0],
+        &[0, 1, 1, 1, 0],
+        &[0, 1, 2, 1, 0],
+        &[0, 1, 1, 1, 0],
+        &[0, 0, 0, 0, 0],
+    ]);
+    let (actions, _, soc) = solve(dims, &goal, None);
+    assert_eq!(actions, 10);
+    let bound = CubeProblem::new(dims, &goal).unwrap().soc_lower_bound();
+    assert_eq!(soc, bound);
+}
+
+#[test]
+fn a_limited_fleet_reuses_its_robots() {
+    let (dims, goal) = cubes(&[
+        &[0, 0, 0, 0, 0, 0],
+        &[0, 1, 2, 0, 0, 0],
+        &[0, 0, 2, 1, 0, 0],
+        &[0, 0, 1, 0, 0, 0],
+        &[0, 0, 0, 0, 0, 0],
+    ]);
+    let (_, plan, _) = solve(dims, &goal, Some(2));
+    assert!(plan.robots.len() <= 2);
+}
+
+#[test]
+fn the_same_input_gives_the_same_plan() {
+    let (dims, goal) = cubes(&[
+        &[0, 0, 0, 0, 0, 0],
+        &[0, 2, 0, 0, 1, 0],
+        &[0, 0, 0, 0, 0, 0],
+        &[0, 0, 0, 2, 0, 0],
+        &[0, 0, 0, 0, 0, 0],
+    ]);
+    let (_, a, _) = solve(dims, &goal, None);
+    let (_, b, _) = solve(dims, &goal, None);
+    assert_eq!(a.to_json(), b.to_json());
+}
+
+#[test]
+fn goals_outside_the_profile_are_refused() {
+    let (dims, goal) = cubes(&[&[1, 0, 0], &[0, 0, 0], &[0, 0, 0]]);
+    assert!(matches!(
+        CubeProblem::new(dims, &goal),
+        Err(CubeError::NotAllowed { index: 0, .. })
+    ));
+    let long = Block::new(BlockLength::THREE, Rotation::AlongX, Cell::new(2, 2, 0));
+    let dims = Dims::new(6, 6, 2).unwrap();
+    assert!(CubeProblem::new(dims, &[long]).is_err());
+}
+
+#[test]
+fn a_cube_without_any_possible_parking_place_is_infeasible() {
+    // In a 3x3 world the only interior column is surrounded by the ring, which stays empty:
+    // nothing can ever stand at level 1 beside it.
+    let (dims, goal) = cubes(&[&[0, 0, 0], &[0, 2, 0], &[0, 0, 0]]);
+    let problem = CubeProblem::new(dims, &goal).unwrap();
+    let outcome = plan_sequence(&problem.columns, &problem.goal, &SequenceOptions::default());
+    assert!(
+        matches!(outcome, SequenceOutcome::Infeasible { .. }),
+        "{outcome:?}"
+    );
+}
+
+#[test]
+fn a_search_over_budget_says_so() {
+    let (dims, goal) = cubes(&[
+        &[0, 0, 0, 0, 0, 0, 0],
+        &[0, 0, 0, 0, 0, 0, 0],
+        &[0, 0, 0, 0, 0, 0, 0],
+        &[0, 0, 0, 3, 0, 0, 0],
+        &[0, 0, 0, 0, 0, 0, 0],
+        &[0, 0, 0, 0, 0, 0, 0],
+        &[0, 0, 0, 0, 0, 0, 0],
+    ]);
+    let problem = CubeProblem::new(dims, &goal).unwrap();
+    let options = SequenceOptions {
+        passes: vec![macc_cube::SequencePass {
+            weight_tenths: 10,
+            max_expansions: 3,
+        }],
+        ..SequenceOptions::default()
+    };
+    let outcome = plan_sequence(&problem.columns, &problem.goal, &options);
+    assert!(
+        matches!(outcome, SequenceOutcome::OutOfBudget { .. }),
+        "{outcome:?}"
+    );
+}

@@ -163,7 +163,7 @@ fn main() {
                 }
                 let s = &p.stats;
                 println!(
-                    "{:<44} {:>9} {:>5} {:>6} {:>6} {:>4} {:>5} {:>8.3} {:>8.3} {:>8.3} {:>8.3}  cbs={} prio={} seq={} nodes={} before={:?} trips={} changes={} exp={} crit={}{}",
+                    "{:<44} {:>9} {:>5} {:>6} {:>6} {:>4} {:>5} {:>8.3} {:>8.3} {:>8.3} {:>8.3}  cbs={} prio={} seq={} nodes={} before={:?} trips={} changes={} exp={} alt={:?}{}",
                     scenario.name,
                     if valid { "solved" } else { "INVALID" },
                     actions.len(),
@@ -183,7 +183,7 @@ fn main() {
                     s.improve_trips,
                     s.improve_changes,
                     s.improve_expansions,
-                    s.critical_order,
+                    s.alternative,
                     if s.invalid_first_plan.is_some() {
                         " SAFETY-NET"
                     } else {

@@ -20,6 +20,33 @@ use macc_world::{
 };
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A small deterministic hasher for the search's maps (keys are small integers).
+#[derive(Default)]
+struct NodeHasher(u64);
+
+impl Hasher for NodeHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(u64::from(x));
+    }
+    fn write_u8(&mut self, x: u8) {
+        self.write_u64(u64::from(x));
+    }
+}
+
+type NodeMap<V> = HashMap<Node, V, BuildHasherDefault<NodeHasher>>;
 use std::time::Instant;
 
 type Time = u64;
@@ -100,17 +127,23 @@ pub(crate) fn improve(
     robots: Vec<Vec<Action>>,
     deadline: Instant,
     max_passes: usize,
+    early: bool,
 ) -> (Vec<Vec<Action>>, ImproveStats) {
     let mut robots = robots;
     let mut stats = ImproveStats::default();
+    let mut rp = replay(start, &robots);
     for _ in 0..max_passes {
         let mut improved = false;
-        // (robot, trip ordinal), latest exit first: those set the makespan.
+        // (robot, trip ordinal): latest exit first (those set the makespan), or in the early
+        // mode earliest block action first (so that later ones can follow them).
         let mut order: Vec<(usize, usize, usize)> = Vec::new();
         for (r, acts) in robots.iter().enumerate() {
             if let Some(trips) = trips_of(acts) {
                 for (k, t) in trips.iter().enumerate() {
                     order.push((t.exit, r, k));
+                    if early {
+                        order.last_mut().expect("pushed").0 = usize::MAX - t.act;
+                    }
                 }
             }
         }
@@ -121,9 +154,12 @@ pub(crate) fn improve(
             }
             stats.trips_replanned += 1;
             for flexible in [true, false] {
-                let Some(new_list) = replan_trip(start, &robots, r, k, flexible, &mut stats) else {
-                    continue;
-                };
+                let new_list =
+                    match replan_trip(start, &robots, &rp, (r, k), flexible, early, &mut stats) {
+                        Replanned::Better(list) => list,
+                        Replanned::NotBetter => break,
+                        Replanned::TryFixed => continue,
+                    };
                 let old = std::mem::replace(&mut robots[r], new_list);
                 // In the flexible mode the other robots may be affected: ask the validator.
                 let ok = !flexible
@@ -132,6 +168,7 @@ pub(crate) fn improve(
                 if ok {
                     stats.improvements += 1;
                     improved = true;
+                    rp = replay(start, &robots);
                     break;
                 }
                 robots[r] = old;
@@ -144,6 +181,16 @@ pub(crate) fn improve(
     (robots, stats)
 }
 
+/// What re-planning one trip gave.
+enum Replanned {
+    /// The robot's new action list.
+    Better(Vec<Action>),
+    /// No better trip exists in this mode's window (nor in a smaller one).
+    NotBetter,
+    /// The flexible mode does not apply; re-plan with the block action at its step.
+    TryFixed,
+}
+
 /// The world and robots of a plan replayed: `worlds[t]` = `W_t` (occupancy) for `t` up to the
 /// makespan, and the in-world swept cells of each robot in each step.
 struct Replay {
@@ -152,6 +199,8 @@ struct Replay {
     swept: Vec<Vec<Vec<usize>>>,
     /// Every block action `(step, robot, action)`.
     changes: Vec<(usize, usize, BlockAction)>,
+    /// `count[t * cells + c]`: how many robots sweep cell `c` in step `t`.
+    count: Vec<u8>,
 }
 
 fn replay(start: &World, robots: &[Vec<Action>]) -> Replay {
@@ -187,10 +236,21 @@ fn replay(start: &World, robots: &[Vec<Action>]) -> Replay {
             i += 1;
         }
     }
+    let cells = dims.cell_count();
+    let mut count = vec![0u8; (horizon + 1) * cells];
+    for sw in &swept {
+        for (t, cs) in sw.iter().enumerate() {
+            for &c in cs {
+                let x = &mut count[t * cells + c];
+                *x = x.saturating_add(1);
+            }
+        }
+    }
     Replay {
         worlds,
         swept,
         changes,
+        count,
     }
 }
 
@@ -208,13 +268,16 @@ struct Node {
 fn replan_trip(
     start: &World,
     robots: &[Vec<Action>],
-    r: usize,
-    k: usize,
+    rp: &Replay,
+    (r, k): (usize, usize),
     flexible: bool,
+    early: bool,
     stats: &mut ImproveStats,
-) -> Option<Vec<Action>> {
+) -> Replanned {
     let dims = start.dims();
-    let trips = trips_of(&robots[r])?;
+    let Some(trips) = trips_of(&robots[r]) else {
+        return Replanned::NotBetter;
+    };
     let trip = trips[k];
     let own = trip.action;
     let own_block = own.block();
@@ -236,10 +299,14 @@ fn replan_trip(
         .unwrap_or(0);
     let old_end = trip.exit as Time + 1;
     let old_cost = (trip.exit - trip.enter + 1) as Time;
-    let old_key = (old_end.max(m_rest), old_cost);
+    // The objective: (makespan, then in the early mode the block action's step, then cost).
+    let old_key = (
+        old_end.max(m_rest),
+        if early { trip.act as Time } else { 0 },
+        old_cost,
+    );
     let tmax = next_enter.unwrap_or(old_end.max(m_rest));
 
-    let rp = replay(start, robots);
     // The window of the block action's step.
     let (mut lo, mut hi) = (big_t, big_t);
     if flexible {
@@ -273,63 +340,75 @@ fn replan_trip(
         lo = lo.min(big_t);
         hi = hi.max(big_t);
         if (lo, hi) == (big_t, big_t) {
-            return None; // the fixed mode will do this trip
+            return Replanned::TryFixed;
         }
     }
 
     // Worlds: occupancy at time t given whether the own action is done by then.
     let last = rp.worlds.len() - 1;
     let n_times = tmax as usize + 2;
-    let mut normal = Vec::with_capacity(n_times);
-    let mut toggled = Vec::with_capacity(n_times);
-    for t in 0..n_times {
-        let w = rp.worlds[t.min(last)].clone();
-        let mut x = w.clone();
-        if t as Time <= big_t {
-            own.apply_to(&mut x);
-        } else {
-            match own {
-                BlockAction::Add(b) => x.set_block(&b, false),
-                BlockAction::Remove(b) => x.set_block(&b, true),
-            }
-        }
-        normal.push(w);
-        toggled.push(x);
-    }
-    let occ = |t: Time, done: bool| -> &Occupancy {
-        let t = (t as usize).min(n_times - 1);
-        if (t as Time <= big_t) == done {
-            &toggled[t]
-        } else {
-            &normal[t]
-        }
-    };
-    // The other robots' swept cells per step (this trip's steps left out).
-    let mut reserved = vec![Occupancy::empty(dims); n_times];
-    for (i, sw) in rp.swept.iter().enumerate() {
-        for (t, cells) in sw.iter().enumerate().take(n_times) {
-            if i == r && (trip.enter..=trip.exit).contains(&t) {
-                continue;
-            }
-            for &c in cells {
-                reserved[t].set(dims.cell(c), true);
-            }
-        }
-    }
-    // Relaxed view for the heuristics: surely filled at every time, possibly filled at some.
-    let from = a as usize;
-    let mut sure = normal[from].clone();
-    let mut poss = normal[from].clone();
-    for t in from..n_times {
-        for w in [&normal[t], &toggled[t]] {
-            for i in 0..dims.cell_count() {
-                let c = dims.cell(i);
-                if w.is_filled(c) {
-                    poss.set(c, true);
-                } else {
-                    sure.set(c, false);
+    let normal = |t: usize| -> &Occupancy { &rp.worlds[t.min(last)] };
+    // The worlds with the own change moved are needed only where the action's step can differ
+    // from the old one: times lo+1 ..= hi (none in the fixed mode).
+    let toggled: Vec<Occupancy> = (lo as usize + 1..=hi as usize)
+        .map(|t| {
+            let mut x = normal(t).clone();
+            if t as Time <= big_t {
+                own.apply_to(&mut x);
+            } else {
+                match own {
+                    BlockAction::Add(b) => x.set_block(&b, false),
+                    BlockAction::Remove(b) => x.set_block(&b, true),
                 }
             }
+            x
+        })
+        .collect();
+    let occ = |t: Time, done: bool| -> &Occupancy {
+        let t = (t as usize).min(n_times - 1);
+        if (t as Time <= big_t) == done
+            && let Some(x) = toggled.get(t.wrapping_sub(lo as usize + 1))
+        {
+            x
+        } else {
+            normal(t)
+        }
+    };
+    // The other robots' swept cells per step: all of them, less this trip's own.
+    let cells = dims.cell_count();
+    let own_swept = |t: usize| -> &[usize] {
+        if (trip.enter..=trip.exit).contains(&t) {
+            &rp.swept[r][t]
+        } else {
+            &[]
+        }
+    };
+    let reserved = |t: usize, c: usize| -> bool {
+        let all = rp.count.get(t * cells + c).copied().unwrap_or(0);
+        all as usize > own_swept(t).iter().filter(|&&x| x == c).count()
+    };
+    // Relaxed view for the heuristics: surely filled at every time, possibly filled at some.
+    let from = a as usize;
+    let words = normal(from).words().len();
+    let mut and = normal(from).words().to_vec();
+    let mut or = and.clone();
+    for w in (from..n_times).map(normal).chain(toggled.iter()) {
+        {
+            for (i, &x) in w.words().iter().enumerate().take(words) {
+                and[i] &= x;
+                or[i] |= x;
+            }
+        }
+    }
+    let mut sure = Occupancy::empty(dims);
+    let mut poss = Occupancy::empty(dims);
+    for i in 0..cells {
+        let bit = |v: &[u64]| v[i >> 6] >> (i & 63) & 1 == 1;
+        if bit(&and) {
+            sure.set(dims.cell(i), true);
+        }
+        if bit(&or) {
+            poss.set(dims.cell(i), true);
         }
     }
     let view = View { sure, poss };
@@ -363,19 +442,20 @@ fn replan_trip(
         .min()
         .unwrap_or(INF);
     if min_back == INF || d_acc_depot == INF {
-        return None;
+        return Replanned::NotBetter;
     }
     let min_back = min_back as Time;
-    // (primary, cost-to-go): primary = the earliest possible return time; None = dead end.
-    let estimate = |n: &Node| -> Option<(Time, Time)> {
-        let (end, hc) = match (n.pose, n.done) {
-            (0, true) => (n.t, 0),
+    // (primary, earliest action step if not done, cost-to-go): primary = the earliest
+    // possible return time; None = dead end.
+    let estimate = |n: &Node| -> Option<(Time, Time, Time)> {
+        let (end, act, hc) = match (n.pose, n.done) {
+            (0, true) => (n.t, 0, 0),
             (p, true) => {
                 let d = d_back[p as usize - 1];
                 if d == INF {
                     return None;
                 }
-                (n.t + d as Time, d as Time)
+                (n.t + d as Time, 0, d as Time)
             }
             (p, false) => {
                 let (d, depot) = if p == 0 {
@@ -391,10 +471,10 @@ fn replan_trip(
                     return None;
                 }
                 let in_world = if depot { d as Time } else { act - n.t };
-                (act + 1 + min_back, in_world + 1 + min_back)
+                (act + 1 + min_back, act, in_world + 1 + min_back)
             }
         };
-        (end <= tmax).then_some((end, hc))
+        (end <= tmax).then_some((end, if early { act } else { 0 }, hc))
     };
     let state_of = |n: &Node| -> RobotState {
         if n.pose == 0 {
@@ -417,22 +497,27 @@ fn replan_trip(
         pose: 0,
         done: false,
     };
-    let (p0, h0) = estimate(&start_node)?;
+    let Some((p0, a0, h0)) = estimate(&start_node) else {
+        return Replanned::NotBetter;
+    };
+    // g = (the block action's step once done, in the early mode; cost so far).
+    type G = (Time, Time);
     let mut heap = BinaryHeap::new();
-    let mut best: HashMap<Node, Time> = HashMap::new();
-    let mut parent: HashMap<Node, (Node, Action)> = HashMap::new();
-    best.insert(start_node, 0);
+    let mut best: NodeMap<G> = NodeMap::default();
+    let mut parent: NodeMap<(Node, Action)> = NodeMap::default();
+    best.insert(start_node, (0, 0));
     heap.push(Reverse((
         p0.max(m_rest),
+        a0,
         h0,
         Reverse(start_node.t),
-        0,
+        (0, 0),
         start_node,
     )));
     let mut expansions = 0u64;
     let mut cand: Vec<Action> = Vec::new();
     let mut goal = None;
-    while let Some(Reverse((_, _, _, g, n))) = heap.pop() {
+    while let Some(Reverse((_, _, _, _, g, n))) = heap.pop() {
         if best.get(&n).is_some_and(|&b| b < g) {
             continue;
         }
@@ -497,30 +582,47 @@ fn replan_trip(
             {
                 continue;
             }
-            let res = &reserved[t as usize];
             if swept_cells(&state, action, &end)
                 .into_iter()
-                .any(|c| dims.contains(c) && res.is_filled(c))
+                .any(|c| dims.index(c).is_some_and(|i| reserved(t as usize, i)))
             {
                 continue;
             }
             let m = node_of(t + 1, &end, done);
-            let g2 = g + Time::from(*action != Action::Wait);
+            let g2: G = (
+                if is_own && early { t } else { g.0 },
+                g.1 + Time::from(*action != Action::Wait),
+            );
             if best.get(&m).is_some_and(|&b| b <= g2) {
                 continue;
             }
-            let Some((pm, hm)) = estimate(&m) else {
+            let Some((pm, am, hm)) = estimate(&m) else {
                 continue;
             };
             best.insert(m, g2);
             parent.insert(m, (n, *action));
-            heap.push(Reverse((pm.max(m_rest), g2 + hm, Reverse(m.t), g2, m)));
+            let act = if done { g2.0 } else { am };
+            heap.push(Reverse((
+                pm.max(m_rest),
+                act,
+                g2.1 + hm,
+                Reverse(m.t),
+                g2,
+                m,
+            )));
         }
     }
     stats.expansions += expansions;
-    let (goal, cost) = goal?;
-    if (goal.t.max(m_rest), cost) >= old_key {
-        return None;
+    let Some((goal, (act, cost))) = goal else {
+        // The search gave up (expansion limit) in the flexible mode: the fixed one is smaller.
+        return if flexible && expansions > 200_000 {
+            Replanned::TryFixed
+        } else {
+            Replanned::NotBetter
+        };
+    };
+    if (goal.t.max(m_rest), act, cost) >= old_key {
+        return Replanned::NotBetter;
     }
     let mut path = Vec::new();
     let mut n = goal;
@@ -542,7 +644,7 @@ fn replan_trip(
     while list.last() == Some(&Action::Wait) {
         list.pop();
     }
-    Some(list)
+    Replanned::Better(list)
 }
 
 #[cfg(test)]
@@ -578,13 +680,13 @@ mod tests {
         let before = Plan::new(vec![detour.clone()]);
         assert!(macc_world::validate(&start, &goal, &before).is_ok());
         let deadline = Instant::now() + std::time::Duration::from_secs(10);
-        let (robots, stats) = improve(&start, &goal, vec![detour], deadline, 4);
+        let (robots, stats) = improve(&start, &goal, vec![detour], deadline, 4, false);
         let after = Plan::new(robots.clone());
         assert!(macc_world::validate(&start, &goal, &after).is_ok());
         assert_eq!(after.sum_of_costs(), 7, "{robots:?}");
         assert!(after.makespan() <= before.makespan());
         assert!(stats.improvements >= 1);
-        let (again, stats) = improve(&start, &goal, robots.clone(), deadline, 4);
+        let (again, stats) = improve(&start, &goal, robots.clone(), deadline, 4, false);
         assert_eq!(again, robots);
         assert_eq!(stats.improvements, 0);
     }

@@ -160,6 +160,15 @@ pub struct RoundReport {
     pub fallback_reason: Option<String>,
 }
 
+/// The alternative plans [`plan`] also makes (each followed by the post-optimisation); the
+/// one with the lowest (makespan, sum of costs) is returned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Alternative {
+    /// Task by task (prioritized), the longest chain of dependent tasks first.
+    CriticalOrder,
+}
+
 /// Counters of the whole low level.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct LowLevelStats {
@@ -180,9 +189,8 @@ pub struct LowLevelStats {
     pub improve_changes: u64,
     pub improve_expansions: u64,
     pub before_improve: Option<(usize, u64)>,
-    /// Whether the returned plan is the one planned task by task in critical-chain order
-    /// (rather than round by round).
-    pub critical_order: bool,
+    /// Which alternative plan was returned, if not the first (round by round, weighted).
+    pub alternative: Option<Alternative>,
     /// Set when the first plan failed the validator and the whole graph was re-planned
     /// sequentially (the safety net); holds the violation. Should never happen.
     pub invalid_first_plan: Option<String>,
@@ -258,20 +266,32 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     let first = Run::new(start, graph, options, deadline, false).solve();
     match macc_world::validate(start, &goal, &first.plan) {
         Ok(_) => {
-            let mut best = post_optimise(start, &goal, first, deadline);
+            let mut best = post_optimise(start, &goal, first, deadline, false);
             // A second plan: tasks one at a time, longest remaining dependency chain first,
-            // then the same post-optimisation; the better (makespan, sum of costs) is kept.
+            // with the same first post-optimisation; the better (makespan, sum of costs) is
+            // kept and gets the second, more expensive one.
             if Instant::now() < deadline {
                 let alt = Run::new(start, graph, options, deadline, false).solve_ordered();
                 if macc_world::validate(start, &goal, &alt.plan).is_ok() {
-                    let mut alt = post_optimise(start, &goal, alt, deadline);
-                    if (alt.makespan, alt.sum_of_costs) < (best.makespan, best.sum_of_costs) {
-                        alt.stats.critical_order = true;
-                        best = alt;
+                    let mut alt = post_optimise(start, &goal, alt, deadline, false);
+                    alt.stats.alternative = Some(Alternative::CriticalOrder);
+                    let key = |p: &LowLevelPlan| (p.makespan, p.sum_of_costs);
+                    if key(&alt) < key(&best) {
+                        std::mem::swap(&mut best, &mut alt);
+                    }
+                    for (s, o) in [
+                        (&mut best.stats.improve_trips, alt.stats.improve_trips),
+                        (&mut best.stats.improve_changes, alt.stats.improve_changes),
+                        (
+                            &mut best.stats.improve_expansions,
+                            alt.stats.improve_expansions,
+                        ),
+                    ] {
+                        *s += o;
                     }
                 }
             }
-            LowLevelOutcome::Solved(best)
+            LowLevelOutcome::Solved(post_optimise(start, &goal, best, deadline, true))
         }
         Err(violation) => {
             // Never hand out an invalid plan: redo everything sequentially, which is valid by
@@ -293,27 +313,38 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     }
 }
 
-/// Trip re-planning over a validated plan (see `improve.rs`); keeps the result only if it
-/// validates and its (makespan, sum of costs) is lower.
+/// Trip re-planning over a validated plan (see `improve.rs`): plain passes, or (`shift`) first
+/// one pass that moves block actions as early as the rest allows (so later ones can follow;
+/// the makespan never gets worse, the sum of costs may), then plain passes. The result is kept
+/// only if it validates and its (makespan, sum of costs) is lower.
 fn post_optimise(
     start: &World,
     goal: &[macc_world::Block],
     mut done: LowLevelPlan,
     deadline: Instant,
+    shift: bool,
 ) -> LowLevelPlan {
-    let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
-    let (robots, stats) = improve::improve(start, goal, robots, deadline, IMPROVE_PASSES);
-    done.stats.improve_trips = stats.trips_replanned;
-    done.stats.improve_changes = stats.improvements;
-    done.stats.improve_expansions = stats.expansions;
-    if stats.improvements == 0 {
-        return done;
+    let mut robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
+    let mut stats = Vec::new();
+    if shift {
+        let (shifted, s) = improve::improve(start, goal, robots, deadline, 1, true);
+        robots = shifted;
+        stats.push(s);
+    }
+    let (robots, s) = improve::improve(start, goal, robots, deadline, IMPROVE_PASSES, false);
+    stats.push(s);
+    for s in stats {
+        done.stats.improve_trips += s.trips_replanned;
+        done.stats.improve_changes += s.improvements;
+        done.stats.improve_expansions += s.expansions;
     }
     let plan = Plan::new(robots);
     let key = (plan.makespan(), plan.sum_of_costs());
-    if macc_world::validate(start, goal, &plan).is_ok() && key < (done.makespan, done.sum_of_costs)
+    if key < (done.makespan, done.sum_of_costs) && macc_world::validate(start, goal, &plan).is_ok()
     {
-        done.stats.before_improve = Some((done.makespan, done.sum_of_costs));
+        if done.stats.before_improve.is_none() {
+            done.stats.before_improve = Some((done.makespan, done.sum_of_costs));
+        }
         (done.makespan, done.sum_of_costs) = key;
         done.plan = plan;
     }
@@ -321,7 +352,7 @@ fn post_optimise(
 }
 
 /// Passes of trip re-planning over the whole plan (a pass stops the loop if it changes nothing).
-const IMPROVE_PASSES: usize = 4;
+const IMPROVE_PASSES: usize = 2;
 
 impl<'g> Run<'g> {
     fn new(

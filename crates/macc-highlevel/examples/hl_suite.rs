@@ -31,29 +31,16 @@ fn main() {
     {
         options.budget.time_limit = std::time::Duration::from_secs_f64(t);
     }
-    // MACC_PASS=focus:weight:expansions runs that single pass instead of the default portfolio.
+    // MACC_PASS=focus:weight:expansions[:pose],... runs these passes instead of the default
+    // portfolio; MACC_IMPROVE=N sets the improvement pass's expansions (0: none).
     if let Ok(spec) = std::env::var("MACC_PASS") {
-        let parts: Vec<&str> = spec.split(':').collect();
-        let focus = match parts.first().copied() {
-            Some("staircase") => macc_highlevel::Focus::Staircase,
-            Some("cones") => macc_highlevel::Focus::UnplacedCones,
-            _ => macc_highlevel::Focus::Everywhere,
-        };
-        let mode = match parts.get(1).and_then(|w| w.parse::<f64>().ok()) {
-            Some(w) if w > 50.0 => macc_highlevel::SearchMode::Greedy,
-            Some(w) if w > 1.0 => macc_highlevel::SearchMode::Weighted(w),
-            _ => macc_highlevel::SearchMode::AStar,
-        };
-        let max_expansions = parts
-            .get(2)
-            .and_then(|n| n.parse().ok())
-            .unwrap_or(usize::MAX);
-        options.passes = vec![macc_highlevel::Pass {
-            focus,
-            heuristic: None,
-            mode,
-            max_expansions,
-        }];
+        options.passes = spec.split(',').map(parse_pass).collect();
+    }
+    if let Some(n) = std::env::var("MACC_IMPROVE")
+        .ok()
+        .and_then(|n| n.parse::<usize>().ok())
+    {
+        options.improvement_expansions = n;
     }
     for file in args {
         let path = Path::new(&file);
@@ -77,11 +64,13 @@ fn main() {
                 continue;
             }
         };
+        let cpu_before = thread_cpu_seconds();
         let (outcome, stats) = plan(scenario.dims, &scenario.goal, &options);
+        let cpu = thread_cpu_seconds() - cpu_before;
         let Outcome::Solved(actions) = outcome else {
             println!(
-                "{name}\t{outcome:?}\t\t\t{:.4}\t{}\t{}\tpasses={}",
-                stats.seconds, stats.expanded, stats.generated, stats.passes
+                "{name}\t{outcome:?}\t\t\t{:.4}\t{}\t{}\tpasses={}\tcpu={cpu:.4}\troot_h={}",
+                stats.seconds, stats.expanded, stats.generated, stats.passes, stats.root_estimate
             );
             continue;
         };
@@ -101,12 +90,49 @@ fn main() {
             .filter(|a| matches!(a, BlockAction::Remove(_)))
             .count();
         println!(
-            "{name}\tsolved\t{}\t{removes}\t{:.4}\t{}\t{}\tpasses={}\t{verdict}",
+            "{name}\tsolved\t{}\t{removes}\t{:.4}\t{}\t{}\tpasses={}\t{verdict}\tcpu={cpu:.4}\troot_h={}\timproved={}",
             actions.len(),
             stats.seconds,
             stats.expanded,
             stats.generated,
-            stats.passes
+            stats.passes,
+            stats.root_estimate,
+            stats.improved
         );
     }
+}
+
+/// `focus:weight:expansions[:pose]`; a weight above 50 is greedy, at most 1 is A*.
+fn parse_pass(spec: &str) -> macc_highlevel::Pass {
+    let parts: Vec<&str> = spec.split(':').collect();
+    let focus = match parts.first().copied() {
+        Some("staircase") => macc_highlevel::Focus::Staircase,
+        Some("cones") => macc_highlevel::Focus::UnplacedCones,
+        _ => macc_highlevel::Focus::Everywhere,
+    };
+    let mode = match parts.get(1).and_then(|w| w.parse::<f64>().ok()) {
+        Some(w) if w > 50.0 => macc_highlevel::SearchMode::Greedy,
+        Some(w) if w > 1.0 => macc_highlevel::SearchMode::Weighted(w),
+        _ => macc_highlevel::SearchMode::AStar,
+    };
+    let max_expansions = parts
+        .get(2)
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(usize::MAX);
+    let heuristic = (parts.get(3) == Some(&"pose")).then_some(HeuristicKind::PoseStaircase);
+    macc_highlevel::Pass {
+        focus,
+        heuristic,
+        mode,
+        max_expansions,
+    }
+}
+
+/// CPU seconds this thread has run (Linux `/proc/thread-self/schedstat`; 0 elsewhere), less
+/// sensitive to other processes' load than wall-clock time.
+fn thread_cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(0.0, |ns| ns / 1e9)
 }

@@ -52,6 +52,10 @@ pub struct StaircaseEstimator {
     dist: Vec<u32>,
     from: Vec<u32>,
     buckets: Vec<Vec<u32>>,
+    /// Per column, its horizontal neighbours' column indices (`u32::MAX`: none), for the world
+    /// `neighbours_of`.
+    neighbours: Vec<[u32; 4]>,
+    neighbours_of: Option<Dims>,
 }
 
 impl StaircaseEstimator {
@@ -69,6 +73,7 @@ impl StaircaseEstimator {
         let (nx, ny) = (dims.x(), dims.y());
         let levels = (top + 1).min(dims.z());
         let cols = (nx * ny) as usize;
+        // Spot indices equal the cells' dense indices (x fastest, then y, then level).
         let spot = |x: i32, y: i32, k: i32| k as usize * cols + (y * nx + x) as usize;
         let n = cols * levels as usize;
         // Spots are blocked only by placed goal blocks (scaffolds can be taken away); cells count as
@@ -80,7 +85,22 @@ impl StaircaseEstimator {
             dist,
             from,
             buckets,
+            neighbours,
+            neighbours_of,
         } = self;
+        if *neighbours_of != Some(dims) {
+            neighbours.clear();
+            for y in 0..ny {
+                for x in 0..nx {
+                    let mut out = [u32::MAX; 4];
+                    for (slot, (a, b)) in neighbours_in(dims, x, y).enumerate() {
+                        out[slot] = (b * nx + a) as u32;
+                    }
+                    neighbours.push(out);
+                }
+            }
+            *neighbours_of = Some(dims);
+        }
         support.clear();
         support.resize(n, false);
         empty_now.clear();
@@ -91,49 +111,92 @@ impl StaircaseEstimator {
         dist.resize(n, u32::MAX);
         from.clear();
         from.resize(n, u32::MAX);
-        for k in 0..levels {
-            for y in 0..ny {
-                for x in 0..nx {
-                    let c = Cell::new(x, y, k);
-                    let i = spot(x, y, k);
-                    let filled = current.is_filled(c);
-                    empty_now[i] = !(filled && goal_occ.is_filled(c));
-                    support[i] = filled || goal_occ.is_filled(c);
-                }
-            }
+        let (now_words, goal_words) = (current.words(), goal_occ.words());
+        for i in 0..n {
+            let filled = now_words[i >> 6] >> (i & 63) & 1 == 1;
+            let in_goal = goal_words[i >> 6] >> (i & 63) & 1 == 1;
+            empty_now[i] = !(filled && in_goal);
+            support[i] = filled || in_goal;
         }
         let mut high: Vec<&Block> = unplaced.iter().filter(|b| b.centre.z < levels).collect();
         let mut total = 0u32;
+        let levels_u = levels as usize;
+        let column_costs = |cost: &mut [u32], support: &[bool], c: usize| {
+            let mut below = -1i32;
+            for k in 0..levels_u {
+                let i = k * cols + c;
+                cost[i] = if empty_now[i] {
+                    (k as i32 - 1 - below) as u32
+                } else {
+                    u32::MAX
+                };
+                if support[i] {
+                    below = k as i32;
+                }
+            }
+        };
+        for c in 0..cols {
+            column_costs(cost, support, c);
+        }
+        buckets.iter_mut().for_each(Vec::clear);
+        if buckets.is_empty() {
+            buckets.push(Vec::new());
+        }
+        // Robots enter at the boundary.
+        for c in dims.boundary_cells() {
+            let i = spot(c.x, c.y, 0);
+            if cost[i] == 0 {
+                dist[i] = 0;
+                from[i] = u32::MAX;
+                buckets[0].push(i as u32);
+            }
+        }
+        let mut changed_columns: Vec<usize> = Vec::new();
         while !high.is_empty() {
-            for x in 0..nx {
-                for y in 0..ny {
-                    let mut below = -1;
-                    for k in 0..levels {
-                        let i = spot(x, y, k);
-                        cost[i] = if empty_now[i] {
-                            (k - 1 - below) as u32
-                        } else {
-                            u32::MAX
-                        };
-                        if support[i] {
-                            below = k;
+            if !changed_columns.is_empty() {
+                // The last staircase lowered the costs of its columns only: distances can only
+                // decrease, so re-seed the spots whose cost fell and continue from them.
+                changed_columns.sort_unstable();
+                changed_columns.dedup();
+                for &c in &changed_columns {
+                    let old: Vec<u32> = (0..levels_u).map(|k| cost[k * cols + c]).collect();
+                    column_costs(cost, support, c);
+                    for (k, &was) in old.iter().enumerate() {
+                        let j = k * cols + c;
+                        let cj = cost[j];
+                        if cj == u32::MAX || cj >= was {
+                            continue;
+                        }
+                        let mut best = (u32::MAX, u32::MAX);
+                        if k == 0
+                            && cj == 0
+                            && dims.is_boundary(Cell::new(c as i32 % nx, c as i32 / nx, 0))
+                        {
+                            best = (0, u32::MAX);
+                        }
+                        let (lo, hi) = (k.saturating_sub(1), (k + 1).min(levels_u - 1));
+                        for &nc in &neighbours[c] {
+                            if nc == u32::MAX {
+                                continue;
+                            }
+                            for kk in lo..=hi {
+                                let i = kk * cols + nc as usize;
+                                if dist[i] != u32::MAX && dist[i] + cj < best.0 {
+                                    best = (dist[i] + cj, i as u32);
+                                }
+                            }
+                        }
+                        if best.0 < dist[j] {
+                            dist[j] = best.0;
+                            from[j] = best.1;
+                            if buckets.len() <= best.0 as usize {
+                                buckets.resize(best.0 as usize + 1, Vec::new());
+                            }
+                            buckets[best.0 as usize].push(j as u32);
                         }
                     }
                 }
-            }
-            dist.iter_mut().for_each(|d| *d = u32::MAX);
-            buckets.iter_mut().for_each(Vec::clear);
-            if buckets.is_empty() {
-                buckets.push(Vec::new());
-            }
-            // Robots enter at the boundary.
-            for c in dims.boundary_cells() {
-                let i = spot(c.x, c.y, 0);
-                if cost[i] == 0 {
-                    dist[i] = 0;
-                    from[i] = u32::MAX;
-                    buckets[0].push(i as u32);
-                }
+                changed_columns.clear();
             }
             let mut d = 0usize;
             while d < buckets.len() {
@@ -142,18 +205,19 @@ impl StaircaseEstimator {
                     if dist[i] as usize != d {
                         continue;
                     }
-                    let (x, y, k) = (
-                        (i % cols) as i32 % nx,
-                        (i % cols) as i32 / nx,
-                        (i / cols) as i32,
-                    );
-                    for (a, b) in neighbours(dims, x, y) {
-                        for kk in (k - 1).max(0)..=(k + 1).min(levels - 1) {
-                            let j = spot(a, b, kk);
-                            if cost[j] == u32::MAX {
+                    let (c, k) = (i % cols, i / cols);
+                    let (lo, hi) = (k.saturating_sub(1), (k + 1).min(levels_u - 1));
+                    for &nc in &neighbours[c] {
+                        if nc == u32::MAX {
+                            continue;
+                        }
+                        for kk in lo..=hi {
+                            let j = kk * cols + nc as usize;
+                            let cj = cost[j];
+                            if cj == u32::MAX {
                                 continue;
                             }
-                            let nd = d as u32 + cost[j];
+                            let nd = d as u32 + cj;
                             if nd < dist[j] {
                                 dist[j] = nd;
                                 from[j] = i as u32;
@@ -198,6 +262,7 @@ impl StaircaseEstimator {
                 let mut z = k - 1;
                 while z >= 0 && !support[z as usize * cols + c] {
                     support[z as usize * cols + c] = true;
+                    changed_columns.push(c);
                     if let Some(out) = staircase.as_deref_mut()
                         && !current.is_filled(Cell::new(c as i32 % nx, c as i32 / nx, z))
                     {
@@ -360,9 +425,66 @@ pub fn pose_staircase_scaffolds(
     best
 }
 
-fn neighbours(dims: Dims, x: i32, y: i32) -> impl Iterator<Item = (i32, i32)> {
+fn neighbours_in(dims: Dims, x: i32, y: i32) -> impl Iterator<Item = (i32, i32)> {
     [(1, 0), (-1, 0), (0, 1), (0, -1)]
         .into_iter()
         .map(move |(dx, dy)| (x + dx, y + dy))
         .filter(move |&(a, b)| a >= 0 && b >= 0 && a < dims.x() && b < dims.y())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use macc_world::BlockLength;
+
+    fn cube(x: i32, y: i32, z: i32) -> Block {
+        Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(x, y, z))
+    }
+
+    /// Towers of three cubes with the two lower cubes placed; the estimate counts the scaffold
+    /// cubes to reach each top cube.
+    fn towers(at: &[(i32, i32)]) -> Option<u32> {
+        let dims = Dims::new(10, 10, 4).unwrap();
+        let mut current = Occupancy::empty(dims);
+        let mut goal_occ = Occupancy::empty(dims);
+        let mut unplaced = Vec::new();
+        for &(x, y) in at {
+            for z in 0..3 {
+                goal_occ.set_block(&cube(x, y, z), true);
+            }
+            current.set_block(&cube(x, y, 0), true);
+            current.set_block(&cube(x, y, 1), true);
+            unplaced.push(cube(x, y, 2));
+        }
+        staircase_scaffolds(&current, &goal_occ, &unplaced)
+    }
+
+    #[test]
+    fn a_level_two_block_needs_a_staircase_of_three_cubes() {
+        // Two cubes under an access location and one step next to them.
+        assert_eq!(towers(&[(4, 4)]), Some(3));
+    }
+
+    #[test]
+    fn separate_high_blocks_need_separate_staircases() {
+        assert_eq!(towers(&[(2, 2), (7, 7)]), Some(6));
+    }
+
+    #[test]
+    fn a_walled_in_block_is_a_dead_end() {
+        let dims = Dims::new(5, 5, 2).unwrap();
+        // A floor cube surrounded on every side by placed level-0 goal cubes and a roof of
+        // goal cubes at level 1 over its access locations: nothing can reach it.
+        let mut current = Occupancy::empty(dims);
+        let mut goal_occ = Occupancy::empty(dims);
+        let target = cube(2, 2, 0);
+        goal_occ.set_block(&target, true);
+        for (x, y) in [(2, 1), (2, 3)] {
+            for z in 0..2 {
+                current.set_block(&cube(x, y, z), true);
+                goal_occ.set_block(&cube(x, y, z), true);
+            }
+        }
+        assert_eq!(staircase_scaffolds(&current, &goal_occ, &[target]), None);
+    }
 }

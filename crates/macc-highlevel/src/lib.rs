@@ -20,10 +20,13 @@
 //!   of those that it allows too (exact duplicate detection over that key).
 //! - Reachability per carried length is kept as a forest updated incrementally from the parent
 //!   state ([`reach::ReachForest::updated`]); it answers exactly as a breadth-first search.
+//! - Found sequences are shortened in plan space (scaffold ADD/REMOVE pairs the rest does not
+//!   need are dropped, every action's executability re-checked), never lengthened.
 //! - Deterministic: no hash-order iteration influences the result.
 //! - Every search ends: node, time and memory budgets give `OutOfBudget`.
 
 pub mod heuristic;
+mod polish;
 pub mod reach;
 pub mod search;
 

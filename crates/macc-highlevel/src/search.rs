@@ -56,6 +56,8 @@ pub struct SearchOptions {
     pub forest_cache: usize,
     /// The portfolio of passes (see [`search`]); empty for a single pass in `mode`.
     pub passes: Vec<Pass>,
+    /// Expansions of the improvement pass after a portfolio solution with scaffolding (0: none).
+    pub improvement_expansions: usize,
 }
 
 impl Default for SearchOptions {
@@ -66,6 +68,7 @@ impl Default for SearchOptions {
             budget: Budget::default(),
             forest_cache: 4096,
             passes: default_passes(),
+            improvement_expansions: IMPROVEMENT_EXPANSIONS,
         }
     }
 }
@@ -99,6 +102,8 @@ pub struct SearchStats {
     pub passes: usize,
     /// The improvement pass found a shorter sequence than the portfolio's.
     pub improved: bool,
+    /// The estimate at the start state.
+    pub root_estimate: u32,
 }
 
 impl SearchStats {
@@ -113,6 +118,7 @@ impl SearchStats {
         self.scaffold_candidates = pass.scaffold_candidates;
         self.peak_memory_bytes = self.peak_memory_bytes.max(pass.peak_memory_bytes);
         self.seconds = pass.seconds;
+        self.root_estimate = pass.root_estimate;
     }
 }
 
@@ -246,6 +252,10 @@ struct Search<'a> {
     forest_order: VecDeque<u32>,
     scratch: ReachScratch,
     estimator: StaircaseEstimator,
+    /// The staircase cells the column estimate counted for node `stair_node` (its last
+    /// evaluation), reused for the focus when that node is expanded.
+    stair_cells: Vec<Cell>,
+    stair_node: u32,
     /// Where scaffold ADDs are offered in this pass.
     focus: Focus,
     /// Only sequences shorter than this are of interest (the improvement pass).
@@ -280,8 +290,11 @@ pub struct Pass {
     pub max_expansions: usize,
 }
 
-/// The default portfolio: narrow, exact passes first (shortest sequences), then wider and
-/// weighted ones (always find something), each with its own expansion budget.
+/// The default portfolio: a cheap greedy pass on the estimate's staircases first, then a round
+/// of weighted and greedy passes with small budgets, then the same and wider ones with large
+/// budgets, the last unbounded (it always finds something or proves infeasibility). Shortness
+/// comes from the plan-space moves and the bounded A* of the improvement step after the first
+/// solution (see [`search`]).
 pub fn default_passes() -> Vec<Pass> {
     let pass = |focus, mode, max_expansions| Pass {
         focus,
@@ -298,12 +311,21 @@ pub fn default_passes() -> Vec<Pass> {
         max_expansions,
     };
     vec![
-        pass(Focus::Staircase, SearchMode::AStar, 8_000),
+        // Cheap first: most structures are solved here in a few milliseconds, and dropping the
+        // scaffold pairs the sequence does not need makes the answer short (see `crate::polish`).
+        pass(Focus::Staircase, SearchMode::Greedy, 1_000),
+        // A first round with small budgets: each of these solves structures the others miss.
+        pass(Focus::UnplacedCones, SearchMode::Weighted(1.5), 1_500),
+        pass(Focus::Staircase, SearchMode::Weighted(1.5), 1_000),
+        pose(Focus::Staircase, SearchMode::Greedy, 300),
+        pass(Focus::UnplacedCones, SearchMode::Greedy, 500),
+        // The same and wider ones with large budgets.
+        pass(Focus::UnplacedCones, SearchMode::Weighted(1.5), 6_000),
         pass(Focus::Staircase, SearchMode::Weighted(1.5), 6_000),
         pass(Focus::Staircase, SearchMode::Weighted(3.0), 6_000),
-        pass(Focus::UnplacedCones, SearchMode::Weighted(1.5), 6_000),
         pose(Focus::Staircase, SearchMode::Greedy, 3_000),
-        pose(Focus::Everywhere, SearchMode::Weighted(3.0), 3_000),
+        pass(Focus::Everywhere, SearchMode::Weighted(3.0), 6_000),
+        pose(Focus::UnplacedCones, SearchMode::Weighted(3.0), 1_000),
         pass(Focus::Everywhere, SearchMode::Weighted(3.0), usize::MAX),
     ]
 }
@@ -312,8 +334,11 @@ pub fn default_passes() -> Vec<Pass> {
 ///
 /// With `options.passes` empty, one pass in `options.mode` over every scaffold cell. Otherwise the
 /// passes run in order until one solves the problem; a pass that exhausts its space without a
-/// solution only proves infeasibility when it offered every scaffold cell. Node, time and memory
-/// budgets hold for all passes together.
+/// solution only proves infeasibility when it offered every scaffold cell. A solution is first
+/// shortened by dropping the scaffold ADD/REMOVE pairs the rest of it does not need; then, if it
+/// is still longer than the start state's estimate and the portfolio needed at least
+/// [`IMPROVEMENT_MIN_EXPANSIONS`] expansions, by the improvement step (`improve`). Node, time
+/// and memory budgets hold for all passes together.
 pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchStats) {
     let start = Instant::now();
     let passes = if options.passes.is_empty() {
@@ -334,6 +359,9 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
         stats.passes = i + 1;
         match outcome {
             Outcome::Solved(actions) => {
+                let actions =
+                    crate::polish::drop_unneeded_scaffolds(problem.dims, &problem.goal, actions);
+                stats.root_estimate = root_estimate(problem);
                 let actions = improve(problem, options, actions, start, &mut stats);
                 return (Outcome::Solved(actions), stats);
             }
@@ -350,13 +378,20 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
     (last, stats)
 }
 
-/// Expansions of the improvement pass that follows a solution with scaffolding.
-const IMPROVEMENT_EXPANSIONS: usize = 5_000;
+/// Most expansions of the improvement pass that follows a solution with scaffolding.
+const IMPROVEMENT_EXPANSIONS: usize = 8_000;
+/// Below this many portfolio expansions a solution is final: the structure was easy, and the
+/// passes' solutions (shortened by [`crate::polish`]) are short already.
+pub const IMPROVEMENT_MIN_EXPANSIONS: usize = 500;
 
-/// After a pass found `found`, which uses scaffolding (so may not be shortest), one A* pass over
-/// the cones of the unplaced blocks looks for a strictly shorter sequence, pruning every state
-/// whose estimate reaches the incumbent's length; the shorter one wins. A sequence without
-/// scaffolding has one action per goal block and is shortest already.
+/// After a pass found `found` (already shortened by dropping unneeded scaffold pairs), which uses
+/// scaffolding and is longer than the start state's estimate (so may not be shortest), and only
+/// when the portfolio needed at least [`IMPROVEMENT_MIN_EXPANSIONS`] expansions: first the deeper
+/// plan-space moves of [`crate::polish::shorten`], then one A* pass offering scaffolds on the
+/// estimate's staircases that prunes every state whose estimate reaches the incumbent's length;
+/// the shorter sequence wins. Both budgets are the portfolio's expansions (capped by
+/// `options.improvement_expansions`), so the time spent improving follows the time spent solving.
+/// A sequence without scaffolding has one action per goal block and is shortest already.
 fn improve(
     problem: &Problem,
     options: &SearchOptions,
@@ -364,25 +399,49 @@ fn improve(
     start: Instant,
     stats: &mut SearchStats,
 ) -> Vec<BlockAction> {
-    if found.len() <= problem.goal.len() || options.passes.is_empty() {
+    let budget = stats.expanded.min(options.improvement_expansions);
+    if found.len() <= problem.goal.len()
+        || options.passes.is_empty()
+        || budget < IMPROVEMENT_MIN_EXPANSIONS
+        || found.len() as u32 <= stats.root_estimate
+    {
+        return found;
+    }
+    let before = found.len();
+    let found = crate::polish::shorten(problem.dims, &problem.goal, found, budget);
+    if found.len() < before {
+        stats.improved = true;
+    }
+    if found.len() as u32 <= stats.root_estimate {
         return found;
     }
     let pass = Pass {
-        focus: Focus::UnplacedCones,
-        heuristic: None,
+        focus: Focus::Staircase,
+        heuristic: Some(HeuristicKind::Staircase),
         mode: SearchMode::AStar,
-        max_expansions: IMPROVEMENT_EXPANSIONS,
+        max_expansions: budget,
     };
+    let root = stats.root_estimate;
     let (outcome, pass_stats) =
         search_bounded(problem, options, &pass, start, Some(found.len() as u32));
     stats.absorb(&pass_stats);
+    stats.root_estimate = root;
     match outcome {
         Outcome::Solved(better) if better.len() < found.len() => {
             stats.improved = true;
-            better
+            crate::polish::drop_unneeded_scaffolds(problem.dims, &problem.goal, better)
         }
         _ => found,
     }
+}
+
+/// The column staircase estimate of the empty world (see [`HeuristicKind::Staircase`]).
+fn root_estimate(problem: &Problem) -> u32 {
+    let empty = Occupancy::empty(problem.dims);
+    let s = StaircaseEstimator::default()
+        .estimate(&empty, &problem.goal_occ, &problem.goal, None)
+        .unwrap_or(0);
+    problem.goal.len() as u32 + 2 * s
 }
 
 fn search_pass(
@@ -418,6 +477,8 @@ fn search_bounded(
         forest_order: VecDeque::new(),
         scratch: ReachScratch::default(),
         estimator: StaircaseEstimator::default(),
+        stair_cells: Vec::new(),
+        stair_node: u32::MAX,
         focus: pass.focus,
         bound,
         mode: pass.mode,
@@ -518,8 +579,11 @@ impl Search<'_> {
                     Some(p) => (p.h.saturating_sub(1), false),
                     None => {
                         let occ = self.occupancy(&key);
-                        match self.heuristic(&key, &occ) {
-                            Some(h) => (h, true),
+                        match self.heuristic(self.nodes.len() as u32, &key, &occ) {
+                            Some(h) => {
+                                self.stats.root_estimate = h;
+                                (h, true)
+                            }
                             None => return,
                         }
                     }
@@ -560,7 +624,7 @@ impl Search<'_> {
 
     /// The estimate of the actions still needed, or `None` for a dead end: an unplaced goal block
     /// that placed goal blocks (never removed) make impossible to place.
-    fn heuristic(&mut self, key: &[u64], occ: &Occupancy) -> Option<u32> {
+    fn heuristic(&mut self, id: u32, key: &[u64], occ: &Occupancy) -> Option<u32> {
         let problem = self.problem;
         let unplaced = self.unplaced(key);
         let mut placed_goal = Occupancy::empty(problem.dims);
@@ -579,10 +643,16 @@ impl Search<'_> {
         Some(match self.heuristic {
             HeuristicKind::Zero => 0,
             HeuristicKind::Staircase => {
-                n_g + n_p
-                    + 2 * self
-                        .estimator
-                        .estimate(occ, &problem.goal_occ, &unplaced, None)?
+                self.stair_cells.clear();
+                self.stair_node = u32::MAX;
+                let s = self.estimator.estimate(
+                    occ,
+                    &problem.goal_occ,
+                    &unplaced,
+                    Some(&mut self.stair_cells),
+                )?;
+                self.stair_node = id;
+                n_g + n_p + 2 * s
             }
             HeuristicKind::PoseStaircase => {
                 n_g + n_p + 2 * pose_staircase_scaffolds(occ, &problem.goal_occ, &unplaced)
@@ -660,7 +730,7 @@ impl Search<'_> {
 
     /// In the focused pass, the cells where scaffold ADDs are offered: the cubes of the staircases
     /// the estimate counts, and their horizontal neighbours (another side of the same climb).
-    fn focus_cells(&mut self, key: &[u64], occ: &Occupancy) -> Option<Occupancy> {
+    fn focus_cells(&mut self, id: u32, key: &[u64], occ: &Occupancy) -> Option<Occupancy> {
         let problem = self.problem;
         if self.focus == Focus::Everywhere {
             return None;
@@ -673,10 +743,17 @@ impl Search<'_> {
             }
             return Some(focus);
         }
-        let mut cells = Vec::new();
-        self.estimator
-            .estimate(occ, &problem.goal_occ, &unplaced, Some(&mut cells));
-        for c in cells {
+        if self.stair_node != id {
+            self.stair_cells.clear();
+            self.estimator.estimate(
+                occ,
+                &problem.goal_occ,
+                &unplaced,
+                Some(&mut self.stair_cells),
+            );
+            self.stair_node = id;
+        }
+        for &c in &self.stair_cells {
             for (dx, dy) in [(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)] {
                 focus.set(c.offset(dx, dy, 0), true);
             }
@@ -709,7 +786,7 @@ impl Search<'_> {
             let key = self.key(id).to_vec();
             if !self.nodes[id as usize].evaluated {
                 let occ = self.occupancy(&key);
-                let node_h = self.heuristic(&key, &occ);
+                let node_h = self.heuristic(id, &key, &occ);
                 let node = &mut self.nodes[id as usize];
                 node.evaluated = true;
                 let Some(h) = node_h else {
@@ -806,7 +883,7 @@ impl Search<'_> {
         }
 
         // Scaffold REMOVEs, then ADDs.
-        let focus = self.focus_cells(key, &occ);
+        let focus = self.focus_cells(id, key, &occ);
         for (si, &cell) in problem.scaffold_cells.iter().enumerate() {
             let present = self.layout.has_scaffold(key, si);
             if !present && focus.as_ref().is_some_and(|f| !f.is_filled(cell)) {

@@ -1,0 +1,257 @@
+//! Plan-space shortening of a found sequence: scaffold ADD/REMOVE pairs that the rest of the
+//! sequence does not need are dropped, as long as every remaining action stays executable.
+//!
+//! A weighted or greedy pass often builds a cube that a later ordering of the same actions makes
+//! unnecessary; dropping its pair shortens the sequence by two without any search.
+
+use macc_world::{
+    Block, BlockAction, Carry, Dims, Occupancy, Pose, is_clear_above, is_legal, motions,
+    placeability,
+};
+
+/// Scratch space of the reachability queries.
+#[derive(Debug, Default)]
+pub(crate) struct Replay {
+    stamp: Vec<u32>,
+    generation: u32,
+    queue: Vec<u32>,
+}
+
+impl Replay {
+    /// Whether a robot carrying `carry` can get from `pose` back to the depot in `occ` (and so,
+    /// motions being reversible, from the depot to `pose`).
+    fn reachable(&mut self, occ: &Occupancy, pose: Pose, carry: Carry) -> bool {
+        let dims = occ.dims();
+        if !is_legal(occ, pose, carry) {
+            return false;
+        }
+        let n = 2 * dims.cell_count();
+        if self.stamp.len() != n {
+            self.stamp = vec![0; n];
+            self.generation = 0;
+        }
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.generation = 1;
+        }
+        self.queue.clear();
+        let start = pose.index(dims).expect("legal poses lie in the world");
+        self.stamp[start] = self.generation;
+        self.queue.push(start as u32);
+        let mut head = 0;
+        while head < self.queue.len() {
+            let p = Pose::from_index(dims, self.queue[head] as usize);
+            head += 1;
+            if dims.is_boundary(p.cell) {
+                return true;
+            }
+            for (_, q) in motions(occ, p, carry) {
+                let qi = q.index(dims).expect("legal poses lie in the world");
+                if self.stamp[qi] != self.generation {
+                    self.stamp[qi] = self.generation;
+                    self.queue.push(qi as u32);
+                }
+            }
+        }
+        false
+    }
+
+    /// Whether `action` is executable in `occ` (paper Def. 14 under RULES.md); applies it if so.
+    fn apply(&mut self, occ: &mut Occupancy, action: &BlockAction) -> bool {
+        let (block, adding) = match action {
+            BlockAction::Add(b) => (*b, true),
+            BlockAction::Remove(b) => (*b, false),
+        };
+        let allowed = if adding {
+            placeability(occ, &block).is_ok()
+        } else {
+            block.cells().all(|c| occ.is_filled(c)) && is_clear_above(occ, &block)
+        };
+        if !allowed {
+            return false;
+        }
+        let mut after = occ.clone();
+        after.set_block(&block, adding);
+        let (before_carry, after_carry) = if adding {
+            (Some(block.length), None)
+        } else {
+            (None, Some(block.length))
+        };
+        let ok = block.access_locations().iter().any(|&a| {
+            self.reachable(occ, a, before_carry) && self.reachable(&after, a, after_carry)
+        });
+        if ok {
+            *occ = after;
+        }
+        ok
+    }
+
+    /// Whether the whole sequence is executable from the empty world.
+    fn sequence_ok(&mut self, dims: Dims, actions: &[BlockAction]) -> bool {
+        let mut occ = Occupancy::empty(dims);
+        actions.iter().all(|a| self.apply(&mut occ, a))
+    }
+
+    /// Whether `actions[from..]` is executable from `occ`.
+    fn suffix_ok(&mut self, occ: &Occupancy, actions: &[BlockAction], from: usize) -> bool {
+        let mut occ = occ.clone();
+        actions[from..].iter().all(|a| self.apply(&mut occ, a))
+    }
+}
+
+/// The world before each action of a sequence (and after the last).
+fn prefix_worlds(dims: Dims, actions: &[BlockAction]) -> Vec<Occupancy> {
+    let mut occ = Occupancy::empty(dims);
+    let mut out = vec![occ.clone()];
+    for a in actions {
+        match a {
+            BlockAction::Add(b) => occ.set_block(b, true),
+            BlockAction::Remove(b) => occ.set_block(b, false),
+        }
+        out.push(occ.clone());
+    }
+    out
+}
+
+/// [`drop_unneeded_scaffolds`], then, while `max_checks` sequence checks last, a deeper move:
+/// drop a scaffold pair and move one goal ADD to another position (a cube that only served
+/// because a block came too early or too late). Every success starts over.
+pub(crate) fn shorten(
+    dims: Dims,
+    goal: &[Block],
+    actions: Vec<BlockAction>,
+    max_checks: usize,
+) -> Vec<BlockAction> {
+    let mut actions = drop_unneeded_scaffolds(dims, goal, actions);
+    let mut replay = Replay::default();
+    let mut checks = 0usize;
+    'again: loop {
+        let pairs = scaffold_pairs(goal, &actions);
+        let worlds = prefix_worlds(dims, &actions);
+        for &(i, j) in pairs.iter().rev() {
+            let rest: Vec<BlockAction> = (actions.iter().enumerate())
+                .filter(|&(k, _)| k != i && k != j)
+                .map(|(_, a)| *a)
+                .collect();
+            let goal_positions: Vec<usize> = (0..rest.len())
+                .filter(|&k| matches!(rest[k], BlockAction::Add(b) if goal.iter().any(|g| g.same_goal_block(&b))))
+                .collect();
+            for &g in &goal_positions {
+                for p in 0..rest.len() {
+                    if p == g {
+                        continue;
+                    }
+                    if checks >= max_checks {
+                        return actions;
+                    }
+                    checks += 1;
+                    let mut candidate = rest.clone();
+                    let moved = candidate.remove(g);
+                    candidate.insert(p, moved);
+                    // Everything before the first changed index is as in `actions`.
+                    let first = i.min(g).min(p);
+                    if replay.suffix_ok(&worlds[first], &candidate, first) {
+                        actions = drop_unneeded_scaffolds(dims, goal, candidate);
+                        continue 'again;
+                    }
+                }
+            }
+        }
+        return actions;
+    }
+}
+
+/// The sequence with every scaffold ADD/REMOVE pair dropped that the others can do without,
+/// trying the latest pairs first and starting over after each success. The result is executable
+/// whenever the input is, and never longer.
+pub(crate) fn drop_unneeded_scaffolds(
+    dims: Dims,
+    goal: &[Block],
+    mut actions: Vec<BlockAction>,
+) -> Vec<BlockAction> {
+    let mut replay = Replay::default();
+    'again: loop {
+        let pairs = scaffold_pairs(goal, &actions);
+        for &(i, j) in pairs.iter().rev() {
+            let candidate: Vec<BlockAction> = (actions.iter().enumerate())
+                .filter(|&(k, _)| k != i && k != j)
+                .map(|(_, a)| *a)
+                .collect();
+            if replay.sequence_ok(dims, &candidate) {
+                actions = candidate;
+                continue 'again;
+            }
+        }
+        return actions;
+    }
+}
+
+/// The (ADD, REMOVE) index pairs of the scaffold blocks of a sequence, in ADD order.
+fn scaffold_pairs(goal: &[Block], actions: &[BlockAction]) -> Vec<(usize, usize)> {
+    let mut pairs = Vec::new();
+    for (i, a) in actions.iter().enumerate() {
+        let BlockAction::Add(b) = a else { continue };
+        if goal.iter().any(|g| g.same_goal_block(b)) {
+            continue;
+        }
+        if let Some(j) = (i + 1..actions.len())
+            .find(|&j| matches!(actions[j], BlockAction::Remove(r) if r.centre == b.centre))
+        {
+            pairs.push((i, j));
+        }
+    }
+    pairs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use macc_world::{BlockLength, Cell, Rotation};
+
+    fn cube(x: i32, y: i32, z: i32) -> Block {
+        Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(x, y, z))
+    }
+
+    #[test]
+    fn an_unneeded_scaffold_pair_is_dropped_and_a_needed_one_kept() {
+        let dims = Dims::new(5, 5, 3).unwrap();
+        // Goal: a cube on the floor, and a cube at level 1 on top of a goal cube.
+        let goal = [cube(2, 2, 0), cube(2, 2, 1)];
+        let step = cube(2, 1, 0);
+        let useless = cube(1, 3, 0);
+        let actions = vec![
+            BlockAction::Add(useless),
+            BlockAction::Add(goal[0]),
+            BlockAction::Add(step),
+            BlockAction::Add(goal[1]),
+            BlockAction::Remove(step),
+            BlockAction::Remove(useless),
+        ];
+        let mut replay = Replay::default();
+        assert!(replay.sequence_ok(dims, &actions));
+        let short = drop_unneeded_scaffolds(dims, &goal, actions.clone());
+        assert_eq!(
+            short,
+            vec![
+                BlockAction::Add(goal[0]),
+                BlockAction::Add(step),
+                BlockAction::Add(goal[1]),
+                BlockAction::Remove(step),
+            ]
+        );
+        assert!(replay.sequence_ok(dims, &short));
+        assert_eq!(shorten(dims, &goal, actions, 1000), short);
+    }
+
+    #[test]
+    fn a_sequence_with_a_block_out_of_order_is_rejected() {
+        let dims = Dims::new(5, 5, 3).unwrap();
+        // The level-1 cube before the cube below it: unsupported.
+        let actions = vec![
+            BlockAction::Add(cube(2, 2, 1)),
+            BlockAction::Add(cube(2, 2, 0)),
+        ];
+        assert!(!Replay::default().sequence_ok(dims, &actions));
+    }
+}

@@ -31,6 +31,7 @@
 
 pub mod batch;
 pub mod bound;
+mod cube;
 pub mod generate;
 mod lowlevel;
 mod pipeline;

@@ -5,7 +5,7 @@ use crate::lowlevel::{self, LowLevelResult};
 use crate::report::{SolveReport, Stage, Status, one_line};
 use macc_highlevel::{Budget, HeuristicKind, Limit, Outcome, SearchMode, SearchOptions};
 use macc_tree::TreeMethod;
-use macc_world::{BlockAction, Plan, Scenario, World, validate};
+use macc_world::{BlockAction, Plan, Profile, Scenario, World, validate};
 use std::fmt;
 use std::num::NonZeroUsize;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -95,6 +95,9 @@ pub struct SolveOptions {
     /// The high level's memory budget.
     pub memory_limit_bytes: usize,
     pub high_level: HighLevel,
+    /// The rules: RULES.md's, or `macc2020` (the cube planner of `macc-cube` then runs, and
+    /// `high_level` is not used).
+    pub rules: Profile,
 }
 
 impl Default for SolveOptions {
@@ -104,18 +107,19 @@ impl Default for SolveOptions {
             time_limit: Duration::from_secs(60),
             memory_limit_bytes: 2048 << 20,
             high_level: HighLevel::default(),
+            rules: Profile::Cuboid,
         }
     }
 }
 
 /// Why a stage stopped the pipeline.
-struct Failure {
-    status: Status,
-    reason: String,
+pub(crate) struct Failure {
+    pub(crate) status: Status,
+    pub(crate) reason: String,
 }
 
 impl Failure {
-    fn error(reason: impl Into<String>) -> Self {
+    pub(crate) fn error(reason: impl Into<String>) -> Self {
         Failure {
             status: Status::Error,
             reason: reason.into(),
@@ -129,16 +133,24 @@ pub fn solve(scenario: &Scenario, options: &SolveOptions) -> SolveReport {
     let span = info_span!("solve", scenario = %scenario.name, robots = %options.robots);
     let _entered = span.enter();
     let started = Instant::now();
+    let high_level = match options.rules {
+        Profile::Cuboid => options.high_level.name(),
+        Profile::Macc2020 => "cube",
+    };
     let mut report = SolveReport::new(
         &scenario.name,
         options.robots.to_string(),
-        options.high_level.name().to_string(),
+        high_level.to_string(),
     );
+    report.rules = options.rules.name().to_string();
     let dims = scenario.dims;
     report.world = Some([dims.x(), dims.y(), dims.z()]);
     report.goal_blocks = Some(scenario.goal.len());
     report.soc_lower_bound = Some(soc_lower_bound(dims, &scenario.goal));
-    let result = run_stages(scenario, options, started, &mut report);
+    let result = match options.rules {
+        Profile::Cuboid => run_stages(scenario, options, started, &mut report),
+        Profile::Macc2020 => crate::cube::run_stages(scenario, options, started, &mut report),
+    };
     if let Err((stage, failure)) = result {
         report.status = failure.status;
         report.stage = Some(stage);
@@ -247,7 +259,8 @@ fn run_stages(
 
 /// Runs `f` inside `span`, catching a panic; returns its result and the seconds it took. The
 /// span records the same duration (`seconds`), so traces and JSON agree.
-fn timed<T>(span: Span, f: impl FnOnce() -> Result<T, Failure>) -> (Result<T, Failure>, f64) {
+pub(crate) fn timed<T>(
+    span: Span, f: impl FnOnce() -> Result<T, Failure>) -> (Result<T, Failure>, f64) {
     let _entered = span.enter();
     let t0 = Instant::now();
     let result = match catch_unwind(AssertUnwindSafe(f)) {

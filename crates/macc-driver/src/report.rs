@@ -126,8 +126,12 @@ pub struct SolveReport {
     pub critical_path: Option<usize>,
     /// The fleet asked for: `"1"`, `"N"` or `"auto"`.
     pub robots: String,
-    /// Which high level ran (`astar`, `tree`).
+    /// Which high level ran (`astar`, `tree`, or `cube` under `macc2020`).
     pub high_level: String,
+    /// The rules profile (`cuboid`, `macc2020`); `sum_of_costs` and `soc_lower_bound` are in
+    /// its convention.
+    #[serde(default = "default_rules")]
+    pub rules: String,
     /// High-level states expanded (A* only).
     pub high_level_expanded: Option<usize>,
     /// Low-level (sub-)rounds solved by CBS, by prioritized planning and sequentially
@@ -162,6 +166,7 @@ impl SolveReport {
             critical_path: None,
             robots,
             high_level,
+            rules: default_rules(),
             high_level_expanded: None,
             rounds_cbs: None,
             rounds_prioritized: None,
@@ -187,6 +192,10 @@ impl SolveReport {
     pub fn is_solved(&self) -> bool {
         self.status == Status::Solved
     }
+}
+
+fn default_rules() -> String {
+    "cuboid".to_string()
 }
 
 /// Collapses whitespace runs (line breaks included) into single spaces.

@@ -6,7 +6,7 @@ use macc_driver::{HighLevel, Robots, SolveOptions};
 use macc_highlevel::{HeuristicKind, SearchMode};
 use macc_tree::TreeMethod;
 use macc_world::plan::Plan;
-use macc_world::{Dims, Scenario};
+use macc_world::{Dims, Profile, Scenario};
 use std::path::Path;
 use std::time::Duration;
 
@@ -68,6 +68,22 @@ pub struct PlannerArgs {
     /// Tree method for `--high-level tree`.
     #[arg(long, value_name = "METHOD", default_value = "rmst")]
     pub tree_method: TreeMethod,
+    #[command(flatten)]
+    pub rules: RulesArg,
+}
+
+/// `--rules cuboid|macc2020` (RULES.md §7).
+#[derive(Args, Debug, Clone, Copy)]
+pub struct RulesArg {
+    /// Rules profile: RULES.md's (`cuboid`), or the cube-only rules of the earlier MACC work
+    /// (`macc2020`: four-neighbour moves, waits in the world, outer ring free; the sum of costs
+    /// counts grid steps, entering is free).
+    #[arg(long, value_name = "PROFILE", default_value = "cuboid", value_parser = parse_profile)]
+    pub rules: Profile,
+}
+
+fn parse_profile(text: &str) -> Result<Profile, String> {
+    text.parse::<Profile>().map_err(|e| e.to_string())
 }
 
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -136,8 +152,23 @@ impl PlannerArgs {
             time_limit: Duration::from_secs_f64(self.time_limit),
             memory_limit_bytes: self.memory_limit.saturating_mul(1 << 20),
             high_level,
+            rules: self.rules.rules,
         }
     }
+}
+
+/// Bad input unless the scenario's goal is allowed by the rules profile (under `macc2020`:
+/// cubes only, none in the outer ring).
+pub fn check_profile(path: &Path, scenario: &Scenario, rules: Profile) -> Result<(), CliError> {
+    rules
+        .check_structure(scenario.dims, &scenario.goal)
+        .map_err(|(i, rule)| {
+            CliError::BadInput(anyhow::anyhow!(
+                "{}: goal block {i} {} is not allowed under --rules {rules}: {rule}",
+                path.display(),
+                scenario.goal[i]
+            ))
+        })
 }
 
 /// Loads a scenario for planning: named after its file (RULES.md §7 `scenario`).

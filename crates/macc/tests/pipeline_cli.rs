@@ -360,3 +360,52 @@ fn mapf_on_the_shared_grid() {
         2,
     );
 }
+
+#[test]
+fn macc2020_rules_solve_validate_and_refuse() {
+    let dir = scratch("macc2020");
+    let map = dir.join("steps.txt");
+    std::fs::write(
+        &map,
+        "0 0 0 0 0 0 0\n0 0 0 0 0 0 0\n0 0 1 2 0 0 0\n0 0 0 2 0 0 0\n0 0 0 0 0 0 0\n0 0 0 0 0 0 0\n",
+    )
+    .unwrap();
+    let plan = dir.join("steps.json");
+    for robots in ["auto", "2"] {
+        let o = macc(&[
+            "solve",
+            &s(&map),
+            "--rules",
+            "macc2020",
+            "--robots",
+            robots,
+            "--json",
+            "--plan-out",
+            &s(&plan),
+        ]);
+        expect(&o, 0);
+        let v = json(&o);
+        assert_eq!(v["status"], "solved");
+        assert_eq!(v["rules"], "macc2020");
+        assert_eq!(v["high_level"], "cube");
+        assert_eq!(v["valid"], true);
+        assert!(v["sum_of_costs"].as_u64().unwrap() >= v["soc_lower_bound"].as_u64().unwrap());
+    }
+    // The plan is valid under its profile and not under RULES.md's (it moves sideways).
+    expect(
+        &macc(&["validate", &s(&map), &s(&plan), "--rules", "macc2020"]),
+        0,
+    );
+    expect(&macc(&["validate", &s(&map), &s(&plan)]), 1);
+    // Structures the profile forbids are bad input.
+    let err = expect(
+        &macc(&["solve", "scenarios/bridge_7x5x3.ron", "--rules", "macc2020"]),
+        2,
+    );
+    assert!(err.contains("only cubes"), "{err}");
+    let ring = dir.join("ring.txt");
+    std::fs::write(&ring, "1 0 0\n0 0 0\n0 0 0\n").unwrap();
+    let err = expect(&macc(&["solve", &s(&ring), "--rules", "macc2020"]), 2);
+    assert!(err.contains("outer ring"), "{err}");
+    expect(&macc(&["solve", &s(&map), "--rules", "termes"]), 2);
+}

@@ -30,6 +30,7 @@ pub struct SolveArgs {
 
 pub fn run(args: SolveArgs) -> Result<(), CliError> {
     let scenario = load::named_scenario(&args.scenario, args.world)?;
+    load::check_profile(&args.scenario, &scenario, args.planner.rules.rules)?;
     let report = solve(&scenario, &args.planner.options());
     if args.json {
         println!("{}", report.to_json_line());

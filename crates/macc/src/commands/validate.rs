@@ -2,9 +2,9 @@
 //! validator of macc-world, from the empty world to the scenario's goal.
 
 use crate::error::CliError;
-use crate::load::{self, WorldArg};
+use crate::load::{self, RulesArg, WorldArg};
 use clap::Args;
-use macc_world::{ValidationReport, Violation, World, validate};
+use macc_world::{ValidationReport, Violation, World, validate_with};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -16,6 +16,8 @@ pub struct ValidateArgs {
     pub plan: PathBuf,
     #[command(flatten)]
     pub world: WorldArg,
+    #[command(flatten)]
+    pub rules: RulesArg,
     /// Print the verdict as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
@@ -36,8 +38,10 @@ struct Verdict {
 
 pub fn run(args: ValidateArgs) -> Result<(), CliError> {
     let scenario = load::scenario(&args.scenario, args.world)?;
+    load::check_profile(&args.scenario, &scenario, args.rules.rules)?;
     let plan = load::plan(&args.plan)?;
-    match validate(&World::empty(scenario.dims), &scenario.goal, &plan) {
+    let start = World::empty(scenario.dims);
+    match validate_with(&start, &scenario.goal, &plan, args.rules.rules) {
         Ok(report) => {
             if args.json {
                 let out = Verdict {

@@ -1,0 +1,124 @@
+//! The pipeline under `--rules macc2020`: the cube planner of `macc-cube` (heightmap high
+//! level, the ADG from the profile's trips, the prioritized low level with tours), then the
+//! independent validator under the same profile.
+
+use crate::pipeline::{Failure, Robots, SolveOptions, timed};
+use crate::report::{SolveReport, Stage, Status};
+use macc_cube::{CubeProblem, SequenceOptions, SequenceOutcome, plan_sequence, schedule};
+use macc_world::{BlockAction, Profile, Scenario, World, validate_with};
+use std::time::Instant;
+use tracing::info_span;
+
+pub(crate) fn run_stages(
+    scenario: &Scenario,
+    options: &SolveOptions,
+    started: Instant,
+    report: &mut SolveReport,
+) -> Result<(), (Stage, Failure)> {
+    let profile = Profile::Macc2020;
+    let problem = CubeProblem::new(scenario.dims, &scenario.goal).map_err(|e| {
+        (
+            Stage::Load,
+            Failure::error(format!("not a structure of the macc2020 rules: {e}")),
+        )
+    })?;
+    report.soc_lower_bound = Some(problem.soc_lower_bound());
+    let start_world = World::empty(scenario.dims);
+
+    let (sequence, secs) = timed(
+        info_span!("high_level", seconds = tracing::field::Empty),
+        || {
+            let search = SequenceOptions {
+                time_limit: options.time_limit.min(SequenceOptions::default().time_limit),
+                ..SequenceOptions::default()
+            };
+            match plan_sequence(&problem.columns, &problem.goal, &search) {
+                SequenceOutcome::Solved(s) => Ok(s),
+                SequenceOutcome::Infeasible { reason } => Err(Failure {
+                    status: Status::Infeasible,
+                    reason,
+                }),
+                SequenceOutcome::OutOfBudget { expansions, reason } => Err(Failure {
+                    status: Status::Timeout,
+                    reason: format!("no sequence after {expansions} expansions ({reason})"),
+                }),
+            }
+        },
+    );
+    report.time_s.high_level = Some(secs);
+    let sequence = sequence.map_err(|f| (Stage::HighLevel, f))?;
+    report.high_level_expanded = Some(sequence.expansions);
+    let actions = sequence.actions;
+    report.abstract_actions = Some(actions.len());
+    report.scaffold_blocks = Some(
+        actions
+            .iter()
+            .filter(|a| match a {
+                BlockAction::Add(b) => !scenario.goal.iter().any(|g| g.same_goal_block(b)),
+                BlockAction::Remove(_) => false,
+            })
+            .count(),
+    );
+
+    let (graph, secs) = timed(
+        info_span!(
+            "interface",
+            actions = actions.len(),
+            seconds = tracing::field::Empty
+        ),
+        || {
+            macc_adg::build_in(profile, &start_world, &actions)
+                .map_err(|e| Failure::error(e.to_string()))
+        },
+    );
+    report.time_s.interface = Some(secs);
+    let graph = graph.map_err(|f| (Stage::Interface, f))?;
+    let summary = graph.summary();
+    report.rounds = Some(summary.rounds);
+    report.largest_round = Some(summary.largest_round);
+    report.critical_path = Some(summary.critical_path);
+
+    let deadline = started + options.time_limit;
+    let (plan, secs) = timed(
+        info_span!("low_level", robots = %options.robots, seconds = tracing::field::Empty),
+        || {
+            let fleet = match options.robots {
+                Robots::Auto => None,
+                Robots::Limited(n) => Some(n.get()),
+            };
+            schedule(&problem.columns, &graph, fleet, deadline).map_err(|e| Failure {
+                status: match e {
+                    macc_cube::ScheduleError::TimeLimit { .. } => Status::Timeout,
+                    _ => Status::Error,
+                },
+                reason: e.to_string(),
+            })
+        },
+    );
+    report.time_s.low_level = Some(secs);
+    let plan = plan.map_err(|f| (Stage::LowLevel, f))?;
+
+    let (verdict, secs) = timed(
+        info_span!("validation", seconds = tracing::field::Empty),
+        || Ok(validate_with(&start_world, &scenario.goal, &plan, profile)),
+    );
+    report.time_s.validation = Some(secs);
+    let verdict = verdict.map_err(|f| (Stage::LowLevel, f))?;
+    report.plan = Some(plan);
+    match verdict {
+        Ok(v) => {
+            report.valid = Some(true);
+            report.robots_used = Some(v.robots_used);
+            report.sum_of_costs = Some(v.sum_of_costs);
+            report.makespan = Some(v.makespan);
+            Ok(())
+        }
+        Err(violation) => {
+            report.valid = Some(false);
+            Err((
+                Stage::LowLevel,
+                Failure::error(format!("the validator rejected the plan: {violation}")),
+            ))
+        }
+    }
+}

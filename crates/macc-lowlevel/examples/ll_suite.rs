@@ -6,7 +6,7 @@
 //!     [--hl-time S] [--time-limit S] FILES...
 //! ```
 //! `WORLD` is `XxYxZ` (e.g. `10x10x5`) or `auto` (the last `_XxYxZ` of each file name).
-//! `--cache DIR` keeps each structure's high-level sequence in `DIR/NAME.json` and reuses it on
+//! `--no-improve` turns the low level's post-optimisation off. `--cache DIR` keeps each structure's high-level sequence in `DIR/NAME.json` and reuses it on
 //! later runs (for iterating on the low level alone).
 
 use macc_lowlevel::{Fleet, LowLevelOptions, LowLevelOutcome, plan};
@@ -40,6 +40,7 @@ fn main() {
     let mut ll_time = 30.0f64;
     let mut files = Vec::new();
     let mut cache: Option<std::path::PathBuf> = None;
+    let mut improve = true;
     while let Some(a) = args.next() {
         let mut value = |name: &str| {
             args.next()
@@ -70,6 +71,7 @@ fn main() {
                     .unwrap_or_else(|_| usage("bad --time-limit"))
             }
             "--cache" => cache = Some(value("--cache").into()),
+            "--no-improve" => improve = false,
             _ => files.push(a),
         }
     }
@@ -151,6 +153,7 @@ fn main() {
         let options = LowLevelOptions {
             fleet,
             time_limit: Duration::from_secs_f64(ll_time),
+            post_optimise: improve,
             ..LowLevelOptions::default()
         };
         let result = plan(&start, &graph, &options);

@@ -500,6 +500,10 @@ fn replan_trip(
     let Some((p0, a0, h0)) = estimate(&start_node) else {
         return Replanned::NotBetter;
     };
+    // The bound already shows that nothing better exists (the usual case: a shortest trip).
+    if (p0.max(m_rest), a0, h0) >= old_key {
+        return Replanned::NotBetter;
+    }
     // g = (the block action's step once done, in the early mode; cost so far).
     type G = (Time, Time);
     let mut heap = BinaryHeap::new();
@@ -517,9 +521,12 @@ fn replan_trip(
     let mut expansions = 0u64;
     let mut cand: Vec<Action> = Vec::new();
     let mut goal = None;
-    while let Some(Reverse((_, _, _, _, g, n))) = heap.pop() {
+    while let Some(Reverse((f0, f1, f2, _, g, n))) = heap.pop() {
         if best.get(&n).is_some_and(|&b| b < g) {
             continue;
+        }
+        if (f0, f1, f2) >= old_key {
+            break; // every remaining path is at least as costly as the old trip
         }
         if n.pose == 0 && n.done {
             goal = Some((n, g));
@@ -571,6 +578,17 @@ fn replan_trip(
                 continue;
             };
             let done = n.done || is_own;
+            let m = node_of(t + 1, &end, done);
+            let g2: G = (
+                if is_own && early { t } else { g.0 },
+                g.1 + Time::from(*action != Action::Wait),
+            );
+            if best.get(&m).is_some_and(|&b| b <= g2) {
+                continue;
+            }
+            let Some((pm, am, hm)) = estimate(&m) else {
+                continue;
+            };
             let w1 = occ(t + 1, done);
             if let RobotState::InWorld { pose, carry } = end
                 && (legality(w0, pose, carry).is_err() || legality(w1, pose, carry).is_err())
@@ -588,17 +606,6 @@ fn replan_trip(
             {
                 continue;
             }
-            let m = node_of(t + 1, &end, done);
-            let g2: G = (
-                if is_own && early { t } else { g.0 },
-                g.1 + Time::from(*action != Action::Wait),
-            );
-            if best.get(&m).is_some_and(|&b| b <= g2) {
-                continue;
-            }
-            let Some((pm, am, hm)) = estimate(&m) else {
-                continue;
-            };
             best.insert(m, g2);
             parent.insert(m, (n, *action));
             let act = if done { g2.0 } else { am };

@@ -92,6 +92,10 @@ pub struct LowLevelOptions {
     pub max_cbs_nodes: usize,
     /// Expansions of one single-agent search before it gives up.
     pub max_low_level_expansions: usize,
+    /// After the round-by-round plan: a second plan in critical-chain order, trip re-planning
+    /// of both, and the better one returned (see the crate documentation). Off: the
+    /// round-by-round plan as it is.
+    pub post_optimise: bool,
 }
 
 impl Default for LowLevelOptions {
@@ -101,6 +105,7 @@ impl Default for LowLevelOptions {
             time_limit: Duration::from_secs(30),
             max_cbs_nodes: 64,
             max_low_level_expansions: 200_000,
+            post_optimise: true,
         }
     }
 }
@@ -265,6 +270,7 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     let deadline = started + options.time_limit;
     let first = Run::new(start, graph, options, deadline, false).solve();
     match macc_world::validate(start, &goal, &first.plan) {
+        Ok(_) if !options.post_optimise => LowLevelOutcome::Solved(first),
         Ok(_) => {
             let mut best = post_optimise(start, &goal, first, deadline, false);
             // A second plan: tasks one at a time, longest remaining dependency chain first,

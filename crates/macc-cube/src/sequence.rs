@@ -90,14 +90,26 @@ struct Problem<'a> {
     /// `max G − 1`), 0 in the ring.
     cap: Vec<u8>,
     top: u8,
+    /// Per column, `(levels + 1)` prefix sums of `2 · trip_bound(c, z)`: the bound of placing
+    /// and removing a scaffold stack up to each level.
+    raise_prefix: Vec<u32>,
     scratch: std::cell::RefCell<Scratch>,
 }
 
-/// Reused buffers of [`Problem::spot_costs`].
+/// See [`Problem::estimates`].
+#[derive(Clone, Copy, Debug)]
+struct Estimates {
+    guide: u32,
+    bound: u32,
+}
+
+/// Reused buffers of [`Problem::scaffold_needs`].
 #[derive(Default)]
 struct Scratch {
     best: Vec<u16>,
     buckets: Vec<Vec<usize>>,
+    /// Cost of standing at each spot (`u16::MAX`: impossible).
+    spot: Vec<u16>,
 }
 
 impl<'a> Problem<'a> {
@@ -121,13 +133,24 @@ impl<'a> Problem<'a> {
                 }
             })
             .collect();
-        Self {
+        let mut problem = Self {
             cols,
             goal,
             cap,
             top,
+            raise_prefix: Vec::new(),
             scratch: Default::default(),
+        };
+        let levels = usize::from(top);
+        for c in 0..cols.len() {
+            let mut sum = 0;
+            problem.raise_prefix.push(0);
+            for z in 0..levels {
+                sum += 2 * problem.trip_bound(c, z as u8);
+                problem.raise_prefix.push(sum);
+            }
         }
+        problem
     }
 
     fn is_goal(&self, h: &[u8]) -> bool {
@@ -156,6 +179,13 @@ impl<'a> Problem<'a> {
     /// The estimate of the remaining cost, or `None` for a dead end (a missing goal cube that
     /// no column can ever serve as a parking place).
     fn estimate(&self, h: &[u8]) -> Option<u32> {
+        self.estimates(h).map(|e| e.guide)
+    }
+
+    /// Both estimates of the remaining cost: `guide` orders the search, `bound` is a lower bound
+    /// (every remaining trip's bound plus the dearest single staircase) used to prune against
+    /// an incumbent.
+    fn estimates(&self, h: &[u8]) -> Option<Estimates> {
         let mut bound = 0;
         let mut needs = Vec::new();
         for (c, (&hc, &gc)) in h.iter().zip(&self.goal).enumerate() {
@@ -170,6 +200,7 @@ impl<'a> Problem<'a> {
         // Per column the dearest of its missing cubes; summed over columns (not admissible when
         // columns share a staircase, but much better informed than the maximum).
         let mut scaffold = 0;
+        let mut dearest = 0;
         let mut i = 0;
         while i < needs.len() {
             let c = needs[i].0;
@@ -179,8 +210,12 @@ impl<'a> Problem<'a> {
                 i += 1;
             }
             scaffold += need;
+            dearest = dearest.max(need);
         }
-        Some(bound + scaffold)
+        Some(Estimates {
+            guide: bound + scaffold,
+            bound: bound + dearest,
+        })
     }
 
     /// For each `(column, level)` of `needs`: a lower bound of the trip costs of the scaffold
@@ -193,18 +228,23 @@ impl<'a> Problem<'a> {
     fn scaffold_needs(&self, h: &[u8], needs: &[(usize, u8)]) -> Option<Vec<u16>> {
         let levels = usize::from(self.top);
         let n = h.len();
-        let cost_at = |c: usize, k: u8| -> Option<u16> {
+        let cost_at = |c: usize, k: u8| -> u16 {
             if self.cols.is_ring(c) {
-                return (k == 0).then_some(0);
+                return if k == 0 { 0 } else { u16::MAX };
             }
             if self.goal[c] > 0 {
-                return (k >= h[c] && k <= self.goal[c]).then_some(0);
+                return if k >= h[c] && k <= self.goal[c] {
+                    0
+                } else {
+                    u16::MAX
+                };
             }
             if k > self.cap[c].max(h[c]) {
-                return None;
+                return u16::MAX;
             }
-            let raise: u32 = (h[c]..k).map(|z| 2 * self.trip_bound(c, z)).sum();
-            Some(raise as u16)
+            let prefix = &self.raise_prefix[c * (levels + 1)..];
+            let raise = prefix[usize::from(k.max(h[c]))] - prefix[usize::from(h[c])];
+            raise as u16
         };
         let answer = |best: &[u16], (c, z): (usize, u8)| -> u16 {
             self.cols
@@ -215,9 +255,15 @@ impl<'a> Problem<'a> {
                 .unwrap_or(u16::MAX)
         };
         let mut scratch = self.scratch.borrow_mut();
-        let Scratch { best, buckets } = &mut *scratch;
+        let Scratch {
+            best,
+            buckets,
+            spot,
+        } = &mut *scratch;
         best.clear();
         best.resize(n * levels, u16::MAX);
+        spot.clear();
+        spot.extend((0..n * levels).map(|s| cost_at(s / levels, (s % levels) as u8)));
         // Dial's algorithm: costs are small integers, so a bucket per cost value.
         for b in buckets.iter_mut() {
             b.clear();
@@ -247,9 +293,10 @@ impl<'a> Problem<'a> {
                         if usize::from(k2) >= levels {
                             continue;
                         }
-                        let Some(extra) = cost_at(m, k2) else {
+                        let extra = spot[m * levels + usize::from(k2)];
+                        if extra == u16::MAX {
                             continue;
-                        };
+                        }
                         let nd = (d as u16).saturating_add(extra);
                         let t = m * levels + usize::from(k2);
                         if nd < best[t] {
@@ -424,12 +471,13 @@ fn run_pass(
         }
         if nodes[id].h.is_none() {
             // Deferred evaluation: queue again with the real estimate.
-            match problem.estimate(&nodes[id].heights) {
+            match problem.estimates(&nodes[id].heights) {
                 None => nodes[id].closed = true,
-                Some(h) => {
+                Some(e) => {
+                    let h = e.guide;
                     nodes[id].h = Some(h);
                     let g = nodes[id].g;
-                    if incumbent.is_none_or(|best| g + h < best) {
+                    if incumbent.is_none_or(|best| g + e.bound < best) {
                         let f = 10 * u64::from(g) + u64::from(w) * u64::from(h);
                         open.push((Reverse(f), g, Reverse(id as u32), id as u32));
                     }

@@ -119,6 +119,17 @@ fn parse_weight(text: &str) -> Result<f64, String> {
 }
 
 impl PlannerArgs {
+    /// Usage errors between options: the cube planner of `--rules macc2020` has its own high
+    /// level, so `--high-level tree` cannot go with it.
+    pub fn check(&self) -> Result<(), CliError> {
+        if self.rules.rules == Profile::Macc2020 && self.high_level == HighLevelArg::Tree {
+            return Err(CliError::BadInput(anyhow::anyhow!(
+                "--high-level tree is not available with --rules macc2020 (the cube planner has its own high level)"
+            )));
+        }
+        Ok(())
+    }
+
     pub fn options(&self) -> SolveOptions {
         let defaults = SolveOptions::default();
         let high_level = match self.high_level {

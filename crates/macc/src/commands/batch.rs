@@ -42,6 +42,7 @@ pub struct BatchArgs {
 }
 
 pub fn run(args: BatchArgs) -> Result<(), CliError> {
+    args.planner.check()?;
     let options = BatchOptions {
         paths: args.paths,
         world: args.world.world,

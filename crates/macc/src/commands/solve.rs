@@ -29,6 +29,7 @@ pub struct SolveArgs {
 }
 
 pub fn run(args: SolveArgs) -> Result<(), CliError> {
+    args.planner.check()?;
     let scenario = load::named_scenario(&args.scenario, args.world)?;
     load::check_profile(&args.scenario, &scenario, args.planner.rules.rules)?;
     let report = solve(&scenario, &args.planner.options());

@@ -95,6 +95,16 @@ impl TreeWorld {
         self.scenario.dims != self.original_dims
     }
 
+    /// The goal in `scenario`'s world as heightmap text (zero rows and columns added around the
+    /// input's): with it, `macc validate` replays a plan made in the enlarged world
+    /// (`Scenario::from_heightmap` gives back `scenario`'s goal, and its world when `Z` is the
+    /// default, the tallest tower plus one).
+    pub fn heightmap_text(&self) -> String {
+        heightmap_of(&self.scenario)
+            .map(|h| h.to_string())
+            .expect("the input was a heightmap, and so is the moved goal")
+    }
+
     /// One line for the output when the world was enlarged, `None` otherwise, e.g. `the tree
     /// plan's ramps need a 46x44x9 world: the 30x30x9 world was enlarged and the goal moved by
     /// (8, 7)`.
@@ -430,6 +440,14 @@ mod tests {
                 );
             }
             assert!(fitted.note().unwrap().contains("enlarged"), "{method}");
+            // Its heightmap text loads back as the enlarged scenario.
+            let reloaded = scenario(&fitted.heightmap_text(), None);
+            assert_eq!(reloaded.dims, dims, "{method}");
+            let mut rebuilt = World::empty(dims);
+            for b in &reloaded.goal {
+                rebuilt.apply(&BlockAction::Add(*b)).unwrap();
+            }
+            assert!(rebuilt.same_structure(&fitted.scenario.goal), "{method}");
             // No block of the plan is on the enlarged world's boundary (the ground ring).
             for a in &fitted.actions {
                 let c = a.block().centre;
@@ -472,17 +490,44 @@ mod tests {
         );
     }
 
-    /// `cargo test --release -p macc-driver --lib tree::tests::city -- --ignored --nocapture`
-    #[test]
-    #[ignore = "measurement: the 30x30 height-8 city end to end (release build)"]
-    fn city_30x30_height_8_end_to_end() {
-        let name = std::env::var("TREE_MAP").unwrap_or_else(|_| "city_30x30x8".to_string());
+    fn heightmap_file(name: &str) -> Scenario {
         let path = format!(
             "{}/../../scenarios/heightmaps/{name}.txt",
             env!("CARGO_MANIFEST_DIR")
         );
-        let text = std::fs::read_to_string(path).unwrap();
-        let s = scenario(&text, None);
+        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+        Scenario::from_heightmap(name, &text, None).unwrap()
+    }
+
+    #[test]
+    fn a_30x30_height_8_heightmap_is_enlarged_and_validated() {
+        // Buildings flush with two sides of the world: the RMST plan's ramps leave it there.
+        let s = heightmap_file("blocks_30x30x8");
+        assert_eq!(s.dims, Dims::new(30, 30, 9).unwrap());
+        let fitted = plan_enlarging(&s, TreeMethod::Rmst).unwrap();
+        assert!(fitted.enlarged());
+        assert_eq!(fitted.scenario.dims, Dims::new(32, 32, 9).unwrap());
+        assert_eq!(fitted.shift, [2, 1]);
+        // The independent validator accepts the one-robot plan of the whole pipeline.
+        let report = crate::pipeline::solve(
+            &fitted.scenario,
+            &crate::pipeline::SolveOptions {
+                high_level: crate::pipeline::HighLevel::Tree(TreeMethod::Rmst),
+                robots: crate::pipeline::Robots::ONE,
+                ..Default::default()
+            },
+        );
+        assert_eq!(report.valid, Some(true), "{:?}", report.reason);
+        assert_eq!(report.abstract_actions, Some(fitted.actions.len()));
+    }
+
+    /// `TREE_MAP=blocks_30x30x8 TREE_ROBOTS=8 cargo test --release -p macc-driver --lib
+    /// tree::tests::heightmap_end_to_end -- --ignored --nocapture`
+    #[test]
+    #[ignore = "measurement: a 30x30 height-8 heightmap end to end (release build, minutes)"]
+    fn heightmap_end_to_end() {
+        let name = std::env::var("TREE_MAP").unwrap_or_else(|_| "blocks_30x30x8".to_string());
+        let s = heightmap_file(&name);
         let method: TreeMethod = std::env::var("TREE_METHOD")
             .ok()
             .and_then(|m| m.parse().ok())

@@ -2,10 +2,12 @@
 //! level, the ADG from the profile's trips, the prioritized low level with tours), then the
 //! independent validator under the same profile.
 
-use crate::pipeline::{Failure, Robots, SolveOptions, timed};
+use crate::pipeline::{
+    Failure, Robots, SolveOptions, record_graph, scaffold_adds, timed, validation_stage,
+};
 use crate::report::{SolveReport, Stage, Status};
 use macc_cube::{CubeProblem, SequenceOptions, SequenceOutcome, plan_sequence, schedule};
-use macc_world::{BlockAction, Profile, Scenario, World, validate_with};
+use macc_world::{Profile, Scenario, World};
 use std::time::Instant;
 use tracing::info_span;
 
@@ -29,7 +31,9 @@ pub(crate) fn run_stages(
         info_span!("high_level", seconds = tracing::field::Empty),
         || {
             let search = SequenceOptions {
-                time_limit: options.time_limit.min(SequenceOptions::default().time_limit),
+                time_limit: options
+                    .time_limit
+                    .min(SequenceOptions::default().time_limit),
                 ..SequenceOptions::default()
             };
             match plan_sequence(&problem.columns, &problem.goal, &search) {
@@ -50,15 +54,7 @@ pub(crate) fn run_stages(
     report.high_level_expanded = Some(sequence.expansions);
     let actions = sequence.actions;
     report.abstract_actions = Some(actions.len());
-    report.scaffold_blocks = Some(
-        actions
-            .iter()
-            .filter(|a| match a {
-                BlockAction::Add(b) => !scenario.goal.iter().any(|g| g.same_goal_block(b)),
-                BlockAction::Remove(_) => false,
-            })
-            .count(),
-    );
+    report.scaffold_blocks = Some(scaffold_adds(&actions, &scenario.goal));
 
     let (graph, secs) = timed(
         info_span!(
@@ -73,10 +69,7 @@ pub(crate) fn run_stages(
     );
     report.time_s.interface = Some(secs);
     let graph = graph.map_err(|f| (Stage::Interface, f))?;
-    let summary = graph.summary();
-    report.rounds = Some(summary.rounds);
-    report.largest_round = Some(summary.largest_round);
-    report.critical_path = Some(summary.critical_path);
+    record_graph(report, &graph);
 
     let deadline = started + options.time_limit;
     let (plan, secs) = timed(
@@ -98,27 +91,5 @@ pub(crate) fn run_stages(
     report.time_s.low_level = Some(secs);
     let plan = plan.map_err(|f| (Stage::LowLevel, f))?;
 
-    let (verdict, secs) = timed(
-        info_span!("validation", seconds = tracing::field::Empty),
-        || Ok(validate_with(&start_world, &scenario.goal, &plan, profile)),
-    );
-    report.time_s.validation = Some(secs);
-    let verdict = verdict.map_err(|f| (Stage::LowLevel, f))?;
-    report.plan = Some(plan);
-    match verdict {
-        Ok(v) => {
-            report.valid = Some(true);
-            report.robots_used = Some(v.robots_used);
-            report.sum_of_costs = Some(v.sum_of_costs);
-            report.makespan = Some(v.makespan);
-            Ok(())
-        }
-        Err(violation) => {
-            report.valid = Some(false);
-            Err((
-                Stage::LowLevel,
-                Failure::error(format!("the validator rejected the plan: {violation}")),
-            ))
-        }
-    }
+    validation_stage(report, &start_world, &scenario.goal, plan, profile)
 }

@@ -5,7 +5,7 @@ use crate::lowlevel::{self, LowLevelResult};
 use crate::report::{SolveReport, Stage, Status, one_line};
 use macc_highlevel::{Budget, HeuristicKind, Limit, Outcome, SearchMode, SearchOptions};
 use macc_tree::TreeMethod;
-use macc_world::{BlockAction, Plan, Profile, Scenario, World, validate};
+use macc_world::{Block, BlockAction, Plan, Profile, Scenario, World, validate_with};
 use std::fmt;
 use std::num::NonZeroUsize;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -184,15 +184,7 @@ fn run_stages(
     report.high_level_expanded = expanded;
     let actions = actions.map_err(|f| (Stage::HighLevel, f))?;
     report.abstract_actions = Some(actions.len());
-    report.scaffold_blocks = Some(
-        actions
-            .iter()
-            .filter(|a| match a {
-                BlockAction::Add(b) => !scenario.goal.iter().any(|g| g.same_goal_block(b)),
-                BlockAction::Remove(_) => false,
-            })
-            .count(),
-    );
+    report.scaffold_blocks = Some(scaffold_adds(&actions, &scenario.goal));
 
     let (graph, secs) = timed(
         info_span!(
@@ -204,10 +196,7 @@ fn run_stages(
     );
     report.time_s.interface = Some(secs);
     let graph = graph.map_err(|f| (Stage::Interface, f))?;
-    let summary = graph.summary();
-    report.rounds = Some(summary.rounds);
-    report.largest_round = Some(summary.largest_round);
-    report.critical_path = Some(summary.critical_path);
+    record_graph(report, &graph);
 
     let remaining = options.time_limit.saturating_sub(started.elapsed());
     let mut methods = None;
@@ -232,9 +221,40 @@ fn run_stages(
     }
     let plan = plan.map_err(|f| (Stage::LowLevel, f))?;
 
+    validation_stage(report, &start_world, &scenario.goal, plan, Profile::Cuboid)
+}
+
+/// Scaffold ADDs of a sequence: added blocks that are not goal blocks.
+pub(crate) fn scaffold_adds(actions: &[BlockAction], goal: &[Block]) -> usize {
+    actions
+        .iter()
+        .filter(|a| match a {
+            BlockAction::Add(b) => !goal.iter().any(|g| g.same_goal_block(b)),
+            BlockAction::Remove(_) => false,
+        })
+        .count()
+}
+
+/// The ADG's figures in the report.
+pub(crate) fn record_graph(report: &mut SolveReport, graph: &macc_adg::ActionGraph) {
+    let summary = graph.summary();
+    report.rounds = Some(summary.rounds);
+    report.largest_round = Some(summary.largest_round);
+    report.critical_path = Some(summary.critical_path);
+}
+
+/// The last stage: the independent validator under `profile`; its verdict and figures go into
+/// the report, which keeps the plan.
+pub(crate) fn validation_stage(
+    report: &mut SolveReport,
+    start: &World,
+    goal: &[Block],
+    plan: Plan,
+    profile: Profile,
+) -> Result<(), (Stage, Failure)> {
     let (verdict, secs) = timed(
         info_span!("validation", seconds = tracing::field::Empty),
-        || Ok(validate(&start_world, &scenario.goal, &plan)),
+        || Ok(validate_with(start, goal, &plan, profile)),
     );
     report.time_s.validation = Some(secs);
     let verdict = verdict.map_err(|f| (Stage::LowLevel, f))?;
@@ -260,7 +280,9 @@ fn run_stages(
 /// Runs `f` inside `span`, catching a panic; returns its result and the seconds it took. The
 /// span records the same duration (`seconds`), so traces and JSON agree.
 pub(crate) fn timed<T>(
-    span: Span, f: impl FnOnce() -> Result<T, Failure>) -> (Result<T, Failure>, f64) {
+    span: Span,
+    f: impl FnOnce() -> Result<T, Failure>,
+) -> (Result<T, Failure>, f64) {
     let _entered = span.enter();
     let t0 = Instant::now();
     let result = match catch_unwind(AssertUnwindSafe(f)) {

@@ -29,6 +29,14 @@ fn cubes(heights: &[&[u8]]) -> (Dims, Vec<Block>) {
     (dims, blocks)
 }
 
+/// A tower of three cubes in the middle of a 7x7 world: it needs a staircase.
+fn lone_tower_of_three() -> (Dims, Vec<Block>) {
+    let mut rows = vec![[0u8; 7]; 7];
+    rows[3][3] = 3;
+    let rows: Vec<&[u8]> = rows.iter().map(|r| r.as_slice()).collect();
+    cubes(&rows)
+}
+
 fn solve(dims: Dims, goal: &[Block], robots: Option<usize>) -> (usize, Plan, u64) {
     let problem = CubeProblem::new(dims, goal).expect("a cube goal");
     let SequenceOutcome::Solved(seq) =
@@ -52,15 +60,7 @@ fn solve(dims: Dims, goal: &[Block], robots: Option<usize>) -> (usize, Plan, u64
 
 #[test]
 fn a_tower_of_three_needs_and_clears_scaffolding() {
-    let (dims, goal) = cubes(&[
-        &[0, 0, 0, 0, 0, 0, 0],
-        &[0, 0, 0, 0, 0, 0, 0],
-        &[0, 0, 0, 0, 0, 0, 0],
-        &[0, 0, 0, 3, 0, 0, 0],
-        &[0, 0, 0, 0, 0, 0, 0],
-        &[0, 0, 0, 0, 0, 0, 0],
-        &[0, 0, 0, 0, 0, 0, 0],
-    ]);
+    let (dims, goal) = lone_tower_of_three();
     let (actions, plan, _) = solve(dims, &goal, None);
     // Three goal cubes and at least one scaffold cube placed and removed.
     assert!(actions >= 5, "{actions} actions");
@@ -136,15 +136,7 @@ fn a_cube_without_any_possible_parking_place_is_infeasible() {
 
 #[test]
 fn a_search_over_budget_says_so() {
-    let (dims, goal) = cubes(&[
-        &[0, 0, 0, 0, 0, 0, 0],
-        &[0, 0, 0, 0, 0, 0, 0],
-        &[0, 0, 0, 0, 0, 0, 0],
-        &[0, 0, 0, 3, 0, 0, 0],
-        &[0, 0, 0, 0, 0, 0, 0],
-        &[0, 0, 0, 0, 0, 0, 0],
-        &[0, 0, 0, 0, 0, 0, 0],
-    ]);
+    let (dims, goal) = lone_tower_of_three();
     let problem = CubeProblem::new(dims, &goal).unwrap();
     let options = SequenceOptions {
         passes: vec![macc_cube::SequencePass {

@@ -59,16 +59,19 @@ pub(crate) struct ImproveStats {
     pub(crate) expansions: u64,
 }
 
-/// One trip of a robot: indices into its action list.
-#[derive(Clone, Copy, Debug)]
+/// One trip of a robot: indices into its action list; `act`/`action` is its first block action,
+/// `acts` all of them (more than one after a merge).
+#[derive(Clone, Debug)]
 struct Trip {
     enter: usize,
     exit: usize,
     act: usize,
     action: BlockAction,
+    acts: Vec<(usize, BlockAction)>,
 }
 
-/// The trips of one robot's action list; `None` if it is not a sequence of one-action trips.
+/// The trips of one robot's action list; `None` if it is not a sequence of trips from the
+/// depot to the depot with at least one block action each.
 fn trips_of(actions: &[Action]) -> Option<Vec<Trip>> {
     let mut trips = Vec::new();
     let mut i = 0;
@@ -77,24 +80,16 @@ fn trips_of(actions: &[Action]) -> Option<Vec<Trip>> {
             Action::Wait => i += 1,
             Action::Enter { .. } => {
                 let exit = i + actions[i..].iter().position(|a| *a == Action::Exit)?;
-                let mut act = None;
-                for (k, a) in actions.iter().enumerate().take(exit).skip(i) {
-                    let b = match *a {
-                        Action::Place(b) => BlockAction::Add(b),
-                        Action::Pickup(b) => BlockAction::Remove(b),
-                        _ => continue,
-                    };
-                    if act.is_some() {
-                        return None;
-                    }
-                    act = Some((k, b));
-                }
-                let (act, action) = act?;
+                let acts: Vec<(usize, BlockAction)> = (i..exit)
+                    .filter_map(|k| block_change(&actions[k]).map(|b| (k, b)))
+                    .collect();
+                let &(act, action) = acts.first()?;
                 trips.push(Trip {
                     enter: i,
                     exit,
                     act,
                     action,
+                    acts,
                 });
                 i = exit + 1;
             }
@@ -278,7 +273,10 @@ fn replan_trip(
     let Some(trips) = trips_of(&robots[r]) else {
         return Replanned::NotBetter;
     };
-    let trip = trips[k];
+    let trip = trips[k].clone();
+    if trip.acts.len() != 1 {
+        return Replanned::NotBetter;
+    }
     let own = trip.action;
     let own_block = own.block();
     let big_t = trip.act as Time;
@@ -654,6 +652,396 @@ fn replan_trip(
     Replanned::Better(list)
 }
 
+/// Merges pairs of trips into one (a robot that has just placed a block walks on to pick up a
+/// block, or carries the block it picked up on to where a block of that length is placed),
+/// with every block action at its old step, so the world's timeline does not change. Each
+/// merge is kept only if the plan's (makespan, sum of costs) strictly improves and it
+/// validates. Returns whether anything changed.
+pub(crate) fn merge_trips(
+    start: &World,
+    goal: &[Block],
+    robots: &mut Vec<Vec<Action>>,
+    deadline: Instant,
+    stats: &mut ImproveStats,
+) -> bool {
+    let mut changed = false;
+    // Candidate pairs that failed, so that they are not tried again: (robot, first act step).
+    let mut failed: Vec<((usize, usize), (usize, usize))> = Vec::new();
+    loop {
+        if Instant::now() >= deadline {
+            return changed;
+        }
+        let trips: Vec<Option<Vec<Trip>>> = robots.iter().map(|a| trips_of(a)).collect();
+        // (gain estimate, X = (robot, trip), Y = (robot, trip)).
+        let mut cands: Vec<(usize, TripRef, TripRef)> = Vec::new();
+        for (r1, t1) in trips.iter().enumerate() {
+            let Some(t1) = t1 else { continue };
+            for (i, x) in t1.iter().enumerate() {
+                let &(tx, ax) = x.acts.last().expect("a trip has a block action");
+                for (r2, t2) in trips.iter().enumerate() {
+                    let Some(t2) = t2 else { continue };
+                    for (j, y) in t2.iter().enumerate() {
+                        let (ty, ay) = y.acts[0];
+                        if ty <= tx || ax.carry_after() != ay.carry_before() {
+                            continue;
+                        }
+                        // Robot r1 must be free until Y is done.
+                        if r1 == r2 && j != i + 1 {
+                            continue;
+                        }
+                        if r1 != r2 && t1.get(i + 1).is_some_and(|n| n.enter <= ty + 1) {
+                            continue;
+                        }
+                        let gap = ty - tx - 1;
+                        let saved = (x.exit - tx) + (ty - y.enter);
+                        if gap >= saved || failed.contains(&((r1, x.act), (r2, y.act))) {
+                            continue;
+                        }
+                        cands.push((saved - gap, (r1, i), (r2, j)));
+                    }
+                }
+            }
+        }
+        cands.sort_by_key(|&(g, x, y)| (Reverse(g), x, y));
+        let mut merged = false;
+        let rp = replay(start, robots);
+        let key = |rs: &[Vec<Action>]| {
+            let p = macc_world::Plan::new(rs.to_vec());
+            (p.makespan(), p.sum_of_costs())
+        };
+        let old_key = key(robots);
+        for &(_, (r1, i), (r2, j)) in cands.iter().take(MERGE_TRIES) {
+            if Instant::now() >= deadline {
+                return changed;
+            }
+            stats.trips_replanned += 1;
+            let t1 = trips[r1].as_ref().expect("candidate");
+            let t2 = trips[r2].as_ref().expect("candidate");
+            let (x, y) = (&t1[i], &t2[j]);
+            let a = if i > 0 { t1[i - 1].exit + 1 } else { 0 };
+            // r1's next trip after the merged one.
+            let next = if r1 == r2 {
+                t1.get(i + 2)
+            } else {
+                t1.get(i + 1)
+            };
+            let mut acts: Vec<(Time, BlockAction)> =
+                x.acts.iter().map(|&(t, b)| (t as Time, b)).collect();
+            acts.extend(y.acts.iter().map(|&(t, b)| (t as Time, b)));
+            let excluded = [(r1, x.enter, x.exit), (r2, y.enter, y.exit)];
+            let tmax = next.map_or(old_key.0 as Time, |n| n.enter as Time);
+            let found = search_fixed(start.dims(), &rp, &acts, a as Time, tmax, &excluded, stats);
+            let mut ok = false;
+            if let Some(path) = found {
+                let mut new = robots.clone();
+                // Y's trip becomes waiting at the depot.
+                for a in &mut new[r2][y.enter..=y.exit] {
+                    *a = Action::Wait;
+                }
+                let old1 = &new[r1];
+                let mut list: Vec<Action> = old1[..a].to_vec();
+                list.extend(path);
+                if let Some(n) = next {
+                    while list.len() < n.enter {
+                        list.push(Action::Wait);
+                    }
+                    list.extend_from_slice(&old1[n.enter..]);
+                }
+                new[r1] = list;
+                for l in new.iter_mut() {
+                    while l.last() == Some(&Action::Wait) {
+                        l.pop();
+                    }
+                }
+                if key(&new) < old_key
+                    && macc_world::validate(start, goal, &macc_world::Plan::new(new.clone()))
+                        .is_ok()
+                {
+                    *robots = new;
+                    ok = true;
+                }
+            }
+            if ok {
+                stats.improvements += 1;
+                merged = true;
+                changed = true;
+                break;
+            }
+            failed.push(((r1, x.act), (r2, y.act)));
+        }
+        if !merged {
+            return changed;
+        }
+    }
+}
+
+/// (robot, trip ordinal).
+type TripRef = (usize, usize);
+
+/// Candidate pairs tried per round of [`merge_trips`] (best estimated gain first).
+const MERGE_TRIES: usize = 24;
+
+/// A state of [`search_fixed`]: time, 0 at the depot or pose index + 1, block actions done.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+struct PNode {
+    t: Time,
+    pose: u32,
+    phase: u8,
+}
+
+/// The cheapest trip from the depot (from time `a`) back to the depot (by `tmax`) doing the
+/// block actions `acts` exactly at their steps, in the plan's unchanged world timeline, avoiding
+/// every robot's swept cells except those of the `excluded` trips `(robot, enter, exit)`.
+/// Returns its actions from time `a` (leading waits included).
+fn search_fixed(
+    dims: macc_world::Dims,
+    rp: &Replay,
+    acts: &[(Time, BlockAction)],
+    a: Time,
+    tmax: Time,
+    excluded: &[(usize, usize, usize)],
+    stats: &mut ImproveStats,
+) -> Option<Vec<Action>> {
+    let n = acts.len();
+    let last = rp.worlds.len() - 1;
+    let world = |t: Time| -> &Occupancy { &rp.worlds[(t as usize).min(last)] };
+    let cells = dims.cell_count();
+    let reserved = |t: usize, c: usize| -> bool {
+        let all = rp.count.get(t * cells + c).copied().unwrap_or(0) as usize;
+        let own: usize = excluded
+            .iter()
+            .filter(|&&(_, e, x)| (e..=x).contains(&t))
+            .map(|&(r, _, _)| rp.swept[r][t].iter().filter(|&&y| y == c).count())
+            .sum();
+        all > own
+    };
+    let carry = |phase: usize| -> macc_world::Carry {
+        if phase < n {
+            acts[phase].1.carry_before()
+        } else {
+            acts[n - 1].1.carry_after()
+        }
+    };
+    // Relaxed view over the times of the trip.
+    let (from, to) = (a as usize, tmax as usize + 1);
+    let words = world(a).words().len();
+    let mut and = world(a).words().to_vec();
+    let mut or = and.clone();
+    for t in from..=to {
+        for (i, &x) in world(t as Time).words().iter().enumerate().take(words) {
+            and[i] &= x;
+            or[i] |= x;
+        }
+    }
+    let mut sure = Occupancy::empty(dims);
+    let mut poss = Occupancy::empty(dims);
+    for i in 0..cells {
+        let bit = |v: &[u64]| v[i >> 6] >> (i & 63) & 1 == 1;
+        if bit(&and) {
+            sure.set(dims.cell(i), true);
+        }
+        if bit(&or) {
+            poss.set(dims.cell(i), true);
+        }
+    }
+    let view = View { sure, poss };
+    let boundary: Vec<Pose> = dims
+        .boundary_cells()
+        .flat_map(|c| Rotation::BOTH.map(|r| Pose::new(c, r)))
+        .collect();
+    let d_back = relaxed_bfs(dims, &view, carry(n), &boundary);
+    let d_acc: Vec<Vec<u32>> = (0..n)
+        .map(|i| {
+            let sources: Vec<(usize, u32)> = acts[i]
+                .1
+                .block()
+                .access_locations()
+                .iter()
+                .filter_map(|p| p.index(dims))
+                .map(|k| (k, 0))
+                .collect();
+            relaxed_dijkstra(dims, &view, carry(i), &sources)
+        })
+        .collect();
+    let min_back = acts[n - 1]
+        .1
+        .block()
+        .access_locations()
+        .iter()
+        .filter_map(|p| p.index(dims))
+        .map(|k| d_back[k])
+        .min()
+        .unwrap_or(INF);
+    let d_acc_depot = boundary
+        .iter()
+        .filter(|p| view.legal(**p, carry(0)))
+        .filter_map(|p| {
+            let d = d_acc[0][p.index(dims)?];
+            (d != INF).then_some(d + 1)
+        })
+        .min()
+        .unwrap_or(INF);
+    if min_back == INF || d_acc_depot == INF {
+        return None;
+    }
+    let (t_first, t_last) = (acts[0].0, acts[n - 1].0);
+    let back = min_back as Time;
+    // (earliest end, cost-to-go), None = dead end.
+    let estimate = |m: &PNode| -> Option<(Time, Time)> {
+        let phase = m.phase as usize;
+        let (end, hc) = if phase == n {
+            if m.pose == 0 {
+                (m.t, 0)
+            } else {
+                let d = d_back[m.pose as usize - 1];
+                if d == INF {
+                    return None;
+                }
+                (m.t + d as Time, d as Time)
+            }
+        } else if m.pose == 0 {
+            if phase > 0 || m.t + d_acc_depot as Time > t_first {
+                return None;
+            }
+            (
+                t_last + 1 + back,
+                d_acc_depot as Time + (t_last - t_first) + 1 + back,
+            )
+        } else {
+            let d = d_acc[phase][m.pose as usize - 1];
+            if d == INF || m.t + d as Time > acts[phase].0 {
+                return None;
+            }
+            (t_last + 1 + back, (t_last - m.t) + 1 + back)
+        };
+        (end <= tmax).then_some((end, hc))
+    };
+    let start_node = PNode {
+        t: a,
+        pose: 0,
+        phase: 0,
+    };
+    let (_, h0) = estimate(&start_node)?;
+    let mut heap = BinaryHeap::new();
+    let mut best: HashMap<PNode, Time, BuildHasherDefault<NodeHasher>> = HashMap::default();
+    let mut parent: HashMap<PNode, (PNode, Action), BuildHasherDefault<NodeHasher>> =
+        HashMap::default();
+    best.insert(start_node, 0);
+    heap.push(Reverse((h0, Reverse(a), 0, start_node)));
+    let has = |b: &Block| acts.iter().any(|(_, x)| x.block() == *b);
+    let mut expansions = 0u64;
+    let mut cand: Vec<Action> = Vec::new();
+    let mut goal = None;
+    while let Some(Reverse((_, _, g, m))) = heap.pop() {
+        if best.get(&m).is_some_and(|&b| b < g) {
+            continue;
+        }
+        let phase = m.phase as usize;
+        if m.pose == 0 && phase == n {
+            goal = Some(m);
+            break;
+        }
+        expansions += 1;
+        if expansions > 200_000 || m.t >= tmax {
+            if expansions > 200_000 {
+                break;
+            }
+            continue;
+        }
+        let t = m.t;
+        let state = if m.pose == 0 {
+            RobotState::Depot
+        } else {
+            RobotState::at(Pose::from_index(dims, m.pose as usize - 1), carry(phase))
+        };
+        cand.clear();
+        match state {
+            RobotState::Depot => {
+                cand.push(Action::Wait);
+                for q in &boundary {
+                    cand.push(Action::Enter {
+                        at: q.cell,
+                        rotation: q.rotation,
+                        carry: carry(0),
+                    });
+                }
+            }
+            RobotState::InWorld { pose, .. } => {
+                if phase < n && acts[phase].0 == t {
+                    // The block action is due now.
+                    cand.push(acts[phase].1.primitive());
+                } else {
+                    for flat in pose.drive_neighbours() {
+                        for dz in [0, 1, -1] {
+                            let to = flat.offset(0, 0, dz);
+                            if dims.contains(to) {
+                                cand.push(Action::Move { to });
+                            }
+                        }
+                    }
+                    cand.push(Action::Turn);
+                    if phase == n && dims.is_boundary(pose.cell) {
+                        cand.push(Action::Exit);
+                    }
+                }
+            }
+        }
+        let (w0, w1) = (world(t), world(t + 1));
+        for action in &cand {
+            let Ok(end) = apply_action(w0, has, state, action) else {
+                continue;
+            };
+            let next_phase = phase + usize::from(block_change(action).is_some());
+            let pose = match end {
+                RobotState::Depot => 0,
+                RobotState::InWorld { pose, .. } => pose.index(dims).expect("in world") as u32 + 1,
+            };
+            let node = PNode {
+                t: t + 1,
+                pose,
+                phase: next_phase as u8,
+            };
+            let g2 = g + Time::from(*action != Action::Wait);
+            if best.get(&node).is_some_and(|&b| b <= g2) {
+                continue;
+            }
+            let Some((_, h)) = estimate(&node) else {
+                continue;
+            };
+            if let RobotState::InWorld { pose, carry } = end
+                && (legality(w0, pose, carry).is_err() || legality(w1, pose, carry).is_err())
+            {
+                continue;
+            }
+            if let (Action::Turn, RobotState::InWorld { pose, carry }) = (action, state)
+                && !turn_is_clear(w1, pose, carry)
+            {
+                continue;
+            }
+            if swept_cells(&state, action, &end)
+                .into_iter()
+                .any(|c| dims.index(c).is_some_and(|i| reserved(t as usize, i)))
+            {
+                continue;
+            }
+            best.insert(node, g2);
+            parent.insert(node, (m, *action));
+            heap.push(Reverse((g2 + h, Reverse(node.t), g2, node)));
+        }
+    }
+    stats.expansions += expansions;
+    let goal = goal?;
+    let mut path = Vec::new();
+    let mut x = goal;
+    while x != start_node {
+        let (p, act) = parent[&x];
+        path.push(act);
+        x = p;
+    }
+    path.reverse();
+    Some(path)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -696,5 +1084,62 @@ mod tests {
         let (again, stats) = improve(&start, &goal, robots.clone(), deadline, 4, false);
         assert_eq!(again, robots);
         assert_eq!(stats.improvements, 0);
+    }
+
+    /// A robot that places a block next to one that another robot picks up a few steps later
+    /// walks over and does the pick-up itself: one trip instead of two, same steps.
+    #[test]
+    fn place_then_pickup_trips_merge() {
+        let dims = Dims::new(7, 7, 1).expect("dims");
+        let b1 = Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(1, 3, 0));
+        let b2 = Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(3, 3, 0));
+        let start = World::with_blocks(dims, [b2]).expect("world");
+        let c = |x, y| Cell::new(x, y, 0);
+        let mv = |x, y| Action::Move { to: c(x, y) };
+        let r0 = vec![
+            Action::Enter {
+                at: c(1, 0),
+                rotation: Rotation::AlongX,
+                carry: Some(BlockLength::ONE),
+            },
+            mv(1, 1),
+            mv(1, 2),
+            Action::Place(b1),
+            mv(1, 1),
+            mv(1, 0),
+            Action::Exit,
+        ];
+        let mut r1 = vec![Action::Wait; 5];
+        r1.extend([
+            Action::Enter {
+                at: c(3, 0),
+                rotation: Rotation::AlongX,
+                carry: None,
+            },
+            mv(3, 1),
+            mv(3, 2),
+            Action::Pickup(b2),
+            mv(3, 1),
+            mv(3, 0),
+            Action::Exit,
+        ]);
+        let goal = [b1];
+        let before = Plan::new(vec![r0.clone(), r1.clone()]);
+        assert!(macc_world::validate(&start, &goal, &before).is_ok());
+        let mut robots = vec![r0, r1];
+        let mut stats = ImproveStats::default();
+        let deadline = Instant::now() + std::time::Duration::from_secs(10);
+        assert!(merge_trips(
+            &start,
+            &goal,
+            &mut robots,
+            deadline,
+            &mut stats
+        ));
+        let after = Plan::new(robots.clone());
+        assert!(macc_world::validate(&start, &goal, &after).is_ok());
+        assert_eq!(after.sum_of_costs(), 12, "{robots:?}");
+        assert_eq!(after.makespan(), before.makespan());
+        assert!(robots[1].is_empty(), "{robots:?}");
     }
 }

@@ -172,6 +172,8 @@ pub struct RoundReport {
 pub enum Alternative {
     /// Task by task (prioritized), the longest chain of dependent tasks first.
     CriticalOrder,
+    /// Task by task, the longest estimated time from the task's block action to the end first.
+    TimedOrder,
 }
 
 /// Counters of the whole low level.
@@ -276,11 +278,15 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             // A second plan: tasks one at a time, longest remaining dependency chain first,
             // with the same first post-optimisation; the better (makespan, sum of costs) is
             // kept and gets the second, more expensive one.
-            if Instant::now() < deadline {
-                let alt = Run::new(start, graph, options, deadline, false).solve_ordered();
+            for kind in [Alternative::CriticalOrder, Alternative::TimedOrder] {
+                if Instant::now() >= deadline {
+                    break;
+                }
+                let timed = kind == Alternative::TimedOrder;
+                let alt = Run::new(start, graph, options, deadline, false).solve_ordered(timed);
                 if macc_world::validate(start, &goal, &alt.plan).is_ok() {
                     let mut alt = post_optimise(start, &goal, alt, deadline, false);
-                    alt.stats.alternative = Some(Alternative::CriticalOrder);
+                    alt.stats.alternative = Some(kind);
                     let key = |p: &LowLevelPlan| (p.makespan, p.sum_of_costs);
                     if key(&alt) < key(&best) {
                         std::mem::swap(&mut best, &mut alt);
@@ -337,8 +343,19 @@ fn post_optimise(
         robots = shifted;
         stats.push(s);
     }
-    let (robots, s) = improve::improve(start, goal, robots, deadline, IMPROVE_PASSES, false);
+    let (mut robots, s) = improve::improve(start, goal, robots, deadline, IMPROVE_PASSES, false);
     stats.push(s);
+    if shift {
+        // Last: merge trips (place, then walk on to a pick-up, or carry a picked-up block on to
+        // its next place), then one plain pass for the others.
+        let mut s = improve::ImproveStats::default();
+        if improve::merge_trips(start, goal, &mut robots, deadline, &mut s) {
+            let (again, s2) = improve::improve(start, goal, robots, deadline, 1, false);
+            robots = again;
+            stats.push(s2);
+        }
+        stats.push(s);
+    }
     for s in stats {
         done.stats.improve_trips += s.trips_replanned;
         done.stats.improve_changes += s.improvements;
@@ -399,18 +416,24 @@ impl<'g> Run<'g> {
 
     /// Plans the tasks one at a time (prioritized), in a topological order that takes the task
     /// with the longest chain of descendants first (ties: lower ADG round, then index).
-    fn solve_ordered(mut self) -> LowLevelPlan {
+    fn solve_ordered(mut self, timed: bool) -> LowLevelPlan {
         let n = self.graph.len();
-        let mut tail = vec![0usize; n];
+        let mut tail = vec![0u64; n];
         for k in (0..n).rev() {
-            // Task indices are a topological order (the high level's sequence).
-            tail[k] = 1 + self
+            // Task indices are a topological order (the high level's sequence). Timed: the
+            // steps from the block action to the end, if each child acts one step after it and
+            // the last robot walks its ADG trip back; otherwise the number of tasks.
+            let trip = &self.graph.trips()[k];
+            let back = trip.cost() - trip.action_step() as u64;
+            let own = if timed { back } else { 1 };
+            tail[k] = self
                 .graph
                 .successors(k)
                 .iter()
-                .map(|&s| tail[s])
+                .map(|&s| tail[s] + 1)
                 .max()
-                .unwrap_or(0);
+                .unwrap_or(0)
+                .max(own);
         }
         let mut missing: Vec<usize> = (0..n).map(|k| self.graph.predecessors(k).len()).collect();
         let mut ready: Vec<usize> = (0..n).filter(|&k| missing[k] == 0).collect();

@@ -422,7 +422,7 @@ mod tests {
     fn ramps_outside_the_world_enlarge_it_and_the_plan_validates() {
         // Towers of height 3 in two corners of a 3x4 world: ramps on every side would leave it.
         let s = scenario("3 0 0 1\n0 0 0 0\n1 0 0 3\n", None);
-        for method in [TreeMethod::Rbr, TreeMethod::Mst, TreeMethod::Rmst] {
+        for method in TreeMethod::ALL {
             let fitted = plan_enlarging(&s, method).unwrap();
             assert!(fitted.enlarged(), "{method}");
             let dims = fitted.scenario.dims;

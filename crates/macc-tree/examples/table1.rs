@@ -156,7 +156,7 @@ fn print_spread(rows: &[TableRow], groups: u32, seed: u64, empty: EmptyCells) {
     println!(
         "{groups} groups of 5 matrices per level (seed {seed}, empty cells {empty:?}); per method: median of all \
          matrices, 10th..90th percentile of the groups' medians, share of groups with a median at \
-         or below the paper's figure (in parentheses).\n"
+         or below the paper's figure (after the comma).\n"
     );
     println!("| %Empty | TBT | RBR | MST | RMST |");
     println!("|---:|---|---|---|---|");

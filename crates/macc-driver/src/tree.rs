@@ -554,6 +554,10 @@ mod tests {
         );
         println!("{}", serde_json::to_string(&report.time_s).unwrap());
         println!(
+            "rounds {:?} largest round {:?} critical path {:?}",
+            report.rounds, report.largest_round, report.critical_path
+        );
+        println!(
             "status {:?} valid {:?} robots {:?} makespan {:?} soc {:?} reason {:?}",
             report.status,
             report.valid,

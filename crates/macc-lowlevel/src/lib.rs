@@ -14,8 +14,8 @@
 //!
 //! **Guarantees.**
 //! - A returned plan has passed the independent [`macc_world::validate()`] from `start` to the
-//!   graph's final world (checked inside [`plan`] before returning; a plan that fails it is never
-//!   returned).
+//!   graph's final world (checked inside [`plan`] before returning, again after the
+//!   post-optimisation; a plan that fails it is never returned).
 //! - Every round gets solved: CBS first; if CBS hits a limit, prioritized planning (one agent at
 //!   a time against the ones already planned); if one agent still fails, it runs its ADG trip
 //!   once everything planned so far is finished ("sequential"), which is valid because the ADG
@@ -57,6 +57,23 @@
 //! number of actions; CBS minimises the sum over the round. This gave shorter overall
 //! makespans than minimising each round's own (makespan, sum of costs), at some cost in sum
 //! of costs.
+//!
+//! ## Post-optimisation (`improve.rs`, [`LowLevelOptions::post_optimise`], on by default)
+//!
+//! Two more plans are made task by task (prioritized, one single-agent search each) in
+//! topological orders that take first the task with the longest chain of dependent tasks,
+//! or the longest estimated time from its block action to the end. Each of the three plans
+//! then gets *trip re-planning*: one robot trip (depot to depot) at a time is taken out and
+//! re-planned optimally by a time-expanded A* against everything else fixed (every other
+//! robot's swept cells at every step, the world timeline), for the plan's (makespan, sum of
+//! costs); its block action may move within a window in which no other block action touches
+//! its cells or those above or below (the validator then checks the other robots), or else
+//! stays at its step (then nothing else can be affected). The best plan then gets one pass
+//! that moves block actions as early as the rest allows (so later ones can follow), plain
+//! passes again, and *trip merges*: a robot that has placed a block walks on to pick one up,
+//! or carries a block it picked up on to where a block of that length is placed, with every
+//! block action at its old step (one trip instead of two). Every change is kept only if the
+//! (makespan, sum of costs) strictly improves, and the final plan is validated again.
 
 mod domain;
 mod improve;
@@ -126,6 +143,8 @@ pub enum LowLevelOutcome {
 #[derive(Clone, Debug)]
 pub struct LowLevelPlan {
     pub plan: Plan,
+    /// How the plan was first built (the post-optimisation may since have changed robots'
+    /// paths, steps and, after trip merges, which robot does a task).
     pub rounds: Vec<RoundReport>,
     pub robots_used: usize,
     pub makespan: usize,
@@ -369,6 +388,11 @@ fn post_optimise(
             done.stats.before_improve = Some((done.makespan, done.sum_of_costs));
         }
         (done.makespan, done.sum_of_costs) = key;
+        done.robots_used = plan
+            .robots
+            .iter()
+            .filter(|r| r.actions.iter().any(|a| matches!(a, Action::Enter { .. })))
+            .count();
         done.plan = plan;
     }
     done

@@ -114,7 +114,8 @@ fn prefix_worlds(dims: Dims, actions: &[BlockAction]) -> Vec<Occupancy> {
     out
 }
 
-/// [`drop_unneeded_scaffolds`], then, while `max_checks` sequence checks last, a deeper move:
+/// [`drop_unneeded_scaffolds`], then, while `max_checks` sequence checks last and `deadline` has
+/// not passed, a deeper move:
 /// drop a scaffold pair and move one goal ADD to another position (a cube that only served
 /// because a block came too early or too late). Every success starts over.
 pub(crate) fn shorten(
@@ -122,6 +123,7 @@ pub(crate) fn shorten(
     goal: &[Block],
     actions: Vec<BlockAction>,
     max_checks: usize,
+    deadline: Option<std::time::Instant>,
 ) -> Vec<BlockAction> {
     let mut actions = drop_unneeded_scaffolds(dims, goal, actions);
     let mut replay = Replay::default();
@@ -142,7 +144,10 @@ pub(crate) fn shorten(
                     if p == g {
                         continue;
                     }
-                    if checks >= max_checks {
+                    if checks >= max_checks
+                        || (checks.is_multiple_of(64)
+                            && deadline.is_some_and(|d| std::time::Instant::now() > d))
+                    {
                         return actions;
                     }
                     checks += 1;
@@ -241,7 +246,7 @@ mod tests {
             ]
         );
         assert!(replay.sequence_ok(dims, &short));
-        assert_eq!(shorten(dims, &goal, actions, 1000), short);
+        assert_eq!(shorten(dims, &goal, actions, 1000, None), short);
     }
 
     #[test]

@@ -230,7 +230,8 @@ struct Node {
     parent: u32,
     g: u32,
     /// The heuristic value; until `evaluated`, the parent's value minus one (a lower bound for a
-    /// consistent estimate), so that children that are never expanded are never evaluated.
+    /// consistent estimate), so that children that are never expanded are never evaluated; in
+    /// greedy passes the parent's value itself (lazy evaluation).
     h: u32,
     evaluated: bool,
     action: Option<BlockAction>,
@@ -264,6 +265,9 @@ struct Search<'a> {
     heuristic: HeuristicKind,
     stats: SearchStats,
     seq: u32,
+    /// Children enter the open list with the parent's estimate (greedy passes): the parent's
+    /// children are then evaluated one at a time until one improves on it, instead of all.
+    lazy: bool,
 }
 
 /// Where a pass offers scaffold ADDs.
@@ -383,15 +387,24 @@ const IMPROVEMENT_EXPANSIONS: usize = 8_000;
 /// Below this many portfolio expansions a solution is final: the structure was easy, and the
 /// passes' solutions (shortened by [`crate::polish`]) are short already.
 pub const IMPROVEMENT_MIN_EXPANSIONS: usize = 500;
+/// A solution at least this much longer than the start state's estimate is improved however
+/// cheaply it was found, with at least [`EXPANSIONS_PER_GAP`] expansions per action of the gap:
+/// there is much to gain.
+const LARGE_GAP: u32 = 4;
+const EXPANSIONS_PER_GAP: usize = 250;
 
 /// After a pass found `found` (already shortened by dropping unneeded scaffold pairs), which uses
-/// scaffolding and is longer than the start state's estimate (so may not be shortest), and only
-/// when the portfolio needed at least [`IMPROVEMENT_MIN_EXPANSIONS`] expansions: first the deeper
-/// plan-space moves of [`crate::polish::shorten`], then one A* pass offering scaffolds on the
-/// estimate's staircases that prunes every state whose estimate reaches the incumbent's length;
-/// the shorter sequence wins. Both budgets are the portfolio's expansions (capped by
-/// `options.improvement_expansions`), so the time spent improving follows the time spent solving.
-/// A sequence without scaffolding has one action per goal block and is shortest already.
+/// scaffolding and is longer than the start state's estimate (so may not be shortest): first the
+/// deeper plan-space moves of [`crate::polish::shorten`], then one A* pass offering scaffolds on
+/// the estimate's staircases that prunes every state whose estimate reaches the incumbent's
+/// length; the shorter sequence wins. The budget of both (sequence checks, expansions) is three
+/// times the portfolio's expansions, at least [`EXPANSIONS_PER_GAP`] per action of the gap to the
+/// estimate when that gap is [`LARGE_GAP`] or more, at most `options.improvement_expansions`; a
+/// solution with a smaller gap that took fewer than [`IMPROVEMENT_MIN_EXPANSIONS`] expansions is
+/// final. So the time spent improving follows the time spent solving and what there is to gain.
+/// Improving stops at half the time budget (counted from the start of the search), leaving the
+/// rest to the stages after the high level. A sequence without scaffolding has one action
+/// per goal block and is shortest already.
 fn improve(
     problem: &Problem,
     options: &SearchOptions,
@@ -399,16 +412,29 @@ fn improve(
     start: Instant,
     stats: &mut SearchStats,
 ) -> Vec<BlockAction> {
-    let budget = stats.expanded.min(options.improvement_expansions);
+    let gap = (found.len() as u32).saturating_sub(stats.root_estimate);
+    let budget = if gap >= LARGE_GAP {
+        (3 * stats.expanded).max(EXPANSIONS_PER_GAP * gap as usize)
+    } else {
+        3 * stats.expanded
+    }
+    .min(options.improvement_expansions);
     if found.len() <= problem.goal.len()
         || options.passes.is_empty()
-        || budget < IMPROVEMENT_MIN_EXPANSIONS
+        || (gap < LARGE_GAP && stats.expanded < IMPROVEMENT_MIN_EXPANSIONS)
+        || budget == 0
         || found.len() as u32 <= stats.root_estimate
     {
         return found;
     }
     let before = found.len();
-    let found = crate::polish::shorten(problem.dims, &problem.goal, found, budget);
+    // Improving may use at most half of the time budget: the stages after the high level share
+    // the same budget.
+    let mut options = options.clone();
+    options.budget.time_limit /= 2;
+    let options = &options;
+    let deadline = start.checked_add(options.budget.time_limit);
+    let found = crate::polish::shorten(problem.dims, &problem.goal, found, budget, deadline);
     if found.len() < before {
         stats.improved = true;
     }
@@ -488,6 +514,7 @@ fn search_bounded(
             ..SearchStats::default()
         },
         seq: 0,
+        lazy: pass.mode == SearchMode::Greedy,
     };
     let outcome = s.run(start, pass.max_expansions);
     s.stats.seconds = start.elapsed().as_secs_f64();
@@ -576,6 +603,7 @@ impl Search<'_> {
             }
             None => {
                 let (h, evaluated) = match self.nodes.get(parent as usize) {
+                    Some(p) if self.lazy => (p.h, false),
                     Some(p) => (p.h.saturating_sub(1), false),
                     None => {
                         let occ = self.occupancy(&key);

@@ -1,25 +1,34 @@
 //! A plan replayed step by step into a [`macc_view::Timeline`] for the HTML viewer.
 
 use macc_view::{BlockKind, BlockView, Frame, RobotView, Timeline};
-use macc_world::{Action, Block, Plan, RobotState, Scenario, World, apply_action, validate};
+use macc_world::{Action, Block, Plan, Profile, RobotState, Scenario, World, validate_with};
 
 /// Why a plan cannot be drawn.
 #[derive(Debug, thiserror::Error)]
 pub enum TimelineError {
-    /// The plan breaks a rule (the validator's first violation).
-    #[error("the plan is not valid: {0}")]
+    /// The plan breaks a rule (the validator's first violation, the error's source).
+    #[error("the plan is not valid")]
     Invalid(#[from] macc_world::Violation),
     /// The replay disagreed with the validator (a bug).
     #[error("replay failed at step {step}: {reason}")]
     Replay { step: usize, reason: String },
 }
 
-/// Validates `plan` for `scenario` and replays it with [`apply_action`]: one frame per time step
-/// `0..=makespan`, blocks of the goal drawn as structure and all others as scaffolding, each
-/// robot's action as its `Display` text (`wait` once its list has ended).
+/// Validates `plan` for `scenario` and replays it with [`macc_world::apply_action`]: one frame
+/// per time step `0..=makespan`, blocks of the goal drawn as structure and all others as
+/// scaffolding, each robot's action as its `Display` text (`wait` once its list has ended).
 pub fn timeline(scenario: &Scenario, plan: &Plan) -> Result<Timeline, TimelineError> {
+    timeline_with(scenario, plan, Profile::Cuboid)
+}
+
+/// [`timeline`] under a rules profile (validation and replay by the profile's rules).
+pub fn timeline_with(
+    scenario: &Scenario,
+    plan: &Plan,
+    profile: Profile,
+) -> Result<Timeline, TimelineError> {
     let start = World::empty(scenario.dims);
-    let report = validate(&start, &scenario.goal, plan)?;
+    let report = validate_with(&start, &scenario.goal, plan, profile)?;
     let makespan = report.makespan;
     let is_goal = |b: &Block| scenario.goal.iter().any(|g| g.same_goal_block(b));
     let view = |b: &Block| BlockView {
@@ -71,7 +80,9 @@ pub fn timeline(scenario: &Scenario, plan: &Plan) -> Result<Timeline, TimelineEr
         });
         let mut changes = Vec::new();
         for (state, action) in states.iter_mut().zip(&actions) {
-            *state = apply_action(world.occupancy(), |b| world.contains(b), *state, action)
+            let has = |b: &Block| world.contains(&profile.canonical(*b));
+            *state = profile
+                .apply_action(world.occupancy(), has, *state, action)
                 .map_err(|rule| TimelineError::Replay {
                     step,
                     reason: rule.to_string(),
@@ -80,8 +91,8 @@ pub fn timeline(scenario: &Scenario, plan: &Plan) -> Result<Timeline, TimelineEr
         }
         for change in changes {
             let result = match change {
-                macc_world::BlockChange::Added(b) => world.add(b),
-                macc_world::BlockChange::Removed(b) => world.remove(&b),
+                macc_world::BlockChange::Added(b) => world.add(profile.canonical(b)),
+                macc_world::BlockChange::Removed(b) => world.remove(&profile.canonical(b)),
             };
             result.map_err(|e| TimelineError::Replay {
                 step,

@@ -397,6 +397,18 @@ fn macc2020_rules_solve_validate_and_refuse() {
         0,
     );
     expect(&macc(&["validate", &s(&map), &s(&plan)]), 1);
+    let html = dir.join("steps.html");
+    let o = macc(&[
+        "view",
+        &s(&map),
+        &s(&plan),
+        "--rules",
+        "macc2020",
+        "-o",
+        &s(&html),
+    ]);
+    expect(&o, 0);
+    assert!(std::fs::read_to_string(&html).unwrap().contains("<html"));
     // Structures the profile forbids are bad input.
     let err = expect(
         &macc(&["solve", "scenarios/bridge_7x5x3.ron", "--rules", "macc2020"]),

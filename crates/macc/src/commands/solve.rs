@@ -43,7 +43,8 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
             plan.save(path)?;
         }
         if let Some(path) = &args.view {
-            let timeline = macc_driver::timeline::timeline(&scenario, plan)?;
+            let rules = args.planner.rules.rules;
+            let timeline = macc_driver::timeline::timeline_with(&scenario, plan, rules)?;
             macc_view::write_html(&timeline, path)?;
         }
     }

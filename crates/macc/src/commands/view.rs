@@ -1,9 +1,9 @@
 //! `macc view SCENARIO PLAN -o plan.html`: a validated plan as a self-contained 3D HTML page.
 
 use crate::error::CliError;
-use crate::load::{self, WorldArg};
+use crate::load::{self, RulesArg, WorldArg};
 use clap::Args;
-use macc_driver::timeline::{TimelineError, timeline};
+use macc_driver::timeline::{TimelineError, timeline_with};
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
@@ -14,6 +14,8 @@ pub struct ViewArgs {
     pub plan: PathBuf,
     #[command(flatten)]
     pub world: WorldArg,
+    #[command(flatten)]
+    pub rules: RulesArg,
     /// The HTML file to write.
     #[arg(short, long, value_name = "FILE.html")]
     pub output: PathBuf,
@@ -22,7 +24,7 @@ pub struct ViewArgs {
 pub fn run(args: ViewArgs) -> Result<(), CliError> {
     let scenario = load::named_scenario(&args.scenario, args.world)?;
     let plan = load::plan(&args.plan)?;
-    let timeline = match timeline(&scenario, &plan) {
+    let timeline = match timeline_with(&scenario, &plan, args.rules.rules) {
         Ok(t) => t,
         Err(TimelineError::Invalid(v)) => {
             return Err(CliError::Negative(format!("invalid: {v}")));

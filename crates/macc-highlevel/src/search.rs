@@ -391,13 +391,14 @@ pub const IMPROVEMENT_MIN_EXPANSIONS: usize = 500;
 /// cheaply it was found, with at least [`EXPANSIONS_PER_GAP`] expansions per action of the gap:
 /// there is much to gain.
 const LARGE_GAP: u32 = 4;
-const EXPANSIONS_PER_GAP: usize = 250;
+const EXPANSIONS_PER_GAP: usize = 1000;
 
 /// After a pass found `found` (already shortened by dropping unneeded scaffold pairs), which uses
 /// scaffolding and is longer than the start state's estimate (so may not be shortest): first the
 /// deeper plan-space moves of [`crate::polish::shorten`], then one A* pass offering scaffolds on
 /// the estimate's staircases that prunes every state whose estimate reaches the incumbent's
-/// length; the shorter sequence wins. The budget of both (sequence checks, expansions) is three
+/// length, again under the new bound after each shorter sequence, and when that space holds
+/// nothing shorter, the same over the unplaced blocks' cones with the expansions left. The budget of both (sequence checks, expansions) is three
 /// times the portfolio's expansions, at least [`EXPANSIONS_PER_GAP`] per action of the gap to the
 /// estimate when that gap is [`LARGE_GAP`] or more, at most `options.improvement_expansions`; a
 /// solution with a smaller gap that took fewer than [`IMPROVEMENT_MIN_EXPANSIONS`] expansions is
@@ -441,24 +442,43 @@ fn improve(
     if found.len() as u32 <= stats.root_estimate {
         return found;
     }
-    let pass = Pass {
-        focus: Focus::Staircase,
-        heuristic: Some(HeuristicKind::Staircase),
-        mode: SearchMode::AStar,
-        max_expansions: budget,
-    };
+    // On the estimate's staircases first; if that space holds nothing shorter (exhausted under
+    // the bound), the unplaced blocks' cones with the expansions left.
     let root = stats.root_estimate;
-    let (outcome, pass_stats) =
-        search_bounded(problem, options, &pass, start, Some(found.len() as u32));
-    stats.absorb(&pass_stats);
-    stats.root_estimate = root;
-    match outcome {
-        Outcome::Solved(better) if better.len() < found.len() => {
-            stats.improved = true;
-            crate::polish::drop_unneeded_scaffolds(problem.dims, &problem.goal, better)
+    let mut left = budget;
+    let mut best = found;
+    let mut focuses = [Focus::Staircase, Focus::UnplacedCones]
+        .into_iter()
+        .peekable();
+    while let Some(&focus) = focuses.peek() {
+        if left == 0 || best.len() as u32 <= root {
+            break;
         }
-        _ => found,
+        let pass = Pass {
+            focus,
+            heuristic: Some(HeuristicKind::Staircase),
+            mode: SearchMode::AStar,
+            max_expansions: left,
+        };
+        let (outcome, pass_stats) =
+            search_bounded(problem, options, &pass, start, Some(best.len() as u32));
+        left = left.saturating_sub(pass_stats.expanded);
+        stats.absorb(&pass_stats);
+        stats.root_estimate = root;
+        match outcome {
+            // Shorter: look again under the new bound, in the same space.
+            Outcome::Solved(better) if better.len() < best.len() => {
+                stats.improved = true;
+                best = crate::polish::drop_unneeded_scaffolds(problem.dims, &problem.goal, better);
+            }
+            // Nothing shorter in this space: the next one.
+            Outcome::Infeasible => {
+                focuses.next();
+            }
+            _ => break,
+        }
     }
+    best
 }
 
 /// The column staircase estimate of the empty world (see [`HeuristicKind::Staircase`]).
@@ -811,6 +831,10 @@ impl Search<'_> {
             if self.nodes[id as usize].closed {
                 continue;
             }
+            // Every pop: one evaluation of the pose estimate can take milliseconds.
+            if start.elapsed() > budget.time_limit {
+                return Outcome::OutOfBudget(Limit::Time);
+            }
             let key = self.key(id).to_vec();
             if !self.nodes[id as usize].evaluated {
                 let occ = self.occupancy(&key);
@@ -841,9 +865,6 @@ impl Search<'_> {
             }
             check += 1;
             if check.is_multiple_of(64) || self.nodes.len() > budget.max_nodes {
-                if start.elapsed() > budget.time_limit {
-                    return Outcome::OutOfBudget(Limit::Time);
-                }
                 let mem = self.memory_bytes();
                 self.stats.peak_memory_bytes = self.stats.peak_memory_bytes.max(mem);
                 if mem > budget.max_memory_bytes {

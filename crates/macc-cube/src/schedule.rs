@@ -46,6 +46,12 @@ pub enum ScheduleError {
     },
     #[error("time limit reached after {planned} of {tasks} tasks")]
     TimeLimit { planned: usize, tasks: usize },
+    #[error("task {task} ({action}): the path search reached its limit of {limit} states")]
+    StateLimit {
+        task: usize,
+        action: BlockAction,
+        limit: usize,
+    },
     #[error("task {task} ({action}) is not a cube action inside the world")]
     BadTask { task: usize, action: BlockAction },
 }
@@ -141,6 +147,16 @@ struct TourPath {
     action_steps: Vec<u32>,
 }
 
+/// Most states one tour search may close (memory bound: a few tens of bytes each).
+const MAX_TOUR_STATES: usize = 4_000_000;
+
+/// Why one tour search found nothing.
+enum TourFailure {
+    NoPath,
+    StateLimit,
+    TimeLimit,
+}
+
 /// Most tasks in one tour, and how many later tasks are tried as the next one.
 const MAX_TOUR: usize = 4;
 const TOUR_WINDOW: usize = 8;
@@ -224,10 +240,18 @@ pub fn schedule(
             earliest: earliest(i, &action_steps),
             ..tasks[i]
         }];
-        let mut best = plan_tour(&timeline, &task_list, start).ok_or(ScheduleError::NoPath {
-            task: i,
-            action: actions[i],
-            horizon: search_horizon(&timeline, &task_list, start),
+        let mut best = plan_tour(&timeline, &task_list, start, deadline).map_err(|f| match f {
+            TourFailure::NoPath => ScheduleError::NoPath {
+                task: i,
+                action: actions[i],
+                horizon: search_horizon(&timeline, &task_list, start),
+            },
+            TourFailure::StateLimit => ScheduleError::StateLimit {
+                task: i,
+                action: actions[i],
+                limit: MAX_TOUR_STATES,
+            },
+            TourFailure::TimeLimit => ScheduleError::TimeLimit { planned, tasks: n },
         })?;
         // Greedy chaining: add the later task that saves most, while one saves anything.
         while tour.len() < MAX_TOUR {
@@ -251,7 +275,7 @@ pub fn schedule(
                     earliest: earliest(j, &action_steps),
                     ..tasks[j]
                 });
-                if let Some(path) = plan_tour(&timeline, &list, start) {
+                if let Ok(path) = plan_tour(&timeline, &list, start, deadline) {
                     let saving = i64::from(best.cost) + i64::from(alone[j]) - i64::from(path.cost);
                     if saving > 0 && choice.as_ref().is_none_or(|c| saving > c.0) {
                         choice = Some((saving, j, path));
@@ -288,7 +312,12 @@ fn search_horizon(timeline: &Timeline, tour: &[Task], start: u32) -> u32 {
 
 /// A cheapest path for one tour (cost in the `macc2020` convention; ties: earlier states
 /// first), starting at the depot at time `start`.
-fn plan_tour(timeline: &Timeline, tour: &[Task], start: u32) -> Option<TourPath> {
+fn plan_tour(
+    timeline: &Timeline,
+    tour: &[Task],
+    start: u32,
+    deadline: Instant,
+) -> Result<TourPath, TourFailure> {
     let cols = timeline.cols;
     let top = cols.dims().z() as u8;
     let len = tour.len() as u8;
@@ -353,6 +382,12 @@ fn plan_tour(timeline: &Timeline, tour: &[Task], start: u32) -> Option<TourPath>
     while let Some((_, _, Reverse(s), g)) = open.pop() {
         if !closed.insert(s) {
             continue;
+        }
+        if closed.len() >= MAX_TOUR_STATES {
+            return Err(TourFailure::StateLimit);
+        }
+        if closed.len().is_multiple_of(4096) && Instant::now() >= deadline {
+            return Err(TourFailure::TimeLimit);
         }
         if s.place == Place::Depot && s.phase == len {
             goal = Some((s, g));
@@ -472,7 +507,7 @@ fn plan_tour(timeline: &Timeline, tour: &[Task], start: u32) -> Option<TourPath>
             ));
         }
     }
-    let (goal, cost) = goal?;
+    let (goal, cost) = goal.ok_or(TourFailure::NoPath)?;
     let mut states = vec![goal];
     let mut cur = goal;
     while let Some(&p) = parent.get(&cur) {
@@ -491,7 +526,7 @@ fn plan_tour(timeline: &Timeline, tour: &[Task], start: u32) -> Option<TourPath>
         .filter(|w| w[1].phase > w[0].phase)
         .map(|w| w[0].t)
         .collect();
-    Some(TourPath {
+    Ok(TourPath {
         states,
         cost,
         action_steps,

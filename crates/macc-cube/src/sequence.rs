@@ -27,8 +27,12 @@ pub struct SequenceOptions {
     pub passes: Vec<SequencePass>,
     /// Wall-clock limit over all passes.
     pub time_limit: Duration,
-    /// Most search nodes held at once (memory bound; a node is a heightmap and a few words).
+    /// Most search nodes held at once.
     pub max_nodes: usize,
+    /// Memory budget of one pass: with a node taking its heightmap (one byte per column) and
+    /// about 80 bytes of bookkeeping (node, index entry, queue entries), the node limit is also
+    /// at most `max_memory_bytes / (columns + 80)`.
+    pub max_memory_bytes: usize,
 }
 
 impl Default for SequenceOptions {
@@ -49,6 +53,7 @@ impl Default for SequenceOptions {
             ],
             time_limit: Duration::from_secs(8),
             max_nodes: 4_000_000,
+            max_memory_bytes: 1 << 30,
         }
     }
 }
@@ -396,7 +401,9 @@ pub fn plan_sequence(cols: &Columns, goal: &[u8], options: &SequenceOptions) -> 
             &problem,
             &empty,
             *pass,
-            options.max_nodes,
+            options
+                .max_nodes
+                .min(options.max_memory_bytes / (cols.len() + 80)),
             deadline,
             incumbent,
         ) {

@@ -31,7 +31,7 @@ fn cubes(heights: &[&[u8]]) -> (Dims, Vec<Block>) {
 
 /// A tower of three cubes in the middle of a 7x7 world: it needs a staircase.
 fn lone_tower_of_three() -> (Dims, Vec<Block>) {
-    let mut rows = vec![[0u8; 7]; 7];
+    let mut rows = [[0u8; 7]; 7];
     rows[3][3] = 3;
     let rows: Vec<&[u8]> = rows.iter().map(|r| r.as_slice()).collect();
     cubes(&rows)

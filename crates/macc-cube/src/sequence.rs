@@ -98,6 +98,9 @@ struct Problem<'a> {
     /// Per column, `(levels + 1)` prefix sums of `2 · trip_bound(c, z)`: the bound of placing
     /// and removing a scaffold stack up to each level.
     raise_prefix: Vec<u32>,
+    /// `spot_table[(c · (levels + 1) + h) · levels + k]`: the cost of standing at level `k` on
+    /// column `c` when it is `h` high (see [`Problem::spot_cost`]), precomputed for every `h`.
+    spot_table: Vec<u16>,
     scratch: std::cell::RefCell<Scratch>,
 }
 
@@ -144,6 +147,7 @@ impl<'a> Problem<'a> {
             cap,
             top,
             raise_prefix: Vec::new(),
+            spot_table: Vec::new(),
             scratch: Default::default(),
         };
         let levels = usize::from(top);
@@ -155,7 +159,40 @@ impl<'a> Problem<'a> {
                 problem.raise_prefix.push(sum);
             }
         }
+        for c in 0..cols.len() {
+            for h in 0..=levels {
+                for k in 0..levels {
+                    let cost = problem.spot_cost(c, h as u8, k as u8);
+                    problem.spot_table.push(cost);
+                }
+            }
+        }
         problem
+    }
+
+    /// The scaffold cost of standing at level `k` on column `c` when it is `h` high: free on
+    /// the ring at the floor, free on a goal column between its height and its goal height
+    /// (those cubes are needed anyway), the placement and removal bounds of the cubes raising a
+    /// scaffold column to `k` (lowering costs removals the estimate counts already);
+    /// `u16::MAX` where no robot may ever stand.
+    fn spot_cost(&self, c: usize, h: u8, k: u8) -> u16 {
+        let levels = usize::from(self.top);
+        if self.cols.is_ring(c) {
+            return if k == 0 { 0 } else { u16::MAX };
+        }
+        if self.goal[c] > 0 {
+            return if k >= h && k <= self.goal[c] {
+                0
+            } else {
+                u16::MAX
+            };
+        }
+        if k > self.cap[c].max(h) {
+            return u16::MAX;
+        }
+        let prefix = &self.raise_prefix[c * (levels + 1)..];
+        let h = usize::from(h).min(levels);
+        (prefix[usize::from(k).max(h)] - prefix[h]) as u16
     }
 
     fn is_goal(&self, h: &[u8]) -> bool {
@@ -233,24 +270,6 @@ impl<'a> Problem<'a> {
     fn scaffold_needs(&self, h: &[u8], needs: &[(usize, u8)]) -> Option<Vec<u16>> {
         let levels = usize::from(self.top);
         let n = h.len();
-        let cost_at = |c: usize, k: u8| -> u16 {
-            if self.cols.is_ring(c) {
-                return if k == 0 { 0 } else { u16::MAX };
-            }
-            if self.goal[c] > 0 {
-                return if k >= h[c] && k <= self.goal[c] {
-                    0
-                } else {
-                    u16::MAX
-                };
-            }
-            if k > self.cap[c].max(h[c]) {
-                return u16::MAX;
-            }
-            let prefix = &self.raise_prefix[c * (levels + 1)..];
-            let raise = prefix[usize::from(k.max(h[c]))] - prefix[usize::from(h[c])];
-            raise as u16
-        };
         let answer = |best: &[u16], (c, z): (usize, u8)| -> u16 {
             self.cols
                 .neighbours(c)
@@ -268,7 +287,10 @@ impl<'a> Problem<'a> {
         best.clear();
         best.resize(n * levels, u16::MAX);
         spot.clear();
-        spot.extend((0..n * levels).map(|s| cost_at(s / levels, (s % levels) as u8)));
+        for (c, &hc) in h.iter().enumerate() {
+            let row = (c * (levels + 1) + usize::from(hc)) * levels;
+            spot.extend_from_slice(&self.spot_table[row..row + levels]);
+        }
         // Dial's algorithm: costs are small integers, so a bucket per cost value.
         for b in buckets.iter_mut() {
             b.clear();

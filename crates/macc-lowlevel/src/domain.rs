@@ -336,8 +336,8 @@ impl<'a> RoundDomain<'a> {
                 })
                 .collect();
             let min_back = sources.iter().map(|&(_, d)| d - 1).min().unwrap_or(INF);
-            let action_sources: Vec<(usize, u32)> = sources.iter().map(|&(i, _)| (i, 1)).collect();
-            let to_action = relaxed_dijkstra(dims, &relaxed, carry[0], &action_sources);
+            let action_sources: Vec<usize> = sources.iter().map(|&(i, _)| i).collect();
+            let to_action = relaxed_bfs_from(dims, &relaxed, carry[0], &action_sources, 1);
             let to_action_depot = boundary
                 .iter()
                 .filter(|p| relaxed.legal(**p, carry[0]))
@@ -522,12 +522,44 @@ fn relaxed_neighbours(view: &View, p: Pose, carry: Carry, out: &mut Vec<Pose>) {
 
 /// Distances from the depot (enter = 1) in a relaxed view.
 pub(crate) fn relaxed_bfs(dims: Dims, view: &View, carry: Carry, boundary: &[Pose]) -> Vec<u32> {
-    let sources: Vec<(usize, u32)> = boundary
+    let sources: Vec<usize> = boundary
         .iter()
         .filter(|p| view.legal(**p, carry))
-        .map(|p| (p.index(dims).expect("in world"), 1))
+        .map(|p| p.index(dims).expect("in world"))
         .collect();
-    relaxed_dijkstra(dims, view, carry, &sources)
+    relaxed_bfs_from(dims, view, carry, &sources, 1)
+}
+
+/// Unit-cost distances from pose indices `sources`, all at distance `d0` (breadth-first; the
+/// same as [`relaxed_dijkstra`] with equal initial values, faster).
+pub(crate) fn relaxed_bfs_from(
+    dims: Dims,
+    view: &View,
+    carry: Carry,
+    sources: &[usize],
+    d0: u32,
+) -> Vec<u32> {
+    let mut dist = vec![INF; 2 * dims.cell_count()];
+    let mut queue = std::collections::VecDeque::new();
+    for &i in sources {
+        if dist[i] == INF {
+            dist[i] = d0;
+            queue.push_back(i);
+        }
+    }
+    let mut nb = Vec::new();
+    while let Some(i) = queue.pop_front() {
+        let d = dist[i];
+        relaxed_neighbours(view, Pose::from_index(dims, i), carry, &mut nb);
+        for q in &nb {
+            let qi = q.index(dims).expect("legal poses are in the world");
+            if dist[qi] == INF {
+                dist[qi] = d + 1;
+                queue.push_back(qi);
+            }
+        }
+    }
+    dist
 }
 
 /// Unit-cost shortest distances from several sources with initial values. The relaxed motion

@@ -12,7 +12,7 @@
 //! world timeline is unchanged and the other robots cannot be affected). A change is kept only
 //! when the plan's (makespan, sum of costs) strictly improves, so this only ever helps.
 
-use crate::domain::{INF, View, relaxed_bfs, relaxed_dijkstra};
+use crate::domain::{INF, View, relaxed_bfs, relaxed_bfs_from};
 use crate::timeline::next_state;
 use macc_world::{
     Action, Block, BlockAction, Occupancy, Pose, RobotState, Rotation, World, apply_action,
@@ -418,12 +418,8 @@ fn replan_trip(
     let carry_after = own.carry_after();
     let d_back = relaxed_bfs(dims, &view, carry_after, &boundary);
     let access = own_block.access_locations();
-    let sources: Vec<(usize, u32)> = access
-        .iter()
-        .filter_map(|p| p.index(dims))
-        .map(|i| (i, 0))
-        .collect();
-    let d_acc = relaxed_dijkstra(dims, &view, carry_before, &sources);
+    let sources: Vec<usize> = access.iter().filter_map(|p| p.index(dims)).collect();
+    let d_acc = relaxed_bfs_from(dims, &view, carry_before, &sources, 0);
     let min_back = access
         .iter()
         .filter_map(|p| p.index(dims))
@@ -852,15 +848,14 @@ fn search_fixed(
     let d_back = relaxed_bfs(dims, &view, carry(n), &boundary);
     let d_acc: Vec<Vec<u32>> = (0..n)
         .map(|i| {
-            let sources: Vec<(usize, u32)> = acts[i]
+            let sources: Vec<usize> = acts[i]
                 .1
                 .block()
                 .access_locations()
                 .iter()
                 .filter_map(|p| p.index(dims))
-                .map(|k| (k, 0))
                 .collect();
-            relaxed_dijkstra(dims, &view, carry(i), &sources)
+            relaxed_bfs_from(dims, &view, carry(i), &sources, 0)
         })
         .collect();
     let min_back = acts[n - 1]

@@ -431,7 +431,7 @@ fn replan_trip(
         .filter(|p| view.legal(**p, carry_before))
         .filter_map(|p| {
             let d = d_acc[p.index(dims)?];
-            (d != INF).then_some(d + 1)
+            (d != INF).then(|| d + 1)
         })
         .min()
         .unwrap_or(INF);
@@ -872,7 +872,7 @@ fn search_fixed(
         .filter(|p| view.legal(**p, carry(0)))
         .filter_map(|p| {
             let d = d_acc[0][p.index(dims)?];
-            (d != INF).then_some(d + 1)
+            (d != INF).then(|| d + 1)
         })
         .min()
         .unwrap_or(INF);

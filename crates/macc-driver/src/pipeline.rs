@@ -169,20 +169,44 @@ fn run_stages(
     started: Instant,
     report: &mut SolveReport,
 ) -> Result<(), (Stage, Failure)> {
-    let start_world = World::empty(scenario.dims);
-
     let mut expanded = None;
+    // The tree high level may need a larger world for its ramps: then every later stage works
+    // in that world, with the goal moved.
+    let mut enlarged: Option<crate::tree::TreeWorld> = None;
     let (actions, secs) = timed(
         info_span!("high_level", seconds = tracing::field::Empty),
-        || {
-            let (result, n) = abstract_plan(scenario, options);
-            expanded = n;
-            result.map_err(|(status, reason)| Failure { status, reason })
+        || match &options.high_level {
+            HighLevel::Tree(method) => {
+                let tree_world =
+                    crate::tree::plan_enlarging(scenario, *method).map_err(Failure::error)?;
+                let actions = tree_world.actions.clone();
+                if tree_world.enlarged() {
+                    enlarged = Some(tree_world);
+                }
+                Ok(actions)
+            }
+            HighLevel::AStar { .. } => {
+                let (result, n) = abstract_plan(scenario, options);
+                expanded = n;
+                result.map_err(|(status, reason)| Failure { status, reason })
+            }
         },
     );
     report.time_s.high_level = Some(secs);
     report.high_level_expanded = expanded;
     let actions = actions.map_err(|f| (Stage::HighLevel, f))?;
+    if let Some(tree_world) = &enlarged {
+        let dims = tree_world.scenario.dims;
+        let from = tree_world.original_dims;
+        report.world = Some([dims.x(), dims.y(), dims.z()]);
+        report.world_enlarged_from = Some([from.x(), from.y(), from.z()]);
+        report.goal_shift = Some(tree_world.shift);
+        report.note = tree_world.note();
+        report.soc_lower_bound = Some(soc_lower_bound(dims, &tree_world.scenario.goal));
+        report.solved_scenario = Some(tree_world.scenario.clone());
+    }
+    let scenario = enlarged.as_ref().map_or(scenario, |t| &t.scenario);
+    let start_world = World::empty(scenario.dims);
     report.abstract_actions = Some(actions.len());
     report.scaffold_blocks = Some(scaffold_adds(&actions, &scenario.goal));
 

@@ -1,6 +1,6 @@
 //! The report of one structure: the JSON object of RULES.md §7.
 
-use macc_world::Plan;
+use macc_world::{Plan, Scenario};
 use serde::{Deserialize, Serialize};
 
 /// How a structure ended.
@@ -139,8 +139,21 @@ pub struct SolveReport {
     pub rounds_cbs: Option<usize>,
     pub rounds_prioritized: Option<usize>,
     pub rounds_sequential: Option<usize>,
+    /// When the tree high level had to enlarge the world for its ramps: the input's world (the
+    /// plan and `world` are in the enlarged one) ...
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world_enlarged_from: Option<[i32; 3]>,
+    /// ... and where the input's `(x, y)` lies in it: `(x + dx, y + dy)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal_shift: Option<[i32; 2]>,
+    /// A remark for the human output (an enlarged world).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
     #[serde(skip)]
     pub plan: Option<Plan>,
+    /// The scenario the plan is for when it is not the input (an enlarged world).
+    #[serde(skip)]
+    pub solved_scenario: Option<Scenario>,
 }
 
 impl SolveReport {
@@ -171,7 +184,11 @@ impl SolveReport {
             rounds_cbs: None,
             rounds_prioritized: None,
             rounds_sequential: None,
+            world_enlarged_from: None,
+            goal_shift: None,
+            note: None,
             plan: None,
+            solved_scenario: None,
         }
     }
 

@@ -421,3 +421,40 @@ fn macc2020_rules_solve_validate_and_refuse() {
     assert!(err.contains("outer ring"), "{err}");
     expect(&macc(&["solve", &s(&map), "--rules", "termes"]), 2);
 }
+
+#[test]
+fn tree_high_level_enlarges_the_world_and_says_so() {
+    let dir = scratch("tree-enlarged");
+    // Towers of height 3 in two corners of a 3x4 world: the ramps leave it.
+    let map = dir.join("corners.txt");
+    std::fs::write(&map, "3 0 0 1\n0 0 0 0\n1 0 0 3\n").unwrap();
+    let plan = dir.join("corners.json");
+    let moved = dir.join("corners.ron");
+    let o = macc(&[
+        "solve",
+        &s(&map),
+        "--high-level",
+        "tree",
+        "--json",
+        "--plan-out",
+        &s(&plan),
+        "--scenario-out",
+        &s(&moved),
+    ]);
+    expect(&o, 0);
+    let v = json(&o);
+    assert_eq!(v["status"], "solved");
+    assert_eq!(v["world_enlarged_from"], serde_json::json!([3, 4, 4]));
+    assert!(v["goal_shift"].is_array());
+    assert!(v["note"].as_str().unwrap().contains("enlarged"));
+    // The plan is for the written (enlarged) scenario, not for the input.
+    expect(&macc(&["validate", &s(&moved), &s(&plan)]), 0);
+    expect(&macc(&["validate", &s(&map), &s(&plan)]), 1);
+    let human = macc(&["solve", &s(&map), "--high-level", "tree"]);
+    assert!(stdout(&expect_ok(&human)).contains("note: "));
+}
+
+fn expect_ok(o: &Output) -> &Output {
+    expect(o, 0);
+    o
+}

@@ -17,6 +17,10 @@ pub struct SolveArgs {
     /// Write the plan (when solved) to this file (.json or .ron).
     #[arg(long, value_name = "FILE")]
     pub plan_out: Option<PathBuf>,
+    /// Write the scenario the plan is for (RON; the input, or the enlarged world of the tree
+    /// high level with the goal moved), so that `macc validate` can replay the plan.
+    #[arg(long, value_name = "FILE.ron")]
+    pub scenario_out: Option<PathBuf>,
     /// Write an HTML 3D view of the plan (when solved).
     #[arg(long, value_name = "FILE.html")]
     pub view: Option<PathBuf>,
@@ -39,12 +43,17 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         print!("{}", human(&report));
     }
     if let Some(plan) = report.plan.as_ref().filter(|_| report.is_solved()) {
+        let scenario = report.solved_scenario.as_ref().unwrap_or(&scenario);
         if let Some(path) = &args.plan_out {
             plan.save(path)?;
         }
+        if let Some(path) = &args.scenario_out {
+            std::fs::write(path, macc_driver::generate::to_ron(scenario))
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        }
         if let Some(path) = &args.view {
             let rules = args.planner.rules.rules;
-            let timeline = macc_driver::timeline::timeline_with(&scenario, plan, rules)?;
+            let timeline = macc_driver::timeline::timeline_with(scenario, plan, rules)?;
             macc_view::write_html(&timeline, path)?;
         }
     }
@@ -80,6 +89,9 @@ pub fn human(r: &SolveReport) -> String {
         out.push_str(&format!(" ({reason})"));
     }
     out.push('\n');
+    if let Some(note) = &r.note {
+        out.push_str(&format!("  note: {note}\n"));
+    }
     out.push_str(&format!(
         "  world {}, {} goal blocks, {} abstract actions ({} scaffold), ADG rounds {} (largest {}), critical path {}\n",
         opt(r.world.map(|[x, y, z]| format!("{x}x{y}x{z}"))),

@@ -451,7 +451,7 @@ fn tree_high_level_enlarges_the_world_and_says_so() {
     expect(&macc(&["validate", &s(&moved), &s(&plan)]), 0);
     expect(&macc(&["validate", &s(&map), &s(&plan)]), 1);
     let human = macc(&["solve", &s(&map), "--high-level", "tree"]);
-    assert!(stdout(&expect_ok(&human)).contains("note: "));
+    assert!(stdout(expect_ok(&human)).contains("note: "));
 }
 
 fn expect_ok(o: &Output) -> &Output {

@@ -383,7 +383,9 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
 }
 
 /// Most expansions of the improvement pass that follows a solution with scaffolding.
-const IMPROVEMENT_EXPANSIONS: usize = 8_000;
+// Measured: 20000 finds the cantilever's 19 actions (8000 left it at 21) and shortens two random
+// structures, at no cost in solved count (improving only starts after a solution).
+const IMPROVEMENT_EXPANSIONS: usize = 20_000;
 /// Below this many portfolio expansions a solution is final: the structure was easy, and the
 /// passes' solutions (shortened by [`crate::polish`]) are short already.
 pub const IMPROVEMENT_MIN_EXPANSIONS: usize = 500;

@@ -62,15 +62,16 @@
 //!
 //! Two more plans are made task by task (prioritized, one single-agent search each) in
 //! topological orders that take first the task with the longest chain of dependent tasks,
-//! or the longest estimated time from its block action to the end. Each of the three plans
-//! then gets *trip re-planning*: one robot trip (depot to depot) at a time is taken out and
+//! or the longest estimated time from its block action to the end. The one of the three plans
+//! with the lowest (makespan, sum of costs) then gets one pass that moves block actions as
+//! early as the rest allows (so later ones can follow), and *trip re-planning*: one robot
+//! trip (depot to depot) at a time is taken out and
 //! re-planned optimally by a time-expanded A* against everything else fixed (every other
 //! robot's swept cells at every step, the world timeline), for the plan's (makespan, sum of
 //! costs); its block action may move within a window in which no other block action touches
 //! its cells or those above or below (the validator then checks the other robots), or else
-//! stays at its step (then nothing else can be affected). The best plan then gets one pass
-//! that moves block actions as early as the rest allows (so later ones can follow), plain
-//! passes again, and *trip merges*: a robot that has placed a block walks on to pick one up,
+//! stays at its step (then nothing else can be affected). Last come *trip merges*: a robot
+//! that has placed a block walks on to pick one up,
 //! or carries a block it picked up on to where a block of that length is placed, with every
 //! block action at its old step (one trip instead of two). Every change is kept only if the
 //! (makespan, sum of costs) strictly improves, and the final plan is validated again.
@@ -293,36 +294,22 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     match macc_world::validate(start, &goal, &first.plan) {
         Ok(_) if !options.post_optimise => LowLevelOutcome::Solved(first),
         Ok(_) => {
-            let mut best = post_optimise(start, &goal, first, deadline, false);
-            // A second plan: tasks one at a time, longest remaining dependency chain first,
-            // with the same first post-optimisation; the better (makespan, sum of costs) is
-            // kept and gets the second, more expensive one.
+            let mut best = first;
+            // Two more plans, task by task in critical orders; the one with the lowest
+            // (makespan, sum of costs) gets the post-optimisation.
             for kind in [Alternative::CriticalOrder, Alternative::TimedOrder] {
                 if Instant::now() >= deadline {
                     break;
                 }
                 let timed = kind == Alternative::TimedOrder;
-                let alt = Run::new(start, graph, options, deadline, false).solve_ordered(timed);
-                if macc_world::validate(start, &goal, &alt.plan).is_ok() {
-                    let mut alt = post_optimise(start, &goal, alt, deadline, false);
+                let mut alt = Run::new(start, graph, options, deadline, false).solve_ordered(timed);
+                let key = |p: &LowLevelPlan| (p.makespan, p.sum_of_costs);
+                if key(&alt) < key(&best) && macc_world::validate(start, &goal, &alt.plan).is_ok() {
                     alt.stats.alternative = Some(kind);
-                    let key = |p: &LowLevelPlan| (p.makespan, p.sum_of_costs);
-                    if key(&alt) < key(&best) {
-                        std::mem::swap(&mut best, &mut alt);
-                    }
-                    for (s, o) in [
-                        (&mut best.stats.improve_trips, alt.stats.improve_trips),
-                        (&mut best.stats.improve_changes, alt.stats.improve_changes),
-                        (
-                            &mut best.stats.improve_expansions,
-                            alt.stats.improve_expansions,
-                        ),
-                    ] {
-                        *s += o;
-                    }
+                    best = alt;
                 }
             }
-            LowLevelOutcome::Solved(post_optimise(start, &goal, best, deadline, true))
+            LowLevelOutcome::Solved(post_optimise(start, &goal, best, deadline))
         }
         Err(violation) => {
             // Never hand out an invalid plan: redo everything sequentially, which is valid by
@@ -344,27 +331,23 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     }
 }
 
-/// Trip re-planning over a validated plan (see `improve.rs`): plain passes, or (`shift`) first
-/// one pass that moves block actions as early as the rest allows (so later ones can follow;
-/// the makespan never gets worse, the sum of costs may), then plain passes. The result is kept
-/// only if it validates and its (makespan, sum of costs) is lower.
+/// Trip re-planning over a validated plan (see `improve.rs`): one pass that moves block
+/// actions as early as the rest allows (so later ones can follow; the makespan never gets
+/// worse, the sum of costs may), plain passes, trip merges, and one more plain pass. The result
+/// is kept only if it validates and its (makespan, sum of costs) is lower.
 fn post_optimise(
     start: &World,
     goal: &[macc_world::Block],
     mut done: LowLevelPlan,
     deadline: Instant,
-    shift: bool,
 ) -> LowLevelPlan {
-    let mut robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
+    let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
     let mut stats = Vec::new();
-    if shift {
-        let (shifted, s) = improve::improve(start, goal, robots, deadline, 1, true);
-        robots = shifted;
-        stats.push(s);
-    }
+    let (robots, s) = improve::improve(start, goal, robots, deadline, 1, true);
+    stats.push(s);
     let (mut robots, s) = improve::improve(start, goal, robots, deadline, IMPROVE_PASSES, false);
     stats.push(s);
-    if shift {
+    {
         // Last: merge trips (place, then walk on to a pick-up, or carry a picked-up block on to
         // its next place), then one plain pass for the others.
         let mut s = improve::ImproveStats::default();

@@ -250,7 +250,7 @@ fn tree_high_level_solves_a_small_heightmap() {
 }
 
 #[test]
-fn tree_high_level_refuses_a_ramp_outside_the_world() {
+fn tree_high_level_enlarges_the_world_for_a_ramp_outside_it() {
     let s = heightmap("2 0\n0 0\n");
     let r = solve(
         &s,
@@ -259,7 +259,18 @@ fn tree_high_level_refuses_a_ramp_outside_the_world() {
             ..options(Robots::ONE)
         },
     );
-    assert_eq!(r.status, Status::Error);
-    assert_eq!(r.stage, Some(Stage::HighLevel));
-    assert!(r.reason.unwrap().contains("outside the"));
+    assert_eq!(r.status, Status::Solved, "{:?}", r.reason);
+    assert_eq!(r.valid, Some(true));
+    assert_eq!(
+        r.world_enlarged_from,
+        Some([s.dims.x(), s.dims.y(), s.dims.z()])
+    );
+    let world = r.world.unwrap();
+    assert!(world[0] > s.dims.x() || world[1] > s.dims.y());
+    assert!(r.note.unwrap().contains("enlarged"));
+    // The plan is valid in the reported (enlarged) scenario, not in the input's world.
+    let solved = r.solved_scenario.as_ref().unwrap();
+    let plan = r.plan.as_ref().unwrap();
+    assert!(validate(&World::empty(solved.dims), &solved.goal, plan).is_ok());
+    assert!(validate(&World::empty(s.dims), &s.goal, plan).is_err());
 }

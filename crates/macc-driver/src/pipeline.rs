@@ -90,7 +90,8 @@ impl Default for HighLevel {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolveOptions {
     pub robots: Robots,
-    /// The total time budget: the high level gets all of it, the low level what remains.
+    /// The total time budget: the high level gets nine tenths of it ([`high_level_time`]), the
+    /// low level what remains.
     pub time_limit: Duration,
     /// The high level's memory budget.
     pub memory_limit_bytes: usize,
@@ -331,6 +332,13 @@ pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic".to_string())
 }
 
+/// The high level's share of the total time budget: all but a tenth, so that a high level that
+/// uses its whole budget still leaves the low level time to plan (its median is a fraction of a
+/// second; without a reserve, a loaded machine lost structures the high level had solved).
+pub fn high_level_time(total: Duration) -> Duration {
+    total.mul_f64(0.9)
+}
+
 /// The abstract sequence, or the status and the reason of the high level's failure.
 pub type HighLevelResult = Result<Vec<BlockAction>, (Status, String)>;
 
@@ -357,7 +365,7 @@ pub fn abstract_plan(
                 },
                 budget: Budget {
                     max_nodes: *max_nodes,
-                    time_limit: options.time_limit,
+                    time_limit: high_level_time(options.time_limit),
                     max_memory_bytes: options.memory_limit_bytes,
                 },
                 ..SearchOptions::default()
@@ -381,7 +389,7 @@ pub fn abstract_plan(
                     Status::Timeout,
                     format!(
                         "high-level time limit of {} s reached after {} states",
-                        options.time_limit.as_secs_f64(),
+                        high_level_time(options.time_limit).as_secs_f64(),
                         stats.expanded
                     ),
                 )),

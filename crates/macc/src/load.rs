@@ -41,7 +41,8 @@ pub struct PlannerArgs {
     /// planner.
     #[arg(long, value_name = "N|auto", default_value = "auto")]
     pub robots: Robots,
-    /// Total time budget in seconds: the high level gets all of it, the low level what remains.
+    /// Total time budget in seconds: the high level gets nine tenths of it, the low level what
+    /// remains.
     #[arg(long, value_name = "S", default_value_t = 60.0, value_parser = parse_seconds)]
     pub time_limit: f64,
     /// Memory budget of the high level, in MiB.

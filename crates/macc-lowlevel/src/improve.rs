@@ -387,33 +387,8 @@ fn replan_trip(
     };
     // Relaxed view for the heuristics: surely filled at every time, possibly filled at some.
     let from = a as usize;
-    let words = normal(from).words().len();
-    let mut and = normal(from).words().to_vec();
-    let mut or = and.clone();
-    for w in (from..n_times).map(normal).chain(toggled.iter()) {
-        {
-            for (i, &x) in w.words().iter().enumerate().take(words) {
-                and[i] &= x;
-                or[i] |= x;
-            }
-        }
-    }
-    let mut sure = Occupancy::empty(dims);
-    let mut poss = Occupancy::empty(dims);
-    for i in 0..cells {
-        let bit = |v: &[u64]| v[i >> 6] >> (i & 63) & 1 == 1;
-        if bit(&and) {
-            sure.set(dims.cell(i), true);
-        }
-        if bit(&or) {
-            poss.set(dims.cell(i), true);
-        }
-    }
-    let view = View { sure, poss };
-    let boundary: Vec<Pose> = dims
-        .boundary_cells()
-        .flat_map(|c| Rotation::BOTH.map(|r| Pose::new(c, r)))
-        .collect();
+    let view = relaxed_view(dims, (from..n_times).map(normal).chain(toggled.iter()));
+    let boundary = boundary_poses(dims);
     let carry_before = own.carry_before();
     let carry_after = own.carry_after();
     let d_back = relaxed_bfs(dims, &view, carry_after, &boundary);
@@ -785,6 +760,48 @@ struct PNode {
     phase: u8,
 }
 
+/// The relaxed view of a stretch of worlds (the first one included): the cells filled in every
+/// one of them (`sure`) and in any (`poss`).
+fn relaxed_view<'a>(dims: macc_world::Dims, worlds: impl Iterator<Item = &'a Occupancy>) -> View {
+    let cells = dims.cell_count();
+    let mut and: Option<Vec<u64>> = None;
+    let mut or: Vec<u64> = Vec::new();
+    for w in worlds {
+        match &mut and {
+            None => {
+                and = Some(w.words().to_vec());
+                or = w.words().to_vec();
+            }
+            Some(and) => {
+                for (i, &x) in w.words().iter().enumerate().take(and.len()) {
+                    and[i] &= x;
+                    or[i] |= x;
+                }
+            }
+        }
+    }
+    let and = and.unwrap_or_default();
+    let mut sure = Occupancy::empty(dims);
+    let mut poss = Occupancy::empty(dims);
+    let bit = |v: &[u64], i: usize| v.get(i >> 6).is_some_and(|w| w >> (i & 63) & 1 == 1);
+    for i in 0..cells {
+        if bit(&and, i) {
+            sure.set(dims.cell(i), true);
+        }
+        if bit(&or, i) {
+            poss.set(dims.cell(i), true);
+        }
+    }
+    View { sure, poss }
+}
+
+/// Every boundary pose (both rotations), where trips enter and leave.
+fn boundary_poses(dims: macc_world::Dims) -> Vec<Pose> {
+    dims.boundary_cells()
+        .flat_map(|c| Rotation::BOTH.map(|r| Pose::new(c, r)))
+        .collect()
+}
+
 /// The cheapest trip from the depot (from time `a`) back to the depot (by `tmax`) doing the
 /// block actions `acts` exactly at their steps, in the plan's unchanged world timeline, avoiding
 /// every robot's swept cells except those of the `excluded` trips `(robot, enter, exit)`.
@@ -820,31 +837,9 @@ fn search_fixed(
     };
     // Relaxed view over the times of the trip.
     let (from, to) = (a as usize, tmax as usize + 1);
-    let words = world(a).words().len();
-    let mut and = world(a).words().to_vec();
-    let mut or = and.clone();
-    for t in from..=to {
-        for (i, &x) in world(t as Time).words().iter().enumerate().take(words) {
-            and[i] &= x;
-            or[i] |= x;
-        }
-    }
-    let mut sure = Occupancy::empty(dims);
-    let mut poss = Occupancy::empty(dims);
-    for i in 0..cells {
-        let bit = |v: &[u64]| v[i >> 6] >> (i & 63) & 1 == 1;
-        if bit(&and) {
-            sure.set(dims.cell(i), true);
-        }
-        if bit(&or) {
-            poss.set(dims.cell(i), true);
-        }
-    }
-    let view = View { sure, poss };
-    let boundary: Vec<Pose> = dims
-        .boundary_cells()
-        .flat_map(|c| Rotation::BOTH.map(|r| Pose::new(c, r)))
-        .collect();
+    // `world(a)` is the first of them (`from == a`).
+    let view = relaxed_view(dims, (from..=to).map(|t| world(t as Time)));
+    let boundary = boundary_poses(dims);
     let d_back = relaxed_bfs(dims, &view, carry(n), &boundary);
     let d_acc: Vec<Vec<u32>> = (0..n)
         .map(|i| {

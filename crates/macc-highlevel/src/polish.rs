@@ -12,9 +12,7 @@ use macc_world::{
 /// Scratch space of the reachability queries.
 #[derive(Debug, Default)]
 pub(crate) struct Replay {
-    stamp: Vec<u32>,
-    generation: u32,
-    queue: Vec<u32>,
+    scratch: crate::reach::ReachScratch,
 }
 
 impl Replay {
@@ -25,32 +23,22 @@ impl Replay {
         if !is_legal(occ, pose, carry) {
             return false;
         }
-        let n = 2 * dims.cell_count();
-        if self.stamp.len() != n {
-            self.stamp = vec![0; n];
-            self.generation = 0;
-        }
-        self.generation = self.generation.wrapping_add(1);
-        if self.generation == 0 {
-            self.stamp.iter_mut().for_each(|s| *s = 0);
-            self.generation = 1;
-        }
-        self.queue.clear();
+        let s = &mut self.scratch;
+        s.begin(2 * dims.cell_count());
         let start = pose.index(dims).expect("legal poses lie in the world");
-        self.stamp[start] = self.generation;
-        self.queue.push(start as u32);
+        s.mark(start);
+        s.queue.push(start as u32);
         let mut head = 0;
-        while head < self.queue.len() {
-            let p = Pose::from_index(dims, self.queue[head] as usize);
+        while head < s.queue.len() {
+            let p = Pose::from_index(dims, s.queue[head] as usize);
             head += 1;
             if dims.is_boundary(p.cell) {
                 return true;
             }
             for (_, q) in motions(occ, p, carry) {
                 let qi = q.index(dims).expect("legal poses lie in the world");
-                if self.stamp[qi] != self.generation {
-                    self.stamp[qi] = self.generation;
-                    self.queue.push(qi as u32);
+                if s.mark(qi) {
+                    s.queue.push(qi as u32);
                 }
             }
         }

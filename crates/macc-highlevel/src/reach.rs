@@ -39,12 +39,13 @@ pub struct ReachForest {
 pub struct ReachScratch {
     stamp: Vec<u32>,
     generation: u32,
-    queue: Vec<u32>,
+    pub(crate) queue: Vec<u32>,
     status: Vec<u8>,
 }
 
 impl ReachScratch {
-    fn begin(&mut self, n: usize) {
+    /// Starts a query over `n` poses: nothing marked, the queue empty.
+    pub(crate) fn begin(&mut self, n: usize) {
         if self.stamp.len() != n {
             self.stamp = vec![0; n];
             self.generation = 0;
@@ -57,7 +58,8 @@ impl ReachScratch {
         self.queue.clear();
     }
 
-    fn mark(&mut self, i: usize) -> bool {
+    /// Marks pose `i`; `false` when it was marked already in this query.
+    pub(crate) fn mark(&mut self, i: usize) -> bool {
         if self.stamp[i] == self.generation {
             false
         } else {

@@ -559,20 +559,9 @@ fn replan_trip(
                 continue;
             };
             let w1 = occ(t + 1, done);
-            if let RobotState::InWorld { pose, carry } = end
-                && (legality(w0, pose, carry).is_err() || legality(w1, pose, carry).is_err())
-            {
-                continue;
-            }
-            if let (Action::Turn, RobotState::InWorld { pose, carry }) = (action, state)
-                && !turn_is_clear(w1, pose, carry)
-            {
-                continue;
-            }
-            if swept_cells(&state, action, &end)
-                .into_iter()
-                .any(|c| dims.index(c).is_some_and(|i| reserved(t as usize, i)))
-            {
+            if !step_fits(dims, w0, w1, &state, action, &end, |i| {
+                reserved(t as usize, i)
+            }) {
                 continue;
             }
             best.insert(m, g2);
@@ -758,6 +747,33 @@ struct PNode {
     t: Time,
     pose: u32,
     phase: u8,
+}
+
+/// Whether one step fits the fixed rest of the plan: the end state legal in the worlds before
+/// and after the step, a turn's square clear after it, and none of its swept cells reserved by
+/// another robot (`reserved` takes a cell index).
+fn step_fits(
+    dims: macc_world::Dims,
+    w0: &Occupancy,
+    w1: &Occupancy,
+    state: &RobotState,
+    action: &Action,
+    end: &RobotState,
+    reserved: impl Fn(usize) -> bool,
+) -> bool {
+    if let RobotState::InWorld { pose, carry } = *end
+        && (legality(w0, pose, carry).is_err() || legality(w1, pose, carry).is_err())
+    {
+        return false;
+    }
+    if let (Action::Turn, RobotState::InWorld { pose, carry }) = (action, *state)
+        && !turn_is_clear(w1, pose, carry)
+    {
+        return false;
+    }
+    !swept_cells(state, action, end)
+        .into_iter()
+        .any(|c| dims.index(c).is_some_and(&reserved))
 }
 
 /// The relaxed view of a stretch of worlds (the first one included): the cells filled in every
@@ -998,20 +1014,9 @@ fn search_fixed(
             let Some((_, h)) = estimate(&node) else {
                 continue;
             };
-            if let RobotState::InWorld { pose, carry } = end
-                && (legality(w0, pose, carry).is_err() || legality(w1, pose, carry).is_err())
-            {
-                continue;
-            }
-            if let (Action::Turn, RobotState::InWorld { pose, carry }) = (action, state)
-                && !turn_is_clear(w1, pose, carry)
-            {
-                continue;
-            }
-            if swept_cells(&state, action, &end)
-                .into_iter()
-                .any(|c| dims.index(c).is_some_and(|i| reserved(t as usize, i)))
-            {
+            if !step_fits(dims, w0, w1, &state, action, &end, |i| {
+                reserved(t as usize, i)
+            }) {
                 continue;
             }
             best.insert(node, g2);

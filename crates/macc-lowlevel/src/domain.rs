@@ -338,25 +338,21 @@ impl<'a> RoundDomain<'a> {
             let min_back = sources.iter().map(|&(_, d)| d - 1).min().unwrap_or(INF);
             let action_sources: Vec<usize> = sources.iter().map(|&(i, _)| i).collect();
             let to_action = relaxed_bfs_from(dims, &relaxed, carry[0], &action_sources, 1);
-            let to_action_depot = boundary
-                .iter()
-                .filter(|p| relaxed.legal(**p, carry[0]))
-                .filter_map(|p| {
-                    let d = to_action[p.index(dims)?];
-                    (d != INF).then(|| d + 1)
-                })
-                .min()
-                .unwrap_or(INF);
+            // From the depot: enter at a legal boundary pose (one step), then the field's distance.
+            let from_depot = |field: &[u32]| -> u32 {
+                boundary
+                    .iter()
+                    .filter(|p| relaxed.legal(**p, carry[0]))
+                    .filter_map(|p| {
+                        let d = field[p.index(dims)?];
+                        (d != INF).then(|| d + 1)
+                    })
+                    .min()
+                    .unwrap_or(INF)
+            };
+            let to_action_depot = from_depot(&to_action);
             let h0 = relaxed_dijkstra(dims, &relaxed, carry[0], &sources);
-            let h_depot = boundary
-                .iter()
-                .filter(|p| relaxed.legal(**p, carry[0]))
-                .filter_map(|p| {
-                    let d = h0[p.index(dims)?];
-                    (d != INF).then(|| d + 1)
-                })
-                .min()
-                .unwrap_or(INF);
+            let h_depot = from_depot(&h0);
             let views = committed
                 .epochs()
                 .iter()

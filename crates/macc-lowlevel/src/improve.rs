@@ -524,15 +524,7 @@ fn replan_trip(
                 }
             }
             RobotState::InWorld { pose, .. } => {
-                for flat in pose.drive_neighbours() {
-                    for dz in [0, 1, -1] {
-                        let to = flat.offset(0, 0, dz);
-                        if dims.contains(to) {
-                            cand.push(Action::Move { to });
-                        }
-                    }
-                }
-                cand.push(Action::Turn);
+                push_motions(dims, pose, &mut cand);
                 if dims.is_boundary(pose.cell) {
                     cand.push(Action::Exit);
                 }
@@ -747,6 +739,20 @@ struct PNode {
     t: Time,
     pose: u32,
     phase: u8,
+}
+
+/// The in-world motion candidates from `pose` (moves along the driving axis, one level up, level
+/// or down, inside the world, then the turn); the searches check them against the worlds.
+fn push_motions(dims: macc_world::Dims, pose: Pose, cand: &mut Vec<Action>) {
+    for flat in pose.drive_neighbours() {
+        for dz in [0, 1, -1] {
+            let to = flat.offset(0, 0, dz);
+            if dims.contains(to) {
+                cand.push(Action::Move { to });
+            }
+        }
+    }
+    cand.push(Action::Turn);
 }
 
 /// Whether one step fits the fixed rest of the plan: the end state legal in the worlds before
@@ -977,15 +983,7 @@ fn search_fixed(
                     // The block action is due now.
                     cand.push(acts[phase].1.primitive());
                 } else {
-                    for flat in pose.drive_neighbours() {
-                        for dz in [0, 1, -1] {
-                            let to = flat.offset(0, 0, dz);
-                            if dims.contains(to) {
-                                cand.push(Action::Move { to });
-                            }
-                        }
-                    }
-                    cand.push(Action::Turn);
+                    push_motions(dims, pose, &mut cand);
                     if phase == n && dims.is_boundary(pose.cell) {
                         cand.push(Action::Exit);
                     }

@@ -215,8 +215,10 @@ pub(crate) struct Agent {
     pub(crate) trip_len: Time,
     carry: [Carry; 2],
     access: [Pose; 2],
-    /// `views[epoch][done]`.
+    /// `views[epoch - view_base][done]`, from the epoch of `start` on (the agent's search
+    /// never looks earlier).
     views: Vec<[View; 2]>,
+    view_base: usize,
     /// Relaxed cost-to-go per pose index, before and after the action (`u32::MAX`: none).
     h: [Vec<u32>; 2],
     h_depot: u32,
@@ -353,8 +355,8 @@ impl<'a> RoundDomain<'a> {
             let to_action_depot = from_depot(&to_action);
             let h0 = relaxed_dijkstra(dims, &relaxed, carry[0], &sources);
             let h_depot = from_depot(&h0);
-            let views = committed
-                .epochs()
+            let view_base = committed.epoch_index(t.start);
+            let views = committed.epochs()[view_base..]
                 .iter()
                 .map(|(_, w)| {
                     [false, true].map(|done| agent_view(w.occupancy(), tasks, a, done, &owner))
@@ -368,6 +370,7 @@ impl<'a> RoundDomain<'a> {
                 carry,
                 access,
                 views,
+                view_base,
                 h: [h0, back],
                 h_depot,
                 min_back,
@@ -978,6 +981,7 @@ impl RoundDomain<'_> {
             self.committed.epoch_index(t),
             self.committed.epoch_index(t + 1),
         );
+        let (e0, e1) = (e0 - ag.view_base, e1 - ag.view_base);
         let (v0, v1) = (&ag.views[e0][d], &ag.views[e1][d]);
         let carry = ag.carry[d];
         let Some(p) = s.pose(dims) else {

@@ -126,7 +126,9 @@ pub(crate) fn improve(
 ) -> (Vec<Vec<Action>>, ImproveStats) {
     let mut robots = robots;
     let mut stats = ImproveStats::default();
-    let mut rp = replay(start, &robots);
+    let Some(mut rp) = replay(start, &robots, deadline) else {
+        return (robots, stats);
+    };
     for _ in 0..max_passes {
         let mut improved = false;
         // (robot, trip ordinal): latest exit first (those set the makespan), or in the early
@@ -163,7 +165,10 @@ pub(crate) fn improve(
                 if ok {
                     stats.improvements += 1;
                     improved = true;
-                    rp = replay(start, &robots);
+                    match replay(start, &robots, deadline) {
+                        Some(x) => rp = x,
+                        None => return (robots, stats),
+                    }
                     break;
                 }
                 robots[r] = old;
@@ -194,16 +199,22 @@ struct Replay {
     swept: Vec<Vec<Vec<usize>>>,
     /// Every block action `(step, robot, action)`.
     changes: Vec<(usize, usize, BlockAction)>,
-    /// `count[t * cells + c]`: how many robots sweep cell `c` in step `t`.
-    count: Vec<u8>,
+    /// Bit `c` of word `t * words + c / 64`: some robot sweeps cell `c` in step `t` (in a
+    /// valid plan at most one does, RULES.md §4 rule 2).
+    any: Vec<u64>,
+    words: usize,
 }
 
-fn replay(start: &World, robots: &[Vec<Action>]) -> Replay {
+/// `None` if `deadline` passes first (checked per robot).
+fn replay(start: &World, robots: &[Vec<Action>], deadline: Instant) -> Option<Replay> {
     let dims = start.dims();
     let horizon = robots.iter().map(Vec::len).max().unwrap_or(0);
     let mut changes = Vec::new();
     let mut swept = Vec::with_capacity(robots.len());
     for (r, acts) in robots.iter().enumerate() {
+        if Instant::now() >= deadline {
+            return None;
+        }
         let mut state = RobotState::Depot;
         let mut sw = Vec::with_capacity(acts.len());
         for (t, a) in acts.iter().enumerate() {
@@ -231,21 +242,30 @@ fn replay(start: &World, robots: &[Vec<Action>]) -> Replay {
             i += 1;
         }
     }
-    let cells = dims.cell_count();
-    let mut count = vec![0u8; (horizon + 1) * cells];
+    let words = dims.cell_count().div_ceil(64);
+    let mut any = vec![0u64; (horizon + 1) * words];
     for sw in &swept {
         for (t, cs) in sw.iter().enumerate() {
             for &c in cs {
-                let x = &mut count[t * cells + c];
-                *x = x.saturating_add(1);
+                any[t * words + c / 64] |= 1 << (c % 64);
             }
         }
     }
-    Replay {
+    Some(Replay {
         worlds,
         swept,
         changes,
-        count,
+        any,
+        words,
+    })
+}
+
+impl Replay {
+    /// Whether some robot sweeps cell `c` in step `t`.
+    fn swept_by_any(&self, t: usize, c: usize) -> bool {
+        self.any
+            .get(t * self.words + c / 64)
+            .is_some_and(|w| w >> (c % 64) & 1 == 1)
     }
 }
 
@@ -372,8 +392,8 @@ fn replan_trip(
             normal(t)
         }
     };
-    // The other robots' swept cells per step: all of them, less this trip's own.
-    let cells = dims.cell_count();
+    // The other robots' swept cells per step: all of them, less this trip's own (no two robots
+    // sweep one cell in one step of the valid plan).
     let own_swept = |t: usize| -> &[usize] {
         if (trip.enter..=trip.exit).contains(&t) {
             &rp.swept[r][t]
@@ -381,10 +401,8 @@ fn replan_trip(
             &[]
         }
     };
-    let reserved = |t: usize, c: usize| -> bool {
-        let all = rp.count.get(t * cells + c).copied().unwrap_or(0);
-        all as usize > own_swept(t).iter().filter(|&&x| x == c).count()
-    };
+    let reserved =
+        |t: usize, c: usize| -> bool { rp.swept_by_any(t, c) && !own_swept(t).contains(&c) };
     // Relaxed view for the heuristics: surely filled at every time, possibly filled at some.
     let from = a as usize;
     let view = relaxed_view(dims, (from..n_times).map(normal).chain(toggled.iter()));
@@ -656,7 +674,9 @@ pub(crate) fn merge_trips(
         }
         cands.sort_by_key(|&(g, x, y)| (Reverse(g), x, y));
         let mut merged = false;
-        let rp = replay(start, robots);
+        let Some(rp) = replay(start, robots, deadline) else {
+            return changed;
+        };
         let key = |rs: &[Vec<Action>]| {
             let p = macc_world::Plan::new(rs.to_vec());
             (p.makespan(), p.sum_of_costs())
@@ -840,15 +860,11 @@ fn search_fixed(
     let n = acts.len();
     let last = rp.worlds.len() - 1;
     let world = |t: Time| -> &Occupancy { &rp.worlds[(t as usize).min(last)] };
-    let cells = dims.cell_count();
     let reserved = |t: usize, c: usize| -> bool {
-        let all = rp.count.get(t * cells + c).copied().unwrap_or(0) as usize;
-        let own: usize = excluded
-            .iter()
-            .filter(|&&(_, e, x)| (e..=x).contains(&t))
-            .map(|&(r, _, _)| rp.swept[r][t].iter().filter(|&&y| y == c).count())
-            .sum();
-        all > own
+        rp.swept_by_any(t, c)
+            && !excluded
+                .iter()
+                .any(|&(r, e, x)| (e..=x).contains(&t) && rp.swept[r][t].contains(&c))
     };
     let carry = |phase: usize| -> macc_world::Carry {
         if phase < n {

@@ -218,6 +218,9 @@ pub struct LowLevelStats {
     pub before_improve: Option<(usize, u64)>,
     /// Which alternative plan was returned, if not the first (round by round, weighted).
     pub alternative: Option<Alternative>,
+    /// The time limit cut a search short: some tasks were sequentialised, an alternative plan
+    /// was not made, or the post-optimisation stopped early.
+    pub time_limit_reached: bool,
     /// Set when the first plan failed the validator and the whole graph was re-planned
     /// sequentially (the safety net); holds the violation. Should never happen.
     pub invalid_first_plan: Option<String>,
@@ -268,7 +271,7 @@ impl Robot {
 struct Run<'g> {
     graph: &'g ActionGraph,
     options: LowLevelOptions,
-    deadline: Instant,
+    deadlines: Deadlines,
     committed: Committed,
     robots: Vec<Robot>,
     /// The step of each task's block action, once planned.
@@ -278,6 +281,10 @@ struct Run<'g> {
     /// Plan every task sequentially (the safety net).
     sequential_only: bool,
 }
+
+/// Share of the time limit after which the first plan's remaining tasks are sequentialised
+/// (the rest of the limit is for that, the validation, and nothing else).
+const SEARCH_SHARE: f64 = 0.8;
 
 /// Plans the robots for `graph` from `start`. See the crate documentation.
 pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> LowLevelOutcome {
@@ -289,32 +296,53 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     }
     let goal: Vec<macc_world::Block> = graph.final_world().blocks().copied().collect();
     let started = Instant::now();
-    let deadline = started + options.time_limit;
-    let first = Run::new(start, graph, options, deadline, false).solve();
+    let deadlines = Deadlines {
+        search: started + options.time_limit.mul_f64(SEARCH_SHARE),
+        hard: started + options.time_limit,
+    };
+    let out_of_budget = |what: &str| LowLevelOutcome::OutOfBudget {
+        reason: format!(
+            "the low level's time limit ({:.3} s) passed before {what} was complete",
+            options.time_limit.as_secs_f64()
+        ),
+    };
+    let Some(first) = Run::new(start, graph, options, deadlines, false).solve() else {
+        return out_of_budget("the first plan");
+    };
     match macc_world::validate(start, &goal, &first.plan) {
         Ok(_) if !options.post_optimise => LowLevelOutcome::Solved(first),
         Ok(_) => {
             let mut best = first;
             // Two more plans, task by task in critical orders; the one with the lowest
-            // (makespan, sum of costs) gets the post-optimisation.
+            // (makespan, sum of costs) gets the post-optimisation. Past the search deadline
+            // they would only be sequentialised, so they are not started.
             for kind in [Alternative::CriticalOrder, Alternative::TimedOrder] {
-                if Instant::now() >= deadline {
+                if Instant::now() >= deadlines.search {
+                    best.stats.time_limit_reached = true;
                     break;
                 }
                 let timed = kind == Alternative::TimedOrder;
-                let mut alt = Run::new(start, graph, options, deadline, false).solve_ordered(timed);
+                let Some(mut alt) =
+                    Run::new(start, graph, options, deadlines, false).solve_ordered(timed)
+                else {
+                    best.stats.time_limit_reached = true;
+                    break;
+                };
                 let key = |p: &LowLevelPlan| (p.makespan, p.sum_of_costs);
                 if key(&alt) < key(&best) && macc_world::validate(start, &goal, &alt.plan).is_ok() {
                     alt.stats.alternative = Some(kind);
+                    alt.stats.time_limit_reached |= best.stats.time_limit_reached;
                     best = alt;
                 }
             }
-            LowLevelOutcome::Solved(post_optimise(start, &goal, best, deadline))
+            LowLevelOutcome::Solved(post_optimise(start, &goal, best, deadlines.hard))
         }
         Err(violation) => {
             // Never hand out an invalid plan: redo everything sequentially, which is valid by
             // the ADG's guarantee.
-            let mut safe = Run::new(start, graph, options, deadline, true).solve();
+            let Some(mut safe) = Run::new(start, graph, options, deadlines, true).solve() else {
+                return out_of_budget("the sequential re-plan of an invalid plan");
+            };
             match macc_world::validate(start, &goal, &safe.plan) {
                 Ok(_) => {
                     safe.stats.invalid_first_plan = Some(violation.to_string());
@@ -331,6 +359,15 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     }
 }
 
+/// The two deadlines of a run: after `search` no more searches start (tasks are
+/// sequentialised, no alternative plan is begun); at `hard` an unfinished plan is abandoned
+/// and the post-optimisation stops.
+#[derive(Clone, Copy, Debug)]
+struct Deadlines {
+    search: Instant,
+    hard: Instant,
+}
+
 /// Trip re-planning over a validated plan (see `improve.rs`): one pass that moves block
 /// actions as early as the rest allows (so later ones can follow; the makespan never gets
 /// worse, the sum of costs may), plain passes, trip merges, and one more plain pass. The result
@@ -341,6 +378,10 @@ fn post_optimise(
     mut done: LowLevelPlan,
     deadline: Instant,
 ) -> LowLevelPlan {
+    if Instant::now() >= deadline {
+        done.stats.time_limit_reached = true;
+        return done;
+    }
     let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
     let mut stats = Vec::new();
     let (robots, s) = improve::improve(start, goal, robots, deadline, 1, true);
@@ -358,6 +399,7 @@ fn post_optimise(
         }
         stats.push(s);
     }
+    done.stats.time_limit_reached |= Instant::now() >= deadline;
     for s in stats {
         done.stats.improve_trips += s.trips_replanned;
         done.stats.improve_changes += s.improvements;
@@ -389,7 +431,7 @@ impl<'g> Run<'g> {
         start: &World,
         graph: &'g ActionGraph,
         options: &LowLevelOptions,
-        deadline: Instant,
+        deadlines: Deadlines,
         sequential_only: bool,
     ) -> Self {
         let robots = match options.fleet {
@@ -399,7 +441,7 @@ impl<'g> Run<'g> {
         Run {
             graph,
             options: options.clone(),
-            deadline,
+            deadlines,
             committed: Committed::new(start),
             robots,
             action_step: vec![None; graph.len()],
@@ -409,21 +451,30 @@ impl<'g> Run<'g> {
         }
     }
 
-    fn solve(mut self) -> LowLevelPlan {
+    /// The plan round by round; `None` if the hard deadline passed first.
+    fn solve(mut self) -> Option<LowLevelPlan> {
         for (index, round) in self.graph.rounds().into_iter().enumerate() {
             // One span per round (and its sub-rounds), so traces show where the time goes.
             let _span = tracing::info_span!("round", index, tasks = round.len()).entered();
             let mut remaining = round;
             while !remaining.is_empty() {
+                if self.past_hard_deadline() {
+                    return None;
+                }
                 remaining = self.sub_round(remaining);
             }
         }
-        self.finish()
+        (!self.past_hard_deadline()).then(|| self.finish())
+    }
+
+    fn past_hard_deadline(&self) -> bool {
+        Instant::now() >= self.deadlines.hard
     }
 
     /// Plans the tasks one at a time (prioritized), in a topological order that takes the task
     /// with the longest chain of descendants first (ties: lower ADG round, then index).
-    fn solve_ordered(mut self, timed: bool) -> LowLevelPlan {
+    /// `None` if the search deadline passed first (the plan would only be sequentialised).
+    fn solve_ordered(mut self, timed: bool) -> Option<LowLevelPlan> {
         let n = self.graph.len();
         let mut tail = vec![0u64; n];
         for k in (0..n).rev() {
@@ -451,6 +502,9 @@ impl<'g> Run<'g> {
                 .min_by_key(|&(_, &k)| (std::cmp::Reverse(tail[k]), self.graph.round_of(k), k))
                 .expect("non-empty");
             ready.swap_remove(pos);
+            if Instant::now() >= self.deadlines.search {
+                return None;
+            }
             let began = Instant::now();
             let r = self.pick_robot(k);
             let mut stats = RoundStats::default();
@@ -484,7 +538,7 @@ impl<'g> Run<'g> {
                 }
             }
         }
-        self.finish()
+        Some(self.finish())
     }
 
     /// The robot for task `k` planned alone: the one with the earliest estimated completion
@@ -653,7 +707,7 @@ impl<'g> Run<'g> {
     }
 
     fn cbs_config(&self, max_nodes: usize) -> Option<CbsConfig> {
-        let left = self.deadline.checked_duration_since(Instant::now())?;
+        let left = self.deadlines.search.checked_duration_since(Instant::now())?;
         Some(CbsConfig {
             // The domain's weighted costs: earliest block action, then earliest return.
             objective: Objective::SumOfCosts,
@@ -711,6 +765,7 @@ impl<'g> Run<'g> {
                 }
             }
         } else {
+            self.stats.time_limit_reached = true;
             reason = Some("time limit reached".to_string());
         }
         // Prioritized: one agent at a time, in order of estimated completion.
@@ -772,6 +827,10 @@ impl<'g> Run<'g> {
     ) -> RoundMethod {
         let mut method = RoundMethod::Prioritized;
         for &i in order {
+            if self.past_hard_deadline() {
+                // The caller abandons the plan.
+                return RoundMethod::Sequential;
+            }
             let spec = self.spec(tasks[i], robots[i]);
             let mut done = false;
             if !self.sequential_only

@@ -9,7 +9,6 @@ use macc_world::{Action, BlockAction, Dims, Occupancy, RobotState, World, swept_
 #[derive(Clone, Debug)]
 pub(crate) struct Committed {
     dims: Dims,
-    start: World,
     /// Block changes `(step, action)`: the action of step `τ` shows from `W_{τ+1}` on.
     changes: Vec<(Time, BlockAction)>,
     /// `(x, W_x)`: the world from time `x` until the next entry, ascending, first at 0.
@@ -28,7 +27,6 @@ impl Committed {
         let dims = start.dims();
         Committed {
             dims,
-            start: start.clone(),
             changes: Vec::new(),
             epochs: vec![(0, start.clone())],
             reserved: Vec::new(),
@@ -74,7 +72,8 @@ impl Committed {
     pub(crate) fn commit(&mut self, start_time: Time, actions: &[Action]) {
         let dims = self.dims;
         let mut state = RobotState::Depot;
-        let mut changed = false;
+        // The earliest step of a new block change, if any.
+        let mut changed: Option<Time> = None;
         for (k, action) in actions.iter().enumerate() {
             let t = start_time + k as Time;
             let next = next_state(state, action);
@@ -104,11 +103,11 @@ impl Committed {
             match action {
                 Action::Place(b) => {
                     self.changes.push((t, BlockAction::Add(*b)));
-                    changed = true;
+                    changed = Some(changed.map_or(t, |c| c.min(t)));
                 }
                 Action::Pickup(b) => {
                     self.changes.push((t, BlockAction::Remove(*b)));
-                    changed = true;
+                    changed = Some(changed.map_or(t, |c| c.min(t)));
                 }
                 _ => {}
             }
@@ -122,18 +121,24 @@ impl Committed {
             RobotState::Depot,
             "committed robots end at the depot"
         );
-        if changed {
-            self.rebuild_epochs();
+        if let Some(first) = changed {
+            self.rebuild_epochs(first);
         }
     }
 
-    fn rebuild_epochs(&mut self) {
+    /// Rebuilds the epochs from the one holding `W_first` on (`first` is the earliest step of
+    /// a new change): the epochs before it are unchanged, and no older change has a step
+    /// between that epoch's start and `first` (it would have started a later epoch).
+    fn rebuild_epochs(&mut self, first: Time) {
         // Stable sort: equal steps keep commit order; actions of one step never touch the same
         // cells, so their order within a step does not matter.
         self.changes.sort_by_key(|(t, _)| *t);
-        let mut world = self.start.clone();
-        let mut epochs = vec![(0, world.clone())];
-        let mut i = 0;
+        let e = self.epoch_index(first);
+        self.epochs.truncate(e + 1);
+        let from = self.epochs[e].0;
+        let mut world = self.epochs[e].1.clone();
+        let mut i = self.changes.partition_point(|(t, _)| *t < from);
+        let mut epochs = std::mem::take(&mut self.epochs);
         while i < self.changes.len() {
             let t = self.changes[i].0;
             while i < self.changes.len() && self.changes[i].0 == t {

@@ -168,3 +168,27 @@ fn empty_graph_gives_an_empty_plan() {
     let (_, p) = plan_and_validate(dims(5, 5, 2), &[], &options(Fleet::Auto));
     assert_eq!((p.makespan, p.sum_of_costs, p.robots_used), (0, 0, 0));
 }
+
+/// With no time at all the low level gives up with an explicit out-of-budget outcome (it never
+/// overruns its limit to finish a plan); with time it solves the same graph.
+#[test]
+fn zero_time_limit_is_out_of_budget() {
+    let actions = [
+        BlockAction::Add(block(1, 0, 1, 1, 0)),
+        BlockAction::Add(block(1, 0, 5, 5, 0)),
+        BlockAction::Add(block(1, 0, 3, 5, 0)),
+    ];
+    let start = macc_world::World::empty(dims(7, 7, 3));
+    let graph = macc_adg::build(&start, &actions).expect("executable sequence");
+    let opts = macc_lowlevel::LowLevelOptions {
+        time_limit: std::time::Duration::ZERO,
+        ..options(Fleet::Auto)
+    };
+    let result = macc_lowlevel::plan(&start, &graph, &opts);
+    let macc_lowlevel::LowLevelOutcome::OutOfBudget { reason } = result else {
+        panic!("expected out of budget: {result:?}");
+    };
+    assert!(reason.contains("time limit"), "{reason}");
+    let (_, p) = plan_and_validate(dims(7, 7, 3), &actions, &options(Fleet::Auto));
+    assert!(!p.stats.time_limit_reached);
+}

@@ -121,7 +121,7 @@ impl Default for LowLevelOptions {
         LowLevelOptions {
             fleet: Fleet::Auto,
             time_limit: Duration::from_secs(30),
-            max_cbs_nodes: 64,
+            max_cbs_nodes: 16,
             max_low_level_expansions: 200_000,
             post_optimise: true,
         }
@@ -306,25 +306,61 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             options.time_limit.as_secs_f64()
         ),
     };
-    let Some(first) = Run::new(start, graph, options, deadlines, false).solve() else {
+    // Two more plans, task by task in critical orders, made on a second thread while this one
+    // makes the round-by-round plan (the result does not depend on it: the same plans are
+    // compared in the same order). Past the search deadline an alternative would only be
+    // sequentialised, so it is not started (or is abandoned).
+    let alternatives = || -> Vec<(Alternative, Option<LowLevelPlan>)> {
+        if !options.post_optimise {
+            return Vec::new();
+        }
+        let mut out = Vec::new();
+        for kind in [Alternative::CriticalOrder, Alternative::TimedOrder] {
+            if Instant::now() >= deadlines.search {
+                out.push((kind, None));
+                break;
+            }
+            let timed = kind == Alternative::TimedOrder;
+            let alt = Run::new(start, graph, options, deadlines, false).solve_ordered(timed);
+            let stop = alt.is_none();
+            out.push((kind, alt));
+            if stop {
+                break;
+            }
+        }
+        out
+    };
+    let first_plan = || Run::new(start, graph, options, deadlines, false).solve();
+    let parallel =
+        options.post_optimise && std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
+    let (first, alts) = if parallel {
+        std::thread::scope(|scope| {
+            let alts = scope.spawn(alternatives);
+            let first = first_plan();
+            (first, alts.join().unwrap_or_default())
+        })
+    } else {
+        let first = first_plan();
+        let alts = if first.is_some() {
+            alternatives()
+        } else {
+            Vec::new()
+        };
+        (first, alts)
+    };
+    let Some(first) = first else {
         return out_of_budget("the first plan");
     };
-    match macc_world::validate(start, &goal, &first.plan) {
+    let validated = Instant::now();
+    let checked = macc_world::validate(start, &goal, &first.plan);
+    let validation = validated.elapsed();
+    match checked {
         Ok(_) if !options.post_optimise => LowLevelOutcome::Solved(first),
         Ok(_) => {
+            // The one with the lowest (makespan, sum of costs) gets the post-optimisation.
             let mut best = first;
-            // Two more plans, task by task in critical orders; the one with the lowest
-            // (makespan, sum of costs) gets the post-optimisation. Past the search deadline
-            // they would only be sequentialised, so they are not started.
-            for kind in [Alternative::CriticalOrder, Alternative::TimedOrder] {
-                if Instant::now() >= deadlines.search {
-                    best.stats.time_limit_reached = true;
-                    break;
-                }
-                let timed = kind == Alternative::TimedOrder;
-                let Some(mut alt) =
-                    Run::new(start, graph, options, deadlines, false).solve_ordered(timed)
-                else {
+            for (kind, alt) in alts {
+                let Some(mut alt) = alt else {
                     best.stats.time_limit_reached = true;
                     break;
                 };
@@ -335,7 +371,13 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
                     best = alt;
                 }
             }
-            LowLevelOutcome::Solved(post_optimise(start, &goal, best, deadlines.hard))
+            // The final validation must fit in the limit too: the post-optimisation stops
+            // early enough for one more validation like the first one.
+            let post_deadline = deadlines
+                .hard
+                .checked_sub(validation.saturating_mul(2))
+                .unwrap_or(deadlines.hard);
+            LowLevelOutcome::Solved(post_optimise(start, &goal, best, post_deadline))
         }
         Err(violation) => {
             // Never hand out an invalid plan: redo everything sequentially, which is valid by
@@ -707,7 +749,10 @@ impl<'g> Run<'g> {
     }
 
     fn cbs_config(&self, max_nodes: usize) -> Option<CbsConfig> {
-        let left = self.deadlines.search.checked_duration_since(Instant::now())?;
+        let left = self
+            .deadlines
+            .search
+            .checked_duration_since(Instant::now())?;
         Some(CbsConfig {
             // The domain's weighted costs: earliest block action, then earliest return.
             objective: Objective::SumOfCosts,
@@ -773,9 +818,14 @@ impl<'g> Run<'g> {
         order.sort_by_key(|&i| (self.estimate(tasks[i], specs[i].start), tasks[i]));
         // Try the order and its reverse; keep the better (latest action step, then latest
         // return, then sum of action steps).
+        // Past the search deadline the tasks are sequentialised: one order, no snapshot.
         let mut orders = vec![order.clone()];
-        if order.len() > 1 && !self.sequential_only {
+        if order.len() > 1 && !self.sequential_only && Instant::now() < self.deadlines.search {
             orders.push(order.iter().rev().copied().collect());
+        }
+        if orders.len() == 1 {
+            let method = self.prioritized(tasks, robots, &orders[0], stats);
+            return (method, stats.cbs_nodes, reason);
         }
         let snapshot = (
             self.committed.clone(),

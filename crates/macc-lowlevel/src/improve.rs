@@ -51,6 +51,23 @@ use std::time::Instant;
 
 type Time = u64;
 
+/// The post-optimisation's time: it stops at `deadline`, and starts no validation that
+/// (taking about `validation`, as the first one did) would end after it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Budget {
+    pub(crate) deadline: Instant,
+    pub(crate) validation: std::time::Duration,
+}
+
+impl Budget {
+    fn over(&self) -> bool {
+        Instant::now() >= self.deadline
+    }
+    fn no_room_to_validate(&self) -> bool {
+        Instant::now() + self.validation >= self.deadline
+    }
+}
+
 /// What the pass did.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct ImproveStats {
@@ -120,13 +137,13 @@ pub(crate) fn improve(
     start: &World,
     goal: &[Block],
     robots: Vec<Vec<Action>>,
-    deadline: Instant,
+    budget: Budget,
     max_passes: usize,
     early: bool,
 ) -> (Vec<Vec<Action>>, ImproveStats) {
     let mut robots = robots;
     let mut stats = ImproveStats::default();
-    let Some(mut rp) = replay(start, &robots, deadline) else {
+    let Some(mut rp) = replay(start, &robots, budget.deadline) else {
         return (robots, stats);
     };
     for _ in 0..max_passes {
@@ -146,7 +163,7 @@ pub(crate) fn improve(
         }
         order.sort_by_key(|&(exit, r, k)| (Reverse(exit), r, k));
         for &(_, r, k) in &order {
-            if Instant::now() >= deadline {
+            if budget.over() {
                 return (robots, stats);
             }
             stats.trips_replanned += 1;
@@ -157,6 +174,9 @@ pub(crate) fn improve(
                         Replanned::NotBetter => break,
                         Replanned::TryFixed => continue,
                     };
+                if flexible && budget.no_room_to_validate() {
+                    return (robots, stats);
+                }
                 let old = std::mem::replace(&mut robots[r], new_list);
                 // In the flexible mode the other robots may be affected: ask the validator.
                 let ok = !flexible
@@ -165,7 +185,7 @@ pub(crate) fn improve(
                 if ok {
                     stats.improvements += 1;
                     improved = true;
-                    match replay(start, &robots, deadline) {
+                    match replay(start, &robots, budget.deadline) {
                         Some(x) => rp = x,
                         None => return (robots, stats),
                     }
@@ -631,14 +651,14 @@ pub(crate) fn merge_trips(
     start: &World,
     goal: &[Block],
     robots: &mut Vec<Vec<Action>>,
-    deadline: Instant,
+    budget: Budget,
     stats: &mut ImproveStats,
 ) -> bool {
     let mut changed = false;
     // Candidate pairs that failed, so that they are not tried again: (robot, first act step).
     let mut failed: Vec<((usize, usize), (usize, usize))> = Vec::new();
     loop {
-        if Instant::now() >= deadline {
+        if budget.over() {
             return changed;
         }
         let trips: Vec<Option<Vec<Trip>>> = robots.iter().map(|a| trips_of(a)).collect();
@@ -674,7 +694,7 @@ pub(crate) fn merge_trips(
         }
         cands.sort_by_key(|&(g, x, y)| (Reverse(g), x, y));
         let mut merged = false;
-        let Some(rp) = replay(start, robots, deadline) else {
+        let Some(rp) = replay(start, robots, budget.deadline) else {
             return changed;
         };
         let key = |rs: &[Vec<Action>]| {
@@ -683,7 +703,7 @@ pub(crate) fn merge_trips(
         };
         let old_key = key(robots);
         for &(_, (r1, i), (r2, j)) in cands.iter().take(MERGE_TRIES) {
-            if Instant::now() >= deadline {
+            if budget.over() {
                 return changed;
             }
             stats.trips_replanned += 1;
@@ -724,6 +744,9 @@ pub(crate) fn merge_trips(
                     while l.last() == Some(&Action::Wait) {
                         l.pop();
                     }
+                }
+                if key(&new) < old_key && budget.no_room_to_validate() {
+                    return changed;
                 }
                 if key(&new) < old_key
                     && macc_world::validate(start, goal, &macc_world::Plan::new(new.clone()))
@@ -1083,7 +1106,10 @@ mod tests {
         let goal = [block];
         let before = Plan::new(vec![detour.clone()]);
         assert!(macc_world::validate(&start, &goal, &before).is_ok());
-        let deadline = Instant::now() + std::time::Duration::from_secs(10);
+        let deadline = Budget {
+            deadline: Instant::now() + std::time::Duration::from_secs(10),
+            validation: std::time::Duration::ZERO,
+        };
         let (robots, stats) = improve(&start, &goal, vec![detour], deadline, 4, false);
         let after = Plan::new(robots.clone());
         assert!(macc_world::validate(&start, &goal, &after).is_ok());
@@ -1137,7 +1163,10 @@ mod tests {
         assert!(macc_world::validate(&start, &goal, &before).is_ok());
         let mut robots = vec![r0, r1];
         let mut stats = ImproveStats::default();
-        let deadline = Instant::now() + std::time::Duration::from_secs(10);
+        let deadline = Budget {
+            deadline: Instant::now() + std::time::Duration::from_secs(10),
+            validation: std::time::Duration::ZERO,
+        };
         assert!(merge_trips(
             &start,
             &goal,

@@ -373,11 +373,14 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             }
             // The final validation must fit in the limit too: the post-optimisation stops
             // early enough for one more validation like the first one.
-            let post_deadline = deadlines
-                .hard
-                .checked_sub(validation.saturating_mul(2))
-                .unwrap_or(deadlines.hard);
-            LowLevelOutcome::Solved(post_optimise(start, &goal, best, post_deadline))
+            let budget = improve::Budget {
+                deadline: deadlines
+                    .hard
+                    .checked_sub(validation)
+                    .unwrap_or(deadlines.hard),
+                validation,
+            };
+            LowLevelOutcome::Solved(post_optimise(start, &goal, best, budget))
         }
         Err(violation) => {
             // Never hand out an invalid plan: redo everything sequentially, which is valid by
@@ -418,24 +421,25 @@ fn post_optimise(
     start: &World,
     goal: &[macc_world::Block],
     mut done: LowLevelPlan,
-    deadline: Instant,
+    budget: improve::Budget,
 ) -> LowLevelPlan {
+    let deadline = budget.deadline;
     if Instant::now() >= deadline {
         done.stats.time_limit_reached = true;
         return done;
     }
     let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
     let mut stats = Vec::new();
-    let (robots, s) = improve::improve(start, goal, robots, deadline, 1, true);
+    let (robots, s) = improve::improve(start, goal, robots, budget, 1, true);
     stats.push(s);
-    let (mut robots, s) = improve::improve(start, goal, robots, deadline, IMPROVE_PASSES, false);
+    let (mut robots, s) = improve::improve(start, goal, robots, budget, IMPROVE_PASSES, false);
     stats.push(s);
     {
         // Last: merge trips (place, then walk on to a pick-up, or carry a picked-up block on to
         // its next place), then one plain pass for the others.
         let mut s = improve::ImproveStats::default();
-        if improve::merge_trips(start, goal, &mut robots, deadline, &mut s) {
-            let (again, s2) = improve::improve(start, goal, robots, deadline, 1, false);
+        if improve::merge_trips(start, goal, &mut robots, budget, &mut s) {
+            let (again, s2) = improve::improve(start, goal, robots, budget, 1, false);
             robots = again;
             stats.push(s2);
         }
@@ -834,9 +838,19 @@ impl<'g> Run<'g> {
         );
         let mut best: Option<((Time, Time, Time), usize)> = None;
         let mut method_best = RoundMethod::Prioritized;
+        // The state after the best order so far, if it is not the current one.
+        let mut kept = None;
         for (oi, order) in orders.iter().enumerate() {
             if oi > 0 {
-                (self.committed, self.robots, self.action_step) = snapshot.clone();
+                let (c, r, a) = snapshot.clone();
+                let done = (
+                    std::mem::replace(&mut self.committed, c),
+                    std::mem::replace(&mut self.robots, r),
+                    std::mem::replace(&mut self.action_step, a),
+                );
+                if best.is_some_and(|(_, b)| b == oi - 1) {
+                    kept = Some(done);
+                }
             }
             let method = self.prioritized(tasks, robots, order, stats);
             let score = (
@@ -855,14 +869,12 @@ impl<'g> Run<'g> {
             if best.is_none_or(|(b, _)| score < b) {
                 best = Some((score, oi));
                 method_best = method;
+                kept = None;
             }
         }
-        if let Some((_, oi)) = best
-            && oi + 1 != orders.len()
-        {
-            // Redo the best order (deterministic).
-            (self.committed, self.robots, self.action_step) = snapshot;
-            self.prioritized(tasks, robots, &orders[oi], stats);
+        if let Some(state) = kept {
+            // An earlier order was the best: back to its state.
+            (self.committed, self.robots, self.action_step) = state;
         }
         (method_best, stats.cbs_nodes, reason)
     }

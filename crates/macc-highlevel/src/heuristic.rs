@@ -294,6 +294,23 @@ pub fn pose_staircase_scaffolds(
     goal_occ: &Occupancy,
     unplaced: &[Block],
 ) -> u32 {
+    pose_staircase(current, goal_occ, unplaced, None)
+}
+
+/// [`pose_staircase_scaffolds`], and when `staircase` is given, the scaffold cells of the
+/// neediest block's cheapest climb (the empty cells below each pose of it) are appended to it.
+///
+/// With `staircase`, the climb also counts what it takes to place its cubes: a cube with a
+/// single horizontal neighbour not taken by a placed goal block (a cube at the end of a trench
+/// between goal blocks) can only be placed by a robot standing in that neighbour, so the cubes
+/// that neighbour's column lacks are counted too (and appended). This is no longer a lower
+/// bound, and is only used to guide greedy passes.
+pub fn pose_staircase(
+    current: &Occupancy,
+    goal_occ: &Occupancy,
+    unplaced: &[Block],
+    staircase: Option<&mut Vec<Cell>>,
+) -> u32 {
     let top = unplaced.iter().map(|b| b.centre.z).max().unwrap_or(0);
     if top <= 0 {
         return 0;
@@ -302,18 +319,48 @@ pub fn pose_staircase_scaffolds(
     let (nx, ny) = (dims.x(), dims.y());
     let levels = (top + 1).min(dims.z());
     let cols = (nx * ny) as usize;
+    let access = staircase.is_some();
+    let support = |c: Cell| current.is_filled(c) || goal_occ.is_filled(c);
+    // The cells under `(x, y, z)` down to the first one filled now or in the goal.
+    let gap_below = |x: i32, y: i32, z: i32| {
+        (0..z)
+            .rev()
+            .take_while(|&k| !support(Cell::new(x, y, k)))
+            .count() as u32
+    };
+    // What placing a cube at `(x, y, z)` takes beyond itself (see above): the cubes under its
+    // only open neighbour, and that neighbour.
+    let placing = |x: i32, y: i32, z: i32| -> Option<(u32, i32, i32)> {
+        if z == 0 {
+            return None;
+        }
+        let mut open = neighbours_in(dims, x, y).filter(|&(a, b)| {
+            let c = Cell::new(a, b, z);
+            !(current.is_filled(c) && goal_occ.is_filled(c))
+        });
+        let first = open.next()?;
+        if open.next().is_some() {
+            return None;
+        }
+        Some((gap_below(first.0, first.1, z), first.0, first.1))
+    };
     // below[k][col]: the highest level < k filled now or in the goal (−1 for the floor).
     let mut column_cost = vec![u32::MAX; cols * levels as usize];
     for x in 0..nx {
         for y in 0..ny {
             let mut below = -1;
+            let mut extra = 0u32;
             for k in 0..levels {
                 let c = Cell::new(x, y, k);
                 if !current.is_filled(c) {
-                    column_cost[k as usize * cols + (y * nx + x) as usize] = (k - 1 - below) as u32;
+                    column_cost[k as usize * cols + (y * nx + x) as usize] =
+                        (k - 1 - below) as u32 + extra;
                 }
-                if current.is_filled(c) || goal_occ.is_filled(c) {
+                if support(c) {
                     below = k;
+                    extra = 0;
+                } else if access {
+                    extra += placing(x, y, k).map_or(0, |p| p.0);
                 }
             }
         }
@@ -331,10 +378,16 @@ pub fn pose_staircase_scaffolds(
     };
     let mut best = 0u32;
     let mut dist = vec![u32::MAX; n];
+    // Predecessors, kept only when the staircase is wanted.
+    let track = staircase.is_some();
+    let mut from = vec![u32::MAX; if track { n } else { 0 }];
+    // The neediest block's climb so far: (need, its predecessors, its access pose).
+    let mut neediest: Option<(u32, Vec<u32>, usize)> = None;
     let mut buckets: Vec<Vec<u32>> = Vec::new();
     for length in lengths {
         let carry = Some(length);
         dist.iter_mut().for_each(|d| *d = u32::MAX);
+        from.iter_mut().for_each(|f| *f = u32::MAX);
         buckets.clear();
         buckets.push(Vec::new());
         let enter_cost = |x: i32, y: i32, k: i32, r: Rotation| -> Option<u32> {
@@ -375,6 +428,9 @@ pub fn pose_staircase_scaffolds(
                     let nd = d as u32 + cost;
                     if nd < dist[j] {
                         dist[j] = nd;
+                        if track {
+                            from[j] = i as u32;
+                        }
                         if buckets.len() <= nd as usize {
                             buckets.resize(nd as usize + 1, Vec::new());
                         }
@@ -414,12 +470,49 @@ pub fn pose_staircase_scaffolds(
                 .access_locations()
                 .iter()
                 .filter(|a| dims.contains(a.cell) && a.cell.z < levels)
-                .map(|a| dist[pose(a.cell.x, a.cell.y, a.cell.z, a.rotation)])
+                .map(|a| {
+                    let i = pose(a.cell.x, a.cell.y, a.cell.z, a.rotation);
+                    (dist[i], i)
+                })
                 .min()
-                .unwrap_or(u32::MAX);
-            if cheapest != u32::MAX {
-                best = best.max(cheapest);
+                .unwrap_or((u32::MAX, 0));
+            if cheapest.0 != u32::MAX {
+                best = best.max(cheapest.0);
+                if track && neediest.as_ref().is_none_or(|n| cheapest.0 > n.0) {
+                    neediest = Some((cheapest.0, from.clone(), cheapest.1));
+                }
             }
+        }
+    }
+    if let (Some(out), Some((need, from, mut at))) = (staircase, neediest)
+        && need > 0
+    {
+        loop {
+            let cell_i = (at / 2) as i32;
+            let (x, y, k) = (cell_i % nx, (cell_i / nx) % ny, cell_i / (nx * ny));
+            let mut z = k - 1;
+            while z >= 0 {
+                let c = Cell::new(x, y, z);
+                if support(c) {
+                    break;
+                }
+                if !out.contains(&c) {
+                    out.push(c);
+                }
+                if let Some((gap, a, b)) = placing(x, y, z) {
+                    for kk in z - gap as i32..z {
+                        let n = Cell::new(a, b, kk);
+                        if !out.contains(&n) {
+                            out.push(n);
+                        }
+                    }
+                }
+                z -= 1;
+            }
+            if from[at] == u32::MAX {
+                break;
+            }
+            at = from[at] as usize;
         }
     }
     best

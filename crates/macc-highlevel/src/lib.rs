@@ -29,6 +29,7 @@ pub mod heuristic;
 mod polish;
 pub mod reach;
 pub mod search;
+mod staged;
 
 pub use heuristic::HeuristicKind;
 pub use search::{

@@ -81,6 +81,13 @@ impl Replay {
         actions.iter().all(|a| self.apply(&mut occ, a))
     }
 
+    /// The index of the first action of the sequence that is not executable from the empty
+    /// world, if any.
+    fn first_failure(&mut self, dims: Dims, actions: &[BlockAction]) -> Option<usize> {
+        let mut occ = Occupancy::empty(dims);
+        actions.iter().position(|a| !self.apply(&mut occ, a))
+    }
+
     /// Whether `actions[from..]` is executable from `occ`.
     fn suffix_ok(&mut self, occ: &Occupancy, actions: &[BlockAction], from: usize) -> bool {
         let mut occ = occ.clone();
@@ -116,6 +123,50 @@ pub(crate) fn shorten(
     let mut actions = drop_unneeded_scaffolds(dims, goal, actions);
     let mut replay = Replay::default();
     let mut checks = 0usize;
+    let out_of_budget = |checks: usize| {
+        checks >= max_checks
+            || (checks.is_multiple_of(64)
+                && deadline.is_some_and(|d| std::time::Instant::now() > d))
+    };
+    // First the targeted move: drop a pair, and move the first goal ADD that fails without it
+    // later (to where the rest of the sequence has built another way up), then drop whatever
+    // pairs that frees.
+    'targeted: loop {
+        let pairs = scaffold_pairs(goal, &actions);
+        for &(i, j) in pairs.iter().rev() {
+            let rest: Vec<BlockAction> = (actions.iter().enumerate())
+                .filter(|&(k, _)| k != i && k != j)
+                .map(|(_, a)| *a)
+                .collect();
+            let worlds = prefix_worlds(dims, &rest);
+            let Some(f) = replay.first_failure(dims, &rest) else {
+                // Not needed at all (drop_unneeded_scaffolds missed nothing, but be safe).
+                actions = drop_unneeded_scaffolds(dims, goal, rest);
+                continue 'targeted;
+            };
+            if !matches!(rest[f], BlockAction::Add(b) if goal.iter().any(|g| g.same_goal_block(&b)))
+            {
+                continue;
+            }
+            for p in f + 1..rest.len() {
+                if out_of_budget(checks) {
+                    return actions;
+                }
+                checks += 1;
+                let mut candidate = rest.clone();
+                let moved = candidate.remove(f);
+                candidate.insert(p, moved);
+                if replay.suffix_ok(&worlds[f], &candidate, f) {
+                    let shorter = drop_unneeded_scaffolds(dims, goal, candidate);
+                    if shorter.len() < actions.len() {
+                        actions = shorter;
+                        continue 'targeted;
+                    }
+                }
+            }
+        }
+        break;
+    }
     'again: loop {
         let pairs = scaffold_pairs(goal, &actions);
         let worlds = prefix_worlds(dims, &actions);
@@ -172,6 +223,96 @@ pub(crate) fn drop_unneeded_scaffolds(
                 .map(|(_, a)| *a)
                 .collect();
             if replay.sequence_ok(dims, &candidate) {
+                actions = candidate;
+                continue 'again;
+            }
+        }
+        // A scaffold taken away and put back later: keep it in place instead (the first ADD and
+        // the last REMOVE then handle it with one rotation, either one's).
+        for (i, j) in readd_pairs(goal, &actions).into_iter().rev() {
+            let (add, remove) = surrounding(&actions, i, j);
+            let (Some(add), Some(remove)) = (add, remove) else {
+                continue;
+            };
+            for variant in 0..2 {
+                let mut candidate = actions.clone();
+                let (BlockAction::Add(a), BlockAction::Remove(r)) = (actions[add], actions[remove])
+                else {
+                    continue;
+                };
+                if variant == 0 {
+                    candidate[add] = BlockAction::Add(r);
+                } else {
+                    candidate[remove] = BlockAction::Remove(a);
+                }
+                let candidate: Vec<BlockAction> = (candidate.into_iter().enumerate())
+                    .filter(|&(k, _)| k != i && k != j)
+                    .map(|(_, a)| a)
+                    .collect();
+                if replay.sequence_ok(dims, &candidate) {
+                    actions = candidate;
+                    continue 'again;
+                }
+            }
+        }
+        return actions;
+    }
+}
+
+/// The (REMOVE, ADD) index pairs of scaffolds taken away and put back into the same cell later,
+/// with nothing else done to that cell in between.
+fn readd_pairs(goal: &[Block], actions: &[BlockAction]) -> Vec<(usize, usize)> {
+    let mut pairs = Vec::new();
+    for (i, a) in actions.iter().enumerate() {
+        let BlockAction::Remove(b) = a else { continue };
+        if goal.iter().any(|g| g.same_goal_block(b)) {
+            continue;
+        }
+        if let Some(j) = (i + 1..actions.len()).find(|&j| actions[j].block().centre == b.centre)
+            && matches!(actions[j], BlockAction::Add(_))
+        {
+            pairs.push((i, j));
+        }
+    }
+    pairs
+}
+
+/// For a (REMOVE at `i`, ADD at `j`) pair of one cell: the ADD before `i` and the REMOVE after
+/// `j` of that cell.
+fn surrounding(actions: &[BlockAction], i: usize, j: usize) -> (Option<usize>, Option<usize>) {
+    let cell = actions[i].block().centre;
+    let add = (0..i)
+        .rev()
+        .find(|&k| actions[k].block().centre == cell)
+        .filter(|&k| matches!(actions[k], BlockAction::Add(_)));
+    let remove = (j + 1..actions.len())
+        .find(|&k| actions[k].block().centre == cell)
+        .filter(|&k| matches!(actions[k], BlockAction::Remove(_)));
+    (add, remove)
+}
+
+/// [`drop_unneeded_scaffolds`] on `done` followed by `actions`, returning the part after `done`
+/// (which is kept as it is: only pairs inside `actions` are dropped).
+pub(crate) fn drop_unneeded_suffix(
+    dims: Dims,
+    goal: &[Block],
+    done: &[BlockAction],
+    actions: Vec<BlockAction>,
+) -> Vec<BlockAction> {
+    if done.is_empty() {
+        return drop_unneeded_scaffolds(dims, goal, actions);
+    }
+    let mut replay = Replay::default();
+    let occ = prefix_worlds(dims, done).pop().expect("one world at least");
+    let mut actions = actions;
+    'again: loop {
+        let pairs = scaffold_pairs(goal, &actions);
+        for &(i, j) in pairs.iter().rev() {
+            let candidate: Vec<BlockAction> = (actions.iter().enumerate())
+                .filter(|&(k, _)| k != i && k != j)
+                .map(|(_, a)| *a)
+                .collect();
+            if replay.suffix_ok(&occ, &candidate, 0) {
                 actions = candidate;
                 continue 'again;
             }
@@ -235,6 +376,43 @@ mod tests {
         );
         assert!(replay.sequence_ok(dims, &short));
         assert_eq!(shorten(dims, &goal, actions, 1000, None), short);
+    }
+
+    #[test]
+    fn a_scaffold_taken_away_and_put_back_stays_instead() {
+        let dims = Dims::new(5, 5, 3).unwrap();
+        // Two goal cubes at level 1, each on a goal cube, both placed from the same step (the
+        // second one handled from the x sides).
+        let along_y = |x, y, z| Block::new(BlockLength::ONE, Rotation::AlongY, Cell::new(x, y, z));
+        let goal = [
+            cube(2, 2, 0),
+            cube(2, 2, 1),
+            along_y(1, 1, 0),
+            along_y(1, 1, 1),
+        ];
+        let step = cube(2, 1, 0);
+        let actions = vec![
+            BlockAction::Add(goal[0]),
+            BlockAction::Add(step),
+            BlockAction::Add(goal[1]),
+            BlockAction::Remove(step),
+            BlockAction::Add(goal[2]),
+            BlockAction::Add(step),
+            BlockAction::Add(goal[3]),
+            BlockAction::Remove(step),
+        ];
+        let mut replay = Replay::default();
+        assert!(replay.sequence_ok(dims, &actions));
+        let short = drop_unneeded_scaffolds(dims, &goal, actions);
+        assert_eq!(short.len(), 6, "{short:?}");
+        assert!(replay.sequence_ok(dims, &short));
+        assert_eq!(
+            short
+                .iter()
+                .filter(|a| a.block().centre == step.centre)
+                .count(),
+            2
+        );
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! A* over world states whose edges are executable abstract ADD/REMOVE actions.
 
-use crate::heuristic::{HeuristicKind, StaircaseEstimator, pose_staircase_scaffolds};
+use crate::heuristic::{
+    HeuristicKind, StaircaseEstimator, pose_staircase, pose_staircase_scaffolds,
+};
 use crate::reach::{ReachForest, ReachScratch};
 use hashbrown::HashTable;
 use macc_world::{
@@ -104,6 +106,8 @@ pub struct SearchStats {
     pub improved: bool,
     /// The estimate at the start state.
     pub root_estimate: u32,
+    /// The answer was planned in stages (see `crate::staged`).
+    pub staged: bool,
 }
 
 impl SearchStats {
@@ -179,6 +183,11 @@ impl Problem {
 
     pub fn dims(&self) -> Dims {
         self.dims
+    }
+
+    /// The goal blocks.
+    pub fn goal(&self) -> &[Block] {
+        &self.goal
     }
 
     pub fn scaffold_cells(&self) -> &[Cell] {
@@ -261,6 +270,8 @@ struct Search<'a> {
     focus: Focus,
     /// Only sequences shorter than this are of interest (the improvement pass).
     bound: Option<u32>,
+    /// Where this search starts and what it must reach.
+    stage: &'a Stage,
     mode: SearchMode,
     heuristic: HeuristicKind,
     stats: SearchStats,
@@ -280,6 +291,9 @@ pub enum Focus {
     UnplacedCones,
     /// Anywhere in the cone below the goal ([`Problem::scaffold_cells`]).
     Everywhere,
+    /// On the neediest block's climb of the pose estimate ([`HeuristicKind::PoseStaircase`]),
+    /// and next to it.
+    PoseStaircase,
 }
 
 /// One pass of the portfolio [`search`] runs.
@@ -357,17 +371,79 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
     };
     let mut stats = SearchStats::default();
     let mut last = Outcome::Infeasible;
+    // The staged plan, once found: the later passes then only look for shorter sequences, within
+    // half the time budget, and their bounded budgets.
+    let mut incumbent: Option<Vec<BlockAction>> = None;
+    let mut half = options.clone();
+    half.budget.time_limit /= 2;
+    let finish = |actions: Vec<BlockAction>, stats: &mut SearchStats| {
+        let actions = crate::polish::drop_unneeded_scaffolds(problem.dims, &problem.goal, actions);
+        stats.root_estimate = root_estimate(problem);
+        improve(problem, options, actions, start, stats)
+    };
     for (i, pass) in passes.iter().enumerate() {
-        let (outcome, pass_stats) = search_pass(problem, options, pass, start);
+        if i == STAGED_AFTER_PASSES && !options.passes.is_empty() {
+            let mut tried = Vec::new();
+            for split in [
+                crate::staged::Split::Touching,
+                crate::staged::Split::Resting,
+            ] {
+                let goals = crate::staged::stage_goals(&problem.goal, problem.dims, split);
+                if goals.len() <= 1 || tried.contains(&goals) {
+                    continue;
+                }
+                match crate::staged::plan_staged(problem, options, &goals, start, &mut stats) {
+                    Ok(actions) => {
+                        stats.staged = true;
+                        incumbent = Some(finish(actions, &mut stats));
+                        break;
+                    }
+                    Err(Some(limit @ (Limit::Time | Limit::Memory))) => {
+                        return (Outcome::OutOfBudget(limit), stats);
+                    }
+                    Err(_) => tried.push(goals),
+                }
+            }
+        }
+        let (outcome, pass_stats) = match &incumbent {
+            None => search_pass(problem, options, pass, start),
+            Some(best) => {
+                if pass.max_expansions == usize::MAX
+                    || start.elapsed() >= half.budget.time_limit
+                    || best.len() as u32 <= stats.root_estimate
+                {
+                    break;
+                }
+                let bound = Some(best.len() as u32);
+                search_bounded(problem, &half, pass, start, bound)
+            }
+        };
+        let root = stats.root_estimate;
         stats.absorb(&pass_stats);
+        if incumbent.is_some() {
+            stats.root_estimate = root;
+        }
         stats.passes = i + 1;
         match outcome {
             Outcome::Solved(actions) => {
-                let actions =
-                    crate::polish::drop_unneeded_scaffolds(problem.dims, &problem.goal, actions);
-                stats.root_estimate = root_estimate(problem);
-                let actions = improve(problem, options, actions, start, &mut stats);
+                let actions = finish(actions, &mut stats);
+                if let Some(best) = incumbent
+                    && best.len() <= actions.len()
+                {
+                    return (Outcome::Solved(best), stats);
+                }
+                stats.staged = false;
                 return (Outcome::Solved(actions), stats);
+            }
+            _ if incumbent.is_some() => {
+                // Under the incumbent's bound: an exhausted space holds nothing shorter, and a
+                // limit ends the search with the incumbent.
+                if matches!(outcome, Outcome::OutOfBudget(Limit::Expansions))
+                    || (outcome == Outcome::Infeasible && pass.focus != Focus::Everywhere)
+                {
+                    continue;
+                }
+                break;
             }
             Outcome::Infeasible if pass.focus == Focus::Everywhere => return (outcome, stats),
             Outcome::OutOfBudget(Limit::Time | Limit::Memory | Limit::Nodes)
@@ -379,8 +455,14 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
             other => last = other,
         }
     }
-    (last, stats)
+    match incumbent {
+        Some(best) => (Outcome::Solved(best), stats),
+        None => (last, stats),
+    }
 }
+
+/// The staged plan is tried after this many portfolio passes failed (its first round).
+const STAGED_AFTER_PASSES: usize = 5;
 
 /// Most expansions of the improvement pass that follows a solution with scaffolding.
 // Measured: 20000 finds the cantilever's 19 actions (8000 left it at 21) and shortens two random
@@ -444,16 +526,45 @@ fn improve(
     if found.len() as u32 <= stats.root_estimate {
         return found;
     }
-    // On the estimate's staircases first; if that space holds nothing shorter (exhausted under
-    // the bound), the unplaced blocks' cones with the expansions left.
+    let stage = Stage::whole(problem);
     let root = stats.root_estimate;
+    improve_bounded(
+        problem,
+        options,
+        &stage,
+        &[],
+        found,
+        root,
+        budget,
+        start,
+        stats,
+    )
+}
+
+/// The bounded A* of the improvement step in a stage that starts after `done`: on the
+/// estimate's staircases first; if that space holds nothing shorter (exhausted under the bound),
+/// the unplaced blocks' cones with the expansions left. Stops at `root`, the stage's lower bound.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn improve_bounded(
+    problem: &Problem,
+    options: &SearchOptions,
+    stage: &Stage,
+    done: &[BlockAction],
+    found: Vec<BlockAction>,
+    root: u32,
+    budget: usize,
+    start: Instant,
+    stats: &mut SearchStats,
+) -> Vec<BlockAction> {
     let mut left = budget;
     let mut best = found;
+    // A sequence's cost: its actions plus the REMOVEs of the scaffolds it leaves.
+    let cost = |seq: &[BlockAction]| (seq.len() + scaffolds_left(problem, done, seq)) as u32;
     let mut focuses = [Focus::Staircase, Focus::UnplacedCones]
         .into_iter()
         .peekable();
     while let Some(&focus) = focuses.peek() {
-        if left == 0 || best.len() as u32 <= root {
+        if left == 0 || cost(&best) <= root {
             break;
         }
         let pass = Pass {
@@ -463,15 +574,17 @@ fn improve(
             max_expansions: left,
         };
         let (outcome, pass_stats) =
-            search_bounded(problem, options, &pass, start, Some(best.len() as u32));
+            search_stage(problem, options, &pass, start, Some(cost(&best)), stage);
         left = left.saturating_sub(pass_stats.expanded);
+        let root_before = stats.root_estimate;
         stats.absorb(&pass_stats);
-        stats.root_estimate = root;
+        stats.root_estimate = root_before;
         match outcome {
             // Shorter: look again under the new bound, in the same space.
-            Outcome::Solved(better) if better.len() < best.len() => {
+            Outcome::Solved(better) if cost(&better) < cost(&best) => {
                 stats.improved = true;
-                best = crate::polish::drop_unneeded_scaffolds(problem.dims, &problem.goal, better);
+                best =
+                    crate::polish::drop_unneeded_suffix(problem.dims, &problem.goal, done, better);
             }
             // Nothing shorter in this space: the next one.
             Outcome::Infeasible => {
@@ -481,6 +594,26 @@ fn improve(
         }
     }
     best
+}
+
+/// How many scaffolds `done` followed by `seq` leaves in the world (their REMOVEs are still to
+/// come).
+pub(crate) fn scaffolds_left(
+    problem: &Problem,
+    done: &[BlockAction],
+    seq: &[BlockAction],
+) -> usize {
+    let mut left: Vec<Cell> = Vec::new();
+    for a in done.iter().chain(seq) {
+        match a {
+            BlockAction::Add(b) if !problem.goal.iter().any(|g| g.same_goal_block(b)) => {
+                left.push(b.centre);
+            }
+            BlockAction::Remove(b) => left.retain(|&c| c != b.centre),
+            _ => {}
+        }
+    }
+    left.len()
 }
 
 /// The column staircase estimate of the empty world (see [`HeuristicKind::Staircase`]).
@@ -508,10 +641,95 @@ fn search_bounded(
     start: Instant,
     bound: Option<u32>,
 ) -> (Outcome, SearchStats) {
-    let layout = Layout {
+    let stage = Stage::whole(problem);
+    search_stage(problem, options, pass, start, bound, &stage)
+}
+
+fn layout(problem: &Problem) -> Layout {
+    Layout {
         goal_words: problem.goal.len().div_ceil(64).max(1),
         scaffold_words: problem.scaffold_cells.len().div_ceil(64).max(1),
-    };
+    }
+}
+
+/// Where a search starts and what it must reach: the whole problem, or one stage of a staged
+/// plan (see `crate::staged`).
+#[derive(Clone, Debug)]
+pub(crate) struct Stage {
+    /// The start state's key.
+    root: Vec<u64>,
+    /// The goal blocks this search may add; the goal is all of them present.
+    active: Vec<bool>,
+    /// Whether the goal also needs every scaffold removed.
+    clean: bool,
+    /// The cells of the goal blocks this stage ends with (the estimates count them as present).
+    goal_occ: Occupancy,
+}
+
+impl Stage {
+    /// The whole problem: from the empty world to the goal without scaffolding.
+    pub(crate) fn whole(problem: &Problem) -> Stage {
+        Stage {
+            root: vec![0; layout(problem).words()],
+            active: vec![true; problem.goal.len()],
+            clean: true,
+            goal_occ: problem.goal_occ.clone(),
+        }
+    }
+
+    /// A stage from the world that `done` leaves (executable from the empty world, its scaffold
+    /// ADDs in [`Problem::scaffold_cells`]) to a world with every `active` goal block, without
+    /// scaffolding when `clean`.
+    pub(crate) fn after(
+        problem: &Problem,
+        done: &[BlockAction],
+        active: Vec<bool>,
+        clean: bool,
+    ) -> Stage {
+        let layout = layout(problem);
+        let mut root = vec![0; layout.words()];
+        for a in done {
+            let (block, on) = match a {
+                BlockAction::Add(b) => (b, true),
+                BlockAction::Remove(b) => (b, false),
+            };
+            if let Some(g) = problem.goal.iter().position(|g| g.same_goal_block(block)) {
+                Layout::set(&mut root, layout.goal_bit(g), on);
+            } else if let Some(s) = problem
+                .scaffold_cells
+                .iter()
+                .position(|&c| c == block.centre)
+            {
+                // A kept scaffold may be removed with the rotation it was added with.
+                for r in Rotation::BOTH {
+                    Layout::set(&mut root, layout.rot_bit(s, r), on && r == block.rotation);
+                }
+            }
+        }
+        let mut goal_occ = Occupancy::empty(problem.dims);
+        for (g, b) in problem.goal.iter().enumerate() {
+            if active[g] || Layout::get(&root, layout.goal_bit(g)) {
+                goal_occ.set_block(b, true);
+            }
+        }
+        Stage {
+            root,
+            active,
+            clean,
+            goal_occ,
+        }
+    }
+}
+
+pub(crate) fn search_stage(
+    problem: &Problem,
+    options: &SearchOptions,
+    pass: &Pass,
+    start: Instant,
+    bound: Option<u32>,
+    stage: &Stage,
+) -> (Outcome, SearchStats) {
+    let layout = layout(problem);
     let mut s = Search {
         problem,
         options,
@@ -529,6 +747,7 @@ fn search_bounded(
         stair_node: u32::MAX,
         focus: pass.focus,
         bound,
+        stage,
         mode: pass.mode,
         heuristic: pass.heuristic.unwrap_or(options.heuristic),
         stats: SearchStats {
@@ -664,10 +883,10 @@ impl Search<'_> {
         }
     }
 
-    /// The goal blocks a state still lacks, in goal order.
+    /// The goal blocks of this stage a state still lacks, in goal order.
     fn unplaced(&self, key: &[u64]) -> Vec<Block> {
         (self.problem.goal.iter().enumerate())
-            .filter(|(g, _)| !Layout::get(key, self.layout.goal_bit(*g)))
+            .filter(|(g, _)| self.stage.active[*g] && !Layout::get(key, self.layout.goal_bit(*g)))
             .map(|(_, b)| *b)
             .collect()
     }
@@ -683,10 +902,16 @@ impl Search<'_> {
                 placed_goal.set_block(b, true);
             }
         }
-        if unplaced.iter().any(|b| goal_blocks_forbid(&placed_goal, b)) {
+        // Every goal block, this stage's or a later one's, must stay placeable.
+        let blocked = (problem.goal.iter().enumerate())
+            .filter(|(g, _)| !Layout::get(key, self.layout.goal_bit(*g)))
+            .any(|(_, b)| goal_blocks_forbid(&placed_goal, b));
+        if blocked {
             return None;
         }
         let n_g = unplaced.len() as u32;
+        // Also in a stage that may end with scaffolding: each scaffold left costs its REMOVE
+        // later, so a goal state is popped in the order of its actions plus those REMOVEs.
         let n_p = (0..problem.scaffold_cells.len())
             .filter(|&s| self.layout.has_scaffold(key, s))
             .count() as u32;
@@ -697,15 +922,26 @@ impl Search<'_> {
                 self.stair_node = u32::MAX;
                 let s = self.estimator.estimate(
                     occ,
-                    &problem.goal_occ,
+                    &self.stage.goal_occ,
                     &unplaced,
                     Some(&mut self.stair_cells),
                 )?;
                 self.stair_node = id;
                 n_g + n_p + 2 * s
             }
+            HeuristicKind::PoseStaircase if self.focus == Focus::PoseStaircase => {
+                self.stair_cells.clear();
+                let s = pose_staircase(
+                    occ,
+                    &self.stage.goal_occ,
+                    &unplaced,
+                    Some(&mut self.stair_cells),
+                );
+                self.stair_node = id;
+                n_g + n_p + 2 * s
+            }
             HeuristicKind::PoseStaircase => {
-                n_g + n_p + 2 * pose_staircase_scaffolds(occ, &problem.goal_occ, &unplaced)
+                n_g + n_p + 2 * pose_staircase_scaffolds(occ, &self.stage.goal_occ, &unplaced)
             }
             HeuristicKind::Paper => {
                 // Reachability in this state, from scratch: this mode exists for comparison.
@@ -793,11 +1029,20 @@ impl Search<'_> {
             }
             return Some(focus);
         }
-        if self.stair_node != id {
+        if self.stair_node != id && self.focus == Focus::PoseStaircase {
+            self.stair_cells.clear();
+            pose_staircase(
+                occ,
+                &self.stage.goal_occ,
+                &unplaced,
+                Some(&mut self.stair_cells),
+            );
+            self.stair_node = id;
+        } else if self.stair_node != id {
             self.stair_cells.clear();
             self.estimator.estimate(
                 occ,
-                &problem.goal_occ,
+                &self.stage.goal_occ,
                 &unplaced,
                 Some(&mut self.stair_cells),
             );
@@ -806,6 +1051,30 @@ impl Search<'_> {
         for &c in &self.stair_cells {
             for (dx, dy) in [(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)] {
                 focus.set(c.offset(dx, dy, 0), true);
+            }
+        }
+        if self.focus == Focus::PoseStaircase && unplaced.is_empty() {
+            // Only scaffolding left to remove: where a robot would stand to take a scaffold
+            // away, the columns of its horizontal neighbours below its level, and the same
+            // around those cells (to put them there).
+            let mut ring: Vec<Cell> = (problem.scaffold_cells.iter().enumerate())
+                .filter(|&(si, _)| self.layout.has_scaffold(key, si))
+                .map(|(_, &c)| c)
+                .collect();
+            for _ in 0..2 {
+                let mut next = Vec::new();
+                for c in ring {
+                    for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                        for z in 0..c.z {
+                            let n = c.offset(dx, dy, z - c.z);
+                            if problem.dims.contains(n) && !focus.is_filled(n) {
+                                focus.set(n, true);
+                                next.push(n);
+                            }
+                        }
+                    }
+                }
+                ring = next;
             }
         }
         Some(focus)
@@ -825,7 +1094,7 @@ impl Search<'_> {
     }
 
     fn run(&mut self, start: Instant, max_expansions: usize) -> Outcome {
-        let root_key = vec![0u64; self.layout.words()];
+        let root_key = self.stage.root.clone();
         self.offer(root_key, u32::MAX, 0, None);
         let budget = &self.options.budget;
         let mut check = 0u32;
@@ -887,10 +1156,10 @@ impl Search<'_> {
     }
 
     fn is_goal(&self, key: &[u64]) -> bool {
-        let all_goal =
-            (0..self.problem.goal.len()).all(|g| Layout::get(key, self.layout.goal_bit(g)));
-        let no_scaffold =
-            (0..self.problem.scaffold_cells.len()).all(|s| !self.layout.has_scaffold(key, s));
+        let all_goal = (0..self.problem.goal.len())
+            .all(|g| !self.stage.active[g] || Layout::get(key, self.layout.goal_bit(g)));
+        let no_scaffold = !self.stage.clean
+            || (0..self.problem.scaffold_cells.len()).all(|s| !self.layout.has_scaffold(key, s));
         all_goal && no_scaffold
     }
 
@@ -916,7 +1185,10 @@ impl Search<'_> {
 
         // Goal ADDs, in goal order.
         for (gi, block) in problem.goal.iter().enumerate() {
-            if Layout::get(key, self.layout.goal_bit(gi)) || placeability(&occ, block).is_err() {
+            if !self.stage.active[gi]
+                || Layout::get(key, self.layout.goal_bit(gi))
+                || placeability(&occ, block).is_err()
+            {
                 continue;
             }
             let carried = &forests[problem.carry_slot(Some(block.length))];
@@ -1029,7 +1301,7 @@ fn mark_cone_below(cone: &mut Occupancy, block: &Block) {
 
 /// Whether placed goal blocks (which stay forever) make `block` impossible to place: a goal cell
 /// directly above it, or at each access location the robot's cell or its carried block's cells.
-fn goal_blocks_forbid(placed_goal: &Occupancy, block: &Block) -> bool {
+pub(crate) fn goal_blocks_forbid(placed_goal: &Occupancy, block: &Block) -> bool {
     if block.cells().any(|c| placed_goal.is_filled(c.above())) {
         return true;
     }

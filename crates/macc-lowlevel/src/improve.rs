@@ -146,6 +146,11 @@ pub(crate) fn improve(
     let Some(mut rp) = replay(start, &robots, budget.deadline) else {
         return (robots, stats);
     };
+    // The plan's version (changes kept so far), and per trip the version at which re-planning
+    // it last gave nothing: at the same version it would give nothing again (the searches are
+    // deterministic), so it is skipped.
+    let mut version = 0u64;
+    let mut failed_at: std::collections::BTreeMap<(usize, usize), u64> = Default::default();
     for _ in 0..max_passes {
         let mut improved = false;
         // (robot, trip ordinal): latest exit first (those set the makespan), or in the early
@@ -166,7 +171,11 @@ pub(crate) fn improve(
             if budget.over() {
                 return (robots, stats);
             }
+            if failed_at.get(&(r, k)) == Some(&version) {
+                continue;
+            }
             stats.trips_replanned += 1;
+            let mut changed = false;
             for flexible in [true, false] {
                 let new_list =
                     match replan_trip(start, &robots, &rp, (r, k), flexible, early, &mut stats) {
@@ -185,6 +194,8 @@ pub(crate) fn improve(
                 if ok {
                     stats.improvements += 1;
                     improved = true;
+                    changed = true;
+                    version += 1;
                     match replay(start, &robots, budget.deadline) {
                         Some(x) => rp = x,
                         None => return (robots, stats),
@@ -192,6 +203,9 @@ pub(crate) fn improve(
                     break;
                 }
                 robots[r] = old;
+            }
+            if !changed {
+                failed_at.insert((r, k), version);
             }
         }
         if !improved {

@@ -114,6 +114,10 @@ pub struct LowLevelOptions {
     /// of both, and the better one returned (see the crate documentation). Off: the
     /// round-by-round plan as it is.
     pub post_optimise: bool,
+    /// How many of the three plans (the best first) get the post-optimisation (the second on
+    /// another thread); the best result is returned. 2 gave 6 of the 60 anchored structures a
+    /// lower (makespan, sum of costs) for about half as much low-level time again.
+    pub post_optimised_plans: NonZeroUsize,
 }
 
 impl Default for LowLevelOptions {
@@ -124,6 +128,7 @@ impl Default for LowLevelOptions {
             max_cbs_nodes: 16,
             max_low_level_expansions: 200_000,
             post_optimise: true,
+            post_optimised_plans: NonZeroUsize::MIN,
         }
     }
 }
@@ -357,20 +362,34 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     match checked {
         Ok(_) if !options.post_optimise => LowLevelOutcome::Solved(first),
         Ok(_) => {
-            // The one with the lowest (makespan, sum of costs) gets the post-optimisation.
-            let mut best = first;
+            // The valid plans, lowest (makespan, sum of costs) first (ties: the order made).
+            let key = |p: &LowLevelPlan| (p.makespan, p.sum_of_costs);
+            let mut cut = false;
+            let mut plans = vec![(first, true)];
             for (kind, alt) in alts {
                 let Some(mut alt) = alt else {
-                    best.stats.time_limit_reached = true;
+                    cut = true;
                     break;
                 };
-                let key = |p: &LowLevelPlan| (p.makespan, p.sum_of_costs);
-                if key(&alt) < key(&best) && macc_world::validate(start, &goal, &alt.plan).is_ok() {
-                    alt.stats.alternative = Some(kind);
-                    alt.stats.time_limit_reached |= best.stats.time_limit_reached;
-                    best = alt;
-                }
+                alt.stats.alternative = Some(kind);
+                plans.push((alt, false));
             }
+            plans.sort_by_key(|(p, _)| key(p));
+            // The alternatives still need the validator (checked only when chosen, if there is
+            // time for it).
+            let plans: Vec<LowLevelPlan> = plans
+                .into_iter()
+                .filter(|(p, checked)| {
+                    *checked
+                        || (Instant::now() + validation < deadlines.hard
+                            && macc_world::validate(start, &goal, &p.plan).is_ok())
+                })
+                .map(|(mut p, _)| {
+                    p.stats.time_limit_reached |= cut;
+                    p
+                })
+                .take(options.post_optimised_plans.get().min(2))
+                .collect();
             // The final validation must fit in the limit too: the post-optimisation stops
             // early enough for one more validation like the first one.
             let budget = improve::Budget {
@@ -380,7 +399,32 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
                     .unwrap_or(deadlines.hard),
                 validation,
             };
-            LowLevelOutcome::Solved(post_optimise(start, &goal, best, budget))
+            // The best two get the post-optimisation (the second on another thread when there
+            // is one); the better result is returned (ties: the better start).
+            let mut plans = plans.into_iter();
+            let best = plans.next().expect("the first plan");
+            let second = plans.next();
+            let results = match second {
+                None => vec![post_optimise(start, &goal, best, budget)],
+                Some(second) if parallel => std::thread::scope(|scope| {
+                    let other = scope.spawn(|| post_optimise(start, &goal, second, budget));
+                    let a = post_optimise(start, &goal, best, budget);
+                    match other.join() {
+                        Ok(b) => vec![a, b],
+                        Err(_) => vec![a],
+                    }
+                }),
+                Some(second) => {
+                    let a = post_optimise(start, &goal, best, budget);
+                    let b = post_optimise(start, &goal, second, budget);
+                    vec![a, b]
+                }
+            };
+            let best = results
+                .into_iter()
+                .min_by_key(key)
+                .expect("at least one result");
+            LowLevelOutcome::Solved(best)
         }
         Err(violation) => {
             // Never hand out an invalid plan: redo everything sequentially, which is valid by

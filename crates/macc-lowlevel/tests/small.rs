@@ -192,3 +192,28 @@ fn zero_time_limit_is_out_of_budget() {
     let (_, p) = plan_and_validate(dims(7, 7, 3), &actions, &options(Fleet::Auto));
     assert!(!p.stats.time_limit_reached);
 }
+
+/// Post-optimising the best two plans is never worse than the best one alone.
+#[test]
+fn two_post_optimised_plans_are_no_worse() {
+    let actions = [
+        BlockAction::Add(block(1, 0, 2, 3, 0)),
+        BlockAction::Add(block(1, 0, 4, 3, 0)),
+        BlockAction::Add(block(1, 0, 3, 2, 0)),
+        BlockAction::Add(block(3, 0, 3, 3, 1)),
+        BlockAction::Remove(block(1, 0, 3, 2, 0)),
+    ];
+    let one = options(Fleet::Auto);
+    let two = macc_lowlevel::LowLevelOptions {
+        post_optimised_plans: std::num::NonZeroUsize::new(2).expect("positive"),
+        ..options(Fleet::Auto)
+    };
+    let (_, p1) = plan_and_validate(dims(7, 7, 3), &actions, &one);
+    let (_, p2) = plan_and_validate(dims(7, 7, 3), &actions, &two);
+    assert!(
+        (p2.makespan, p2.sum_of_costs) <= (p1.makespan, p1.sum_of_costs),
+        "{:?} vs {:?}",
+        (p2.makespan, p2.sum_of_costs),
+        (p1.makespan, p1.sum_of_costs)
+    );
+}

@@ -118,6 +118,10 @@ pub struct LowLevelOptions {
     /// another thread); the best result is returned. 2 gave 6 of the 60 anchored structures a
     /// lower (makespan, sum of costs) for about half as much low-level time again.
     pub post_optimised_plans: NonZeroUsize,
+    /// Rounds of the whole post-optimisation (stopping after a round that gains nothing). 2
+    /// gave 14 of the 60 anchored structures a lower (makespan, sum of costs), none a higher,
+    /// for about a quarter more low-level time.
+    pub post_optimise_rounds: NonZeroUsize,
 }
 
 impl Default for LowLevelOptions {
@@ -129,6 +133,7 @@ impl Default for LowLevelOptions {
             max_low_level_expansions: 200_000,
             post_optimise: true,
             post_optimised_plans: NonZeroUsize::MIN,
+            post_optimise_rounds: NonZeroUsize::MIN,
         }
     }
 }
@@ -404,19 +409,21 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             let mut plans = plans.into_iter();
             let best = plans.next().expect("the first plan");
             let second = plans.next();
+            let rounds = options.post_optimise_rounds.get();
             let results = match second {
-                None => vec![post_optimise(start, &goal, best, budget)],
+                None => vec![post_optimise_rounds(start, &goal, best, budget, rounds)],
                 Some(second) if parallel => std::thread::scope(|scope| {
-                    let other = scope.spawn(|| post_optimise(start, &goal, second, budget));
-                    let a = post_optimise(start, &goal, best, budget);
+                    let other =
+                        scope.spawn(|| post_optimise_rounds(start, &goal, second, budget, rounds));
+                    let a = post_optimise_rounds(start, &goal, best, budget, rounds);
                     match other.join() {
                         Ok(b) => vec![a, b],
                         Err(_) => vec![a],
                     }
                 }),
                 Some(second) => {
-                    let a = post_optimise(start, &goal, best, budget);
-                    let b = post_optimise(start, &goal, second, budget);
+                    let a = post_optimise_rounds(start, &goal, best, budget, rounds);
+                    let b = post_optimise_rounds(start, &goal, second, budget, rounds);
                     vec![a, b]
                 }
             };
@@ -455,6 +462,24 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
 struct Deadlines {
     search: Instant,
     hard: Instant,
+}
+
+/// Up to `rounds` rounds of [`post_optimise`], until one gains nothing.
+fn post_optimise_rounds(
+    start: &World,
+    goal: &[macc_world::Block],
+    mut done: LowLevelPlan,
+    budget: improve::Budget,
+    rounds: usize,
+) -> LowLevelPlan {
+    for _ in 0..rounds {
+        let before = (done.makespan, done.sum_of_costs);
+        done = post_optimise(start, goal, done, budget);
+        if (done.makespan, done.sum_of_costs) == before {
+            break;
+        }
+    }
+    done
 }
 
 /// Trip re-planning over a validated plan (see `improve.rs`): one pass that moves block

@@ -193,7 +193,8 @@ fn zero_time_limit_is_out_of_budget() {
     assert!(!p.stats.time_limit_reached);
 }
 
-/// Post-optimising the best two plans is never worse than the best one alone.
+/// Post-optimising the best two plans, or more rounds of it, is never worse than one round
+/// on the best plan alone.
 #[test]
 fn two_post_optimised_plans_are_no_worse() {
     let actions = [
@@ -208,12 +209,18 @@ fn two_post_optimised_plans_are_no_worse() {
         post_optimised_plans: std::num::NonZeroUsize::new(2).expect("positive"),
         ..options(Fleet::Auto)
     };
+    let rounds = macc_lowlevel::LowLevelOptions {
+        post_optimise_rounds: std::num::NonZeroUsize::new(3).expect("positive"),
+        ..options(Fleet::Auto)
+    };
     let (_, p1) = plan_and_validate(dims(7, 7, 3), &actions, &one);
-    let (_, p2) = plan_and_validate(dims(7, 7, 3), &actions, &two);
-    assert!(
-        (p2.makespan, p2.sum_of_costs) <= (p1.makespan, p1.sum_of_costs),
-        "{:?} vs {:?}",
-        (p2.makespan, p2.sum_of_costs),
-        (p1.makespan, p1.sum_of_costs)
-    );
+    for opts in [two, rounds] {
+        let (_, p2) = plan_and_validate(dims(7, 7, 3), &actions, &opts);
+        assert!(
+            (p2.makespan, p2.sum_of_costs) <= (p1.makespan, p1.sum_of_costs),
+            "{:?} vs {:?}",
+            (p2.makespan, p2.sum_of_costs),
+            (p1.makespan, p1.sum_of_costs)
+        );
+    }
 }

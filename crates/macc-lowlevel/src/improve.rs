@@ -215,6 +215,24 @@ pub(crate) fn improve(
     (robots, stats)
 }
 
+/// A lower bound on the actions of any trip doing a block action on `block`: enter, walk to
+/// an access location, act, walk back, exit. Every move changes x or y by one and z by at
+/// most one, so a walk between the boundary (at z = 0) and an access location at `(x, y, z)`
+/// takes at least max(its x-y distance to the nearest boundary cell, z) moves.
+fn trip_lower_bound(dims: macc_world::Dims, block: &Block) -> Time {
+    block
+        .access_locations()
+        .iter()
+        .filter(|p| dims.contains(p.cell))
+        .map(|p| {
+            let c = p.cell;
+            let flat = c.x.min(c.y).min(dims.x() - 1 - c.x).min(dims.y() - 1 - c.y);
+            3 + 2 * flat.max(c.z) as Time
+        })
+        .min()
+        .unwrap_or(0)
+}
+
 /// What re-planning one trip gave.
 enum Replanned {
     /// The robot's new action list.
@@ -358,6 +376,11 @@ fn replan_trip(
         old_cost,
     );
     let tmax = next_enter.unwrap_or(old_end.max(m_rest));
+    // Off the makespan, a trip as short as any trip to this block can be is not improved on
+    // (outside the early mode), whatever the other robots do: skip the searches.
+    if !early && old_end <= m_rest && old_cost <= trip_lower_bound(dims, &own_block) {
+        return Replanned::NotBetter;
+    }
 
     // The window of the block action's step.
     let (mut lo, mut hi) = (big_t, big_t);

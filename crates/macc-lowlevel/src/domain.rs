@@ -268,6 +268,13 @@ pub(crate) const RETURN_WEIGHT: Cost = 1_000;
 /// ... then of each such step, then 1 per non-wait action.
 pub(crate) const FUTURE_WEIGHT: Cost = 100;
 
+/// A robot at the depot enters no earlier than this many steps before its block action could
+/// be due (its relaxed distance from the entry pose and the ADG parents' steps): with no
+/// waiting in the world, an earlier entry only walks in circles, and the time-expanded search
+/// would explore every such walk that ties on the bound. (8: one of the 60 anchored structures
+/// got a lower makespan, none a higher one, the low level ~10 % faster.)
+pub(crate) const ENTER_SLACK: Time = 8;
+
 impl<'a> RoundDomain<'a> {
     pub(crate) fn new(committed: &'a Committed, tasks: &[TaskSpec]) -> Self {
         let dims = committed.dims();
@@ -988,6 +995,10 @@ impl RoundDomain<'_> {
             out.push((*s, 0));
             if !done {
                 for &q in &self.boundary {
+                    let reach = ag.to_action[q.index(dims).expect("boundary pose")];
+                    if reach != INF && t + 1 + Time::from(reach) + ENTER_SLACK < ag.earliest {
+                        continue;
+                    }
                     if v0.legal(q, carry)
                         && v1.legal(q, carry)
                         && self.free(t, robot_cells(q, carry))

@@ -120,7 +120,56 @@ pub(crate) fn shorten(
     max_checks: usize,
     deadline: Option<std::time::Instant>,
 ) -> Vec<BlockAction> {
-    let mut actions = drop_unneeded_scaffolds(dims, goal, actions);
+    let raw = actions;
+    let actions = drop_unneeded_scaffolds(dims, goal, raw.clone());
+    // The moves are greedy, so their order decides which local optimum they reach: when one
+    // round of the general move is affordable, also run it alone, and from the sequence with
+    // only its unneeded pairs dropped (no re-ADD merges), and keep the shortest result.
+    let pairs = scaffold_pairs(goal, &actions).len();
+    let round = pairs * goal.len() * actions.len();
+    let targeted = shorten_moves(
+        dims,
+        goal,
+        actions.clone(),
+        max_checks,
+        deadline,
+        Moves::Targeted,
+    );
+    if round > max_checks {
+        return targeted;
+    }
+    let general = shorten_moves(dims, goal, actions, max_checks, deadline, Moves::General);
+    let plain = drop_pairs(dims, goal, raw, false);
+    let plain = shorten_moves(dims, goal, plain, max_checks, deadline, Moves::Plain);
+    let plain = drop_unneeded_scaffolds(dims, goal, plain);
+    [targeted, general, plain]
+        .into_iter()
+        .min_by_key(Vec::len)
+        .expect("three candidates")
+}
+
+/// Which moves [`shorten_moves`] makes.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Moves {
+    /// The targeted move, then the general one.
+    Targeted,
+    /// The general move only.
+    General,
+    /// The general move only, dropping pairs without merging re-ADDs.
+    Plain,
+}
+
+/// The moves of [`shorten`]: the targeted one first when `targeted`, then the general one.
+fn shorten_moves(
+    dims: Dims,
+    goal: &[Block],
+    actions: Vec<BlockAction>,
+    max_checks: usize,
+    deadline: Option<std::time::Instant>,
+    moves: Moves,
+) -> Vec<BlockAction> {
+    let mut actions = actions;
+    let readd = moves != Moves::Plain;
     let mut replay = Replay::default();
     let mut checks = 0usize;
     let out_of_budget = |checks: usize| {
@@ -132,6 +181,9 @@ pub(crate) fn shorten(
     // later (to where the rest of the sequence has built another way up), then drop whatever
     // pairs that frees.
     'targeted: loop {
+        if moves != Moves::Targeted {
+            break;
+        }
         let pairs = scaffold_pairs(goal, &actions);
         for &(i, j) in pairs.iter().rev() {
             let rest: Vec<BlockAction> = (actions.iter().enumerate())
@@ -196,7 +248,7 @@ pub(crate) fn shorten(
                     // Everything before the first changed index is as in `actions`.
                     let first = i.min(g).min(p);
                     if replay.suffix_ok(&worlds[first], &candidate, first) {
-                        actions = drop_unneeded_scaffolds(dims, goal, candidate);
+                        actions = drop_pairs(dims, goal, candidate, readd);
                         continue 'again;
                     }
                 }
@@ -212,7 +264,17 @@ pub(crate) fn shorten(
 pub(crate) fn drop_unneeded_scaffolds(
     dims: Dims,
     goal: &[Block],
+    actions: Vec<BlockAction>,
+) -> Vec<BlockAction> {
+    drop_pairs(dims, goal, actions, true)
+}
+
+/// [`drop_unneeded_scaffolds`], merging re-ADDs only when `readd`.
+fn drop_pairs(
+    dims: Dims,
+    goal: &[Block],
     mut actions: Vec<BlockAction>,
+    readd: bool,
 ) -> Vec<BlockAction> {
     let mut replay = Replay::default();
     'again: loop {
@@ -229,7 +291,12 @@ pub(crate) fn drop_unneeded_scaffolds(
         }
         // A scaffold taken away and put back later: keep it in place instead (the first ADD and
         // the last REMOVE then handle it with one rotation, either one's).
-        for (i, j) in readd_pairs(goal, &actions).into_iter().rev() {
+        let merges = if readd {
+            readd_pairs(goal, &actions)
+        } else {
+            Vec::new()
+        };
+        for (i, j) in merges.into_iter().rev() {
             let (add, remove) = surrounding(&actions, i, j);
             let (Some(add), Some(remove)) = (add, remove) else {
                 continue;

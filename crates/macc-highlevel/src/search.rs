@@ -376,10 +376,11 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
     let mut incumbent: Option<Vec<BlockAction>> = None;
     let mut half = options.clone();
     half.budget.time_limit /= 2;
-    let finish = |actions: Vec<BlockAction>, stats: &mut SearchStats| {
-        let actions = crate::polish::drop_unneeded_scaffolds(problem.dims, &problem.goal, actions);
+    let finish = |raw: Vec<BlockAction>, stats: &mut SearchStats| {
+        let actions =
+            crate::polish::drop_unneeded_scaffolds(problem.dims, &problem.goal, raw.clone());
         stats.root_estimate = root_estimate(problem);
-        improve(problem, options, actions, start, stats)
+        improve(problem, options, actions, raw, start, stats)
     };
     for (i, pass) in passes.iter().enumerate() {
         if i == STAGED_AFTER_PASSES && !options.passes.is_empty() {
@@ -414,7 +415,7 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
                 {
                     break;
                 }
-                let bound = Some(best.len() as u32);
+                let bound = Some(best.len() as u32 - 1);
                 search_bounded(problem, &half, pass, start, bound)
             }
         };
@@ -494,10 +495,16 @@ fn improve(
     problem: &Problem,
     options: &SearchOptions,
     found: Vec<BlockAction>,
+    raw: Vec<BlockAction>,
     start: Instant,
     stats: &mut SearchStats,
 ) -> Vec<BlockAction> {
-    let gap = (found.len() as u32).saturating_sub(stats.root_estimate);
+    let found_len = raw.len();
+    // The budget follows the gap of the search's own answer (before dropping pairs): how far the
+    // search was from the estimate says how hard the structure is.
+    let gap = (found_len.max(found.len()) as u32).saturating_sub(stats.root_estimate);
+    // Whether a cheap solution is worth improving at all follows the gap that is left.
+    let left_gap = (found.len() as u32).saturating_sub(stats.root_estimate);
     let budget = if gap >= LARGE_GAP {
         (3 * stats.expanded).max(EXPANSIONS_PER_GAP * gap as usize)
     } else {
@@ -506,7 +513,7 @@ fn improve(
     .min(options.improvement_expansions);
     if found.len() <= problem.goal.len()
         || options.passes.is_empty()
-        || (gap < LARGE_GAP && stats.expanded < IMPROVEMENT_MIN_EXPANSIONS)
+        || (left_gap < LARGE_GAP && stats.expanded < IMPROVEMENT_MIN_EXPANSIONS)
         || budget == 0
         || found.len() as u32 <= stats.root_estimate
     {
@@ -519,7 +526,7 @@ fn improve(
     options.budget.time_limit /= 2;
     let options = &options;
     let deadline = start.checked_add(options.budget.time_limit);
-    let found = crate::polish::shorten(problem.dims, &problem.goal, found, budget, deadline);
+    let found = crate::polish::shorten(problem.dims, &problem.goal, raw, budget, deadline);
     if found.len() < before {
         stats.improved = true;
     }
@@ -558,7 +565,10 @@ pub(crate) fn improve_bounded(
 ) -> Vec<BlockAction> {
     let mut left = budget;
     let mut best = found;
-    // A sequence's cost: its actions plus the REMOVEs of the scaffolds it leaves.
+    // A sequence's cost: its actions plus the REMOVEs of the scaffolds it leaves. Every cost
+    // has the parity of the goal's block count (each scaffold costs its ADD and its REMOVE), so
+    // a shorter sequence costs two less at least: the bound prunes every state that cannot
+    // reach `cost - 2`.
     let cost = |seq: &[BlockAction]| (seq.len() + scaffolds_left(problem, done, seq)) as u32;
     let mut focuses = [Focus::Staircase, Focus::UnplacedCones]
         .into_iter()
@@ -574,7 +584,7 @@ pub(crate) fn improve_bounded(
             max_expansions: left,
         };
         let (outcome, pass_stats) =
-            search_stage(problem, options, &pass, start, Some(cost(&best)), stage);
+            search_stage(problem, options, &pass, start, Some(cost(&best) - 1), stage);
         left = left.saturating_sub(pass_stats.expanded);
         let root_before = stats.root_estimate;
         stats.absorb(&pass_stats);

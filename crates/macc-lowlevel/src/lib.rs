@@ -21,9 +21,15 @@
 //!   once everything planned so far is finished ("sequential"), which is valid because the ADG
 //!   trip of an action is valid in any world reached by a topological prefix. Each
 //!   [`RoundReport`] names the method.
-//! - Once the time limit has passed, the remaining tasks are sequentialised (cheap), so a graph
-//!   that the ADG accepted essentially always gets a plan; `OutOfBudget` is only reported if even
-//!   that cannot be built in time.
+//! - The time limit holds (up to one validation, and one single-agent search step): from 80 %
+//!   of it on no search starts — the first plan's remaining tasks are sequentialised (cheap:
+//!   one order, no snapshots, the committed timeline is rebuilt only from the new change on),
+//!   no alternative plan is started and an unfinished one is dropped; at the limit itself an
+//!   unfinished first plan is abandoned with [`LowLevelOutcome::OutOfBudget`]. The
+//!   post-optimisation stops early enough for the final validation (it starts no validation
+//!   that would end after the limit, estimated by the first one), and returns the best valid
+//!   plan so far. [`LowLevelStats::time_limit_reached`] says when the limit cut anything short.
+//!   (On `blocks_30x30x8` with `--time-limit 60` the low level took 56.39 s of its 56.3 s.)
 //! - Deterministic: the same input gives the same plan (fixed tie-breaking, no hash order).
 //!
 //! ## Design
@@ -62,8 +68,11 @@
 //!
 //! Two more plans are made task by task (prioritized, one single-agent search each) in
 //! topological orders that take first the task with the longest chain of dependent tasks,
-//! or the longest estimated time from its block action to the end. The one of the three plans
-//! with the lowest (makespan, sum of costs) then gets one pass that moves block actions as
+//! or the longest estimated time from its block action to the end; they are made on a second
+//! thread while the round-by-round plan is made (the choice does not depend on it). The one of
+//! the three plans with the lowest (makespan, sum of costs) (or the best
+//! [`LowLevelOptions::post_optimised_plans`], each on its own thread) then gets one pass that
+//! moves block actions as
 //! early as the rest allows (so later ones can follow), and *trip re-planning*: one robot
 //! trip (depot to depot) at a time is taken out and
 //! re-planned optimally by a time-expanded A* against everything else fixed (every other
@@ -74,7 +83,26 @@
 //! that has placed a block walks on to pick one up,
 //! or carries a block it picked up on to where a block of that length is placed, with every
 //! block action at its old step (one trip instead of two). Every change is kept only if the
-//! (makespan, sum of costs) strictly improves, and the final plan is validated again.
+//! (makespan, sum of costs) strictly improves, and the final plan is validated again. A trip
+//! whose re-planning gave nothing is not re-planned again until the plan has changed.
+//! [`LowLevelOptions::post_optimise_rounds`] repeats the whole sequence.
+//!
+//! ## Figures (session 3, `macc batch ../shared/suites/dars24-random-200 --world 10x10x5
+//! --robots auto --jobs 1`, 2 shared cores, this crate against the session-2 one with the same
+//! high level)
+//!
+//! | | session 2 | session 3 |
+//! |---|---|---|
+//! | low level, median / mean (s) | 0.101 / 0.150 | 0.069 / 0.091 |
+//! | total, median (s) | 0.165 | 0.102 |
+//! | structures with total ≤ 0.1 s | 75 | 97 |
+//!
+//! Same plans on the 36 structures the published planner also solves (makespan lower / equal
+//! / higher than its 24/1/11, sum of costs 29/1/6); over the 198 solved, 18 got a lower
+//! (makespan, sum of costs), 11 a higher one (mostly the CBS cap of 8 nodes per round, was
+//! 64). `--robots 4`: 198/198 valid (the 2 misses are high-level timeouts).
+//! Where the time went (perf): the round-by-round CBS plan about half the low level, the two
+//! task-by-task plans a quarter (on the second thread), the post-optimisation a quarter.
 
 mod domain;
 mod improve;
@@ -129,7 +157,7 @@ impl Default for LowLevelOptions {
         LowLevelOptions {
             fleet: Fleet::Auto,
             time_limit: Duration::from_secs(30),
-            max_cbs_nodes: 16,
+            max_cbs_nodes: 8,
             max_low_level_expansions: 200_000,
             post_optimise: true,
             post_optimised_plans: NonZeroUsize::MIN,

@@ -76,7 +76,13 @@ fn robots_sharing_a_corridor_are_separated() {
     ];
     let graph = macc_adg::build(&start, &actions).expect("executable");
     assert_eq!(graph.rounds().len(), 1);
-    let result = macc_lowlevel::plan(&start, &graph, &options(Fleet::Auto));
+    // CBS needs more constraint-tree nodes here than the default cap (8), which otherwise
+    // hands the round to prioritized planning.
+    let opts = macc_lowlevel::LowLevelOptions {
+        max_cbs_nodes: 64,
+        ..options(Fleet::Auto)
+    };
+    let result = macc_lowlevel::plan(&start, &graph, &opts);
     let macc_lowlevel::LowLevelOutcome::Solved(p) = result else {
         panic!("not solved: {result:?}");
     };

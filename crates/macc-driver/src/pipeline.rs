@@ -91,7 +91,7 @@ impl Default for HighLevel {
 pub struct SolveOptions {
     pub robots: Robots,
     /// The total time budget: the high level gets nine tenths of it ([`high_level_time`]), the
-    /// low level what remains.
+    /// low level what remains but a twentieth ([`low_level_time`]), the validation the rest.
     pub time_limit: Duration,
     /// The high level's memory budget.
     pub memory_limit_bytes: usize,
@@ -223,7 +223,7 @@ fn run_stages(
     let graph = graph.map_err(|f| (Stage::Interface, f))?;
     record_graph(report, &graph);
 
-    let remaining = options.time_limit.saturating_sub(started.elapsed());
+    let remaining = low_level_time(options.time_limit.saturating_sub(started.elapsed()));
     let mut methods = None;
     let (plan, secs) = timed(
         info_span!("low_level", robots = %options.robots, seconds = tracing::field::Empty),
@@ -337,6 +337,13 @@ pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 /// second; without a reserve, a loaded machine lost structures the high level had solved).
 pub fn high_level_time(total: Duration) -> Duration {
     total.mul_f64(0.9)
+}
+
+/// The low level's share of what the earlier stages left: all but a twentieth, kept for the
+/// independent validation that follows it (on 30x30 heightmaps a replay of the plan takes 1-2 s,
+/// and without the reserve a run overran `--time-limit` by that much).
+pub fn low_level_time(remaining: Duration) -> Duration {
+    remaining.mul_f64(0.95)
 }
 
 /// The abstract sequence, or the status and the reason of the high level's failure.

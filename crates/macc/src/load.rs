@@ -42,7 +42,7 @@ pub struct PlannerArgs {
     #[arg(long, value_name = "N|auto", default_value = "auto")]
     pub robots: Robots,
     /// Total time budget in seconds: the high level gets nine tenths of it, the low level what
-    /// remains.
+    /// remains but a twentieth, kept for the final validation.
     #[arg(long, value_name = "S", default_value_t = 60.0, value_parser = parse_seconds)]
     pub time_limit: f64,
     /// Memory budget of the high level, in MiB.

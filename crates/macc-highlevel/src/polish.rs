@@ -88,6 +88,17 @@ impl Replay {
         actions.iter().position(|a| !self.apply(&mut occ, a))
     }
 
+    /// The index of the first action of `actions[from..]` that is not executable from `occ`.
+    fn suffix_failure(
+        &mut self,
+        occ: &Occupancy,
+        actions: &[BlockAction],
+        from: usize,
+    ) -> Option<usize> {
+        let mut occ = occ.clone();
+        (from..actions.len()).find(|&k| !self.apply(&mut occ, &actions[k]))
+    }
+
     /// Whether `actions[from..]` is executable from `occ`.
     fn suffix_ok(&mut self, occ: &Occupancy, actions: &[BlockAction], from: usize) -> bool {
         let mut occ = occ.clone();
@@ -213,6 +224,50 @@ fn shorten_moves(
                     if shorter.len() < actions.len() {
                         actions = shorter;
                         continue 'targeted;
+                    }
+                }
+            }
+            // Two goal ADDs that must move together: the failing one right after a later
+            // scaffold ADD, and the goal ADD that then fails, right after a scaffold ADD after it.
+            let is_goal_add = |a: &BlockAction| matches!(a, BlockAction::Add(b) if goal.iter().any(|g| g.same_goal_block(b)));
+            let after_scaffold = |seq: &[BlockAction], k: usize| {
+                k > 0 && matches!(seq[k - 1], BlockAction::Add(_)) && !is_goal_add(&seq[k - 1])
+            };
+            for p in f + 1..rest.len() {
+                let mut first = rest.clone();
+                let moved = first.remove(f);
+                first.insert(p, moved);
+                if !after_scaffold(&first, p) {
+                    continue;
+                }
+                if out_of_budget(checks) {
+                    return actions;
+                }
+                checks += 1;
+                let Some(f2) = replay.suffix_failure(&worlds[f], &first, f) else {
+                    continue;
+                };
+                if f2 == p || !is_goal_add(&first[f2]) {
+                    continue;
+                }
+                let worlds2 = prefix_worlds(dims, &first);
+                for p2 in f2 + 1..first.len() {
+                    let mut candidate = first.clone();
+                    let moved = candidate.remove(f2);
+                    candidate.insert(p2, moved);
+                    if !after_scaffold(&candidate, p2) {
+                        continue;
+                    }
+                    if out_of_budget(checks) {
+                        return actions;
+                    }
+                    checks += 1;
+                    if replay.suffix_ok(&worlds2[f2], &candidate, f2) {
+                        let shorter = drop_unneeded_scaffolds(dims, goal, candidate);
+                        if shorter.len() < actions.len() {
+                            actions = shorter;
+                            continue 'targeted;
+                        }
                     }
                 }
             }

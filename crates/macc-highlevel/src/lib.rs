@@ -22,7 +22,10 @@
 //!   state ([`reach::ReachForest::updated`]); it answers exactly as a breadth-first search.
 //! - Found sequences are shortened in plan space (scaffold ADD/REMOVE pairs the rest does not
 //!   need are dropped, every action's executability re-checked), never lengthened.
-//! - Deterministic: no hash-order iteration influences the result.
+//! - When the first passes fail, the goal is planned in stages (parts built one after another,
+//!   level by level, each part's scaffolding removed by a clean-up stage; see `staged`), and the
+//!   staged sequence becomes an incumbent that later passes only replace by a shorter one.
+//! - Deterministic: no hash-order iteration influences the result (time limits aside).
 //! - Every search ends: node, time and memory budgets give `OutOfBudget`.
 
 pub mod heuristic;

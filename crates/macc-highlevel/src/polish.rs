@@ -384,14 +384,32 @@ fn drop_pairs(
 /// The (REMOVE, ADD) index pairs of scaffolds taken away and put back into the same cell later,
 /// with nothing else done to that cell in between.
 fn readd_pairs(goal: &[Block], actions: &[BlockAction]) -> Vec<(usize, usize)> {
+    next_on_same_cell(goal, actions, Kind::Remove)
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Add,
+    Remove,
+}
+
+/// The index pairs (`i`, `j`) where action `i` is a `first` of a scaffold block (not a goal
+/// block) and `j` the next action on its cell, of the other kind. In a valid sequence the next
+/// action on a scaffold's cell after its ADD is its REMOVE, so with `Kind::Add` these are the
+/// scaffold pairs.
+fn next_on_same_cell(goal: &[Block], actions: &[BlockAction], first: Kind) -> Vec<(usize, usize)> {
+    let kind = |a: &BlockAction| match a {
+        BlockAction::Add(_) => Kind::Add,
+        BlockAction::Remove(_) => Kind::Remove,
+    };
     let mut pairs = Vec::new();
     for (i, a) in actions.iter().enumerate() {
-        let BlockAction::Remove(b) = a else { continue };
-        if goal.iter().any(|g| g.same_goal_block(b)) {
+        let b = a.block();
+        if kind(a) != first || goal.iter().any(|g| g.same_goal_block(&b)) {
             continue;
         }
         if let Some(j) = (i + 1..actions.len()).find(|&j| actions[j].block().centre == b.centre)
-            && matches!(actions[j], BlockAction::Add(_))
+            && kind(&actions[j]) != first
         {
             pairs.push((i, j));
         }
@@ -445,19 +463,7 @@ pub(crate) fn drop_unneeded_suffix(
 
 /// The (ADD, REMOVE) index pairs of the scaffold blocks of a sequence, in ADD order.
 fn scaffold_pairs(goal: &[Block], actions: &[BlockAction]) -> Vec<(usize, usize)> {
-    let mut pairs = Vec::new();
-    for (i, a) in actions.iter().enumerate() {
-        let BlockAction::Add(b) = a else { continue };
-        if goal.iter().any(|g| g.same_goal_block(b)) {
-            continue;
-        }
-        if let Some(j) = (i + 1..actions.len())
-            .find(|&j| matches!(actions[j], BlockAction::Remove(r) if r.centre == b.centre))
-        {
-            pairs.push((i, j));
-        }
-    }
-    pairs
+    next_on_same_cell(goal, actions, Kind::Add)
 }
 
 #[cfg(test)]

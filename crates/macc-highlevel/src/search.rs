@@ -111,7 +111,16 @@ pub struct SearchStats {
 }
 
 impl SearchStats {
+    /// Adds a later pass's work; its candidates and root estimate replace the earlier ones.
     fn absorb(&mut self, pass: &SearchStats) {
+        self.absorb_counts(pass);
+        self.scaffold_candidates = pass.scaffold_candidates;
+        self.root_estimate = pass.root_estimate;
+    }
+
+    /// Adds a pass's counts, peak memory and clock; keeps this search's candidates and root
+    /// estimate (a stage's pass searches only part of the goal).
+    pub(crate) fn absorb_counts(&mut self, pass: &SearchStats) {
         self.expanded += pass.expanded;
         self.generated += pass.generated;
         self.duplicates += pass.duplicates;
@@ -119,10 +128,8 @@ impl SearchStats {
         self.dead_ends += pass.dead_ends;
         self.forest_updates += pass.forest_updates;
         self.forests_from_scratch += pass.forests_from_scratch;
-        self.scaffold_candidates = pass.scaffold_candidates;
         self.peak_memory_bytes = self.peak_memory_bytes.max(pass.peak_memory_bytes);
         self.seconds = pass.seconds;
-        self.root_estimate = pass.root_estimate;
     }
 }
 

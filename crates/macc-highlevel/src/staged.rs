@@ -180,7 +180,7 @@ pub(crate) fn plan_staged(
             let (outcome, pass_stats) = search_stage(problem, options, &pass, start, None, &stage);
             expanded += pass_stats.expanded;
             left = left.saturating_sub(pass_stats.expanded);
-            absorb(stats, &pass_stats);
+            stats.absorb_counts(&pass_stats);
             match outcome {
                 Outcome::Solved(actions) => {
                     solved = Some((actions, pass_stats.root_estimate));
@@ -232,18 +232,6 @@ fn stage_passes(options: &SearchOptions) -> Vec<Pass> {
 
 /// Expansions of a stage's greedy pass on the pose estimate's climb.
 const STAGE_POSE_EXPANSIONS: usize = 1_000;
-
-fn absorb(stats: &mut SearchStats, pass: &SearchStats) {
-    stats.expanded += pass.expanded;
-    stats.generated += pass.generated;
-    stats.duplicates += pass.duplicates;
-    stats.reopened += pass.reopened;
-    stats.dead_ends += pass.dead_ends;
-    stats.forest_updates += pass.forest_updates;
-    stats.forests_from_scratch += pass.forests_from_scratch;
-    stats.peak_memory_bytes = stats.peak_memory_bytes.max(pass.peak_memory_bytes);
-    stats.seconds = pass.seconds;
-}
 
 #[cfg(test)]
 mod tests {

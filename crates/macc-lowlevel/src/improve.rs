@@ -589,14 +589,7 @@ fn replan_trip(
         cand.clear();
         match state {
             RobotState::Depot => {
-                cand.push(Action::Wait);
-                for q in &boundary {
-                    cand.push(Action::Enter {
-                        at: q.cell,
-                        rotation: q.rotation,
-                        carry: carry_before,
-                    });
-                }
+                push_depot_moves(&boundary, carry_before, &mut cand);
             }
             RobotState::InWorld { pose, .. } => {
                 push_motions(dims, pose, &mut cand);
@@ -819,6 +812,18 @@ struct PNode {
     t: Time,
     pose: u32,
     phase: u8,
+}
+
+/// The depot's candidates: wait, or enter at a boundary pose carrying `carry`.
+fn push_depot_moves(boundary: &[Pose], carry: macc_world::Carry, cand: &mut Vec<Action>) {
+    cand.push(Action::Wait);
+    for q in boundary {
+        cand.push(Action::Enter {
+            at: q.cell,
+            rotation: q.rotation,
+            carry,
+        });
+    }
 }
 
 /// The in-world motion candidates from `pose` (moves along the driving axis, one level up, level
@@ -1045,14 +1050,7 @@ fn search_fixed(
         cand.clear();
         match state {
             RobotState::Depot => {
-                cand.push(Action::Wait);
-                for q in &boundary {
-                    cand.push(Action::Enter {
-                        at: q.cell,
-                        rotation: q.rotation,
-                        carry: carry(0),
-                    });
-                }
+                push_depot_moves(&boundary, carry(0), &mut cand);
             }
             RobotState::InWorld { pose, .. } => {
                 if phase < n && acts[phase].0 == t {

@@ -216,9 +216,7 @@ fn shorten_moves(
                     return actions;
                 }
                 checks += 1;
-                let mut candidate = rest.clone();
-                let moved = candidate.remove(f);
-                candidate.insert(p, moved);
+                let candidate = moved(&rest, f, p);
                 if replay.suffix_ok(&worlds[f], &candidate, f) {
                     let shorter = drop_unneeded_scaffolds(dims, goal, candidate);
                     if shorter.len() < actions.len() {
@@ -234,9 +232,7 @@ fn shorten_moves(
                 k > 0 && matches!(seq[k - 1], BlockAction::Add(_)) && !is_goal_add(&seq[k - 1])
             };
             for p in f + 1..rest.len() {
-                let mut first = rest.clone();
-                let moved = first.remove(f);
-                first.insert(p, moved);
+                let first = moved(&rest, f, p);
                 if !after_scaffold(&first, p) {
                     continue;
                 }
@@ -252,9 +248,7 @@ fn shorten_moves(
                 }
                 let worlds2 = prefix_worlds(dims, &first);
                 for p2 in f2 + 1..first.len() {
-                    let mut candidate = first.clone();
-                    let moved = candidate.remove(f2);
-                    candidate.insert(p2, moved);
+                    let candidate = moved(&first, f2, p2);
                     if !after_scaffold(&candidate, p2) {
                         continue;
                     }
@@ -297,9 +291,7 @@ fn shorten_moves(
                         return actions;
                     }
                     checks += 1;
-                    let mut candidate = rest.clone();
-                    let moved = candidate.remove(g);
-                    candidate.insert(p, moved);
+                    let candidate = moved(&rest, g, p);
                     // Everything before the first changed index is as in `actions`.
                     let first = i.min(g).min(p);
                     if replay.suffix_ok(&worlds[first], &candidate, first) {
@@ -379,6 +371,14 @@ fn drop_pairs(
         }
         return actions;
     }
+}
+
+/// `seq` with its action at `from` moved to index `to`.
+fn moved(seq: &[BlockAction], from: usize, to: usize) -> Vec<BlockAction> {
+    let mut out = seq.to_vec();
+    let action = out.remove(from);
+    out.insert(to, action);
+    out
 }
 
 /// The (REMOVE, ADD) index pairs of scaffolds taken away and put back into the same cell later,

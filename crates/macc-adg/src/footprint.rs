@@ -83,20 +83,29 @@ pub(crate) fn support_cells(block: &Block) -> Vec<Cell> {
     cells
 }
 
+/// The part of a footprint that does not depend on the trip: `C_k`, and the cells the block
+/// action itself reads (the block's cells, its support cells and the cells directly above).
+pub(crate) fn block_footprint(dims: Dims, action: &macc_world::BlockAction) -> Footprint {
+    let block = action.block();
+    let mut changed = CellSet::new(dims);
+    changed.extend(block.cells());
+    let mut depends = CellSet::new(dims);
+    depends.extend(block.cells());
+    depends.extend(block.cells().map(Cell::above));
+    depends.extend(support_cells(&block));
+    Footprint { changed, depends }
+}
+
 /// Computes `C_k` and `D_k` for a trip, replaying its primitive actions geometrically.
 ///
 /// For every in-world state: the robot's cell, the cell it stands on (`z > 0`), the carried
 /// block's cells. For every turn: its turning square. For the block action: the block's cells,
 /// its support cells and the cells directly above it.
 pub(crate) fn footprint(dims: Dims, trip: &Trip) -> Footprint {
-    let block = trip.action.block();
-    let mut changed = CellSet::new(dims);
-    changed.extend(block.cells());
-
-    let mut depends = CellSet::new(dims);
-    depends.extend(block.cells());
-    depends.extend(block.cells().map(Cell::above));
-    depends.extend(support_cells(&block));
+    let Footprint {
+        changed,
+        mut depends,
+    } = block_footprint(dims, &trip.action);
 
     let mut state: Option<(Pose, Option<macc_world::BlockLength>)> = None;
     for action in &trip.actions {

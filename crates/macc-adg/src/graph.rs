@@ -1,7 +1,10 @@
 //! Building the action dependency graph and what is computed on it.
 
-use crate::footprint::{Footprint, footprint};
-use macc_world::{BlockAction, Cell, Profile, TripError, World, WorldError, shortest_trip_in};
+use crate::footprint::{Footprint, block_footprint, footprint};
+use macc_world::{
+    BlockAction, Cell, Dims, Profile, TripError, World, WorldError, shortest_trip_avoiding,
+    shortest_trip_in,
+};
 use macc_world::{Rotation, Trip};
 use petgraph::graph::{DiGraph, NodeIndex};
 use serde::Serialize;
@@ -69,7 +72,7 @@ pub struct ActionGraph {
 /// Builds the action dependency graph of `actions`, done in sequence from `start`.
 ///
 /// Fails on the first action that `shortest_trip` rejects in the world after the actions
-/// before it. Takes `O(n · BFS + n² · cells / 64)` time.
+/// before it. Takes `O(n · (r + 1) · BFS + n² · cells / 64)` time for `r` rounds (the trip choice).
 pub fn build(start: &World, actions: &[BlockAction]) -> Result<ActionGraph, AdgError> {
     build_in(Profile::Cuboid, start, actions)
 }
@@ -85,14 +88,35 @@ pub fn build_in(
     let dims = start.dims();
     let mut world = start.clone();
     let mut trips = Vec::with_capacity(actions.len());
+    let mut footprints: Vec<Footprint> = Vec::with_capacity(actions.len());
+    let mut rounds: Vec<usize> = Vec::with_capacity(actions.len());
+    // The latest round of an earlier action that changed each cell (dense cell index).
+    let mut changed_in: Vec<Option<usize>> = vec![None; dims.cell_count()];
+    // The last action of the sequence that changes each cell.
+    let mut last_change: Vec<Option<usize>> = vec![None; dims.cell_count()];
+    for (k, a) in actions.iter().enumerate() {
+        for c in a.block().cells() {
+            if let Some(i) = dims.index(c) {
+                last_change[i] = Some(k);
+            }
+        }
+    }
     for (index, &action) in actions.iter().enumerate() {
-        let trip = shortest_trip_in(profile, &world, action).map_err(|reason| {
+        let shortest = shortest_trip_in(profile, &world, action).map_err(|reason| {
             AdgError::NotExecutable {
                 index,
                 action,
                 reason,
             }
         })?;
+        let context = TripContext {
+            footprints: &footprints,
+            rounds: &rounds,
+            changed_in: &changed_in,
+            last_change: &last_change,
+            index,
+        };
+        let (trip, fp, round) = choose_trip(profile, &world, shortest, &context);
         world
             .apply(&action)
             .map_err(|reason| AdgError::NotApplicable {
@@ -100,9 +124,15 @@ pub fn build_in(
                 action,
                 reason,
             })?;
+        for c in action.block().cells() {
+            if let Some(i) = dims.index(c) {
+                changed_in[i] = Some(changed_in[i].map_or(round, |r| r.max(round)));
+            }
+        }
         trips.push(trip);
+        footprints.push(fp);
+        rounds.push(round);
     }
-    let footprints: Vec<Footprint> = trips.iter().map(|t| footprint(dims, t)).collect();
 
     let n = actions.len();
     let mut conflict_preds = vec![Vec::new(); n];
@@ -152,6 +182,111 @@ pub fn build_in(
         round_of,
         longest_steps,
     })
+}
+
+/// How much longer than the shortest trip a trip may be to put its action in an earlier round.
+const EARLIER_ROUND_SLACK: u64 = 4;
+/// How much longer a trip may be to stay off the cells that later actions change.
+const LATER_CELLS_SLACK: u64 = 2;
+
+/// What the choice of a trip knows about the other actions of the sequence.
+struct TripContext<'a> {
+    /// Footprints of the actions before this one.
+    footprints: &'a [Footprint],
+    /// Their rounds (source layers).
+    rounds: &'a [usize],
+    /// Per dense cell index, the latest round of an earlier action that changed the cell.
+    changed_in: &'a [Option<usize>],
+    /// Per dense cell index, the last action of the whole sequence that changes the cell.
+    last_change: &'a [Option<usize>],
+    /// This action's index in the sequence.
+    index: usize,
+}
+
+impl TripContext<'_> {
+    /// The round an action with this footprint gets: one after its latest conflicting action.
+    fn round_of(&self, fp: &Footprint) -> usize {
+        self.footprints
+            .iter()
+            .zip(self.rounds)
+            .filter(|(earlier, _)| earlier.conflicts_with(fp))
+            .map(|(_, &r)| r + 1)
+            .max()
+            .unwrap_or(0)
+    }
+
+    fn changed_from_round(&self, dims: Dims, c: Cell, round: usize) -> bool {
+        dims.index(c)
+            .and_then(|i| self.changed_in[i])
+            .is_some_and(|r| r >= round)
+    }
+
+    fn changed_later(&self, dims: Dims, c: Cell) -> bool {
+        dims.index(c)
+            .and_then(|i| self.last_change[i])
+            .is_some_and(|k| k > self.index)
+    }
+}
+
+/// The trip for the next action, its footprint and its round (source layer).
+///
+/// Any valid trip keeps the graph sound (its footprint is what the edges use), so the trip is
+/// chosen for parallelism, at the price of a few primitive actions:
+/// 1. **Earliest round.** The shortest trip may step on or through cells that late actions
+///    changed (a scaffold of the previous round, say), which puts the action in a later round
+///    than its block needs. The round the block itself forces (its cells, support and the cells
+///    above, and the cells earlier trips read) is fixed; for each round from there on, a
+///    shortest trip that reads no cell changed in that round or later is tried, and the first
+///    one within [`EARLIER_ROUND_SLACK`] extra actions is taken.
+/// 2. **Off later cells.** A trip that reads a cell a later action changes makes that action
+///    wait for this one. If the trip does, a shortest trip that also avoids every such cell
+///    is taken when it is at most [`LATER_CELLS_SLACK`] actions longer.
+fn choose_trip(
+    profile: Profile,
+    world: &World,
+    shortest: Trip,
+    context: &TripContext,
+) -> (Trip, Footprint, usize) {
+    let dims = world.dims();
+    let shortest_fp = footprint(dims, &shortest);
+    let shortest_round = context.round_of(&shortest_fp);
+    let forced = context.round_of(&block_footprint(dims, &shortest.action));
+    let mut chosen = (shortest, shortest_fp, shortest_round);
+    for limit in forced..shortest_round {
+        let avoid = |c: Cell| context.changed_from_round(dims, c, limit);
+        let Ok(trip) = shortest_trip_avoiding(profile, world, chosen.0.action, &avoid) else {
+            continue;
+        };
+        if trip.cost() <= chosen.0.cost() + EARLIER_ROUND_SLACK {
+            let fp = footprint(dims, &trip);
+            let round = context.round_of(&fp);
+            debug_assert!(
+                round <= limit,
+                "the trip reads no cell of round {limit} or later"
+            );
+            chosen = (trip, fp, round);
+            break;
+        }
+    }
+
+    let (trip, fp, round) = &chosen;
+    if fp
+        .depends
+        .cells()
+        .into_iter()
+        .any(|c| context.changed_later(dims, c))
+    {
+        let avoid =
+            |c: Cell| context.changed_from_round(dims, c, *round) || context.changed_later(dims, c);
+        if let Ok(off) = shortest_trip_avoiding(profile, world, trip.action, &avoid)
+            && off.cost() <= trip.cost() + LATER_CELLS_SLACK
+        {
+            let fp = footprint(dims, &off);
+            let round = context.round_of(&fp);
+            return (off, fp, round);
+        }
+    }
+    chosen
 }
 
 /// Transitive reduction of a DAG whose edges go from lower to higher indices, given as sorted

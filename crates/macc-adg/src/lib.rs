@@ -11,8 +11,10 @@
 //! that profile's motions; everything below holds alike).
 //!
 //! **What it returns.** An [`ActionGraph`]:
-//! - [`ActionGraph::trips`]: for each `S[i]` the shortest single-robot trip (depot → do `S[i]` →
-//!   depot) in the world after `S[0..i]`, from [`macc_world::shortest_trip`];
+//! - [`ActionGraph::trips`]: for each `S[i]` a single-robot trip (depot → do `S[i]` → depot) in
+//!   the world after `S[0..i]`: the shortest one ([`macc_world::shortest_trip`]), unless a trip at
+//!   most a few actions longer puts `S[i]` in an earlier round or keeps it off the cells later
+//!   actions change (see "Choosing the trips" below);
 //! - [`ActionGraph::graph`]: a petgraph [`DiGraph`] whose node `i` (weight `i`) is `S[i]`, with
 //!   an edge `i → j` (`i < j`) wherever `S[j]` must come after `S[i]`, transitively reduced
 //!   (no edge is implied by a longer path; [`ActionGraph::conflict_predecessors`] keeps the
@@ -43,6 +45,19 @@
 //!   the cells at `±d` along its axis), and the cells directly above its cells.
 //!
 //! Then `i → j` (`i < j`) iff `C_i ∩ D_j ≠ ∅` or `C_j ∩ D_i ≠ ∅` or `C_i ∩ C_j ≠ ∅`.
+//!
+//! ## Choosing the trips
+//!
+//! The edges come from the trips, and the shortest trip is often not the one that depends on
+//! the fewest actions: it climbs over the scaffold of the previous round when the floor would
+//! do, or walks over the cells where later blocks go, so that those must wait. Since any valid
+//! trip keeps the graph sound, each action's trip is chosen greedily in sequence order:
+//! (1) among the trips at most 4 actions longer than the shortest, one in the earliest round
+//! possible (a shortest trip that reads no cell changed in round `r` or later, for `r` from
+//! the round its block alone forces); (2) if that trip reads a cell a later action changes, a
+//! trip at most 2 actions longer that also avoids all such cells. On the 60 published-anchored
+//! structures of `dars24-random-200` (auto fleet) this cut the rounds from 562 to 507 in total
+//! and made the low level's (makespan, sum of costs) lower on 32 structures and higher on 10.
 //!
 //! ## Why it is sound
 //!

@@ -303,3 +303,46 @@ fn dot_and_summary() {
             .all(|w| g.predecessors(w[1]).contains(&w[0]))
     );
 }
+
+#[test]
+fn a_trip_keeps_off_the_cell_of_a_later_block_when_it_can() {
+    // The cube at (2, 2, 0) can be placed from either side along its axis, at the same cost.
+    // A later cube fills one of the two sides: the first trip takes the other one, so the two
+    // actions do not depend on each other and form one round.
+    let dims = Dims::new(5, 5, 2).unwrap();
+    let first = add(1, 0, 2, 2, 0);
+    let access = macc_world::shortest_trip(&World::empty(dims), first)
+        .unwrap()
+        .access
+        .cell;
+    let seq = [first, add(1, 0, access.x, access.y, 0)];
+    let g = build(&World::empty(dims), &seq).unwrap();
+    assert_ne!(g.trips()[0].access.cell, access);
+    assert!(!g.dependency_cells(0).contains(&access));
+    assert_eq!(edges(&g), vec![]);
+    assert_eq!(g.rounds().len(), 1);
+    assert_eq!(check_every_order(&g), 2);
+}
+
+#[test]
+fn a_trip_that_would_wait_for_a_removed_scaffold_goes_around_it() {
+    // A scaffold cube is put at the shortest access location of a later cube and taken away
+    // again. The later cube's shortest trip stands where the scaffold was, which would put it
+    // after the removal (round 2); from the other side it needs no earlier action (round 0).
+    let dims = Dims::new(5, 5, 2).unwrap();
+    let target = add(1, 0, 2, 2, 0);
+    let access = macc_world::shortest_trip(&World::empty(dims), target)
+        .unwrap()
+        .access
+        .cell;
+    let seq = [
+        add(1, 0, access.x, access.y, 0),
+        remove(1, 0, access.x, access.y, 0),
+        target,
+    ];
+    let g = build(&World::empty(dims), &seq).unwrap();
+    assert_ne!(g.trips()[2].access.cell, access);
+    assert!(g.predecessors(2).is_empty(), "{:?}", edges(&g));
+    assert_eq!(g.round_of(2), 0);
+    check_every_order(&g);
+}

@@ -4,10 +4,13 @@
 //! Motions are undirected: if a move, turn or enter/exit leads from one legal state to another,
 //! its reverse leads back. Distances from the depot are therefore also distances to it.
 
+use crate::geometry::Cell;
 use crate::geometry::{Carry, Dims, Pose};
 use crate::occupancy::Occupancy;
 use crate::profile::Profile;
-use crate::rules::{Action, BlockAction, is_legal, placeability, turn_is_clear};
+use crate::rules::{
+    Action, BlockAction, is_legal, placeability, robot_cells, turn_is_clear, turn_square,
+};
 use std::collections::VecDeque;
 
 /// The in-world motions (moves and the turn) from a legal state, in a fixed order, as
@@ -40,6 +43,15 @@ pub fn entry_poses(occ: &Occupancy, carry: Carry) -> impl Iterator<Item = Pose> 
 
 const UNREACHED: u32 = u32::MAX;
 
+/// One step of the breadth-first search, as [`DistanceField::search`] filters it.
+#[derive(Clone, Copy)]
+enum Step {
+    /// Entering at this pose.
+    Enter(Pose),
+    /// From a pose, by a motion, to a pose.
+    Motion(Pose, Action, Pose),
+}
+
 /// Breadth-first distances from the depot to every pose, for one carried length in one world.
 ///
 /// `distance(p)` counts primitive actions: entering costs 1, so a boundary pose is at distance 1.
@@ -61,36 +73,71 @@ impl DistanceField {
     /// [`DistanceField::from_depot`] under a rules profile's motions. Distances still count
     /// every action (entering included), whatever the profile's cost convention.
     pub fn from_depot_in(profile: Profile, occ: &Occupancy, carry: Carry) -> Self {
+        Self::search(profile, occ, carry, |_| true)
+    }
+
+    /// [`DistanceField::from_depot_in`] restricted to the states and turns that read no cell
+    /// for which `avoid` holds: a state reads its robot cells (the robot's cell and the
+    /// carried block's), and the cell below a raised robot; a turn reads its turning square.
+    /// Used to find trips that do not depend on particular cells (the interface stage prefers
+    /// trips that do not wait for late actions).
+    pub fn from_depot_avoiding(
+        profile: Profile,
+        occ: &Occupancy,
+        carry: Carry,
+        avoid: &dyn Fn(Cell) -> bool,
+    ) -> Self {
+        let state_ok = |p: Pose| {
+            !robot_cells(p, carry).any(avoid) && (p.cell.z == 0 || !avoid(p.cell.below()))
+        };
+        Self::search(profile, occ, carry, |step: Step| match step {
+            Step::Enter(q) => state_ok(q),
+            Step::Motion(p, Action::Turn, q) => !turn_square(p, carry).any(avoid) && state_ok(q),
+            Step::Motion(_, _, q) => state_ok(q),
+        })
+    }
+
+    /// Breadth-first search from the depot over the legal states `allowed` admits.
+    fn search(
+        profile: Profile,
+        occ: &Occupancy,
+        carry: Carry,
+        allowed: impl Fn(Step) -> bool,
+    ) -> Self {
         let dims = occ.dims();
         let n = 2 * dims.cell_count();
         let mut dist = vec![UNREACHED; n];
         let mut parent = vec![UNREACHED; n];
         let mut queue = VecDeque::new();
         for p in profile.entry_poses(occ, carry) {
+            if !allowed(Step::Enter(p)) {
+                continue;
+            }
             let i = p.index(dims).expect("entry poses are in the world");
             dist[i] = 1;
             queue.push_back(p);
         }
-        let mut visit = |p: Pose, q: Pose, dist: &mut Vec<u32>, queue: &mut VecDeque<Pose>| {
-            let pi = p.index(dims).expect("queued poses are in the world");
-            let qi = q.index(dims).expect("legal poses are in the world");
-            if dist[qi] == UNREACHED {
-                dist[qi] = dist[pi] + 1;
-                parent[qi] = pi as u32;
-                queue.push_back(q);
-            }
-        };
+        let mut visit =
+            |p: Pose, a: Action, q: Pose, dist: &mut Vec<u32>, queue: &mut VecDeque<Pose>| {
+                let pi = p.index(dims).expect("queued poses are in the world");
+                let qi = q.index(dims).expect("legal poses are in the world");
+                if dist[qi] == UNREACHED && allowed(Step::Motion(p, a, q)) {
+                    dist[qi] = dist[pi] + 1;
+                    parent[qi] = pi as u32;
+                    queue.push_back(q);
+                }
+            };
         while let Some(p) = queue.pop_front() {
             match profile {
                 // The hot path of RULES.md's planners: no intermediate vector.
                 Profile::Cuboid => {
-                    for (_, q) in motions(occ, p, carry) {
-                        visit(p, q, &mut dist, &mut queue);
+                    for (a, q) in motions(occ, p, carry) {
+                        visit(p, a, q, &mut dist, &mut queue);
                     }
                 }
                 Profile::Macc2020 => {
-                    for (_, q) in profile.motions(occ, p, carry) {
-                        visit(p, q, &mut dist, &mut queue);
+                    for (a, q) in profile.motions(occ, p, carry) {
+                        visit(p, a, q, &mut dist, &mut queue);
                     }
                 }
             }
@@ -235,6 +282,27 @@ pub fn shortest_trip_in(
     world: &impl BlockSet,
     action: BlockAction,
 ) -> Result<Trip, TripError> {
+    trip_search(profile, world, action, None)
+}
+
+/// [`shortest_trip_in`] among the trips whose states and turns read no cell for which `avoid`
+/// holds (see [`DistanceField::from_depot_avoiding`]); the block action's own cells, support
+/// and the cells above it are not filtered. [`TripError::Unreachable`] when no such trip exists.
+pub fn shortest_trip_avoiding(
+    profile: Profile,
+    world: &impl BlockSet,
+    action: BlockAction,
+    avoid: &dyn Fn(Cell) -> bool,
+) -> Result<Trip, TripError> {
+    trip_search(profile, world, action, Some(avoid))
+}
+
+fn trip_search(
+    profile: Profile,
+    world: &impl BlockSet,
+    action: BlockAction,
+    avoid: Option<&dyn Fn(Cell) -> bool>,
+) -> Result<Trip, TripError> {
     let occ = world.occupancy();
     if let Err((_, rule)) = profile.check_structure(occ.dims(), &[action.block()]) {
         return Err(TripError::Rule { action, rule });
@@ -261,8 +329,12 @@ pub fn shortest_trip_in(
     }
     let mut after = occ.clone();
     action.apply_to(&mut after);
-    let to = DistanceField::from_depot_in(profile, occ, action.carry_before());
-    let back = DistanceField::from_depot_in(profile, &after, action.carry_after());
+    let field = |occ: &Occupancy, carry: Carry| match avoid {
+        None => DistanceField::from_depot_in(profile, occ, carry),
+        Some(avoid) => DistanceField::from_depot_avoiding(profile, occ, carry, avoid),
+    };
+    let to = field(occ, action.carry_before());
+    let back = field(&after, action.carry_after());
     let best = profile
         .access_locations(&block)
         .into_iter()

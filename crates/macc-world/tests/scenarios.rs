@@ -4,7 +4,10 @@
 mod common;
 
 use common::*;
-use macc_world::{BlockAction, Plan, Rule, Scenario, TripError, World, shortest_trip, validate};
+use macc_world::{
+    BlockAction, Cell, Plan, Profile, Rule, Scenario, TripError, World, shortest_trip,
+    shortest_trip_avoiding, validate,
+};
 use std::path::PathBuf;
 
 fn scenarios() -> PathBuf {
@@ -69,6 +72,16 @@ fn the_tower_top_needs_a_scaffold_staircase() {
     );
     let trip = shortest_trip(&stairs, BlockAction::Add(top)).unwrap();
     assert_eq!(trip.access, pose(2, 1, 2, 0));
+    // Avoiding nothing is the shortest trip; a trip may not avoid the staircase it climbs.
+    let all = shortest_trip_avoiding(Profile::Cuboid, &stairs, BlockAction::Add(top), &|_| false);
+    assert_eq!(all, Ok(trip.clone()));
+    let off_step = |c: Cell| c == Cell::new(1, 1, 0);
+    assert_eq!(
+        shortest_trip_avoiding(Profile::Cuboid, &stairs, BlockAction::Add(top), &off_step),
+        Err(TripError::Unreachable {
+            action: BlockAction::Add(top)
+        })
+    );
     let p = plan("tower_5x5x4");
     let single = plan("tower_5x5x4_one_robot");
     let multi = validate(&World::empty(s.dims), &s.goal, &p).unwrap();
@@ -113,4 +126,20 @@ fn the_cantilever_is_held_at_its_centre_only() {
     );
     without.add(cube(4, 3, 1)).unwrap();
     assert_eq!(macc_world::placeability(without.occupancy(), &beam), Ok(()));
+}
+
+#[test]
+fn an_avoiding_trip_goes_around_the_cells_it_must_not_read() {
+    // On the empty floor the shortest trip to a cube stands on one side of it; forbidding that
+    // cell gives the trip from the other side, which reads none of the forbidden cells.
+    let s = load("tower_5x5x4");
+    let empty = World::empty(s.dims);
+    let add = BlockAction::Add(cube(2, 2, 0));
+    let shortest = shortest_trip(&empty, add).unwrap();
+    let banned = shortest.access.cell;
+    let other = shortest_trip_avoiding(Profile::Cuboid, &empty, add, &|c| c == banned).unwrap();
+    assert_ne!(other.access.cell, banned);
+    assert!(other.cost() >= shortest.cost());
+    let plan = Plan::new(vec![other.actions.clone()]);
+    validate(&empty, &[cube(2, 2, 0)], &plan).unwrap();
 }

@@ -80,10 +80,40 @@ pub fn build(start: &World, actions: &[BlockAction]) -> Result<ActionGraph, AdgE
 /// [`build`] under a rules profile: the trips are [`shortest_trip_in`] that profile (for
 /// `macc2020`: four-neighbour moves, cubes handled from any side). The edge rule and its
 /// soundness argument are the same, because the footprint of a trip reads the same cells.
+///
+/// The trips are chosen for parallelism (see [`TripChoice::Parallel`]); since that choice is
+/// greedy, the graph of the plain shortest trips is built too and kept when it has fewer rounds.
 pub fn build_in(
     profile: Profile,
     start: &World,
     actions: &[BlockAction],
+) -> Result<ActionGraph, AdgError> {
+    let parallel = build_with(profile, start, actions, TripChoice::Parallel)?;
+    let shortest = build_with(profile, start, actions, TripChoice::Shortest)?;
+    Ok(if shortest.round_count() < parallel.round_count() {
+        shortest
+    } else {
+        parallel
+    })
+}
+
+/// How [`build_with`] picks each action's trip.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TripChoice {
+    /// The shortest trip ([`shortest_trip_in`]; ties to the first access location).
+    Shortest,
+    /// A trip a few actions longer when that puts the action in an earlier round or keeps it
+    /// off the cells later actions change (crate documentation, "Choosing the trips").
+    Parallel,
+}
+
+/// The graph of `actions` with the trips picked by `choice`; [`build_in`] takes the better of
+/// both choices.
+pub fn build_with(
+    profile: Profile,
+    start: &World,
+    actions: &[BlockAction],
+    choice: TripChoice,
 ) -> Result<ActionGraph, AdgError> {
     let dims = start.dims();
     let mut world = start.clone();
@@ -116,7 +146,14 @@ pub fn build_in(
             last_change: &last_change,
             index,
         };
-        let (trip, fp, round) = choose_trip(profile, &world, shortest, &context);
+        let (trip, fp, round) = match choice {
+            TripChoice::Parallel => choose_trip(profile, &world, shortest, &context),
+            TripChoice::Shortest => {
+                let fp = footprint(dims, &shortest);
+                let round = context.round_of(&fp);
+                (shortest, fp, round)
+            }
+        };
         world
             .apply(&action)
             .map_err(|reason| AdgError::NotApplicable {

@@ -55,7 +55,10 @@
 //! (1) among the trips at most 4 actions longer than the shortest, one in the earliest round
 //! possible (a shortest trip that reads no cell changed in round `r` or later, for `r` from
 //! the round its block alone forces); (2) if that trip reads a cell a later action changes, a
-//! trip at most 2 actions longer that also avoids all such cells. On the 60 published-anchored
+//! trip at most 2 actions longer that also avoids all such cells. Being greedy, this can also
+//! cost rounds (the pyramid of `macc-six` under `macc2020`: 10 instead of 6), so [`build_in`]
+//! builds the graph of the plain shortest trips too and keeps it when it has fewer rounds
+//! ([`build_with`] gives either). On the 60 published-anchored
 //! structures of `dars24-random-200` (auto fleet) this cut the rounds from 562 to 507 in total
 //! and made the low level's (makespan, sum of costs) lower on 32 structures and higher on 10.
 //!
@@ -94,7 +97,7 @@
 mod footprint;
 mod graph;
 
-pub use graph::{ActionGraph, AdgError, AdgSummary, build, build_in};
+pub use graph::{ActionGraph, AdgError, AdgSummary, TripChoice, build, build_in, build_with};
 
 #[doc(no_inline)]
 pub use macc_world::{BlockAction, Trip, World};

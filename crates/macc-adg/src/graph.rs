@@ -88,13 +88,93 @@ pub fn build_in(
     start: &World,
     actions: &[BlockAction],
 ) -> Result<ActionGraph, AdgError> {
-    let parallel = build_with(profile, start, actions, TripChoice::Parallel)?;
-    let shortest = build_with(profile, start, actions, TripChoice::Shortest)?;
-    Ok(if shortest.round_count() < parallel.round_count() {
-        shortest
-    } else {
-        parallel
-    })
+    let (set, end) = plan_trips(profile, start, actions)?.into_best();
+    Ok(assemble(start, end, actions, set))
+}
+
+/// How many graphs [`build_reordered`] builds at most while it looks for a better order.
+pub const REORDER_BUILDS: usize = 24;
+/// Longer sequences are not reordered (each try costs `O(n²)` footprint comparisons).
+pub const REORDER_MAX_ACTIONS: usize = 300;
+
+/// [`build_in`] of a reordering of `actions` with fewer rounds, when moving an action of a
+/// critical chain to just after its successor on that chain makes one.
+///
+/// Node `i` of the result is `graph.actions()[i]`, a permutation of `actions` that is
+/// executable in sequence (every candidate order is built, and one that is not executable is
+/// dropped); the graph's guarantees hold for it. The search is a deterministic descent on
+/// (rounds, actions on a longest chain): for each critical edge `i → j` (both on a chain of
+/// as many rounds as the graph has, `j` in the next round), the order with `S[i]` moved to
+/// just after `S[j]` is tried; the first strictly better one is taken and the search starts
+/// again, up to [`REORDER_BUILDS`] graphs in all (none for more than
+/// [`REORDER_MAX_ACTIONS`] actions). Why: the high level orders independent
+/// actions arbitrarily, and an early action whose trip touches a later one's cells ties the
+/// later one (and everything after it) to it, although the other order is as valid.
+pub fn build_reordered(
+    profile: Profile,
+    start: &World,
+    actions: &[BlockAction],
+) -> Result<ActionGraph, AdgError> {
+    let mut seq = actions.to_vec();
+    let mut trips = plan_trips(profile, start, &seq)?;
+    let mut builds = 1;
+    if actions.len() > REORDER_MAX_ACTIONS {
+        builds = REORDER_BUILDS;
+    }
+    'descent: loop {
+        let (score, critical) = chain_score(trips.best());
+        for &(i, j) in &critical {
+            if builds >= REORDER_BUILDS {
+                break 'descent;
+            }
+            builds += 1;
+            let mut candidate = seq.clone();
+            let moved = candidate.remove(i);
+            candidate.insert(j, moved);
+            if let Ok(t) = plan_trips_after(profile, start, &candidate, Some((&trips, i)))
+                && chain_score(t.best()).0 < score
+            {
+                seq = candidate;
+                trips = t;
+                continue 'descent;
+            }
+        }
+        break;
+    }
+    let (set, end) = trips.into_best();
+    Ok(assemble(start, end, &seq, set))
+}
+
+/// (rounds, actions on a chain of that many rounds), and the critical edges `i → j` (both on
+/// such a chain, `j` one round after `i`), in order of `i`, then `j`.
+fn chain_score(set: &TripSet) -> ((usize, usize), Vec<(usize, usize)>) {
+    let n = set.trips.len();
+    let rounds = set.round_count();
+    // Longest chain of conflicts after each action, counted in actions after it.
+    let mut after = vec![0usize; n];
+    let succs: Vec<Vec<usize>> = (0..n)
+        .map(|i| {
+            (i + 1..n)
+                .filter(|&j| set.footprints[i].conflicts_with(&set.footprints[j]))
+                .collect()
+        })
+        .collect();
+    for i in (0..n).rev() {
+        after[i] = succs[i].iter().map(|&j| after[j] + 1).max().unwrap_or(0);
+    }
+    let on_chain = |i: usize| set.rounds[i] + after[i] + 1 == rounds;
+    let mut critical = Vec::new();
+    for i in (0..n).filter(|&i| on_chain(i)) {
+        // Successor lists are ascending.
+        critical.extend(
+            succs[i]
+                .iter()
+                .filter(|&&j| on_chain(j) && set.rounds[j] == set.rounds[i] + 1)
+                .map(|&j| (i, j)),
+        );
+    }
+    let count = (0..n).filter(|&i| on_chain(i)).count();
+    ((rounds, count), critical)
 }
 
 /// How [`build_with`] picks each action's trip.
@@ -107,21 +187,124 @@ pub enum TripChoice {
     Parallel,
 }
 
-/// The graph of `actions` with the trips picked by `choice`; [`build_in`] takes the better of
-/// both choices.
+/// The graph of `actions` with the trips picked by `choice`; [`build_in`] takes the one of
+/// both choices with fewer rounds (the parallel one on ties).
 pub fn build_with(
     profile: Profile,
     start: &World,
     actions: &[BlockAction],
     choice: TripChoice,
 ) -> Result<ActionGraph, AdgError> {
+    let trips = plan_trips(profile, start, actions)?;
+    let chosen = match choice {
+        TripChoice::Shortest => trips.shortest,
+        TripChoice::Parallel => trips.parallel,
+    };
+    Ok(assemble(start, trips.end, actions, chosen))
+}
+
+/// One trip per action, their footprints and their rounds (source layers).
+struct TripSet {
+    trips: Vec<Trip>,
+    footprints: Vec<Footprint>,
+    rounds: Vec<usize>,
+    /// Per dense cell index, the latest round of an action of the set that changed the cell.
+    changed_in: Vec<Option<usize>>,
+}
+
+impl TripSet {
+    fn new(dims: Dims, n: usize) -> Self {
+        TripSet {
+            trips: Vec::with_capacity(n),
+            footprints: Vec::with_capacity(n),
+            rounds: Vec::with_capacity(n),
+            changed_in: vec![None; dims.cell_count()],
+        }
+    }
+
+    fn push(&mut self, dims: Dims, trip: Trip, fp: Footprint, round: usize) {
+        for c in trip.action.block().cells() {
+            if let Some(i) = dims.index(c) {
+                self.changed_in[i] = Some(self.changed_in[i].map_or(round, |r| r.max(round)));
+            }
+        }
+        self.trips.push(trip);
+        self.footprints.push(fp);
+        self.rounds.push(round);
+    }
+
+    fn round_count(&self) -> usize {
+        self.rounds.iter().max().map_or(0, |&r| r + 1)
+    }
+}
+
+/// Both trip choices, computed in one pass (the worlds along the sequence are the same).
+struct PlannedTrips {
+    shortest: TripSet,
+    parallel: TripSet,
+    /// The world after the whole sequence.
+    end: World,
+}
+
+impl PlannedTrips {
+    /// The trip set with fewer rounds, the parallel one on ties.
+    fn best(&self) -> &TripSet {
+        if self.shortest.round_count() < self.parallel.round_count() {
+            &self.shortest
+        } else {
+            &self.parallel
+        }
+    }
+
+    fn into_best(self) -> (TripSet, World) {
+        if self.shortest.round_count() < self.parallel.round_count() {
+            (self.shortest, self.end)
+        } else {
+            (self.parallel, self.end)
+        }
+    }
+}
+
+fn plan_trips(
+    profile: Profile,
+    start: &World,
+    actions: &[BlockAction],
+) -> Result<PlannedTrips, AdgError> {
+    plan_trips_after(profile, start, actions, None)
+}
+
+/// [`plan_trips`], reusing the trips of the first `k` actions from `earlier`, planned for a
+/// sequence with the same first `k` actions: the worlds up to there are the same, and so is the
+/// set of actions after each of them, which is all the trip choice looks at.
+fn plan_trips_after(
+    profile: Profile,
+    start: &World,
+    actions: &[BlockAction],
+    earlier: Option<(&PlannedTrips, usize)>,
+) -> Result<PlannedTrips, AdgError> {
     let dims = start.dims();
     let mut world = start.clone();
-    let mut trips = Vec::with_capacity(actions.len());
-    let mut footprints: Vec<Footprint> = Vec::with_capacity(actions.len());
-    let mut rounds: Vec<usize> = Vec::with_capacity(actions.len());
-    // The latest round of an earlier action that changed each cell (dense cell index).
-    let mut changed_in: Vec<Option<usize>> = vec![None; dims.cell_count()];
+    let mut plain = TripSet::new(dims, actions.len());
+    let mut parallel = TripSet::new(dims, actions.len());
+    let reused = earlier.map_or(0, |(_, k)| k);
+    if let Some((earlier, k)) = earlier {
+        for (i, action) in actions.iter().enumerate().take(k) {
+            for (set, from) in [
+                (&mut plain, &earlier.shortest),
+                (&mut parallel, &earlier.parallel),
+            ] {
+                set.push(
+                    dims,
+                    from.trips[i].clone(),
+                    from.footprints[i].clone(),
+                    from.rounds[i],
+                );
+            }
+            world
+                .apply(action)
+                .expect("the reused prefix was applied before");
+        }
+    }
     // The last action of the sequence that changes each cell.
     let mut last_change: Vec<Option<usize>> = vec![None; dims.cell_count()];
     for (k, a) in actions.iter().enumerate() {
@@ -131,7 +314,7 @@ pub fn build_with(
             }
         }
     }
-    for (index, &action) in actions.iter().enumerate() {
+    for (index, &action) in actions.iter().enumerate().skip(reused) {
         let shortest = shortest_trip_in(profile, &world, action).map_err(|reason| {
             AdgError::NotExecutable {
                 index,
@@ -139,21 +322,21 @@ pub fn build_with(
                 reason,
             }
         })?;
-        let context = TripContext {
-            footprints: &footprints,
-            rounds: &rounds,
-            changed_in: &changed_in,
+        let plain_context = TripContext {
+            set: &plain,
             last_change: &last_change,
             index,
         };
-        let (trip, fp, round) = match choice {
-            TripChoice::Parallel => choose_trip(profile, &world, shortest, &context),
-            TripChoice::Shortest => {
-                let fp = footprint(dims, &shortest);
-                let round = context.round_of(&fp);
-                (shortest, fp, round)
-            }
+        let fp = footprint(dims, &shortest);
+        let round = plain_context.round_of(&fp);
+        let context = TripContext {
+            set: &parallel,
+            last_change: &last_change,
+            index,
         };
+        let (trip, trip_fp, trip_round) = choose_trip(profile, &world, (&shortest, &fp), &context);
+        parallel.push(dims, trip, trip_fp, trip_round);
+        plain.push(dims, shortest, fp, round);
         world
             .apply(&action)
             .map_err(|reason| AdgError::NotApplicable {
@@ -161,16 +344,19 @@ pub fn build_with(
                 action,
                 reason,
             })?;
-        for c in action.block().cells() {
-            if let Some(i) = dims.index(c) {
-                changed_in[i] = Some(changed_in[i].map_or(round, |r| r.max(round)));
-            }
-        }
-        trips.push(trip);
-        footprints.push(fp);
-        rounds.push(round);
     }
+    Ok(PlannedTrips {
+        shortest: plain,
+        parallel,
+        end: world,
+    })
+}
 
+/// The graph of a sequence whose trips are chosen: conflicts, reduction, rounds, longest paths.
+fn assemble(start: &World, end: World, actions: &[BlockAction], set: TripSet) -> ActionGraph {
+    let TripSet {
+        trips, footprints, ..
+    } = set;
     let n = actions.len();
     let mut conflict_preds = vec![Vec::new(); n];
     let mut conflict_succs = vec![Vec::new(); n];
@@ -208,9 +394,9 @@ pub fn build_with(
         longest_steps.push((best.0 + trips[j].cost(), best.1));
     }
 
-    Ok(ActionGraph {
+    ActionGraph {
         start: start.clone(),
-        end: world,
+        end,
         actions: actions.to_vec(),
         trips,
         footprints,
@@ -218,22 +404,20 @@ pub fn build_with(
         conflict_preds,
         round_of,
         longest_steps,
-    })
+    }
 }
 
 /// How much longer than the shortest trip a trip may be to put its action in an earlier round.
 const EARLIER_ROUND_SLACK: u64 = 4;
+/// How many earlier rounds are tried for one action.
+const EARLIER_ROUND_TRIES: usize = 4;
 /// How much longer a trip may be to stay off the cells that later actions change.
 const LATER_CELLS_SLACK: u64 = 2;
 
 /// What the choice of a trip knows about the other actions of the sequence.
 struct TripContext<'a> {
-    /// Footprints of the actions before this one.
-    footprints: &'a [Footprint],
-    /// Their rounds (source layers).
-    rounds: &'a [usize],
-    /// Per dense cell index, the latest round of an earlier action that changed the cell.
-    changed_in: &'a [Option<usize>],
+    /// The trips of the actions before this one.
+    set: &'a TripSet,
     /// Per dense cell index, the last action of the whole sequence that changes the cell.
     last_change: &'a [Option<usize>],
     /// This action's index in the sequence.
@@ -243,9 +427,10 @@ struct TripContext<'a> {
 impl TripContext<'_> {
     /// The round an action with this footprint gets: one after its latest conflicting action.
     fn round_of(&self, fp: &Footprint) -> usize {
-        self.footprints
+        self.set
+            .footprints
             .iter()
-            .zip(self.rounds)
+            .zip(&self.set.rounds)
             .filter(|(earlier, _)| earlier.conflicts_with(fp))
             .map(|(_, &r)| r + 1)
             .max()
@@ -254,7 +439,7 @@ impl TripContext<'_> {
 
     fn changed_from_round(&self, dims: Dims, c: Cell, round: usize) -> bool {
         dims.index(c)
-            .and_then(|i| self.changed_in[i])
+            .and_then(|i| self.set.changed_in[i])
             .is_some_and(|r| r >= round)
     }
 
@@ -281,15 +466,16 @@ impl TripContext<'_> {
 fn choose_trip(
     profile: Profile,
     world: &World,
-    shortest: Trip,
+    (shortest, shortest_fp): (&Trip, &Footprint),
     context: &TripContext,
 ) -> (Trip, Footprint, usize) {
     let dims = world.dims();
-    let shortest_fp = footprint(dims, &shortest);
-    let shortest_round = context.round_of(&shortest_fp);
+    let shortest_round = context.round_of(shortest_fp);
     let forced = context.round_of(&block_footprint(dims, &shortest.action));
-    let mut chosen = (shortest, shortest_fp, shortest_round);
-    for limit in forced..shortest_round {
+    let mut chosen = (shortest.clone(), shortest_fp.clone(), shortest_round);
+    // A few rounds from the forced one are tried: each try is two searches, and long
+    // sequences (a tree plan's thousands of actions) have hundreds of rounds.
+    for limit in (forced..shortest_round).take(EARLIER_ROUND_TRIES) {
         let avoid = |c: Cell| context.changed_from_round(dims, c, limit);
         let Ok(trip) = shortest_trip_avoiding(profile, world, chosen.0.action, &avoid) else {
             continue;

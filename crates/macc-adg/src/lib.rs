@@ -62,6 +62,16 @@
 //! structures of `dars24-random-200` (auto fleet) this cut the rounds from 562 to 507 in total
 //! and made the low level's (makespan, sum of costs) lower on 32 structures and higher on 10.
 //!
+//! ## Reordering
+//!
+//! [`build_reordered`] also tries other orders of the same actions: for each edge `i → j` of a
+//! longest chain, `S[i]` moved to just after `S[j]`; an order that is executable and has fewer
+//! rounds (or as many, with fewer actions on longest chains) replaces the sequence, at most 24
+//! graphs in all (sequences of up to 300 actions; the trips of the unchanged prefix are reused).
+//! The high level orders independent actions arbitrarily, and an early action next to a later
+//! one's path ties the later one, and its chain, to it. On the 60 anchored structures this cut
+//! the rounds from 507 to 442 (on top of the trip choice); the driver uses it for fleets.
+//!
 //! ## Why it is sound
 //!
 //! Describe a world cell-wise: each cell is empty or occupied by one particular block. An
@@ -97,7 +107,10 @@
 mod footprint;
 mod graph;
 
-pub use graph::{ActionGraph, AdgError, AdgSummary, TripChoice, build, build_in, build_with};
+pub use graph::{
+    ActionGraph, AdgError, AdgSummary, REORDER_BUILDS, REORDER_MAX_ACTIONS, TripChoice, build,
+    build_in, build_reordered, build_with,
+};
 
 #[doc(no_inline)]
 pub use macc_world::{BlockAction, Trip, World};

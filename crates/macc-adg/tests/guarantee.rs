@@ -7,8 +7,10 @@
 
 mod support;
 
-use macc_adg::{ActionGraph, build};
-use macc_world::{BlockAction, Cell, Dims, RobotState, Trip, World, apply_action, swept_cells};
+use macc_adg::{ActionGraph, build, build_reordered};
+use macc_world::{
+    BlockAction, Cell, Dims, Profile, RobotState, Trip, World, apply_action, swept_cells,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::{BTreeSet, HashSet};
@@ -189,6 +191,22 @@ fn check_orders(g: &ActionGraph, samples: usize, seed: u64) {
     }
 }
 
+/// `build_reordered` of `seq`: a permutation of it whose graph meets the same guarantees and
+/// has at most as many rounds as `plain`. Returns whether it has fewer.
+fn check_reordered(dims: &Dims, seq: &[BlockAction], plain: &ActionGraph, seed: u64) -> bool {
+    let g = build_reordered(Profile::Cuboid, &World::empty(*dims), seq).unwrap();
+    let key = |a: &BlockAction| format!("{a:?}");
+    let mut ours: Vec<String> = g.actions().iter().map(key).collect();
+    let mut theirs: Vec<String> = seq.iter().map(key).collect();
+    ours.sort();
+    theirs.sort();
+    assert_eq!(ours, theirs, "not a permutation");
+    assert_eq!(g.final_world(), plain.final_world());
+    check_graph(&g, 4, seed);
+    assert!(g.round_count() <= plain.round_count());
+    g.round_count() < plain.round_count()
+}
+
 fn check_graph(g: &ActionGraph, samples: usize, seed: u64) {
     check_edges_are_the_rule(g);
     check_reduction_rounds_paths(g);
@@ -201,6 +219,7 @@ fn greedy_suite(suite: &str, samples: usize) -> (Vec<String>, Vec<String>) {
     let mut complete = Vec::new();
     let mut stuck = Vec::new();
     let mut parallel = 0;
+    let mut fewer_rounds = 0;
     for (k, path) in support::suite_files(suite).iter().enumerate() {
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
         if name.starts_with("manual-solution") {
@@ -215,6 +234,7 @@ fn greedy_suite(suite: &str, samples: usize) -> (Vec<String>, Vec<String>) {
             "{name}"
         );
         check_graph(&g, samples, k as u64);
+        fewer_rounds += usize::from(check_reordered(&scenario.dims, &seq, &g, k as u64));
         parallel += usize::from(g.largest_round() > 1);
         if done {
             complete.push(name);
@@ -224,11 +244,14 @@ fn greedy_suite(suite: &str, samples: usize) -> (Vec<String>, Vec<String>) {
     }
     eprintln!(
         "{suite}: {} complete greedy sequences; greedy stuck on {} (their prefixes checked): {:?}; \
-         {parallel} graphs have a round of 2 or more",
+         {parallel} graphs have a round of 2 or more; reordering cut the rounds of {fewer_rounds}",
         complete.len(),
         stuck.len(),
         stuck
     );
+    if suite == "dars24-random-200" {
+        assert!(fewer_rounds > 0, "reordering never helped");
+    }
     assert!(parallel > 0, "{suite}: every graph is a chain");
     (complete, stuck)
 }
@@ -266,6 +289,7 @@ fn random_add_remove_sequences() {
             .count();
         let g = build(&World::empty(dims), &seq).unwrap_or_else(|e| panic!("case {case}: {e}"));
         check_graph(&g, 10, case);
+        check_reordered(&dims, &seq, &g, case);
     }
     assert!(removes > 0);
 }

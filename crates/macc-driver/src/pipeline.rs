@@ -217,7 +217,15 @@ fn run_stages(
             actions = actions.len(),
             seconds = tracing::field::Empty
         ),
-        || macc_adg::build(&start_world, &actions).map_err(|e| Failure::error(e.to_string())),
+        || {
+            // One robot does the sequence in order; a fleet gains from an order with fewer rounds.
+            let graph = if options.robots == Robots::ONE {
+                macc_adg::build(&start_world, &actions)
+            } else {
+                macc_adg::build_reordered(Profile::Cuboid, &start_world, &actions)
+            };
+            graph.map_err(|e| Failure::error(e.to_string()))
+        },
     );
     report.time_s.interface = Some(secs);
     let graph = graph.map_err(|f| (Stage::Interface, f))?;

@@ -6,10 +6,11 @@
 //!     [--hl-time S] [--time-limit S] FILES...
 //! ```
 //! `WORLD` is `XxYxZ` (e.g. `10x10x5`) or `auto` (the last `_XxYxZ` of each file name).
-//! `--no-improve` turns the low level's post-optimisation off. `--cache DIR` keeps each structure's high-level sequence in `DIR/NAME.json` and reuses it on
+//! `--no-improve` turns the low level's post-optimisation off; `--plans N` and `--rounds N` set
+//! how many plans get it and how many rounds of it. `--cache DIR` keeps each structure's high-level sequence in `DIR/NAME.json` and reuses it on
 //! later runs (for iterating on the low level alone).
 
-use macc_lowlevel::{Fleet, LowLevelOptions, LowLevelOutcome, plan};
+use macc_lowlevel::{Fleet, LowLevelOptions, LowLevelOutcome, chain_estimate, plan};
 use macc_world::{Dims, Scenario, World};
 use std::num::NonZeroUsize;
 use std::path::Path;
@@ -41,6 +42,9 @@ fn main() {
     let mut files = Vec::new();
     let mut cache: Option<std::path::PathBuf> = None;
     let mut improve = true;
+    let defaults = LowLevelOptions::default();
+    let mut plans = defaults.post_optimised_plans;
+    let mut rounds = defaults.post_optimise_rounds;
     while let Some(a) = args.next() {
         let mut value = |name: &str| {
             args.next()
@@ -72,6 +76,16 @@ fn main() {
             }
             "--cache" => cache = Some(value("--cache").into()),
             "--no-improve" => improve = false,
+            "--plans" => {
+                plans = value("--plans")
+                    .parse()
+                    .unwrap_or_else(|_| usage("bad --plans"))
+            }
+            "--rounds" => {
+                rounds = value("--rounds")
+                    .parse()
+                    .unwrap_or_else(|_| usage("bad --rounds"))
+            }
             _ => files.push(a),
         }
     }
@@ -154,6 +168,8 @@ fn main() {
             fleet,
             time_limit: Duration::from_secs_f64(ll_time),
             post_optimise: improve,
+            post_optimised_plans: plans,
+            post_optimise_rounds: rounds,
             ..LowLevelOptions::default()
         };
         let result = plan(&start, &graph, &options);
@@ -166,7 +182,7 @@ fn main() {
                 }
                 let s = &p.stats;
                 println!(
-                    "{:<44} {:>9} {:>5} {:>6} {:>6} {:>4} {:>5} {:>8.3} {:>8.3} {:>8.3} {:>8.3}  cbs={} prio={} seq={} nodes={} before={:?} trips={} changes={} exp={} alt={:?}{}",
+                    "{:<44} {:>9} {:>5} {:>6} {:>6} {:>4} {:>5} {:>8.3} {:>8.3} {:>8.3} {:>8.3}  chain={} cbs={} prio={} seq={} nodes={} before={:?} trips={} changes={} exp={} alt={:?}{}",
                     scenario.name,
                     if valid { "solved" } else { "INVALID" },
                     actions.len(),
@@ -178,6 +194,7 @@ fn main() {
                     t_adg,
                     t_ll,
                     t_hl + t_adg + t_ll,
+                    chain_estimate(&graph),
                     s.rounds_cbs,
                     s.rounds_prioritized,
                     s.rounds_sequential,

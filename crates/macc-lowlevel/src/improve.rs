@@ -74,6 +74,8 @@ pub(crate) struct ImproveStats {
     pub(crate) trips_replanned: u64,
     pub(crate) improvements: u64,
     pub(crate) expansions: u64,
+    /// Changes that re-planned a trip first and the trips in its way after it.
+    pub(crate) boosts: u64,
 }
 
 /// One trip of a robot: indices into its action list; `act`/`action` is its first block action,
@@ -177,12 +179,18 @@ pub(crate) fn improve(
             stats.trips_replanned += 1;
             let mut changed = false;
             for flexible in [true, false] {
-                let new_list =
-                    match replan_trip(start, &robots, &rp, (r, k), flexible, early, &mut stats) {
-                        Replanned::Better(list) => list,
-                        Replanned::NotBetter => break,
-                        Replanned::TryFixed => continue,
-                    };
+                let new_list = match replan_trip(
+                    start,
+                    &robots,
+                    &rp,
+                    (r, k),
+                    Mode::plain(flexible, early),
+                    &mut stats,
+                ) {
+                    Replanned::Better(list) => list,
+                    Replanned::NotBetter => break,
+                    Replanned::TryFixed => continue,
+                };
                 if flexible && budget.no_room_to_validate() {
                     return (robots, stats);
                 }
@@ -204,6 +212,30 @@ pub(crate) fn improve(
                 }
                 robots[r] = old;
             }
+            // A trip that ends last but cannot do better around the others: re-plan it first
+            // and the robots in its way after it.
+            if !changed
+                && (early
+                    || trips_of(&robots[r]).is_some_and(|t| t[k].exit + 1 >= makespan_of(&robots)))
+            {
+                if budget.no_room_to_validate() {
+                    return (robots, stats);
+                }
+                if let Some(new) =
+                    boost_trip(start, goal, &robots, &rp, (r, k), early, budget, &mut stats)
+                {
+                    robots = new;
+                    stats.improvements += 1;
+                    stats.boosts += 1;
+                    improved = true;
+                    changed = true;
+                    version += 1;
+                    match replay(start, &robots, budget.deadline) {
+                        Some(x) => rp = x,
+                        None => return (robots, stats),
+                    }
+                }
+            }
             if !changed {
                 failed_at.insert((r, k), version);
             }
@@ -213,6 +245,135 @@ pub(crate) fn improve(
         }
     }
     (robots, stats)
+}
+
+fn makespan_of(robots: &[Vec<Action>]) -> usize {
+    robots.iter().map(|a| trimmed_len(a)).max().unwrap_or(0)
+}
+
+fn plan_key(robots: &[Vec<Action>]) -> (usize, u64) {
+    let p = macc_world::Plan::new(robots.to_vec());
+    (p.makespan(), p.sum_of_costs())
+}
+
+/// Trips of other robots in the way of a path: at most this many are re-planned around it.
+const MAX_BLOCKERS: usize = 3;
+
+/// Re-plans trip `k` of robot `r` as if the robots in its way were not there (those whose
+/// swept cells the best trip ignoring every other robot would cross), then each of those
+/// trips with its block action at its step around the new one. Returns the new plan if it is
+/// valid and its (makespan, sum of costs) is lower.
+#[allow(clippy::too_many_arguments)] // the pass's state, as `replan_trip` takes it
+fn boost_trip(
+    start: &World,
+    goal: &[Block],
+    robots: &[Vec<Action>],
+    rp: &Replay,
+    (r, k): (usize, usize),
+    early: bool,
+    budget: Budget,
+    stats: &mut ImproveStats,
+) -> Option<Vec<Vec<Action>>> {
+    // The objective: (makespan, then in the early mode the trip's block action step, then the
+    // sum of costs, outside the early mode).
+    let key = |rs: &[Vec<Action>]| -> (usize, usize, u64) {
+        let (m, c) = plan_key(rs);
+        if early {
+            let act = trips_of(&rs[r]).map_or(usize::MAX, |t| t[k].act);
+            (m, act, 0)
+        } else {
+            (m, 0, c)
+        }
+    };
+    let old_key = key(robots);
+    let dims = start.dims();
+    for flexible in [true, false] {
+        if budget.over() {
+            return None;
+        }
+        let ideal_mode = Mode {
+            flexible,
+            early,
+            reserve: Reserve::Nobody,
+            improve: true,
+        };
+        let ideal = match replan_trip(start, robots, rp, (r, k), ideal_mode, stats) {
+            Replanned::Better(list) => list,
+            Replanned::NotBetter => return None,
+            Replanned::TryFixed => continue,
+        };
+        // The trips whose swept cells the ideal path crosses.
+        let mut blockers: Vec<(usize, usize, usize, usize)> = Vec::new();
+        let mut state = RobotState::Depot;
+        for (t, a) in ideal.iter().enumerate() {
+            let next = next_state(state, a);
+            for c in swept_cells(&state, a, &next)
+                .into_iter()
+                .filter_map(|c| dims.index(c))
+            {
+                if !rp.swept_by_any(t, c) {
+                    continue;
+                }
+                for (rr, sw) in rp.swept.iter().enumerate() {
+                    if rr == r || !sw.get(t).is_some_and(|x| x.contains(&c)) {
+                        continue;
+                    }
+                    let trips = trips_of(&robots[rr])?;
+                    let Some(kk) = trips.iter().position(|x| (x.enter..=x.exit).contains(&t))
+                    else {
+                        continue;
+                    };
+                    let b = (rr, kk, trips[kk].enter, trips[kk].exit);
+                    if !blockers.contains(&b) {
+                        blockers.push(b);
+                    }
+                }
+            }
+            state = next;
+        }
+        if blockers.is_empty() || blockers.len() > MAX_BLOCKERS {
+            continue;
+        }
+        let except: Vec<(usize, usize, usize)> =
+            blockers.iter().map(|&(rr, _, e, x)| (rr, e, x)).collect();
+        let first = Mode {
+            flexible,
+            early,
+            reserve: Reserve::Except(&except),
+            improve: true,
+        };
+        let Replanned::Better(list) = replan_trip(start, robots, rp, (r, k), first, stats) else {
+            continue;
+        };
+        let mut new = robots.to_vec();
+        new[r] = list;
+        // The blockers, earliest first, each around everything else.
+        blockers.sort_by_key(|&(rr, kk, e, _)| (e, rr, kk));
+        let mut ok = true;
+        for &(rr, kk, _, _) in &blockers {
+            let rp2 = replay(start, &new, budget.deadline)?;
+            let around = Mode {
+                flexible: false,
+                early: false,
+                reserve: Reserve::Exact,
+                improve: false,
+            };
+            match replan_trip(start, &new, &rp2, (rr, kk), around, stats) {
+                Replanned::Better(list) => new[rr] = list,
+                _ => {
+                    ok = false;
+                    break;
+                }
+            }
+        }
+        if !ok || key(&new) >= old_key || budget.no_room_to_validate() {
+            continue;
+        }
+        if macc_world::validate(start, goal, &macc_world::Plan::new(new.clone())).is_ok() {
+            return Some(new);
+        }
+    }
+    None
 }
 
 /// A lower bound on the actions of any trip doing a block action on `block`: enter, walk to
@@ -330,17 +491,56 @@ struct Node {
     done: bool,
 }
 
+/// Which other robots' swept cells a re-planned trip must keep off.
+#[derive(Clone, Copy, Debug)]
+enum Reserve<'a> {
+    /// Every other robot's, in a valid plan.
+    Others,
+    /// Every other robot's except those of these trips `(robot, enter, exit)`, in a valid plan.
+    Except(&'a [(usize, usize, usize)]),
+    /// Every other robot's, in a plan that may be invalid (robots may share cells in a step).
+    Exact,
+    /// Nobody's (only the world's timeline counts).
+    Nobody,
+}
+
+/// How to re-plan a trip.
+#[derive(Clone, Copy, Debug)]
+struct Mode<'a> {
+    /// The block action may move within its window (else it stays at its step).
+    flexible: bool,
+    /// The objective puts the block action's step right after the makespan.
+    early: bool,
+    reserve: Reserve<'a>,
+    /// Only a trip that improves the plan's objective is wanted (else: any trip within the
+    /// robot's free time and the plan's makespan).
+    improve: bool,
+}
+
+impl Mode<'_> {
+    fn plain(flexible: bool, early: bool) -> Self {
+        Mode {
+            flexible,
+            early,
+            reserve: Reserve::Others,
+            improve: true,
+        }
+    }
+}
+
 /// Re-plans trip `k` of robot `r`; returns the robot's new action list if the plan's (makespan,
-/// sum of costs) strictly improves.
+/// sum of costs) strictly improves (or, without `mode.improve`, any trip that fits).
 fn replan_trip(
     start: &World,
     robots: &[Vec<Action>],
     rp: &Replay,
     (r, k): (usize, usize),
-    flexible: bool,
-    early: bool,
+    mode: Mode<'_>,
     stats: &mut ImproveStats,
 ) -> Replanned {
+    let Mode {
+        flexible, early, ..
+    } = mode;
     let dims = start.dims();
     let Some(trips) = trips_of(&robots[r]) else {
         return Replanned::NotBetter;
@@ -370,15 +570,20 @@ fn replan_trip(
     let old_end = trip.exit as Time + 1;
     let old_cost = (trip.exit - trip.enter + 1) as Time;
     // The objective: (makespan, then in the early mode the block action's step, then cost).
-    let old_key = (
-        old_end.max(m_rest),
-        if early { trip.act as Time } else { 0 },
-        old_cost,
-    );
+    let old_key = if mode.improve {
+        (
+            old_end.max(m_rest),
+            if early { trip.act as Time } else { 0 },
+            old_cost,
+        )
+    } else {
+        (Time::MAX, Time::MAX, Time::MAX)
+    };
     let tmax = next_enter.unwrap_or(old_end.max(m_rest));
     // Off the makespan, a trip as short as any trip to this block can be is not improved on
     // (outside the early mode), whatever the other robots do: skip the searches.
-    if !early && old_end <= m_rest && old_cost <= trip_lower_bound(dims, &own_block) {
+    if mode.improve && !early && old_end <= m_rest && old_cost <= trip_lower_bound(dims, &own_block)
+    {
         return Replanned::NotBetter;
     }
 
@@ -459,7 +664,26 @@ fn replan_trip(
         }
     };
     let reserved =
-        |t: usize, c: usize| -> bool { rp.swept_by_any(t, c) && !own_swept(t).contains(&c) };
+        |t: usize, c: usize| -> bool {
+            match mode.reserve {
+                Reserve::Nobody => false,
+                Reserve::Others => rp.swept_by_any(t, c) && !own_swept(t).contains(&c),
+                Reserve::Except(trips) => {
+                    rp.swept_by_any(t, c)
+                        && !own_swept(t).contains(&c)
+                        && !trips
+                            .iter()
+                            .any(|&(rr, e, x)| (e..=x).contains(&t) && rp.swept[rr][t].contains(&c))
+                }
+                Reserve::Exact => {
+                    rp.swept_by_any(t, c)
+                        && (!own_swept(t).contains(&c)
+                            || rp.swept.iter().enumerate().any(|(rr, sw)| {
+                                rr != r && sw.get(t).is_some_and(|x| x.contains(&c))
+                            }))
+                }
+            }
+        };
     // Relaxed view for the heuristics: surely filled at every time, possibly filled at some.
     let from = a as usize;
     let view = relaxed_view(dims, (from..n_times).map(normal).chain(toggled.iter()));

@@ -461,6 +461,21 @@ pub(crate) fn drop_unneeded_suffix(
     }
 }
 
+/// The world after `done` and then `actions`, from the empty world, when `actions` are all
+/// executable there (`done` is taken as executable); `None` otherwise.
+pub(crate) fn world_after(
+    dims: Dims,
+    done: &[BlockAction],
+    actions: &[BlockAction],
+) -> Option<Occupancy> {
+    let mut occ = prefix_worlds(dims, done).pop().expect("one world at least");
+    let mut replay = Replay::default();
+    actions
+        .iter()
+        .all(|a| replay.apply(&mut occ, a))
+        .then_some(occ)
+}
+
 /// The (ADD, REMOVE) index pairs of the scaffold blocks of a sequence, in ADD order.
 fn scaffold_pairs(goal: &[Block], actions: &[BlockAction]) -> Vec<(usize, usize)> {
     next_on_same_cell(goal, actions, Kind::Add)

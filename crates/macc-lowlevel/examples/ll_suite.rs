@@ -6,7 +6,8 @@
 //!     [--hl-time S] [--time-limit S] FILES...
 //! ```
 //! `WORLD` is `XxYxZ` (e.g. `10x10x5`) or `auto` (the last `_XxYxZ` of each file name).
-//! `--no-improve` turns the low level's post-optimisation off; `--plans N` and `--rounds N` set
+//! `--no-improve` turns the low level's post-optimisation off; `--no-boosts` its trip boosts;
+//! `--plans N` and `--rounds N` set
 //! how many plans get it and how many rounds of it. `--cache DIR` keeps each structure's high-level sequence in `DIR/NAME.json` and reuses it on
 //! later runs (for iterating on the low level alone).
 
@@ -42,6 +43,7 @@ fn main() {
     let mut files = Vec::new();
     let mut cache: Option<std::path::PathBuf> = None;
     let mut improve = true;
+    let mut boosts = true;
     let defaults = LowLevelOptions::default();
     let mut plans = defaults.post_optimised_plans;
     let mut rounds = defaults.post_optimise_rounds;
@@ -76,6 +78,7 @@ fn main() {
             }
             "--cache" => cache = Some(value("--cache").into()),
             "--no-improve" => improve = false,
+            "--no-boosts" => boosts = false,
             "--plans" => {
                 plans = value("--plans")
                     .parse()
@@ -170,6 +173,7 @@ fn main() {
             post_optimise: improve,
             post_optimised_plans: plans,
             post_optimise_rounds: rounds,
+            trip_boosts: boosts,
             ..LowLevelOptions::default()
         };
         let result = plan(&start, &graph, &options);

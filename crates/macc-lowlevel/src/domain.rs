@@ -553,12 +553,31 @@ pub(crate) fn relaxed_bfs_from(
             queue.push_back(i);
         }
     }
-    let mut nb = Vec::new();
+    // Whether each pose is legal in the view, worked out once (0: not yet, 1: yes, 2: no).
+    let mut legal = vec![0u8; dist.len()];
+    let mut is_legal = |q: Pose| -> Option<usize> {
+        let qi = q.index(dims)?;
+        if legal[qi] == 0 {
+            legal[qi] = if view.legal(q, carry) { 1 } else { 2 };
+        }
+        (legal[qi] == 1).then_some(qi)
+    };
     while let Some(i) = queue.pop_front() {
         let d = dist[i];
-        relaxed_neighbours(view, Pose::from_index(dims, i), carry, &mut nb);
-        for q in &nb {
-            let qi = q.index(dims).expect("legal poses are in the world");
+        let p = Pose::from_index(dims, i);
+        let mut next = [None; 7];
+        let mut n = 0;
+        for flat in p.drive_neighbours() {
+            for dz in [0, 1, -1] {
+                next[n] = is_legal(Pose::new(flat.offset(0, 0, dz), p.rotation));
+                n += 1;
+            }
+        }
+        // The turn (the same cell, the other rotation: pose index `i ^ 1`).
+        if dist[i ^ 1] == INF && view.turn_clear(p, carry) {
+            next[n] = is_legal(Pose::new(p.cell, p.rotation.flipped()));
+        }
+        for qi in next.into_iter().flatten() {
             if dist[qi] == INF {
                 dist[qi] = d + 1;
                 queue.push_back(qi);

@@ -142,6 +142,7 @@ pub(crate) fn improve(
     budget: Budget,
     max_passes: usize,
     early: bool,
+    boosts: Boosts,
 ) -> (Vec<Vec<Action>>, ImproveStats) {
     let mut robots = robots;
     let mut stats = ImproveStats::default();
@@ -178,7 +179,12 @@ pub(crate) fn improve(
             }
             stats.trips_replanned += 1;
             let mut changed = false;
-            for flexible in [true, false] {
+            let plain: &[bool] = if boosts == Boosts::Only {
+                &[]
+            } else {
+                &[true, false]
+            };
+            for &flexible in plain {
                 let new_list = match replan_trip(
                     start,
                     &robots,
@@ -215,6 +221,7 @@ pub(crate) fn improve(
             // A trip that ends last but cannot do better around the others: re-plan it first
             // and the robots in its way after it.
             if !changed
+                && boosts != Boosts::Off
                 && (early
                     || trips_of(&robots[r]).is_some_and(|t| t[k].exit + 1 >= makespan_of(&robots)))
             {
@@ -374,6 +381,14 @@ fn boost_trip(
         }
     }
     None
+}
+
+/// Whether [`improve`] also tries trip boosts ([`boost_trip`]: in the early mode on every trip,
+/// else on those that end last), and whether only those.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Boosts {
+    Off,
+    Only,
 }
 
 /// A lower bound on the actions of any trip doing a block action on `block`: enter, walk to
@@ -574,7 +589,12 @@ fn replan_trip(
         (
             old_end.max(m_rest),
             if early { trip.act as Time } else { 0 },
-            old_cost,
+            // In a boost's early mode only an earlier block action counts.
+            if early && !matches!(mode.reserve, Reserve::Others) {
+                0
+            } else {
+                old_cost
+            },
         )
     } else {
         (Time::MAX, Time::MAX, Time::MAX)
@@ -1369,13 +1389,21 @@ mod tests {
             deadline: Instant::now() + std::time::Duration::from_secs(10),
             validation: std::time::Duration::ZERO,
         };
-        let (robots, stats) = improve(&start, &goal, vec![detour], deadline, 4, false);
+        let (robots, stats) = improve(&start, &goal, vec![detour], deadline, 4, false, Boosts::Off);
         let after = Plan::new(robots.clone());
         assert!(macc_world::validate(&start, &goal, &after).is_ok());
         assert_eq!(after.sum_of_costs(), 7, "{robots:?}");
         assert!(after.makespan() <= before.makespan());
         assert!(stats.improvements >= 1);
-        let (again, stats) = improve(&start, &goal, robots.clone(), deadline, 4, false);
+        let (again, stats) = improve(
+            &start,
+            &goal,
+            robots.clone(),
+            deadline,
+            4,
+            false,
+            Boosts::Off,
+        );
         assert_eq!(again, robots);
         assert_eq!(stats.improvements, 0);
     }

@@ -150,6 +150,10 @@ pub struct LowLevelOptions {
     /// gave 14 of the 60 anchored structures a lower (makespan, sum of costs), none a higher,
     /// for about a quarter more low-level time.
     pub post_optimise_rounds: NonZeroUsize,
+    /// After the post-optimisation rounds: trip boosts (a trip re-planned as if the trips in
+    /// its way were not there, then those around it; see `improve.rs`), and if one helped, one
+    /// more round.
+    pub trip_boosts: bool,
 }
 
 impl Default for LowLevelOptions {
@@ -162,6 +166,7 @@ impl Default for LowLevelOptions {
             post_optimise: true,
             post_optimised_plans: NonZeroUsize::MIN,
             post_optimise_rounds: NonZeroUsize::MIN,
+            trip_boosts: true,
         }
     }
 }
@@ -438,20 +443,24 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             let best = plans.next().expect("the first plan");
             let second = plans.next();
             let rounds = options.post_optimise_rounds.get();
+            let boosts = options.trip_boosts;
             let results = match second {
-                None => vec![post_optimise_rounds(start, &goal, best, budget, rounds)],
+                None => vec![post_optimise_rounds(
+                    start, &goal, best, budget, rounds, boosts,
+                )],
                 Some(second) if parallel => std::thread::scope(|scope| {
-                    let other =
-                        scope.spawn(|| post_optimise_rounds(start, &goal, second, budget, rounds));
-                    let a = post_optimise_rounds(start, &goal, best, budget, rounds);
+                    let other = scope.spawn(|| {
+                        post_optimise_rounds(start, &goal, second, budget, rounds, boosts)
+                    });
+                    let a = post_optimise_rounds(start, &goal, best, budget, rounds, boosts);
                     match other.join() {
                         Ok(b) => vec![a, b],
                         Err(_) => vec![a],
                     }
                 }),
                 Some(second) => {
-                    let a = post_optimise_rounds(start, &goal, best, budget, rounds);
-                    let b = post_optimise_rounds(start, &goal, second, budget, rounds);
+                    let a = post_optimise_rounds(start, &goal, best, budget, rounds, boosts);
+                    let b = post_optimise_rounds(start, &goal, second, budget, rounds, boosts);
                     vec![a, b]
                 }
             };
@@ -525,13 +534,19 @@ fn post_optimise_rounds(
     mut done: LowLevelPlan,
     budget: improve::Budget,
     rounds: usize,
+    boosts: bool,
 ) -> LowLevelPlan {
     for _ in 0..rounds {
         let before = (done.makespan, done.sum_of_costs);
-        done = post_optimise(start, goal, done, budget);
+        done = post_optimise(start, goal, done, budget, false);
         if (done.makespan, done.sum_of_costs) == before {
             break;
         }
+    }
+    // Then trip boosts, and if one helped the usual passes again (kept only if better, so
+    // never worse than without).
+    if boosts {
+        done = post_optimise(start, goal, done, budget, true);
     }
     done
 }
@@ -545,6 +560,7 @@ fn post_optimise(
     goal: &[macc_world::Block],
     mut done: LowLevelPlan,
     budget: improve::Budget,
+    boost: bool,
 ) -> LowLevelPlan {
     let deadline = budget.deadline;
     if Instant::now() >= deadline {
@@ -553,16 +569,32 @@ fn post_optimise(
     }
     let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
     let mut stats = Vec::new();
-    let (robots, s) = improve::improve(start, goal, robots, budget, 1, true);
+    let robots = if boost {
+        // Trip boosts alone (the plain passes gave all they could before): block actions
+        // earlier, then the trips that end last; the usual passes follow only if one helped.
+        let only = improve::Boosts::Only;
+        let (robots, s1) = improve::improve(start, goal, robots, budget, 1, true, only);
+        let (robots, s2) = improve::improve(start, goal, robots, budget, 1, false, only);
+        let helped = s1.improvements + s2.improvements > 0;
+        stats.extend([s1, s2]);
+        if !helped {
+            return done;
+        }
+        robots
+    } else {
+        robots
+    };
+    let off = improve::Boosts::Off;
+    let (robots, s) = improve::improve(start, goal, robots, budget, 1, true, off);
     stats.push(s);
-    let (mut robots, s) = improve::improve(start, goal, robots, budget, IMPROVE_PASSES, false);
+    let (mut robots, s) = improve::improve(start, goal, robots, budget, IMPROVE_PASSES, false, off);
     stats.push(s);
     {
         // Last: merge trips (place, then walk on to a pick-up, or carry a picked-up block on to
         // its next place), then one plain pass for the others.
         let mut s = improve::ImproveStats::default();
         if improve::merge_trips(start, goal, &mut robots, budget, &mut s) {
-            let (again, s2) = improve::improve(start, goal, robots, budget, 1, false);
+            let (again, s2) = improve::improve(start, goal, robots, budget, 1, false, off);
             robots = again;
             stats.push(s2);
         }

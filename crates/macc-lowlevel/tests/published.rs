@@ -102,3 +102,48 @@ fn published_structures_get_valid_plans() {
         "world conflicts are exercised"
     );
 }
+
+/// Trip boosts never make a plan worse, and on these structures (where they were seen to
+/// help) at least one plan gets a lower (makespan, sum of costs).
+#[test]
+fn trip_boosts_are_no_worse_and_help() {
+    let dir = suite_dir();
+    let dims = Dims::new(10, 10, 5).expect("dims");
+    let mut helped = 0;
+    let mut planned = 0;
+    for name in [
+        "random_10x10x4_15block_n30",
+        "random_10x10x4_15block_n4",
+        "struct_10x10x4_n0",
+    ] {
+        let path = dir.join(format!("{name}.npy"));
+        let scenario = Scenario::load(&path, Some(dims))
+            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
+        let mut hl = macc_highlevel::SearchOptions::default();
+        hl.budget.time_limit = Duration::from_secs(3);
+        let (outcome, _) = macc_highlevel::plan(dims, &scenario.goal, &hl);
+        let macc_highlevel::Outcome::Solved(actions) = outcome else {
+            continue;
+        };
+        planned += 1;
+        let on = options(Fleet::Auto);
+        let off = macc_lowlevel::LowLevelOptions {
+            trip_boosts: false,
+            ..options(Fleet::Auto)
+        };
+        let (graph, with) = plan_and_validate(dims, &actions, &on);
+        let (_, without) = plan_and_validate(dims, &actions, &off);
+        let (a, b) = (
+            (with.makespan, with.sum_of_costs),
+            (without.makespan, without.sum_of_costs),
+        );
+        println!(
+            "{name}: with boosts {a:?}, without {b:?}, chain estimate {}",
+            macc_lowlevel::chain_estimate(&graph)
+        );
+        assert!(a <= b, "{name}: boosts gave {a:?}, worse than {b:?}");
+        helped += usize::from(a < b);
+    }
+    assert!(planned > 0, "the high level solved none of them quickly");
+    assert!(helped > 0, "boosts improved none of the {planned} plans");
+}

@@ -230,3 +230,27 @@ fn two_post_optimised_plans_are_no_worse() {
         );
     }
 }
+
+/// The critical-chain estimate lies between the longest trip and doing the trips one after
+/// another, and the plan is no shorter than the longest trip.
+#[test]
+fn chain_estimate_is_between_longest_trip_and_sequential() {
+    let actions = [
+        BlockAction::Add(block(1, 0, 2, 3, 0)),
+        BlockAction::Add(block(1, 0, 4, 3, 0)),
+        BlockAction::Add(block(1, 0, 3, 2, 0)),
+        BlockAction::Add(block(3, 0, 3, 3, 1)),
+        BlockAction::Remove(block(1, 0, 3, 2, 0)),
+    ];
+    let (graph, p) = plan_and_validate(dims(7, 7, 3), &actions, &options(Fleet::Auto));
+    let est = macc_lowlevel::chain_estimate(&graph) as usize;
+    let longest = graph
+        .trips()
+        .iter()
+        .map(|t| t.actions.len())
+        .max()
+        .unwrap_or(0);
+    assert!(longest < est, "{longest} vs {est}");
+    assert!(est < sequential_makespan(&graph), "{est}");
+    assert!(p.makespan >= longest);
+}

@@ -383,12 +383,15 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
     let mut incumbent: Option<Vec<BlockAction>> = None;
     let mut half = options.clone();
     half.budget.time_limit /= 2;
-    let finish = |raw: Vec<BlockAction>, stats: &mut SearchStats| {
+    let finish = |raw: Vec<BlockAction>, stats: &mut SearchStats, caps: Option<BoundedCaps>| {
         let actions =
             crate::polish::drop_unneeded_scaffolds(problem.dims, &problem.goal, raw.clone());
         stats.root_estimate = root_estimate(problem);
-        improve(problem, options, actions, raw, start, stats)
+        improve(problem, options, actions, raw, start, stats, caps)
     };
+    // What the passes under a staged incumbent may still expand, together, and the
+    // improvement steps of what they find.
+    let mut incumbent_left = INCUMBENT_EXPANSIONS;
     for (i, pass) in passes.iter().enumerate() {
         if i == STAGED_AFTER_PASSES && !options.passes.is_empty() {
             let mut tried = Vec::new();
@@ -403,7 +406,11 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
                 match crate::staged::plan_staged(problem, options, &goals, start, &mut stats) {
                     Ok(actions) => {
                         stats.staged = true;
-                        incumbent = Some(finish(actions, &mut stats));
+                        let caps = BoundedCaps {
+                            total: usize::MAX,
+                            cones: STAGED_CONES_EXPANSIONS,
+                        };
+                        incumbent = Some(finish(actions, &mut stats, Some(caps)));
                         break;
                     }
                     Err(Some(limit @ (Limit::Time | Limit::Memory))) => {
@@ -417,13 +424,20 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
             None => search_pass(problem, options, pass, start),
             Some(best) => {
                 if pass.max_expansions == usize::MAX
+                    || incumbent_left == 0
                     || start.elapsed() >= half.budget.time_limit
                     || best.len() as u32 <= stats.root_estimate
                 {
                     break;
                 }
                 let bound = Some(best.len() as u32 - 1);
-                search_bounded(problem, &half, pass, start, bound)
+                let capped = Pass {
+                    max_expansions: pass.max_expansions.min(incumbent_left),
+                    ..*pass
+                };
+                let found = search_bounded(problem, &half, &capped, start, bound);
+                incumbent_left = incumbent_left.saturating_sub(found.1.expanded);
+                found
             }
         };
         let root = stats.root_estimate;
@@ -434,7 +448,11 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
         stats.passes = i + 1;
         match outcome {
             Outcome::Solved(actions) => {
-                let actions = finish(actions, &mut stats);
+                let caps = incumbent.is_some().then_some(BoundedCaps {
+                    total: incumbent_left,
+                    cones: incumbent_left.min(STAGED_CONES_EXPANSIONS),
+                });
+                let actions = finish(actions, &mut stats, caps);
                 if let Some(best) = incumbent
                     && best.len() <= actions.len()
                 {
@@ -467,6 +485,28 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
         Some(best) => (Outcome::Solved(best), stats),
         None => (last, stats),
     }
+}
+
+/// Most expansions of all the passes run under a staged incumbent together (each pass also
+/// keeps its own budget), and of the improvement step of a sequence they find. Measured on the
+/// ten random structures with a staged incumbent (`--time-limit 100`): those passes found a
+/// shorter sequence once (`n65`, after 1,870 expansions, 35 actions, 33 once its unneeded pairs
+/// were dropped) and spent 22,600 expansions, often past the half of a 10 s budget, finding
+/// nothing on the nine others. A count, so the answer does not depend on the machine's load.
+const INCUMBENT_EXPANSIONS: usize = 2_500;
+/// Most expansions of the improvement step's bounded A* over the unplaced blocks' cones after a
+/// staged plan: there it costs up to half a millisecond an expansion (`struct_10x10x4_n9`: 10,099
+/// expansions, 5 s, nothing shorter); the one shorter sequence it found on the random structures
+/// took 2,144 (`n150`, 23 to 21).
+const STAGED_CONES_EXPANSIONS: usize = 3_000;
+
+/// Expansion caps of the improvement step's bounded A* (see [`improve_bounded`]).
+#[derive(Clone, Copy, Debug)]
+struct BoundedCaps {
+    /// Of both of its searches together.
+    total: usize,
+    /// Of the one over the unplaced blocks' cones.
+    cones: usize,
 }
 
 /// The staged plan is tried after this many portfolio passes failed (its first round).
@@ -505,6 +545,7 @@ fn improve(
     raw: Vec<BlockAction>,
     start: Instant,
     stats: &mut SearchStats,
+    caps: Option<BoundedCaps>,
 ) -> Vec<BlockAction> {
     let found_len = raw.len();
     // The budget follows the gap of the search's own answer (before dropping pairs): how far the
@@ -549,7 +590,8 @@ fn improve(
         &[],
         found,
         root,
-        budget,
+        caps.map_or(budget, |c| budget.min(c.total)),
+        caps.map_or(budget, |c| budget.min(c.cones)),
         start,
         stats,
     )
@@ -567,6 +609,7 @@ pub(crate) fn improve_bounded(
     found: Vec<BlockAction>,
     root: u32,
     budget: usize,
+    cones_budget: usize,
     start: Instant,
     stats: &mut SearchStats,
 ) -> Vec<BlockAction> {
@@ -580,19 +623,28 @@ pub(crate) fn improve_bounded(
     let mut focuses = [Focus::Staircase, Focus::UnplacedCones]
         .into_iter()
         .peekable();
+    let mut cones_left = cones_budget;
     while let Some(&focus) = focuses.peek() {
-        if left == 0 || cost(&best) <= root {
+        let cap = if focus == Focus::UnplacedCones {
+            left.min(cones_left)
+        } else {
+            left
+        };
+        if cap == 0 || cost(&best) <= root {
             break;
         }
         let pass = Pass {
             focus,
             heuristic: Some(HeuristicKind::Staircase),
             mode: SearchMode::AStar,
-            max_expansions: left,
+            max_expansions: cap,
         };
         let (outcome, pass_stats) =
             search_stage(problem, options, &pass, start, Some(cost(&best) - 1), stage);
         left = left.saturating_sub(pass_stats.expanded);
+        if focus == Focus::UnplacedCones {
+            cones_left = cones_left.saturating_sub(pass_stats.expanded);
+        }
         let root_before = stats.root_estimate;
         stats.absorb(&pass_stats);
         stats.root_estimate = root_before;

@@ -23,6 +23,9 @@ const STAGE_PASS_EXPANSIONS: usize = 6_000;
 /// Most expansions of all stages' passes together: past them the caller's search over the whole
 /// goal takes over.
 const STAGED_EXPANSIONS: usize = 20_000;
+/// Most sequence checks of the plan-space shortening of a part that a later congruent part may
+/// take over (see [`plan_staged`]).
+const PART_SHORTEN_CHECKS: usize = 20_000;
 /// Most expansions of a stage's improvement step.
 const STAGE_IMPROVEMENT_EXPANSIONS: usize = 20_000;
 
@@ -171,21 +174,27 @@ pub(crate) fn plan_staged(
     stats: &mut SearchStats,
 ) -> Result<Vec<BlockAction>, Option<Limit>> {
     let goal = problem.goal();
+    let dims = problem.dims();
     let mut done: Vec<BlockAction> = Vec::new();
     let mut left = STAGED_EXPANSIONS;
-    // The parts built so far: their blocks and their sequences.
-    let mut parts: Vec<(Vec<usize>, Vec<BlockAction>)> = Vec::new();
-    let mut before: Vec<bool> = vec![false; goal.len()];
+    // The parts: their stages (`goals[k..=end]`, the last one clean) and their blocks.
+    let mut spans: Vec<(usize, usize, Vec<usize>)> = Vec::new();
     let mut k = 0;
     while k < goals.len() {
-        // This part's stages: up to and including the next clean one.
         let end = (k..goals.len())
             .find(|&i| goals[i].clean)
             .unwrap_or(goals.len() - 1);
         let members: Vec<usize> = (0..goal.len())
-            .filter(|&i| goals[end].active[i] && !before[i])
+            .filter(|&i| goals[end].active[i] && (k == 0 || !goals[k - 1].active[i]))
             .collect();
-        let reused = carried_over(problem, &parts, &members, &done, &goals[end].active);
+        spans.push((k, end, members));
+        k = end + 1;
+    }
+    // The parts built so far: their blocks and their sequences.
+    let mut parts: Vec<(Vec<usize>, Vec<BlockAction>)> = Vec::new();
+    for (p, (k, end, members)) in spans.iter().enumerate() {
+        let (k, end) = (*k, *end);
+        let reused = carried_over(problem, &parts, members, &done, &goals[end].active);
         let part_start = done.len();
         match plan_part(
             problem,
@@ -201,15 +210,31 @@ pub(crate) fn plan_staged(
             Err(None) if reused.is_none() => return Err(None),
             Err(None) => done.truncate(part_start),
         }
+        // A part whose sequence a later congruent part may take over is shortened first, over
+        // its stages together (pairs kept from one stage to a later one, blocks moved across
+        // stages), so that the later part starts from the short sequence.
+        let congruent_later = spans[p + 1..]
+            .iter()
+            .any(|(_, _, later)| !Isometry::mapping(goal, members, later).is_empty());
+        if congruent_later && done.len() > part_start {
+            let own = done.split_off(part_start);
+            let own = if part_start == 0 {
+                // Part of building the staged plan, like its stages' searches: within the whole
+                // time budget (its checks end it well before on the structures we measured).
+                let deadline = start.checked_add(options.budget.time_limit);
+                crate::polish::shorten(dims, goal, own, PART_SHORTEN_CHECKS, deadline)
+            } else {
+                crate::polish::drop_unneeded_suffix(dims, goal, &done, own)
+            };
+            done.extend(own);
+        }
         if let Some(seq) = reused
             && (done.len() == part_start || seq.len() < done.len() - part_start)
         {
             done.truncate(part_start);
             done.extend(seq);
         }
-        parts.push((members, done[part_start..].to_vec()));
-        before.clone_from(&goals[end].active);
-        k = end + 1;
+        parts.push((members.clone(), done[part_start..].to_vec()));
     }
     Ok(done)
 }
@@ -265,7 +290,7 @@ fn plan_part(
             let mut half = options.clone();
             half.budget.time_limit /= 2;
             improve_bounded(
-                problem, &half, &stage, done, actions, root, budget, start, stats,
+                problem, &half, &stage, done, actions, root, budget, budget, start, stats,
             )
         } else {
             actions

@@ -395,10 +395,7 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
     for (i, pass) in passes.iter().enumerate() {
         if i == STAGED_AFTER_PASSES && !options.passes.is_empty() {
             let mut tried = Vec::new();
-            for split in [
-                crate::staged::Split::Touching,
-                crate::staged::Split::Resting,
-            ] {
+            for split in crate::staged::split_order(&problem.goal, problem.dims) {
                 let goals = crate::staged::stage_goals(&problem.goal, problem.dims, split);
                 if goals.len() <= 1 || tried.contains(&goals) {
                     continue;

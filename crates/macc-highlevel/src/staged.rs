@@ -100,6 +100,25 @@ pub(crate) fn components(goal: &[Block], dims: macc_world::Dims, split: Split) -
     out
 }
 
+/// The splits in the order they are tried: blocks sharing a face first, unless the parts of
+/// blocks resting on each other include two congruent ones of several blocks each (repeated
+/// towers, piers): those are then planned once and carried over (see [`plan_staged`]), so that
+/// split goes first.
+pub(crate) fn split_order(goal: &[Block], dims: macc_world::Dims) -> [Split; 2] {
+    let resting = components(goal, dims, Split::Resting);
+    let repeated = resting.iter().enumerate().any(|(i, a)| {
+        a.len() > 1
+            && resting[i + 1..]
+                .iter()
+                .any(|b| !Isometry::mapping(goal, a, b).is_empty())
+    });
+    if repeated {
+        [Split::Resting, Split::Touching]
+    } else {
+        [Split::Touching, Split::Resting]
+    }
+}
+
 /// The components in the order they are built: each time the first (in goal order) whose
 /// blocks, once placed, leave every block of the others placeable (nothing directly above them,
 /// an access location free of placed goal blocks), or the first left when none does.
@@ -495,6 +514,19 @@ mod tests {
                 (4, false),
                 (4, true)
             ]
+        );
+    }
+
+    #[test]
+    fn repeated_resting_parts_put_that_split_first() {
+        let dims = Dims::new(6, 6, 3).unwrap();
+        let twins = [cube(2, 2, 0), cube(2, 2, 1), cube(3, 2, 0), cube(3, 2, 1)];
+        assert_eq!(split_order(&twins, dims), [Split::Resting, Split::Touching]);
+        // A tower and a lone cube beside it: nothing repeated of several blocks.
+        let single = [cube(2, 2, 0), cube(2, 2, 1), cube(3, 2, 0)];
+        assert_eq!(
+            split_order(&single, dims),
+            [Split::Touching, Split::Resting]
         );
     }
 

@@ -11,6 +11,15 @@
 //! validator, and if not the trip is re-planned with its block action at its old step (then the
 //! world timeline is unchanged and the other robots cannot be affected). A change is kept only
 //! when the plan's (makespan, sum of costs) strictly improves, so this only ever helps.
+//!
+//! *Trip boosts* ([`boost_trip`]) take on trips that other robots keep from doing better: the
+//! trip is first re-planned as if no other robot were there; the trips of other robots whose
+//! swept cells that ideal path crosses (at most [`MAX_BLOCKERS`]) are the blockers. The trip is
+//! then re-planned around everything but the blockers, and each blocker after it around
+//! everything (its block action at its step, so the world's timeline does not change); the
+//! result is kept if it validates and is better: in the early mode (every trip) the makespan
+//! no worse and the trip's block action earlier, else (the trips that end last) a lower
+//! (makespan, sum of costs).
 
 use crate::domain::{INF, View, relaxed_bfs, relaxed_bfs_from};
 use crate::timeline::next_state;

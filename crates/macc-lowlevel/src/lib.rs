@@ -87,6 +87,16 @@
 //! whose re-planning gave nothing is not re-planned again until the plan has changed.
 //! [`LowLevelOptions::post_optimise_rounds`] repeats the whole sequence.
 //!
+//! Then come *trip boosts* ([`LowLevelOptions::trip_boosts`], on by default): a trip that
+//! other robots' paths keep from acting earlier (every trip, block actions earliest first) or
+//! from ending earlier or cheaper (the trips that end last) is re-planned as if the robots in
+//! its way were not there, and those robots' trips after it around it, their block actions at
+//! their steps. Only if a boost helped, one more round of the sequence above follows; the
+//! result is kept only if its (makespan, sum of costs) is lower, so boosts never make a plan
+//! worse. [`chain_estimate`] gives the critical chain of a graph's block actions with the ADG
+//! trips' times (not a strict bound: the plans are far above it, mostly from robots and
+//! changing worlds in each other's way, not from the dependencies).
+//!
 //! ## Figures (session 3, `macc batch ../shared/suites/dars24-random-200 --world 10x10x5
 //! --robots auto --jobs 1`, 2 shared cores, this crate against the session-2 one with the same
 //! high level)
@@ -154,6 +164,10 @@ pub struct LowLevelOptions {
     /// its way were not there, then those around it; see `improve.rs`), and if one helped, one
     /// more round.
     pub trip_boosts: bool,
+    /// When the best plan before the post-optimisation has at least this makespan, the best
+    /// two get it (as [`LowLevelOptions::post_optimised_plans`] = 2): long plans are the slow
+    /// structures anyway (mostly in the high level), so the median time hardly changes.
+    pub large_makespan: usize,
 }
 
 impl Default for LowLevelOptions {
@@ -167,6 +181,7 @@ impl Default for LowLevelOptions {
             post_optimised_plans: NonZeroUsize::MIN,
             post_optimise_rounds: NonZeroUsize::MIN,
             trip_boosts: true,
+            large_makespan: 50,
         }
     }
 }
@@ -415,6 +430,13 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             plans.sort_by_key(|(p, _)| key(p));
             // The alternatives still need the validator (checked only when chosen, if there is
             // time for it).
+            // A long plan gets two post-optimised plans.
+            let large = plans[0].0.makespan >= options.large_makespan;
+            let wanted = if large {
+                2
+            } else {
+                options.post_optimised_plans.get()
+            };
             let plans: Vec<LowLevelPlan> = plans
                 .into_iter()
                 .filter(|(p, checked)| {
@@ -426,7 +448,7 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
                     p.stats.time_limit_reached |= cut;
                     p
                 })
-                .take(options.post_optimised_plans.get().min(2))
+                .take(wanted.min(2))
                 .collect();
             // The final validation must fit in the limit too: the post-optimisation stops
             // early enough for one more validation like the first one.

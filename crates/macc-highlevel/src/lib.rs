@@ -24,7 +24,9 @@
 //!   need are dropped, every action's executability re-checked), never lengthened.
 //! - When the first passes fail, the goal is planned in stages (parts built one after another,
 //!   level by level, each part's scaffolding removed by a clean-up stage; see `staged`), and the
-//!   staged sequence becomes an incumbent that later passes only replace by a shorter one.
+//!   staged sequence becomes an incumbent that later passes only replace by a shorter one. A
+//!   part congruent to an earlier one (a horizontal rotation or reflection and a translation
+//!   away) may take over that part's sequence, carried over and re-checked action by action.
 //! - Deterministic: no hash-order iteration influences the result (time limits aside).
 //! - Every search ends: node, time and memory budgets give `OutOfBudget`.
 

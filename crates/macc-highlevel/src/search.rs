@@ -404,7 +404,7 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
                     Ok(actions) => {
                         stats.staged = true;
                         let caps = BoundedCaps {
-                            total: usize::MAX,
+                            total: STAGED_IMPROVEMENT_EXPANSIONS,
                             cones: STAGED_CONES_EXPANSIONS,
                         };
                         incumbent = Some(finish(actions, &mut stats, Some(caps)));
@@ -496,6 +496,12 @@ const INCUMBENT_EXPANSIONS: usize = 2_500;
 /// expansions, 5 s, nothing shorter); the one shorter sequence it found on the random structures
 /// took 2,144 (`n150`, 23 to 21).
 const STAGED_CONES_EXPANSIONS: usize = 3_000;
+
+/// Most expansions of the improvement step's bounded A* after a staged plan (both of its
+/// searches). Measured on the ten random structures with a staged incumbent: the one shorter
+/// sequence it found took 13,991 (`n150`, whose own budget is 14,052); the others spent up to
+/// 20,000 for nothing.
+const STAGED_IMPROVEMENT_EXPANSIONS: usize = 15_000;
 
 /// Expansion caps of the improvement step's bounded A* (see [`improve_bounded`]).
 #[derive(Clone, Copy, Debug)]

@@ -344,13 +344,17 @@ pub fn default_passes() -> Vec<Pass> {
         pass(Focus::Staircase, SearchMode::Weighted(1.5), 1_000),
         pose(Focus::Staircase, SearchMode::Greedy, 300),
         pass(Focus::UnplacedCones, SearchMode::Greedy, 500),
-        // The same and wider ones with large budgets.
+        // The same and wider ones with large budgets. Measured with a 10 s budget: of the
+        // structures not solved by the first round or the staged plan (`n117`, `n118`), only
+        // `n117` is solved here, by the pose estimate over the cones (192 expansions), so that
+        // pass comes second; under a staged incumbent the passes share a small budget that the
+        // first one mostly uses.
         pass(Focus::UnplacedCones, SearchMode::Weighted(1.5), 5_000),
+        pose(Focus::UnplacedCones, SearchMode::Weighted(3.0), 1_000),
         pass(Focus::Staircase, SearchMode::Weighted(1.5), 4_000),
         pass(Focus::Staircase, SearchMode::Weighted(3.0), 4_000),
         pose(Focus::Staircase, SearchMode::Greedy, 2_600),
         pass(Focus::Everywhere, SearchMode::Weighted(3.0), 6_000),
-        pose(Focus::UnplacedCones, SearchMode::Weighted(3.0), 1_000),
         pass(Focus::Everywhere, SearchMode::Weighted(3.0), usize::MAX),
     ]
 }

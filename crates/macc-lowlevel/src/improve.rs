@@ -87,6 +87,15 @@ pub(crate) struct ImproveStats {
     pub(crate) boosts: u64,
 }
 
+impl ImproveStats {
+    fn absorb(&mut self, o: &ImproveStats) {
+        self.trips_replanned += o.trips_replanned;
+        self.improvements += o.improvements;
+        self.expansions += o.expansions;
+        self.boosts += o.boosts;
+    }
+}
+
 /// One trip of a robot: indices into its action list; `act`/`action` is its first block action,
 /// `acts` all of them (more than one after a merge).
 #[derive(Clone, Debug)]
@@ -151,7 +160,6 @@ pub(crate) fn improve(
     budget: Budget,
     max_passes: usize,
     early: bool,
-    boosts: Boosts,
 ) -> (Vec<Vec<Action>>, ImproveStats) {
     let mut robots = robots;
     let mut stats = ImproveStats::default();
@@ -188,12 +196,7 @@ pub(crate) fn improve(
             }
             stats.trips_replanned += 1;
             let mut changed = false;
-            let plain: &[bool] = if boosts == Boosts::Only {
-                &[]
-            } else {
-                &[true, false]
-            };
-            for &flexible in plain {
+            for flexible in [true, false] {
                 let new_list = match replan_trip(
                     start,
                     &robots,
@@ -226,31 +229,6 @@ pub(crate) fn improve(
                     break;
                 }
                 robots[r] = old;
-            }
-            // A trip that ends last but cannot do better around the others: re-plan it first
-            // and the robots in its way after it.
-            if !changed
-                && boosts != Boosts::Off
-                && (early
-                    || trips_of(&robots[r]).is_some_and(|t| t[k].exit + 1 >= makespan_of(&robots)))
-            {
-                if budget.no_room_to_validate() {
-                    return (robots, stats);
-                }
-                if let Some(new) =
-                    boost_trip(start, goal, &robots, &rp, (r, k), early, budget, &mut stats)
-                {
-                    robots = new;
-                    stats.improvements += 1;
-                    stats.boosts += 1;
-                    improved = true;
-                    changed = true;
-                    version += 1;
-                    match replay(start, &robots, budget.deadline) {
-                        Some(x) => rp = x,
-                        None => return (robots, stats),
-                    }
-                }
             }
             if !changed {
                 failed_at.insert((r, k), version);
@@ -392,12 +370,99 @@ fn boost_trip(
     None
 }
 
-/// Whether [`improve`] also tries trip boosts ([`boost_trip`]: in the early mode on every trip,
-/// else on those that end last), and whether only those.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Boosts {
-    Off,
-    Only,
+/// One pass of trip boosts ([`boost_trip`]): in the early mode on every trip, earliest block
+/// action first, else on the trips that end last, latest first. With `parallel`, the next
+/// candidate is boosted on a second thread at the same time, on the same plan; its result is
+/// used only if the first one changed nothing (so the outcome is the same as one at a time).
+pub(crate) fn boost_pass(
+    start: &World,
+    goal: &[Block],
+    robots: Vec<Vec<Action>>,
+    budget: Budget,
+    early: bool,
+    parallel: bool,
+) -> (Vec<Vec<Action>>, ImproveStats) {
+    let mut robots = robots;
+    let mut stats = ImproveStats::default();
+    let Some(mut rp) = replay(start, &robots, budget.deadline) else {
+        return (robots, stats);
+    };
+    let mut order: Vec<(usize, usize, usize)> = Vec::new();
+    for (r, acts) in robots.iter().enumerate() {
+        if let Some(trips) = trips_of(acts) {
+            for (k, t) in trips.iter().enumerate() {
+                order.push((if early { usize::MAX - t.act } else { t.exit }, r, k));
+            }
+        }
+    }
+    order.sort_by_key(|&(key, r, k)| (Reverse(key), r, k));
+    let eligible = |robots: &[Vec<Action>], (r, k): TripRef| -> bool {
+        early || trips_of(&robots[r]).is_some_and(|t| t[k].exit + 1 >= makespan_of(robots))
+    };
+    let mut i = 0;
+    while i < order.len() {
+        if budget.no_room_to_validate() {
+            break;
+        }
+        let a = (order[i].1, order[i].2);
+        if !eligible(&robots, a) {
+            i += 1;
+            continue;
+        }
+        let next = (i + 1..order.len()).find(|&j| eligible(&robots, (order[j].1, order[j].2)));
+        let boost = |t: TripRef, stats: &mut ImproveStats| {
+            stats.trips_replanned += 1;
+            boost_trip(start, goal, &robots, &rp, t, early, budget, stats)
+        };
+        let (first, second) = match next {
+            Some(j) if parallel => std::thread::scope(|scope| {
+                let b = (order[j].1, order[j].2);
+                let other = scope.spawn(move || {
+                    let mut s = ImproveStats::default();
+                    (boost(b, &mut s), s)
+                });
+                let mut s = ImproveStats::default();
+                let first = boost(a, &mut s);
+                let second = other.join().ok();
+                stats.absorb(&s);
+                (first, second)
+            }),
+            _ => {
+                let mut s = ImproveStats::default();
+                let first = boost(a, &mut s);
+                stats.absorb(&s);
+                (first, None)
+            }
+        };
+        if let Some((_, s)) = &second {
+            stats.absorb(s);
+        }
+        let found = match (first, second, next) {
+            (Some(new), _, _) => {
+                i += 1;
+                Some(new)
+            }
+            // The second candidate was boosted on the same (unchanged) plan.
+            (None, Some((result, _)), Some(j)) => {
+                i = j + 1;
+                result
+            }
+            (None, _, _) => {
+                i += 1;
+                None
+            }
+        };
+        if let Some(new) = found {
+            robots = new;
+            stats.improvements += 1;
+            stats.boosts += 1;
+            match replay(start, &robots, budget.deadline) {
+                Some(x) => rp = x,
+                None => return (robots, stats),
+            }
+        }
+    }
+    (robots, stats)
 }
 
 /// A lower bound on the actions of any trip doing a block action on `block`: enter, walk to
@@ -1398,21 +1463,13 @@ mod tests {
             deadline: Instant::now() + std::time::Duration::from_secs(10),
             validation: std::time::Duration::ZERO,
         };
-        let (robots, stats) = improve(&start, &goal, vec![detour], deadline, 4, false, Boosts::Off);
+        let (robots, stats) = improve(&start, &goal, vec![detour], deadline, 4, false);
         let after = Plan::new(robots.clone());
         assert!(macc_world::validate(&start, &goal, &after).is_ok());
         assert_eq!(after.sum_of_costs(), 7, "{robots:?}");
         assert!(after.makespan() <= before.makespan());
         assert!(stats.improvements >= 1);
-        let (again, stats) = improve(
-            &start,
-            &goal,
-            robots.clone(),
-            deadline,
-            4,
-            false,
-            Boosts::Off,
-        );
+        let (again, stats) = improve(&start, &goal, robots.clone(), deadline, 4, false);
         assert_eq!(again, robots);
         assert_eq!(stats.improvements, 0);
     }

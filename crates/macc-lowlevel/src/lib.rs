@@ -594,9 +594,9 @@ fn post_optimise(
     let robots = if boost {
         // Trip boosts alone (the plain passes gave all they could before): block actions
         // earlier, then the trips that end last; the usual passes follow only if one helped.
-        let only = improve::Boosts::Only;
-        let (robots, s1) = improve::improve(start, goal, robots, budget, 1, true, only);
-        let (robots, s2) = improve::improve(start, goal, robots, budget, 1, false, only);
+        let parallel = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
+        let (robots, s1) = improve::boost_pass(start, goal, robots, budget, true, parallel);
+        let (robots, s2) = improve::boost_pass(start, goal, robots, budget, false, parallel);
         let helped = s1.improvements + s2.improvements > 0;
         stats.extend([s1, s2]);
         if !helped {
@@ -606,17 +606,16 @@ fn post_optimise(
     } else {
         robots
     };
-    let off = improve::Boosts::Off;
-    let (robots, s) = improve::improve(start, goal, robots, budget, 1, true, off);
+    let (robots, s) = improve::improve(start, goal, robots, budget, 1, true);
     stats.push(s);
-    let (mut robots, s) = improve::improve(start, goal, robots, budget, IMPROVE_PASSES, false, off);
+    let (mut robots, s) = improve::improve(start, goal, robots, budget, IMPROVE_PASSES, false);
     stats.push(s);
     {
         // Last: merge trips (place, then walk on to a pick-up, or carry a picked-up block on to
         // its next place), then one plain pass for the others.
         let mut s = improve::ImproveStats::default();
         if improve::merge_trips(start, goal, &mut robots, budget, &mut s) {
-            let (again, s2) = improve::improve(start, goal, robots, budget, 1, false, off);
+            let (again, s2) = improve::improve(start, goal, robots, budget, 1, false);
             robots = again;
             stats.push(s2);
         }

@@ -87,6 +87,16 @@
 //! whose re-planning gave nothing is not re-planned again until the plan has changed.
 //! [`LowLevelOptions::post_optimise_rounds`] repeats the whole sequence.
 //!
+//! Then come *trip boosts* ([`LowLevelOptions::trip_boosts`], on by default): a trip that
+//! other robots' paths keep from acting earlier (every trip, block actions earliest first) or
+//! from ending earlier or cheaper (the trips that end last) is re-planned as if the robots in
+//! its way were not there, and those robots' trips after it around it, their block actions at
+//! their steps. Only if a boost helped, one more round of the sequence above follows; the
+//! result is kept only if its (makespan, sum of costs) is lower, so boosts never make a plan
+//! worse. [`chain_estimate`] gives the critical chain of a graph's block actions with the ADG
+//! trips' times (not a strict bound: the plans are far above it, mostly from robots and
+//! changing worlds in each other's way, not from the dependencies).
+//!
 //! ## Figures (session 3, `macc batch ../shared/suites/dars24-random-200 --world 10x10x5
 //! --robots auto --jobs 1`, 2 shared cores, this crate against the session-2 one with the same
 //! high level)
@@ -150,6 +160,14 @@ pub struct LowLevelOptions {
     /// gave 14 of the 60 anchored structures a lower (makespan, sum of costs), none a higher,
     /// for about a quarter more low-level time.
     pub post_optimise_rounds: NonZeroUsize,
+    /// After the post-optimisation rounds: trip boosts (a trip re-planned as if the trips in
+    /// its way were not there, then those around it; see `improve.rs`), and if one helped, one
+    /// more round.
+    pub trip_boosts: bool,
+    /// When the best plan before the post-optimisation has at least this makespan, the best
+    /// two get it (as [`LowLevelOptions::post_optimised_plans`] = 2): long plans are the slow
+    /// structures anyway (mostly in the high level), so the median time hardly changes.
+    pub large_makespan: usize,
 }
 
 impl Default for LowLevelOptions {
@@ -162,6 +180,8 @@ impl Default for LowLevelOptions {
             post_optimise: true,
             post_optimised_plans: NonZeroUsize::MIN,
             post_optimise_rounds: NonZeroUsize::MIN,
+            trip_boosts: true,
+            large_makespan: 50,
         }
     }
 }
@@ -410,6 +430,13 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             plans.sort_by_key(|(p, _)| key(p));
             // The alternatives still need the validator (checked only when chosen, if there is
             // time for it).
+            // A long plan gets two post-optimised plans.
+            let large = plans[0].0.makespan >= options.large_makespan;
+            let wanted = if large {
+                2
+            } else {
+                options.post_optimised_plans.get()
+            };
             let plans: Vec<LowLevelPlan> = plans
                 .into_iter()
                 .filter(|(p, checked)| {
@@ -421,7 +448,7 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
                     p.stats.time_limit_reached |= cut;
                     p
                 })
-                .take(options.post_optimised_plans.get().min(2))
+                .take(wanted.min(2))
                 .collect();
             // The final validation must fit in the limit too: the post-optimisation stops
             // early enough for one more validation like the first one.
@@ -438,20 +465,24 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             let best = plans.next().expect("the first plan");
             let second = plans.next();
             let rounds = options.post_optimise_rounds.get();
+            let boosts = options.trip_boosts;
             let results = match second {
-                None => vec![post_optimise_rounds(start, &goal, best, budget, rounds)],
+                None => vec![post_optimise_rounds(
+                    start, &goal, best, budget, rounds, boosts,
+                )],
                 Some(second) if parallel => std::thread::scope(|scope| {
-                    let other =
-                        scope.spawn(|| post_optimise_rounds(start, &goal, second, budget, rounds));
-                    let a = post_optimise_rounds(start, &goal, best, budget, rounds);
+                    let other = scope.spawn(|| {
+                        post_optimise_rounds(start, &goal, second, budget, rounds, boosts)
+                    });
+                    let a = post_optimise_rounds(start, &goal, best, budget, rounds, boosts);
                     match other.join() {
                         Ok(b) => vec![a, b],
                         Err(_) => vec![a],
                     }
                 }),
                 Some(second) => {
-                    let a = post_optimise_rounds(start, &goal, best, budget, rounds);
-                    let b = post_optimise_rounds(start, &goal, second, budget, rounds);
+                    let a = post_optimise_rounds(start, &goal, best, budget, rounds, boosts);
+                    let b = post_optimise_rounds(start, &goal, second, budget, rounds, boosts);
                     vec![a, b]
                 }
             };
@@ -483,6 +514,32 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     }
 }
 
+/// The critical chain of the graph in steps: each task's block action no earlier than its ADG
+/// trip reaches it from `t = 0` and one step after its parents' block actions, and the plan's end
+/// no earlier than any task's action plus its ADG trip's way back. Not a strict lower bound (a
+/// trip in the world the plan actually has at that time may be shorter than the ADG trip, made
+/// in the world after every earlier action of the sequence), but a good estimate of what the
+/// schedule of the block actions allows.
+pub fn chain_estimate(graph: &ActionGraph) -> u64 {
+    let mut step = vec![0u64; graph.len()];
+    let mut end = 0;
+    // Task indices are a topological order (the high level's sequence).
+    for k in 0..graph.len() {
+        let trip = &graph.trips()[k];
+        let to = trip.action_step() as u64;
+        let s = graph
+            .predecessors(k)
+            .iter()
+            .map(|&p| step[p] + 1)
+            .max()
+            .unwrap_or(0)
+            .max(to);
+        step[k] = s;
+        end = end.max(s + trip.cost() - to);
+    }
+    end
+}
+
 /// The two deadlines of a run: after `search` no more searches start (tasks are
 /// sequentialised, no alternative plan is begun); at `hard` an unfinished plan is abandoned
 /// and the post-optimisation stops.
@@ -499,13 +556,19 @@ fn post_optimise_rounds(
     mut done: LowLevelPlan,
     budget: improve::Budget,
     rounds: usize,
+    boosts: bool,
 ) -> LowLevelPlan {
     for _ in 0..rounds {
         let before = (done.makespan, done.sum_of_costs);
-        done = post_optimise(start, goal, done, budget);
+        done = post_optimise(start, goal, done, budget, false);
         if (done.makespan, done.sum_of_costs) == before {
             break;
         }
+    }
+    // Then trip boosts, and if one helped the usual passes again (kept only if better, so
+    // never worse than without).
+    if boosts {
+        done = post_optimise(start, goal, done, budget, true);
     }
     done
 }
@@ -519,6 +582,7 @@ fn post_optimise(
     goal: &[macc_world::Block],
     mut done: LowLevelPlan,
     budget: improve::Budget,
+    boost: bool,
 ) -> LowLevelPlan {
     let deadline = budget.deadline;
     if Instant::now() >= deadline {
@@ -527,6 +591,21 @@ fn post_optimise(
     }
     let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
     let mut stats = Vec::new();
+    let robots = if boost {
+        // Trip boosts alone (the plain passes gave all they could before): block actions
+        // earlier, then the trips that end last; the usual passes follow only if one helped.
+        let parallel = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
+        let (robots, s1) = improve::boost_pass(start, goal, robots, budget, true, parallel);
+        let (robots, s2) = improve::boost_pass(start, goal, robots, budget, false, parallel);
+        let helped = s1.improvements + s2.improvements > 0;
+        stats.extend([s1, s2]);
+        if !helped {
+            return done;
+        }
+        robots
+    } else {
+        robots
+    };
     let (robots, s) = improve::improve(start, goal, robots, budget, 1, true);
     stats.push(s);
     let (mut robots, s) = improve::improve(start, goal, robots, budget, IMPROVE_PASSES, false);

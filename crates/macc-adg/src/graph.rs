@@ -145,9 +145,11 @@ pub fn build_reordered(
     Ok(assemble(start, end, &seq, set))
 }
 
-/// (rounds, actions on a chain of that many rounds), and the critical edges `i → j` (both on
-/// such a chain, `j` one round after `i`), in order of `i`, then `j`.
-fn chain_score(set: &TripSet) -> ((usize, usize), Vec<(usize, usize)>) {
+/// (estimated makespan, rounds, actions on a chain of that many rounds), and the critical edges
+/// `i → j` (both on such a chain, `j` one round after `i`), in order of `i`, then `j`. The
+/// estimate ignores the robots' interference: every action as early as its trip's approach and
+/// its predecessors allow, then its trip's way back.
+fn chain_score(set: &TripSet) -> ((u64, usize, usize), Vec<(usize, usize)>) {
     let n = set.trips.len();
     let rounds = set.round_count();
     // Longest chain of conflicts after each action, counted in actions after it.
@@ -174,7 +176,21 @@ fn chain_score(set: &TripSet) -> ((usize, usize), Vec<(usize, usize)>) {
         );
     }
     let count = (0..n).filter(|&i| on_chain(i)).count();
-    ((rounds, count), critical)
+    // When each action could be done at the earliest — its trip's approach from the depot, and
+    // one step after each action it depends on — and when its robot would be back.
+    let mut done_at = vec![0u64; n];
+    let mut estimate = 0;
+    for j in 0..n {
+        let approach = set.trips[j].action_step() as u64;
+        let after_preds = (0..j)
+            .filter(|&i| succs[i].binary_search(&j).is_ok())
+            .map(|i| done_at[i] + 1)
+            .max()
+            .unwrap_or(0);
+        done_at[j] = approach.max(after_preds);
+        estimate = estimate.max(done_at[j] + set.trips[j].cost() - approach);
+    }
+    ((estimate, rounds, count), critical)
 }
 
 /// How [`build_with`] picks each action's trip.

@@ -65,12 +65,13 @@
 //! ## Reordering
 //!
 //! [`build_reordered`] also tries other orders of the same actions: for each edge `i → j` of a
-//! longest chain, `S[i]` moved to just after `S[j]`; an order that is executable and has fewer
-//! rounds (or as many, with fewer actions on longest chains) replaces the sequence, at most 24
+//! longest chain, `S[i]` moved to just after `S[j]`; an order that is executable and has a lower
+//! (estimated makespan, rounds, actions on longest chains) replaces the sequence — the estimate
+//! puts every action as early as its trip's approach and its predecessors allow — at most 24
 //! graphs in all (sequences of up to 300 actions; the trips of the unchanged prefix are reused).
 //! The high level orders independent actions arbitrarily, and an early action next to a later
 //! one's path ties the later one, and its chain, to it. On the 60 anchored structures this cut
-//! the rounds from 507 to 442 (on top of the trip choice); the driver uses it for fleets.
+//! the rounds from 507 to 452 (on top of the trip choice); the driver uses it for fleets.
 //!
 //! ## Why it is sound
 //!

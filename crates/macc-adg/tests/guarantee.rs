@@ -191,8 +191,9 @@ fn check_orders(g: &ActionGraph, samples: usize, seed: u64) {
     }
 }
 
-/// `build_reordered` of `seq`: a permutation of it whose graph meets the same guarantees and
-/// has at most as many rounds as `plain`. Returns whether it has fewer.
+/// `build_reordered` of `seq`: a permutation of it whose graph meets the same guarantees.
+/// Returns whether it has fewer rounds than `plain` (it ranks orders by an estimated makespan
+/// first, so it may also have more).
 fn check_reordered(dims: &Dims, seq: &[BlockAction], plain: &ActionGraph, seed: u64) -> bool {
     let g = build_reordered(Profile::Cuboid, &World::empty(*dims), seq).unwrap();
     let key = |a: &BlockAction| format!("{a:?}");
@@ -203,7 +204,6 @@ fn check_reordered(dims: &Dims, seq: &[BlockAction], plain: &ActionGraph, seed: 
     assert_eq!(ours, theirs, "not a permutation");
     assert_eq!(g.final_world(), plain.final_world());
     check_graph(&g, 4, seed);
-    assert!(g.round_count() <= plain.round_count());
     g.round_count() < plain.round_count()
 }
 

@@ -97,13 +97,14 @@ pub const REORDER_BUILDS: usize = 24;
 /// Longer sequences are not reordered (each try costs `O(n²)` footprint comparisons).
 pub const REORDER_MAX_ACTIONS: usize = 300;
 
-/// [`build_in`] of a reordering of `actions` with fewer rounds, when moving an action of a
-/// critical chain to just after its successor on that chain makes one.
+/// [`build_in`] of a reordering of `actions` that promises more parallelism, when moving an
+/// action of a critical chain to just after its successor on that chain makes one.
 ///
 /// Node `i` of the result is `graph.actions()[i]`, a permutation of `actions` that is
 /// executable in sequence (every candidate order is built, and one that is not executable is
 /// dropped); the graph's guarantees hold for it. The search is a deterministic descent on
-/// (rounds, actions on a longest chain): for each critical edge `i → j` (both on a chain of
+/// (estimated makespan, rounds, actions on a longest chain; see `chain_score`): for each
+/// critical edge `i → j` (both on a chain of
 /// as many rounds as the graph has, `j` in the next round), the order with `S[i]` moved to
 /// just after `S[j]` is tried; the first strictly better one is taken and the search starts
 /// again, up to [`REORDER_BUILDS`] graphs in all (none for more than
@@ -115,12 +116,12 @@ pub fn build_reordered(
     start: &World,
     actions: &[BlockAction],
 ) -> Result<ActionGraph, AdgError> {
+    if actions.len() > REORDER_MAX_ACTIONS {
+        return build_in(profile, start, actions);
+    }
     let mut seq = actions.to_vec();
     let mut trips = plan_trips(profile, start, &seq)?;
     let mut builds = 1;
-    if actions.len() > REORDER_MAX_ACTIONS {
-        builds = REORDER_BUILDS;
-    }
     'descent: loop {
         let (score, critical) = chain_score(trips.best());
         for &(i, j) in &critical {

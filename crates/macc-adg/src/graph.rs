@@ -304,6 +304,9 @@ fn plan_trips_after(
     let mut plain = TripSet::new(dims, actions.len());
     let mut parallel = TripSet::new(dims, actions.len());
     let reused = earlier.map_or(0, |(_, k)| k);
+    // Long sequences (a tree plan's thousands of actions in a large world) keep the shortest
+    // trips: the choice's extra searches and round computations would cost seconds there.
+    let choose = actions.len() <= PARALLEL_TRIPS_MAX_ACTIONS;
     if let Some((earlier, k)) = earlier {
         for (i, action) in actions.iter().enumerate().take(k) {
             for (set, from) in [
@@ -345,14 +348,25 @@ fn plan_trips_after(
             index,
         };
         let fp = footprint(dims, &shortest);
-        let round = plain_context.round_of(&fp);
+        // Without the choice the rounds of the sets are never read (both sets are the same,
+        // and `assemble` computes the graph's own rounds), so their `O(n²)` is saved.
+        let round = if choose {
+            plain_context.round_of(&fp)
+        } else {
+            0
+        };
         let context = TripContext {
             set: &parallel,
             last_change: &last_change,
             index,
         };
-        let (trip, trip_fp, trip_round) = choose_trip(profile, &world, (&shortest, &fp), &context);
-        parallel.push(dims, trip, trip_fp, trip_round);
+        if choose {
+            let (trip, trip_fp, trip_round) =
+                choose_trip(profile, &world, (&shortest, &fp), &context);
+            parallel.push(dims, trip, trip_fp, trip_round);
+        } else {
+            parallel.push(dims, shortest.clone(), fp.clone(), round);
+        }
         plain.push(dims, shortest, fp, round);
         world
             .apply(&action)
@@ -426,6 +440,8 @@ fn assemble(start: &World, end: World, actions: &[BlockAction], set: TripSet) ->
 
 /// How much longer than the shortest trip a trip may be to put its action in an earlier round.
 const EARLIER_ROUND_SLACK: u64 = 4;
+/// Longer sequences keep the shortest trips ([`TripChoice::Parallel`] is then the same).
+pub const PARALLEL_TRIPS_MAX_ACTIONS: usize = 300;
 /// How many earlier rounds are tried for one action.
 const EARLIER_ROUND_TRIES: usize = 4;
 /// How much longer a trip may be to stay off the cells that later actions change.

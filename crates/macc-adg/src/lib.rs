@@ -55,7 +55,8 @@
 //! (1) among the trips at most 4 actions longer than the shortest, one in the earliest round
 //! possible (a shortest trip that reads no cell changed in round `r` or later, for `r` from
 //! the round its block alone forces); (2) if that trip reads a cell a later action changes, a
-//! trip at most 2 actions longer that also avoids all such cells. Being greedy, this can also
+//! trip at most 2 actions longer that also avoids all such cells (for sequences of up to 300
+//! actions; longer ones keep the shortest trips). Being greedy, this can also
 //! cost rounds (the pyramid of `macc-six` under `macc2020`: 10 instead of 6), so [`build_in`]
 //! builds the graph of the plain shortest trips too and keeps it when it has fewer rounds
 //! ([`build_with`] gives either). On the 60 published-anchored
@@ -109,8 +110,8 @@ mod footprint;
 mod graph;
 
 pub use graph::{
-    ActionGraph, AdgError, AdgSummary, REORDER_BUILDS, REORDER_MAX_ACTIONS, TripChoice, build,
-    build_in, build_reordered, build_with,
+    ActionGraph, AdgError, AdgSummary, PARALLEL_TRIPS_MAX_ACTIONS, REORDER_BUILDS,
+    REORDER_MAX_ACTIONS, TripChoice, build, build_in, build_reordered, build_with,
 };
 
 #[doc(no_inline)]

@@ -41,5 +41,7 @@ pub mod tree;
 
 pub use bound::soc_lower_bound;
 pub use lowlevel::LOW_LEVEL_AVAILABLE;
-pub use pipeline::{HighLevel, HighLevelResult, Robots, SolveOptions, abstract_plan, solve};
+pub use pipeline::{
+    HighLevel, HighLevelResult, Robots, SolveOptions, abstract_plan, action_graph, solve,
+};
 pub use report::{SolveReport, Stage, StageTimes, Status};

@@ -218,13 +218,8 @@ fn run_stages(
             seconds = tracing::field::Empty
         ),
         || {
-            // One robot does the sequence in order; a fleet gains from an order with fewer rounds.
-            let graph = if options.robots == Robots::ONE {
-                macc_adg::build(&start_world, &actions)
-            } else {
-                macc_adg::build_reordered(Profile::Cuboid, &start_world, &actions)
-            };
-            graph.map_err(|e| Failure::error(e.to_string()))
+            action_graph(&start_world, &actions, options.robots)
+                .map_err(|e| Failure::error(e.to_string()))
         },
     );
     report.time_s.interface = Some(secs);
@@ -356,6 +351,21 @@ pub fn low_level_time(remaining: Duration) -> Duration {
 
 /// The abstract sequence, or the status and the reason of the high level's failure.
 pub type HighLevelResult = Result<Vec<BlockAction>, (Status, String)>;
+
+/// The interface stage of the cuboid pipeline: the action dependency graph the low level gets.
+/// One robot does the sequence in order ([`macc_adg::build`]); a fleet gets
+/// [`macc_adg::build_reordered`], an order of the same actions with more parallelism.
+pub fn action_graph(
+    start: &World,
+    actions: &[BlockAction],
+    robots: Robots,
+) -> Result<macc_adg::ActionGraph, macc_adg::AdgError> {
+    if robots == Robots::ONE {
+        macc_adg::build(start, actions)
+    } else {
+        macc_adg::build_reordered(Profile::Cuboid, start, actions)
+    }
+}
 
 /// Runs the high level alone: the abstract ADD/REMOVE sequence, or the status and reason of its
 /// failure; with the number of states the A* expanded (`None` for the tree planner).

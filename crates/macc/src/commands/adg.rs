@@ -29,7 +29,8 @@ pub fn run(args: AdgArgs) -> Result<(), CliError> {
     let actions = actions.map_err(|(status, reason)| {
         CliError::Negative(format!("high level: {}: {reason}", status.name()))
     })?;
-    let graph = macc_adg::build(&World::empty(scenario.dims), &actions)
+    let options = args.planner.options();
+    let graph = macc_driver::action_graph(&World::empty(scenario.dims), &actions, options.robots)
         .map_err(|e| CliError::Negative(format!("interface: {e}")))?;
     if args.dot {
         print!("{}", graph.to_dot());

@@ -6,7 +6,7 @@
 //!     [--hl-time S] [--time-limit S] FILES...
 //! ```
 //! `WORLD` is `XxYxZ` (e.g. `10x10x5`) or `auto` (the last `_XxYxZ` of each file name).
-//! `--no-improve` turns the low level's post-optimisation off; `--no-boosts` its trip boosts;
+//! `--no-improve` turns the low level's post-optimisation off; `--no-boosts` its trip boosts, `--boost-makespan M` boosts from makespan M on;
 //! `--plans N` and `--rounds N` set
 //! how many plans get it and how many rounds of it. `--cache DIR` keeps each structure's high-level sequence in `DIR/NAME.json` and reuses it on
 //! later runs (for iterating on the low level alone).
@@ -44,6 +44,7 @@ fn main() {
     let mut cache: Option<std::path::PathBuf> = None;
     let mut improve = true;
     let mut boosts = true;
+    let mut boost_makespan = LowLevelOptions::default().boost_makespan;
     let defaults = LowLevelOptions::default();
     let mut plans = defaults.post_optimised_plans;
     let mut rounds = defaults.post_optimise_rounds;
@@ -79,6 +80,11 @@ fn main() {
             "--cache" => cache = Some(value("--cache").into()),
             "--no-improve" => improve = false,
             "--no-boosts" => boosts = false,
+            "--boost-makespan" => {
+                boost_makespan = value("--boost-makespan")
+                    .parse()
+                    .unwrap_or_else(|_| usage("bad --boost-makespan"))
+            }
             "--plans" => {
                 plans = value("--plans")
                     .parse()
@@ -174,6 +180,7 @@ fn main() {
             post_optimised_plans: plans,
             post_optimise_rounds: rounds,
             trip_boosts: boosts,
+            boost_makespan,
             ..LowLevelOptions::default()
         };
         let result = plan(&start, &graph, &options);

@@ -87,7 +87,8 @@
 //! whose re-planning gave nothing is not re-planned again until the plan has changed.
 //! [`LowLevelOptions::post_optimise_rounds`] repeats the whole sequence.
 //!
-//! Then come *trip boosts* ([`LowLevelOptions::trip_boosts`], on by default): a trip that
+//! Then come *trip boosts* ([`LowLevelOptions::trip_boosts`], on by default for plans of
+//! makespan at least [`LowLevelOptions::boost_makespan`]): a trip that
 //! other robots' paths keep from acting earlier (every trip, block actions earliest first) or
 //! from ending earlier or cheaper (the trips that end last) is re-planned as if the robots in
 //! its way were not there, and those robots' trips after it around it, their block actions at
@@ -96,6 +97,43 @@
 //! worse. [`chain_estimate`] gives the critical chain of a graph's block actions with the ADG
 //! trips' times (not a strict bound: the plans are far above it, mostly from robots and
 //! changing worlds in each other's way, not from the dependencies).
+//!
+//! ## Figures (session 4: trip boosts, two post-optimised plans for long plans)
+//!
+//! `macc batch ../shared/suites/dars24-random-200 --world 10x10x5 --robots auto --jobs 1`, each
+//! run alone on the 2 shared, loaded cores (other agents building and testing; load average
+//! 1–5, so absolute times drift between runs by ±25 %), this crate against the session-3 one
+//! (commit d7067b2) with the same high level (commit cc98c53):
+//!
+//! | | session 3 | boosts from makespan 50 (default) | boosts on every plan |
+//! |---|---|---|---|
+//! | anchored 36: no worse than the published planner on both | 22 | 23 | 26 |
+//! | anchored 36: makespan lower / equal / higher | 23/1/12 | 24/1/11 | 27/1/8 |
+//! | random 199: lower (makespan, SoC) than session 3 / higher | — | 26 / 0 | 73 / 0 |
+//! | median total / low level (s), load ≈ 1 | 0.090 / 0.061 | 0.087 / 0.056 | 0.099 / 0.075 |
+//! | the same, load ≈ 3–5 | 0.104 / 0.070 | — | 0.134 / 0.097 |
+//! | structures with total ≤ 0.1 s (load ≈ 1) | 106 | 103 | 100 |
+//!
+//! (The session-3 crate measured 0.082 s median total on a quieter machine, so the load of
+//! these runs is not nominal; boosts on every plan cost 10–29 % more median total time
+//! depending on the load, about 22–39 % more low-level time.)
+//!
+//! All 199 the high level solves are solved with valid plans, none above 30 s (slowest 7.7 s,
+//! high level), also with `--robots 4`; the plans are the same with `--jobs 1` and `--jobs 2`
+//! (all 199, both settings) and with one CPU or two (the 36 anchored). Boosts never make a
+//! plan worse (they come after the usual post-optimisation and are kept only if better).
+//!
+//! **Not met**: "no worse than the published planner on both" holds on 23 of the 36 by
+//! default (26 with boosts on every plan, which fix random n18 and n30 and struct n0). Still
+//! worse by default: makespan by 1–9 steps on random n4, n9, n11, n16, n18, n29, n30 and
+//! struct n0, n1, n11, n13; sum of costs on random n24 (175 vs 153) and struct n5 (214 vs
+//! 192), whose makespans are lower than the published planner's (and by 4–8 on random n9,
+//! n16 and struct n1). Several of our ADGs have more layers than the published planner's
+//! rounds (struct n13: 4 vs 3), and [`chain_estimate`] is far below our makespans (n16: 26 vs
+//! 66): robots and changing worlds in each other's way, not the dependencies, set them.
+//! With boosts on every plan the median total time rose by 10–29 % (0.099 s at load 1, at the
+//! 0.1 s target; over it under load), so by default they run only on plans of makespan ≥ 50
+//! ([`LowLevelOptions::boost_makespan`]; 0 turns them on for every plan).
 //!
 //! ## Figures (session 3, `macc batch ../shared/suites/dars24-random-200 --world 10x10x5
 //! --robots auto --jobs 1`, 2 shared cores, this crate against the session-2 one with the same
@@ -164,6 +202,13 @@ pub struct LowLevelOptions {
     /// its way were not there, then those around it; see `improve.rs`), and if one helped, one
     /// more round.
     pub trip_boosts: bool,
+    /// Trip boosts only for plans whose makespan after the post-optimisation rounds is at least
+    /// this (0: every plan). On every plan they gave 26 of the 36 anchored structures no worse
+    /// than the published planner on both (22 without) and 73 of the 199 random structures a
+    /// lower (makespan, sum of costs), for 10–29 % more median total time (0.090 -> 0.099 s at
+    /// load 1, 0.104 -> 0.134 s at load 3–5): too close to the 0.1 s target. From 50 on: 23 of
+    /// 36, 26 of 199 lower, the median unchanged (0.087 s at load 1).
+    pub boost_makespan: usize,
     /// When the best plan before the post-optimisation has at least this makespan, the best
     /// two get it (as [`LowLevelOptions::post_optimised_plans`] = 2): long plans are the slow
     /// structures anyway (mostly in the high level), so the median time hardly changes.
@@ -181,6 +226,7 @@ impl Default for LowLevelOptions {
             post_optimised_plans: NonZeroUsize::MIN,
             post_optimise_rounds: NonZeroUsize::MIN,
             trip_boosts: true,
+            boost_makespan: 50,
             large_makespan: 50,
         }
     }
@@ -465,7 +511,7 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             let best = plans.next().expect("the first plan");
             let second = plans.next();
             let rounds = options.post_optimise_rounds.get();
-            let boosts = options.trip_boosts;
+            let boosts = options.trip_boosts.then_some(options.boost_makespan);
             let results = match second {
                 None => vec![post_optimise_rounds(
                     start, &goal, best, budget, rounds, boosts,
@@ -556,7 +602,7 @@ fn post_optimise_rounds(
     mut done: LowLevelPlan,
     budget: improve::Budget,
     rounds: usize,
-    boosts: bool,
+    boosts: Option<usize>,
 ) -> LowLevelPlan {
     for _ in 0..rounds {
         let before = (done.makespan, done.sum_of_costs);
@@ -567,7 +613,7 @@ fn post_optimise_rounds(
     }
     // Then trip boosts, and if one helped the usual passes again (kept only if better, so
     // never worse than without).
-    if boosts {
+    if boosts.is_some_and(|m| done.makespan >= m) {
         done = post_optimise(start, goal, done, budget, true);
     }
     done

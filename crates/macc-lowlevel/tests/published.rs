@@ -126,7 +126,10 @@ fn trip_boosts_are_no_worse_and_help() {
             continue;
         };
         planned += 1;
-        let on = options(Fleet::Auto);
+        let on = macc_lowlevel::LowLevelOptions {
+            boost_makespan: 0,
+            ..options(Fleet::Auto)
+        };
         let off = macc_lowlevel::LowLevelOptions {
             trip_boosts: false,
             ..options(Fleet::Auto)

@@ -124,7 +124,9 @@
 //! plan worse (they come after the usual post-optimisation and are kept only if better).
 //!
 //! **Not met**: "no worse than the published planner on both" holds on 23 of the 36 by
-//! default (26 with boosts on every plan, which fix random n18 and n30 and struct n0). Still
+//! default with session 3's ADG (26 with boosts on every plan, which fix random n18 and n30
+//! and struct n0; 27 of 36 by default with session 4's trip choice and reordering in
+//! `macc-adg`, whose list is in `docs/benchmarks.md`). Still
 //! worse by default: makespan by 1–9 steps on random n4, n9, n11, n16, n18, n29, n30 and
 //! struct n0, n1, n11, n13; sum of costs on random n24 (175 vs 153) and struct n5 (214 vs
 //! 192), whose makespans are lower than the published planner's (and by 4–8 on random n9,

@@ -2,12 +2,13 @@
 
 use crate::footprint::{Footprint, block_footprint, footprint};
 use macc_world::{
-    BlockAction, Cell, Dims, Profile, TripError, World, WorldError, shortest_trip_avoiding,
-    shortest_trip_in,
+    BlockAction, Cell, Dims, Occupancy, Profile, TripError, World, WorldError,
+    shortest_trip_avoiding, shortest_trip_in,
 };
 use macc_world::{Rotation, Trip};
 use petgraph::graph::{DiGraph, NodeIndex};
 use serde::Serialize;
+use std::collections::HashMap;
 use std::fmt::Write as _;
 
 /// Why a sequence has no action dependency graph: an action is not executable after the
@@ -88,7 +89,7 @@ pub fn build_in(
     start: &World,
     actions: &[BlockAction],
 ) -> Result<ActionGraph, AdgError> {
-    let (set, end) = plan_trips(profile, start, actions)?.into_best();
+    let (set, end) = plan_trips(&mut TripSearches::new(profile), start, actions)?.into_best();
     Ok(assemble(start, end, actions, set))
 }
 
@@ -120,7 +121,11 @@ pub fn build_reordered(
         return build_in(profile, start, actions);
     }
     let mut seq = actions.to_vec();
-    let mut trips = plan_trips(profile, start, &seq)?;
+    // Orders that differ in a few actions see the same worlds elsewhere (the world before an
+    // action depends on the set of actions before it, not on their order), so most searches
+    // of a candidate order were already made for an earlier one.
+    let mut searches = TripSearches::new(profile);
+    let mut trips = plan_trips(&mut searches, start, &seq)?;
     let mut builds = 1;
     'descent: loop {
         let (score, critical) = chain_score(trips.best());
@@ -132,7 +137,7 @@ pub fn build_reordered(
             let mut candidate = seq.clone();
             let moved = candidate.remove(i);
             candidate.insert(j, moved);
-            if let Ok(t) = plan_trips_after(profile, start, &candidate, Some((&trips, i)))
+            if let Ok(t) = plan_trips_after(&mut searches, start, &candidate, Some((&trips, i)))
                 && chain_score(t.best()).0 < score
             {
                 seq = candidate;
@@ -212,7 +217,7 @@ pub fn build_with(
     actions: &[BlockAction],
     choice: TripChoice,
 ) -> Result<ActionGraph, AdgError> {
-    let trips = plan_trips(profile, start, actions)?;
+    let trips = plan_trips(&mut TripSearches::new(profile), start, actions)?;
     let chosen = match choice {
         TripChoice::Shortest => trips.shortest,
         TripChoice::Parallel => trips.parallel,
@@ -282,19 +287,90 @@ impl PlannedTrips {
     }
 }
 
-fn plan_trips(
+/// The trip searches of one build (or of the builds of one reordering), remembered: a search
+/// is a function of the occupancy, the action, whether the block to remove is present, and the
+/// cells to avoid, so a repeated one returns the remembered trip instead of two more BFS.
+struct TripSearches {
     profile: Profile,
+    known: HashMap<TripQuery, Result<Trip, TripError>>,
+}
+
+/// Everything a trip search reads.
+#[derive(PartialEq, Eq, Hash)]
+struct TripQuery {
+    occupancy: Occupancy,
+    action: BlockAction,
+    /// [`World::contains`] of the action's block (what a removal checks beyond the occupancy).
+    block_present: bool,
+    /// The cells to avoid, as dense-index bits; `None`: no filter.
+    avoid: Option<Vec<u64>>,
+}
+
+impl TripSearches {
+    fn new(profile: Profile) -> Self {
+        TripSearches {
+            profile,
+            known: HashMap::new(),
+        }
+    }
+
+    /// [`shortest_trip_in`] the searches' profile.
+    fn shortest(&mut self, world: &World, action: BlockAction) -> Result<Trip, TripError> {
+        let key = TripQuery {
+            occupancy: world.occupancy().clone(),
+            action,
+            block_present: world.contains(&action.block()),
+            avoid: None,
+        };
+        let profile = self.profile;
+        self.known
+            .entry(key)
+            .or_insert_with(|| shortest_trip_in(profile, world, action))
+            .clone()
+    }
+
+    /// [`shortest_trip_avoiding`] the searches' profile.
+    fn avoiding(
+        &mut self,
+        world: &World,
+        action: BlockAction,
+        avoid: &dyn Fn(Cell) -> bool,
+    ) -> Result<Trip, TripError> {
+        let dims = world.dims();
+        let mut bits = vec![0u64; dims.cell_count().div_ceil(64)];
+        // The filters of this file hold for in-world cells only, so the bits capture them.
+        for i in 0..dims.cell_count() {
+            if avoid(dims.cell(i)) {
+                bits[i / 64] |= 1 << (i % 64);
+            }
+        }
+        let key = TripQuery {
+            occupancy: world.occupancy().clone(),
+            action,
+            block_present: world.contains(&action.block()),
+            avoid: Some(bits),
+        };
+        let profile = self.profile;
+        self.known
+            .entry(key)
+            .or_insert_with(|| shortest_trip_avoiding(profile, world, action, avoid))
+            .clone()
+    }
+}
+
+fn plan_trips(
+    searches: &mut TripSearches,
     start: &World,
     actions: &[BlockAction],
 ) -> Result<PlannedTrips, AdgError> {
-    plan_trips_after(profile, start, actions, None)
+    plan_trips_after(searches, start, actions, None)
 }
 
 /// [`plan_trips`], reusing the trips of the first `k` actions from `earlier`, planned for a
 /// sequence with the same first `k` actions: the worlds up to there are the same, and so is the
 /// set of actions after each of them, which is all the trip choice looks at.
 fn plan_trips_after(
-    profile: Profile,
+    searches: &mut TripSearches,
     start: &World,
     actions: &[BlockAction],
     earlier: Option<(&PlannedTrips, usize)>,
@@ -335,13 +411,14 @@ fn plan_trips_after(
         }
     }
     for (index, &action) in actions.iter().enumerate().skip(reused) {
-        let shortest = shortest_trip_in(profile, &world, action).map_err(|reason| {
-            AdgError::NotExecutable {
-                index,
-                action,
-                reason,
-            }
-        })?;
+        let shortest =
+            searches
+                .shortest(&world, action)
+                .map_err(|reason| AdgError::NotExecutable {
+                    index,
+                    action,
+                    reason,
+                })?;
         let plain_context = TripContext {
             set: &plain,
             last_change: &last_change,
@@ -362,7 +439,7 @@ fn plan_trips_after(
         };
         if choose {
             let (trip, trip_fp, trip_round) =
-                choose_trip(profile, &world, (&shortest, &fp), &context);
+                choose_trip(searches, &world, (&shortest, &fp), &context);
             parallel.push(dims, trip, trip_fp, trip_round);
         } else {
             parallel.push(dims, shortest.clone(), fp.clone(), round);
@@ -497,7 +574,7 @@ impl TripContext<'_> {
 ///    wait for this one. If the trip does, a shortest trip that also avoids every such cell
 ///    is taken when it is at most [`LATER_CELLS_SLACK`] actions longer.
 fn choose_trip(
-    profile: Profile,
+    searches: &mut TripSearches,
     world: &World,
     (shortest, shortest_fp): (&Trip, &Footprint),
     context: &TripContext,
@@ -510,7 +587,7 @@ fn choose_trip(
     // sequences (a tree plan's thousands of actions) have hundreds of rounds.
     for limit in (forced..shortest_round).take(EARLIER_ROUND_TRIES) {
         let avoid = |c: Cell| context.changed_from_round(dims, c, limit);
-        let Ok(trip) = shortest_trip_avoiding(profile, world, chosen.0.action, &avoid) else {
+        let Ok(trip) = searches.avoiding(world, chosen.0.action, &avoid) else {
             continue;
         };
         if trip.cost() <= chosen.0.cost() + EARLIER_ROUND_SLACK {
@@ -534,7 +611,7 @@ fn choose_trip(
     {
         let avoid =
             |c: Cell| context.changed_from_round(dims, c, *round) || context.changed_later(dims, c);
-        if let Ok(off) = shortest_trip_avoiding(profile, world, trip.action, &avoid)
+        if let Ok(off) = searches.avoiding(world, trip.action, &avoid)
             && off.cost() <= trip.cost() + LATER_CELLS_SLACK
         {
             let fp = footprint(dims, &off);

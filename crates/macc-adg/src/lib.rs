@@ -73,6 +73,12 @@
 //! The high level orders independent actions arbitrarily, and an early action next to a later
 //! one's path ties the later one, and its chain, to it. On the 60 anchored structures this cut
 //! the rounds from 507 to 452 (on top of the trip choice); the driver uses it for fleets.
+//! The trip searches of all those builds are remembered, keyed by what a search reads (the
+//! occupancy, the action, whether its block is present, the cells to avoid): the world before
+//! an action depends on which actions came before it, not on their order, so a candidate order
+//! repeats most searches of the earlier ones. Same graphs, about a third less interface time
+//! (`random_10x10x4_15block_n144`: 89 → 59 million instructions under callgrind; the interface
+//! median over the 200 random structures 16 → 12 ms on a loaded machine).
 //!
 //! ## Why it is sound
 //!

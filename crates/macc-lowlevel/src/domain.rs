@@ -1142,9 +1142,13 @@ impl RoundDomain<'_> {
     /// The swept cells of a transition of agent `ag` (RULES.md §3).
     fn swept(&self, ag: &Agent, from: St, to: St) -> Vec<Cell> {
         let dims = self.dims;
-        let mut cells = Vec::new();
         let cf = ag.carry[from.done() as usize];
         let ct = ag.carry[to.done() as usize];
+        // Sized once (this runs for every edge the searches check): both states' cells and the
+        // larger of the block action's and the turn's extra cells.
+        let len = |c: macc_world::Carry| c.map_or(0, |l| usize::from(l.get()));
+        let block = usize::from(ag.action.block().length.get());
+        let mut cells = Vec::with_capacity(2 + len(cf) + len(ct) + (2 * block).max(len(cf).pow(2)));
         if let Some(p) = from.pose(dims) {
             cells.extend(robot_cells(p, cf));
         }

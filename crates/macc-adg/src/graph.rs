@@ -89,7 +89,7 @@ pub fn build_in(
     start: &World,
     actions: &[BlockAction],
 ) -> Result<ActionGraph, AdgError> {
-    let (set, end) = plan_trips(&mut TripSearches::new(profile), start, actions)?.into_best();
+    let (set, end) = plan_trips(&mut TripSearches::single(profile), start, actions)?.into_best();
     Ok(assemble(start, end, actions, set))
 }
 
@@ -124,7 +124,7 @@ pub fn build_reordered(
     // Orders that differ in a few actions see the same worlds elsewhere (the world before an
     // action depends on the set of actions before it, not on their order), so most searches
     // of a candidate order were already made for an earlier one.
-    let mut searches = TripSearches::new(profile);
+    let mut searches = TripSearches::remembered(profile);
     let mut trips = plan_trips(&mut searches, start, &seq)?;
     let mut builds = 1;
     'descent: loop {
@@ -217,7 +217,7 @@ pub fn build_with(
     actions: &[BlockAction],
     choice: TripChoice,
 ) -> Result<ActionGraph, AdgError> {
-    let trips = plan_trips(&mut TripSearches::new(profile), start, actions)?;
+    let trips = plan_trips(&mut TripSearches::single(profile), start, actions)?;
     let chosen = match choice {
         TripChoice::Shortest => trips.shortest,
         TripChoice::Parallel => trips.parallel,
@@ -287,12 +287,14 @@ impl PlannedTrips {
     }
 }
 
-/// The trip searches of one build (or of the builds of one reordering), remembered: a search
-/// is a function of the occupancy, the action, whether the block to remove is present, and the
-/// cells to avoid, so a repeated one returns the remembered trip instead of two more BFS.
+/// The trip searches of a reordering's builds, remembered: a search is a function of the
+/// occupancy, the action, whether the block to remove is present, and the cells to avoid, so a
+/// repeated one returns the remembered trip instead of two more BFS. A single build repeats
+/// almost none, so it does not remember (a tree plan's thousands of trips would only be copied).
 struct TripSearches {
     profile: Profile,
-    known: HashMap<TripQuery, Result<Trip, TripError>>,
+    /// `None`: searches are not remembered.
+    known: Option<HashMap<TripQuery, Result<Trip, TripError>>>,
 }
 
 /// Everything a trip search reads.
@@ -307,26 +309,46 @@ struct TripQuery {
 }
 
 impl TripSearches {
-    fn new(profile: Profile) -> Self {
+    /// Searches that are not remembered.
+    fn single(profile: Profile) -> Self {
         TripSearches {
             profile,
-            known: HashMap::new(),
+            known: None,
+        }
+    }
+
+    /// Searches that are remembered, for several builds.
+    fn remembered(profile: Profile) -> Self {
+        TripSearches {
+            profile,
+            known: Some(HashMap::new()),
+        }
+    }
+
+    /// The remembered answer to `query`, or `search`'s, remembered.
+    fn answer(
+        &mut self,
+        query: impl FnOnce() -> TripQuery,
+        search: impl FnOnce() -> Result<Trip, TripError>,
+    ) -> Result<Trip, TripError> {
+        match &mut self.known {
+            None => search(),
+            Some(known) => known.entry(query()).or_insert_with(search).clone(),
         }
     }
 
     /// [`shortest_trip_in`] the searches' profile.
     fn shortest(&mut self, world: &World, action: BlockAction) -> Result<Trip, TripError> {
-        let key = TripQuery {
-            occupancy: world.occupancy().clone(),
-            action,
-            block_present: world.contains(&action.block()),
-            avoid: None,
-        };
         let profile = self.profile;
-        self.known
-            .entry(key)
-            .or_insert_with(|| shortest_trip_in(profile, world, action))
-            .clone()
+        self.answer(
+            || TripQuery {
+                occupancy: world.occupancy().clone(),
+                action,
+                block_present: world.contains(&action.block()),
+                avoid: None,
+            },
+            || shortest_trip_in(profile, world, action),
+        )
     }
 
     /// [`shortest_trip_avoiding`] the searches' profile.
@@ -336,25 +358,27 @@ impl TripSearches {
         action: BlockAction,
         avoid: &dyn Fn(Cell) -> bool,
     ) -> Result<Trip, TripError> {
-        let dims = world.dims();
-        let mut bits = vec![0u64; dims.cell_count().div_ceil(64)];
-        // The filters of this file hold for in-world cells only, so the bits capture them.
-        for i in 0..dims.cell_count() {
-            if avoid(dims.cell(i)) {
-                bits[i / 64] |= 1 << (i % 64);
-            }
-        }
-        let key = TripQuery {
-            occupancy: world.occupancy().clone(),
-            action,
-            block_present: world.contains(&action.block()),
-            avoid: Some(bits),
-        };
         let profile = self.profile;
-        self.known
-            .entry(key)
-            .or_insert_with(|| shortest_trip_avoiding(profile, world, action, avoid))
-            .clone()
+        self.answer(
+            || {
+                let dims = world.dims();
+                let mut bits = vec![0u64; dims.cell_count().div_ceil(64)];
+                // The filters of this file hold for in-world cells only, so the bits capture
+                // them.
+                for i in 0..dims.cell_count() {
+                    if avoid(dims.cell(i)) {
+                        bits[i / 64] |= 1 << (i % 64);
+                    }
+                }
+                TripQuery {
+                    occupancy: world.occupancy().clone(),
+                    action,
+                    block_present: world.contains(&action.block()),
+                    avoid: Some(bits),
+                }
+            },
+            || shortest_trip_avoiding(profile, world, action, avoid),
+        )
     }
 }
 

@@ -311,9 +311,31 @@ pub fn pose_staircase(
     unplaced: &[Block],
     staircase: Option<&mut Vec<Cell>>,
 ) -> u32 {
+    pose_climb_counted(current, goal_occ, unplaced, staircase).0
+}
+
+/// [`pose_staircase`] without the staircase, or `None` when some unplaced block above the
+/// floor has no access location the climb reaches at all (which [`pose_staircase`] leaves out
+/// of its count).
+pub(crate) fn pose_climb(
+    current: &Occupancy,
+    goal_occ: &Occupancy,
+    unplaced: &[Block],
+) -> Option<u32> {
+    let (need, unreached) = pose_climb_counted(current, goal_occ, unplaced, None);
+    (!unreached).then_some(need)
+}
+
+/// [`pose_staircase`], and whether some block was left out of its count as unreachable.
+fn pose_climb_counted(
+    current: &Occupancy,
+    goal_occ: &Occupancy,
+    unplaced: &[Block],
+    staircase: Option<&mut Vec<Cell>>,
+) -> (u32, bool) {
     let top = unplaced.iter().map(|b| b.centre.z).max().unwrap_or(0);
     if top <= 0 {
-        return 0;
+        return (0, false);
     }
     let dims = current.dims();
     let (nx, ny) = (dims.x(), dims.y());
@@ -377,6 +399,7 @@ pub fn pose_staircase(
         2 * (k as usize * cols + (y * nx + x) as usize) + r.code() as usize
     };
     let mut best = 0u32;
+    let mut unreached = false;
     let mut dist = vec![u32::MAX; n];
     // Predecessors, kept only when the staircase is wanted.
     let track = staircase.is_some();
@@ -476,6 +499,7 @@ pub fn pose_staircase(
                 })
                 .min()
                 .unwrap_or((u32::MAX, 0));
+            unreached |= cheapest.0 == u32::MAX;
             if cheapest.0 != u32::MAX {
                 best = best.max(cheapest.0);
                 if track && neediest.as_ref().is_none_or(|n| cheapest.0 > n.0) {
@@ -515,7 +539,7 @@ pub fn pose_staircase(
             at = from[at] as usize;
         }
     }
-    best
+    (best, unreached)
 }
 
 fn neighbours_in(dims: Dims, x: i32, y: i32) -> impl Iterator<Item = (i32, i32)> {

@@ -27,6 +27,13 @@
 //!   staged sequence becomes an incumbent that later passes only replace by a shorter one. A
 //!   part congruent to an earlier one (a horizontal rotation or reflection and a translation
 //!   away) may take over that part's sequence, carried over and re-checked action by action.
+//! - A level of a part whose last block needs a climb the estimates cannot see (its access
+//!   locations inside the level's other blocks are gone when it comes last, as for the outer
+//!   one of three long blocks side by side) gets that climb built first, by a stage whose goal
+//!   is the climb's cubes; the level's other blocks follow (the same way), that block last, and
+//!   the climb stays until then (see `staged`). It fires only when the bound it rests on — the
+//!   cheapest pose climb to a block of the level with the others placed — is higher than the
+//!   pose estimate of the level; otherwise the stage is planned as before.
 //! - Deterministic: no hash-order iteration influences the result (time limits aside).
 //! - Every search ends: node, time and memory budgets give `OutOfBudget`.
 

@@ -242,6 +242,9 @@ impl Layout {
     }
 }
 
+/// The estimate of an evaluated dead end (see `Search::heuristic`).
+const DEAD: u32 = u32::MAX;
+
 struct Node {
     parent: u32,
     g: u32,
@@ -740,6 +743,17 @@ pub(crate) struct Stage {
     clean: bool,
     /// The cells of the goal blocks this stage ends with (the estimates count them as present).
     goal_occ: Occupancy,
+    /// Scaffolds this stage must end with (a climb built on purpose, see
+    /// [`Stage::requiring`]): index in [`Problem::scaffold_cells`], and the cube the estimates
+    /// treat as an unplaced goal block until one is there.
+    required: Vec<(usize, Block)>,
+    /// Prunes the states that bury a scaffold under a placed goal block, and never reopens a
+    /// dead end. Both are sound everywhere, but they change the order of every search (and so
+    /// the sequences found, which the measured figures rest on); they hold only in the stages
+    /// around a climb built on purpose ([`Stage::requiring`]), where a kept climb makes burying
+    /// a scaffold likely (`n118`: a cube put under the middle block's cell, whose clean-up then
+    /// failed) and the other searches stay as they were.
+    strict: bool,
 }
 
 impl Stage {
@@ -750,6 +764,8 @@ impl Stage {
             active: vec![true; problem.goal.len()],
             clean: true,
             goal_occ: problem.goal_occ.clone(),
+            required: Vec::new(),
+            strict: false,
         }
     }
 
@@ -793,7 +809,43 @@ impl Stage {
             active,
             clean,
             goal_occ,
+            required: Vec::new(),
+            strict: false,
         }
+    }
+
+    /// This stage, ending with scaffolds in `cells` as well (it must not be clean): a staircase
+    /// built on purpose before the blocks that need it (see `crate::staged`). The estimates
+    /// treat each missing one as an unplaced cube and count its cell as present in the goal, so
+    /// the usual passes plan it like goal blocks. `None` when a cell is no scaffold candidate.
+    pub(crate) fn requiring(mut self, problem: &Problem, cells: &[Cell]) -> Option<Stage> {
+        debug_assert!(!self.clean);
+        for &c in cells {
+            let s = problem.scaffold_cells.iter().position(|&x| x == c)?;
+            // A scaffold may be handled from either side; for the estimates, the rotation
+            // whose access locations goal cells leave free (a cube whose access locations
+            // are all taken would read as a dead end).
+            let free = |b: &Block| {
+                (b.access_locations().iter())
+                    .filter(|a| problem.dims.contains(a.cell) && !self.goal_occ.is_filled(a.cell))
+                    .count()
+            };
+            let along_x = Block::new(BlockLength::ONE, Rotation::AlongX, c);
+            let along_y = Block::new(BlockLength::ONE, Rotation::AlongY, c);
+            let cube = if free(&along_y) > free(&along_x) {
+                along_y
+            } else {
+                along_x
+            };
+            if !self.required.iter().any(|&(r, _)| r == s) {
+                self.required.push((s, cube));
+            }
+        }
+        for &c in cells {
+            self.goal_occ.set(c, true);
+        }
+        self.strict = true;
+        Some(self)
     }
 }
 
@@ -903,7 +955,10 @@ impl Search<'_> {
             Some(id) => {
                 self.stats.duplicates += 1;
                 let node = &mut self.nodes[id as usize];
-                if g < node.g {
+                // A dead end stays one whatever the path to it (it is a property of the state):
+                // reopening it would expand it with its parent's estimate. Only in the stages
+                // around a climb built on purpose (see `Stage::strict`).
+                if g < node.g && !(self.stage.strict && node.evaluated && node.h == DEAD) {
                     node.g = g;
                     node.parent = parent;
                     node.action = action;
@@ -959,11 +1014,17 @@ impl Search<'_> {
         }
     }
 
-    /// The goal blocks of this stage a state still lacks, in goal order.
+    /// The goal blocks of this stage a state still lacks, in goal order, then the stage's
+    /// required scaffolds it lacks (as cubes).
     fn unplaced(&self, key: &[u64]) -> Vec<Block> {
         (self.problem.goal.iter().enumerate())
             .filter(|(g, _)| self.stage.active[*g] && !Layout::get(key, self.layout.goal_bit(*g)))
             .map(|(_, b)| *b)
+            .chain(
+                (self.stage.required.iter())
+                    .filter(|&&(s, _)| !self.layout.has_scaffold(key, s))
+                    .map(|&(_, b)| b),
+            )
             .collect()
     }
 
@@ -983,6 +1044,16 @@ impl Search<'_> {
             .filter(|(g, _)| !Layout::get(key, self.layout.goal_bit(*g)))
             .any(|(_, b)| goal_blocks_forbid(&placed_goal, b));
         if blocked {
+            return None;
+        }
+        // A scaffold under a placed goal block can never be removed (nothing may be directly
+        // above a block taken away, and goal blocks stay): no clean goal is reachable. A stage
+        // that may end with scaffolding would otherwise leave its clean-up impossible.
+        let buried = self.stage.strict
+            && (problem.scaffold_cells.iter().enumerate()).any(|(s, &c)| {
+                self.layout.has_scaffold(key, s) && placed_goal.is_filled(c.above())
+            });
+        if buried {
             return None;
         }
         let n_g = unplaced.len() as u32;
@@ -1099,6 +1170,10 @@ impl Search<'_> {
         }
         let unplaced = self.unplaced(key);
         let mut focus = Occupancy::empty(problem.dims);
+        // A required scaffold is always offered (the cones and staircases are those below it).
+        for &(_, b) in &self.stage.required {
+            focus.set(b.centre, true);
+        }
         if self.focus == Focus::UnplacedCones {
             for b in &unplaced {
                 mark_cone_below(&mut focus, b);
@@ -1189,6 +1264,7 @@ impl Search<'_> {
                 let node = &mut self.nodes[id as usize];
                 node.evaluated = true;
                 let Some(h) = node_h else {
+                    node.h = DEAD;
                     node.closed = true;
                     self.stats.dead_ends += 1;
                     continue;
@@ -1236,7 +1312,8 @@ impl Search<'_> {
             .all(|g| !self.stage.active[g] || Layout::get(key, self.layout.goal_bit(g)));
         let no_scaffold = !self.stage.clean
             || (0..self.problem.scaffold_cells.len()).all(|s| !self.layout.has_scaffold(key, s));
-        all_goal && no_scaffold
+        let required = (self.stage.required.iter()).all(|&(s, _)| self.layout.has_scaffold(key, s));
+        all_goal && no_scaffold && required
     }
 
     fn path(&self, mut id: u32) -> Vec<BlockAction> {

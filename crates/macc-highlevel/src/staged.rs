@@ -9,8 +9,17 @@
 //! levels). Each stage runs the portfolio of passes with bounded budgets and the bounded A* of the
 //! improvement step; when a stage fails, the staged plan fails and the caller goes on with the
 //! search over the whole goal.
+//!
+//! A level whose last block needs a climb that the estimates miss ([`last_block_climb`]) is
+//! planned in three steps: a stage that builds the climb (its cubes are that stage's goal), the
+//! level without that block (recursively, with the climb kept), then the block. The estimates
+//! let each block of a level be placed from the cells of the others, so when three long blocks
+//! lie side by side (the middle one has no access location of its own; the outer one placed
+//! last can only be reached from outside, high up, past the others) every estimate stays low
+//! and the search wanders; the climb built on purpose turns the level into easy stages.
 
 use crate::HeuristicKind;
+use crate::heuristic::{pose_climb, pose_staircase};
 use crate::search::{
     Focus, Limit, Outcome, Pass, Problem, SearchMode, SearchOptions, SearchStats, Stage,
     goal_blocks_forbid, improve_bounded, search_stage,
@@ -269,54 +278,221 @@ fn plan_part(
     done: &mut Vec<BlockAction>,
     left: &mut usize,
 ) -> Result<(), Option<Limit>> {
-    let dims = problem.dims();
     for g in goals {
-        let stage = Stage::after(problem, done, g.active.clone(), g.clean);
-        let mut solved = None;
-        let mut expanded = 0usize;
-        for pass in stage_passes(options) {
-            if *left == 0 {
-                return Err(None);
-            }
-            let pass = Pass {
-                max_expansions: pass.max_expansions.min(STAGE_PASS_EXPANSIONS).min(*left),
-                ..pass
-            };
-            let (outcome, pass_stats) = search_stage(problem, options, &pass, start, None, &stage);
-            expanded += pass_stats.expanded;
-            *left = left.saturating_sub(pass_stats.expanded);
-            stats.absorb_counts(&pass_stats);
-            match outcome {
-                Outcome::Solved(actions) => {
-                    solved = Some((actions, pass_stats.root_estimate));
-                    break;
-                }
-                Outcome::OutOfBudget(l @ (Limit::Time | Limit::Memory | Limit::Nodes)) => {
-                    return Err(Some(l));
-                }
-                _ => {}
-            }
-        }
-        let Some((actions, root)) = solved else {
+        if !plan_level(problem, options, g, &[], start, stats, done, left)? {
             return Err(None);
-        };
-        let actions = crate::polish::drop_unneeded_suffix(dims, problem.goal(), done, actions);
-        let cost = (actions.len() + crate::search::scaffolds_left(problem, done, &actions)) as u32;
-        let actions = if cost > root {
-            let budget = (3 * expanded)
-                .max(1000 * (cost - root) as usize)
-                .min(STAGE_IMPROVEMENT_EXPANSIONS);
-            let mut half = options.clone();
-            half.budget.time_limit /= 2;
-            improve_bounded(
-                problem, &half, &stage, done, actions, root, budget, budget, start, stats,
-            )
-        } else {
-            actions
-        };
-        done.extend(actions);
+        }
     }
     Ok(())
+}
+
+/// Plans stage `g` after `done` and appends its actions; `false` when it fails.
+///
+/// When the stage's last block needs a climb that the estimates cannot see
+/// ([`last_block_climb`]), the climb is built first, by a stage whose goal is its cubes (see
+/// [`Stage::requiring`]); then the stage's other blocks are planned (the same way, so the
+/// block last among them may get its own climb), and the block the climb is for comes last.
+/// Every one of those stages must keep the climbs built for it (`keep`): the estimates count
+/// a scaffold as a REMOVE to come, so a search would otherwise take the climb away before the
+/// block that needs it. When any of it fails, the stage is planned as usual from where it
+/// started.
+#[allow(clippy::too_many_arguments)]
+fn plan_level(
+    problem: &Problem,
+    options: &SearchOptions,
+    g: &StageGoal,
+    keep: &[Cell],
+    start: Instant,
+    stats: &mut SearchStats,
+    done: &mut Vec<BlockAction>,
+    left: &mut usize,
+) -> Result<bool, Option<Limit>> {
+    if !g.clean
+        && let Some((climb, last)) = last_block_climb(problem, done, &g.active)
+    {
+        let world = crate::polish::world_after(problem.dims(), done, &[])
+            .expect("the empty suffix is executable");
+        // The blocks already there stay the goal; the climb's cubes are added to it.
+        let earlier: Vec<bool> = (problem.goal().iter().enumerate())
+            .map(|(i, b)| g.active[i] && b.cells().all(|c| world.is_filled(c)))
+            .collect();
+        let mut kept = keep.to_vec();
+        kept.extend(climb.iter().filter(|c| !keep.contains(c)));
+        let build = Stage::after(problem, done, earlier, false).requiring(problem, &kept);
+        if let Some(build) = build
+            && let Some((actions, _, _)) =
+                solve_stage(problem, options, &build, start, stats, left)?
+        {
+            // Not shortened here: its scaffolds are what the rest needs (the whole sequence
+            // loses what it does not need at the end).
+            let mut with = done.clone();
+            with.extend(actions);
+            let mut rest = g.clone();
+            rest.active[last] = false;
+            if plan_level(
+                problem, options, &rest, &kept, start, stats, &mut with, left,
+            )? && plan_stage(problem, options, g, keep, start, stats, &mut with, left)?
+            {
+                *done = with;
+                return Ok(true);
+            }
+        }
+    }
+    plan_stage(problem, options, g, keep, start, stats, done, left)
+}
+
+/// Plans stage `g` after `done`, ending with the scaffolds in `keep`, and appends its actions;
+/// `false` when no pass solves it.
+#[allow(clippy::too_many_arguments)]
+fn plan_stage(
+    problem: &Problem,
+    options: &SearchOptions,
+    g: &StageGoal,
+    keep: &[Cell],
+    start: Instant,
+    stats: &mut SearchStats,
+    done: &mut Vec<BlockAction>,
+    left: &mut usize,
+) -> Result<bool, Option<Limit>> {
+    let dims = problem.dims();
+    let stage = Stage::after(problem, done, g.active.clone(), g.clean);
+    let stage = if keep.is_empty() {
+        stage
+    } else {
+        match stage.requiring(problem, keep) {
+            Some(stage) => stage,
+            None => return Ok(false),
+        }
+    };
+    let Some((actions, root, expanded)) =
+        solve_stage(problem, options, &stage, start, stats, left)?
+    else {
+        return Ok(false);
+    };
+    let actions = crate::polish::drop_unneeded_suffix(dims, problem.goal(), done, actions);
+    let cost = (actions.len() + crate::search::scaffolds_left(problem, done, &actions)) as u32;
+    let actions = if cost > root {
+        let budget = (3 * expanded)
+            .max(1000 * (cost - root) as usize)
+            .min(STAGE_IMPROVEMENT_EXPANSIONS);
+        let mut half = options.clone();
+        half.budget.time_limit /= 2;
+        improve_bounded(
+            problem, &half, &stage, done, actions, root, budget, budget, start, stats,
+        )
+    } else {
+        actions
+    };
+    done.extend(actions);
+    Ok(true)
+}
+
+/// Runs the stage's passes until one solves it: its actions, its root estimate and the
+/// expansions spent; `None` when none does within the budgets.
+fn solve_stage(
+    problem: &Problem,
+    options: &SearchOptions,
+    stage: &Stage,
+    start: Instant,
+    stats: &mut SearchStats,
+    left: &mut usize,
+) -> Result<Option<(Vec<BlockAction>, u32, usize)>, Option<Limit>> {
+    let mut expanded = 0usize;
+    for pass in stage_passes(options) {
+        if *left == 0 {
+            return Ok(None);
+        }
+        let pass = Pass {
+            max_expansions: pass.max_expansions.min(STAGE_PASS_EXPANSIONS).min(*left),
+            ..pass
+        };
+        let (outcome, pass_stats) = search_stage(problem, options, &pass, start, None, stage);
+        expanded += pass_stats.expanded;
+        *left = left.saturating_sub(pass_stats.expanded);
+        stats.absorb_counts(&pass_stats);
+        match outcome {
+            Outcome::Solved(actions) => {
+                return Ok(Some((actions, pass_stats.root_estimate, expanded)));
+            }
+            Outcome::OutOfBudget(l @ (Limit::Time | Limit::Memory | Limit::Nodes)) => {
+                return Err(Some(l));
+            }
+            _ => {}
+        }
+    }
+    Ok(None)
+}
+
+/// The climb a level's last block needs, when the estimates miss it: the scaffold cells to
+/// build first, or `None`.
+///
+/// Whatever the order, the level's block placed last is placed with all the others there: its
+/// access locations inside them are gone and its carried block must pass beside them (three
+/// long blocks side by side leave the middle one no access location of its own, and the outer
+/// ones only the outside, high up). So the cheapest climb over robot poses
+/// ([`pose_staircase_scaffolds`]) to a block of the level in the world with the level's other
+/// blocks added is a lower bound of the scaffolding the level needs. The estimates see every
+/// block in the world as it is, where the level's blocks give each other access from above;
+/// when that bound is higher than the pose estimate of the level, the estimates are blind to
+/// the climb and the search wanders. The climb is then that of the block with the cheapest
+/// bound (the first in goal order among equals), with the cubes it takes to place its cubes
+/// ([`pose_staircase`]).
+fn last_block_climb(
+    problem: &Problem,
+    done: &[BlockAction],
+    active: &[bool],
+) -> Option<(Vec<Cell>, usize)> {
+    let world = crate::polish::world_after(problem.dims(), done, &[])?;
+    let goal = problem.goal();
+    let index: Vec<usize> = (goal.iter().enumerate())
+        .filter(|&(i, b)| active[i] && !b.cells().all(|c| world.is_filled(c)))
+        .map(|(i, _)| i)
+        .collect();
+    let unplaced: Vec<Block> = index.iter().map(|&i| goal[i]).collect();
+    if unplaced.len() < 2 || unplaced.iter().any(|b| b.centre.z == 0) {
+        return None;
+    }
+    let mut goal_occ = goal_only(problem, &world, &vec![true; goal.len()]);
+    for b in &unplaced {
+        goal_occ.set_block(b, true);
+    }
+    let seen = pose_staircase(&world, &goal_occ, &unplaced, None);
+    let last_world = |k: usize| {
+        let mut w = world.clone();
+        for (j, b) in unplaced.iter().enumerate() {
+            if j != k {
+                w.set_block(b, true);
+            }
+        }
+        w
+    };
+    // The cheapest bound over the blocks that can be last (first in goal order among equals).
+    let mut cheapest: Option<(u32, usize)> = None;
+    for (k, b) in unplaced.iter().enumerate() {
+        let w = last_world(k);
+        // No access location left, or none the climb reaches: never the last one.
+        if goal_blocks_forbid(&w, b) {
+            continue;
+        }
+        let Some(need) = pose_climb(&w, &goal_occ, std::slice::from_ref(b)) else {
+            continue;
+        };
+        if cheapest.is_none_or(|(n, _)| need < n) {
+            cheapest = Some((need, k));
+        }
+    }
+    let (need, k) = cheapest?;
+    if need <= seen {
+        return None;
+    }
+    let mut cells = Vec::new();
+    pose_staircase(
+        &last_world(k),
+        &goal_occ,
+        &unplaced[k..=k],
+        Some(&mut cells),
+    );
+    (!cells.is_empty()).then_some((cells, index[k]))
 }
 
 /// The eight isometries of the horizontal plane that keep the axes: `(swap, flip x, flip y)`,
@@ -559,6 +735,62 @@ mod tests {
         // Four goal cubes and one step per tower, each added and removed.
         assert_eq!(actions.len(), 8, "{actions:?}");
     }
+    /// Three three-blocks side by side along y on a bar along x: the middle one's access
+    /// locations lie in the outer two, so one of those comes last, and then its only access
+    /// location is outside, one level up, where the estimates (which let each block be placed
+    /// from the others' cells) see no climb at all.
+    #[test]
+    fn a_level_whose_last_block_needs_a_climb_gets_it_built_first() {
+        let dims = Dims::new(8, 6, 3).unwrap();
+        let top = |x| Block::new(BlockLength::THREE, Rotation::AlongY, Cell::new(x, 2, 1));
+        let bar = Block::new(BlockLength::THREE, Rotation::AlongX, Cell::new(3, 2, 0));
+        let goal = [bar, top(2), top(3), top(4)];
+        let problem = Problem::new(dims, &goal);
+        let done = vec![BlockAction::Add(bar)];
+        let (climb, last) =
+            last_block_climb(&problem, &done, &[true; 4]).expect("the estimates miss the climb");
+        // An outer block, climbing on one cube beside it (the first in goal order).
+        assert_eq!(last, 1);
+        assert_eq!(climb, vec![Cell::new(1, 2, 0)]);
+        // With every block placeable from its neighbours' cells there is nothing to build.
+        let lone = [bar, top(3)];
+        let problem_lone = Problem::new(dims, &lone);
+        assert_eq!(last_block_climb(&problem_lone, &done, &[true; 2]), None);
+        // The level is planned with the climb first, the outer block last.
+        let g = StageGoal {
+            active: vec![true; 4],
+            clean: false,
+        };
+        let mut planned = done.clone();
+        let mut left = STAGED_EXPANSIONS;
+        let mut stats = SearchStats::default();
+        let options = SearchOptions::default();
+        let ok = plan_level(
+            &problem,
+            &options,
+            &g,
+            &[],
+            Instant::now(),
+            &mut stats,
+            &mut planned,
+            &mut left,
+        )
+        .expect("no time or memory limit");
+        assert!(ok);
+        let last_add = planned
+            .iter()
+            .rposition(|a| matches!(a, BlockAction::Add(b) if b.length == BlockLength::THREE))
+            .unwrap();
+        assert_eq!(planned[last_add], BlockAction::Add(goal[1]));
+        // The whole staged plan builds the goal and is executable.
+        let stages = stage_goals(&goal, dims, Split::Touching);
+        let actions = plan_staged(&problem, &options, &stages, Instant::now(), &mut stats)
+            .expect("the level is solved");
+        let start = World::empty(dims);
+        let plan = single_robot_plan(&start, &actions).expect("every action is executable");
+        validate(&start, &goal, &plan).expect("the plan builds the goal");
+    }
+
     #[test]
     fn congruent_parts_are_found_under_reflections_and_rotations() {
         let along_y =

@@ -32,8 +32,9 @@
 //!   one of three long blocks side by side) gets that climb built first, by a stage whose goal
 //!   is the climb's cubes; the level's other blocks follow (the same way), that block last, and
 //!   the climb stays until then (see `staged`). It fires only when the bound it rests on — the
-//!   cheapest pose climb to a block of the level with the others placed — is higher than the
-//!   pose estimate of the level; otherwise the stage is planned as before.
+//!   cheapest pose climb to a block of the level with the others placed — exceeds the pose
+//!   estimate of the level by two cubes or more and the stage's first pass fails; otherwise the
+//!   stage is planned as before.
 //! - Deterministic: no hash-order iteration influences the result (time limits aside).
 //! - Every search ends: node, time and memory budgets give `OutOfBudget`.
 

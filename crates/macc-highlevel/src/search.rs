@@ -1264,7 +1264,9 @@ impl Search<'_> {
                 let node = &mut self.nodes[id as usize];
                 node.evaluated = true;
                 let Some(h) = node_h else {
-                    node.h = DEAD;
+                    if self.stage.strict {
+                        node.h = DEAD;
+                    }
                     node.closed = true;
                     self.stats.dead_ends += 1;
                     continue;

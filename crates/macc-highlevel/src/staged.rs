@@ -310,6 +310,12 @@ fn plan_level(
     if !g.clean
         && let Some((climb, last)) = last_block_climb(problem, done, &g.active)
     {
+        // The stage's first (cheap, greedy) pass first: where it finds the stage, the stage
+        // is planned as it was without the climb (the bound says only that the estimates are
+        // low, not that the search fails).
+        if plan_stage(problem, options, g, keep, true, start, stats, done, left)? {
+            return Ok(true);
+        }
         let world = crate::polish::world_after(problem.dims(), done, &[])
             .expect("the empty suffix is executable");
         // The blocks already there stay the goal; the climb's cubes are added to it.
@@ -320,8 +326,15 @@ fn plan_level(
         kept.extend(climb.iter().filter(|c| !keep.contains(c)));
         let build = Stage::after(problem, done, earlier, false).requiring(problem, &kept);
         if let Some(build) = build
-            && let Some((actions, _, _)) =
-                solve_stage(problem, options, &build, start, stats, left)?
+            && let Some((actions, _, _)) = solve_stage(
+                problem,
+                options,
+                &stage_passes(options),
+                &build,
+                start,
+                stats,
+                left,
+            )?
         {
             // Not shortened here: its scaffolds are what the rest needs (the whole sequence
             // loses what it does not need at the end).
@@ -331,24 +344,26 @@ fn plan_level(
             rest.active[last] = false;
             if plan_level(
                 problem, options, &rest, &kept, start, stats, &mut with, left,
-            )? && plan_stage(problem, options, g, keep, start, stats, &mut with, left)?
-            {
+            )? && plan_stage(
+                problem, options, g, keep, false, start, stats, &mut with, left,
+            )? {
                 *done = with;
                 return Ok(true);
             }
         }
     }
-    plan_stage(problem, options, g, keep, start, stats, done, left)
+    plan_stage(problem, options, g, keep, false, start, stats, done, left)
 }
 
 /// Plans stage `g` after `done`, ending with the scaffolds in `keep`, and appends its actions;
-/// `false` when no pass solves it.
+/// `false` when no pass solves it (only the first one when `first_only`).
 #[allow(clippy::too_many_arguments)]
 fn plan_stage(
     problem: &Problem,
     options: &SearchOptions,
     g: &StageGoal,
     keep: &[Cell],
+    first_only: bool,
     start: Instant,
     stats: &mut SearchStats,
     done: &mut Vec<BlockAction>,
@@ -364,8 +379,12 @@ fn plan_stage(
             None => return Ok(false),
         }
     };
+    let mut passes = stage_passes(options);
+    if first_only {
+        passes.truncate(1);
+    }
     let Some((actions, root, expanded)) =
-        solve_stage(problem, options, &stage, start, stats, left)?
+        solve_stage(problem, options, &passes, &stage, start, stats, left)?
     else {
         return Ok(false);
     };
@@ -387,24 +406,28 @@ fn plan_stage(
     Ok(true)
 }
 
-/// Runs the stage's passes until one solves it: its actions, its root estimate and the
-/// expansions spent; `None` when none does within the budgets.
+/// A stage's sequence, its root estimate and the expansions its passes spent.
+type Solved = (Vec<BlockAction>, u32, usize);
+
+/// Runs the stage's passes until one solves it ([`Solved`]); `None` when none does within the
+/// budgets.
 fn solve_stage(
     problem: &Problem,
     options: &SearchOptions,
+    passes: &[Pass],
     stage: &Stage,
     start: Instant,
     stats: &mut SearchStats,
     left: &mut usize,
-) -> Result<Option<(Vec<BlockAction>, u32, usize)>, Option<Limit>> {
+) -> Result<Option<Solved>, Option<Limit>> {
     let mut expanded = 0usize;
-    for pass in stage_passes(options) {
+    for pass in passes {
         if *left == 0 {
             return Ok(None);
         }
         let pass = Pass {
             max_expansions: pass.max_expansions.min(STAGE_PASS_EXPANSIONS).min(*left),
-            ..pass
+            ..*pass
         };
         let (outcome, pass_stats) = search_stage(problem, options, &pass, start, None, stage);
         expanded += pass_stats.expanded;
@@ -423,6 +446,13 @@ fn solve_stage(
     Ok(None)
 }
 
+/// How many cubes the last block's bound must exceed the level's pose estimate by for the
+/// climb to be built first. A gap of one is left to the stage's own passes, which often
+/// absorb it: on `n150` a gap of one fired and gave a staged plan whose improvement ends at
+/// 23 actions where the stage's own passes lead to 21 (under a 100 s budget). `n118`'s gap is
+/// six (and one for the middle block once the climb is built, which its stage then finds).
+const MIN_CLIMB_GAP: u32 = 2;
+
 /// The climb a level's last block needs, when the estimates miss it: the scaffold cells to
 /// build first, or `None`.
 ///
@@ -430,7 +460,7 @@ fn solve_stage(
 /// access locations inside them are gone and its carried block must pass beside them (three
 /// long blocks side by side leave the middle one no access location of its own, and the outer
 /// ones only the outside, high up). So the cheapest climb over robot poses
-/// ([`pose_staircase_scaffolds`]) to a block of the level in the world with the level's other
+/// ([`pose_climb`]) to a block of the level in the world with the level's other
 /// blocks added is a lower bound of the scaffolding the level needs. The estimates see every
 /// block in the world as it is, where the level's blocks give each other access from above;
 /// when that bound is higher than the pose estimate of the level, the estimates are blind to
@@ -482,7 +512,7 @@ fn last_block_climb(
         }
     }
     let (need, k) = cheapest?;
-    if need <= seen {
+    if need < seen + MIN_CLIMB_GAP {
         return None;
     }
     let mut cells = Vec::new();
@@ -735,30 +765,42 @@ mod tests {
         // Four goal cubes and one step per tower, each added and removed.
         assert_eq!(actions.len(), 8, "{actions:?}");
     }
-    /// Three three-blocks side by side along y on a bar along x: the middle one's access
-    /// locations lie in the outer two, so one of those comes last, and then its only access
-    /// location is outside, one level up, where the estimates (which let each block be placed
-    /// from the others' cells) see no climb at all.
+    /// Three three-blocks side by side along y on a bar along x, one level up on a cube: the
+    /// middle one's access locations lie in the outer two, so one of those comes last, and then
+    /// its only access location is outside, two levels up, where the estimates (which let each
+    /// block be placed from the others' cells, one cube up) see a climb of one cube only.
     #[test]
     fn a_level_whose_last_block_needs_a_climb_gets_it_built_first() {
-        let dims = Dims::new(8, 6, 3).unwrap();
-        let top = |x| Block::new(BlockLength::THREE, Rotation::AlongY, Cell::new(x, 2, 1));
-        let bar = Block::new(BlockLength::THREE, Rotation::AlongX, Cell::new(3, 2, 0));
-        let goal = [bar, top(2), top(3), top(4)];
+        let dims = Dims::new(8, 6, 4).unwrap();
+        let top = |x| Block::new(BlockLength::THREE, Rotation::AlongY, Cell::new(x, 2, 2));
+        let bar = Block::new(BlockLength::THREE, Rotation::AlongX, Cell::new(3, 2, 1));
+        let goal = [cube(3, 2, 0), bar, top(2), top(3), top(4)];
         let problem = Problem::new(dims, &goal);
-        let done = vec![BlockAction::Add(bar)];
+        // The levels below, with a step to place the bar from.
+        let done = vec![
+            BlockAction::Add(goal[0]),
+            BlockAction::Add(cube(3, 1, 0)),
+            BlockAction::Add(bar),
+            BlockAction::Remove(cube(3, 1, 0)),
+        ];
+        assert!(crate::polish::world_after(dims, &done, &[]).is_some());
         let (climb, last) =
-            last_block_climb(&problem, &done, &[true; 4]).expect("the estimates miss the climb");
-        // An outer block, climbing on one cube beside it (the first in goal order).
-        assert_eq!(last, 1);
-        assert_eq!(climb, vec![Cell::new(1, 2, 0)]);
-        // With every block placeable from its neighbours' cells there is nothing to build.
-        let lone = [bar, top(3)];
-        let problem_lone = Problem::new(dims, &lone);
-        assert_eq!(last_block_climb(&problem_lone, &done, &[true; 2]), None);
-        // The level is planned with the climb first, the outer block last.
+            last_block_climb(&problem, &done, &[true; 5]).expect("the estimates miss the climb");
+        // An outer block (the first in goal order among equals), on a climb of cubes outside.
+        assert_eq!(last, 2);
+        assert!(
+            climb.len() >= 2 && climb.iter().all(|c| c.x <= 1),
+            "{climb:?}"
+        );
+        // One block alone has no other blocks to come before it: nothing to build.
+        let lone = [goal[0], bar, top(3)];
+        assert_eq!(
+            last_block_climb(&Problem::new(dims, &lone), &done, &[true; 3]),
+            None
+        );
+        // The level is planned with the climb first and the outer block last.
         let g = StageGoal {
-            active: vec![true; 4],
+            active: vec![true; 5],
             clean: false,
         };
         let mut planned = done.clone();
@@ -777,15 +819,56 @@ mod tests {
         )
         .expect("no time or memory limit");
         assert!(ok);
-        let last_add = planned
-            .iter()
+        assert!(crate::polish::world_after(dims, &planned, &[]).is_some());
+        // Here the stage's first pass finds the level by itself; the climb's own steps: a
+        // stage that ends with the climb's cubes, then the other blocks keeping it, then the
+        // outer block.
+        let earlier = vec![true, true, false, false, false];
+        let build = Stage::after(&problem, &done, earlier, false)
+            .requiring(&problem, &climb)
+            .expect("the climb's cells are scaffold candidates");
+        let passes = stage_passes(&options);
+        let (built, _, _) = solve_stage(
+            &problem,
+            &options,
+            &passes,
+            &build,
+            Instant::now(),
+            &mut stats,
+            &mut left,
+        )
+        .expect("no time or memory limit")
+        .expect("the climb is built");
+        let mut with = done.clone();
+        with.extend(built);
+        let world = crate::polish::world_after(dims, &with, &[]).expect("executable");
+        assert!(climb.iter().all(|&c| world.is_filled(c)));
+        let mut rest = g.clone();
+        rest.active[last] = false;
+        for (goal_of, keep) in [(&rest, &climb[..]), (&g, &[][..])] {
+            let ok = plan_stage(
+                &problem,
+                &options,
+                goal_of,
+                keep,
+                false,
+                Instant::now(),
+                &mut stats,
+                &mut with,
+                &mut left,
+            )
+            .expect("no time or memory limit");
+            assert!(ok);
+        }
+        let last_add = (with.iter())
             .rposition(|a| matches!(a, BlockAction::Add(b) if b.length == BlockLength::THREE))
             .unwrap();
-        assert_eq!(planned[last_add], BlockAction::Add(goal[1]));
+        assert_eq!(with[last_add], BlockAction::Add(goal[2]), "{with:?}");
+        assert!(crate::polish::world_after(dims, &with, &[]).is_some());
         // The whole staged plan builds the goal and is executable.
         let stages = stage_goals(&goal, dims, Split::Touching);
         let actions = plan_staged(&problem, &options, &stages, Instant::now(), &mut stats)
-            .expect("the level is solved");
+            .expect("the levels are solved");
         let start = World::empty(dims);
         let plan = single_robot_plan(&start, &actions).expect("every action is executable");
         validate(&start, &goal, &plan).expect("the plan builds the goal");

@@ -1144,11 +1144,9 @@ impl RoundDomain<'_> {
         let dims = self.dims;
         let cf = ag.carry[from.done() as usize];
         let ct = ag.carry[to.done() as usize];
-        // Sized once (this runs for every edge the searches check): both states' cells and the
-        // larger of the block action's and the turn's extra cells.
-        let len = |c: macc_world::Carry| c.map_or(0, |l| usize::from(l.get()));
-        let block = usize::from(ag.action.block().length.get());
-        let mut cells = Vec::with_capacity(2 + len(cf) + len(ct) + (2 * block).max(len(cf).pow(2)));
+        // One allocation (this runs for every edge the searches check); 40 cells cover blocks
+        // of length up to 5, as in `macc_world::swept_cells`.
+        let mut cells = Vec::with_capacity(40);
         if let Some(p) = from.pose(dims) {
             cells.extend(robot_cells(p, cf));
         }

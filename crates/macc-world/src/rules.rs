@@ -301,20 +301,10 @@ pub fn placeability(occ: &Occupancy, block: &Block) -> Result<(), Rule> {
 /// occ(end)`, plus the turning square for a turn, plus the block's cells and the cells directly
 /// above them for a place or pick-up. May contain duplicates and out-of-world cells.
 pub fn swept_cells(start: &RobotState, action: &Action, end: &RobotState) -> Vec<Cell> {
-    // Sized once: the low level calls this for every step it checks, and growing the vector
-    // (and the two vectors of `RobotState::cells`) was a tenth of its allocations' cost.
-    let robot = |s: &RobotState| match *s {
-        RobotState::Depot => 0,
-        RobotState::InWorld { carry, .. } => 1 + carry.map_or(0, |l| usize::from(l.get())),
-    };
-    let extra = match (action, start) {
-        (Action::Turn, RobotState::InWorld { carry, .. }) => {
-            carry.map_or(0, |l| usize::from(l.get()).pow(2))
-        }
-        (Action::Place(b) | Action::Pickup(b), _) => 2 * usize::from(b.length.get()),
-        _ => 0,
-    };
-    let mut cells = Vec::with_capacity(robot(start) + robot(end) + extra);
+    // One allocation: the low level calls this for every step it checks. 40 cells cover every
+    // step with blocks of length up to 5 (a turn carrying one: 6 + 6 + a square of 25);
+    // longer blocks grow the vector.
+    let mut cells = Vec::with_capacity(40);
     for s in [start, end] {
         if let RobotState::InWorld { pose, carry } = *s {
             cells.extend(robot_cells(pose, carry));

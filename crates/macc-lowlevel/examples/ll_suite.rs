@@ -164,7 +164,13 @@ fn main() {
         let t_hl = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         let start = World::empty(dims);
-        let graph = match macc_adg::build(&start, &actions) {
+        // As the driver: one robot does the sequence in order, a fleet gets the reordered graph.
+        let built = if fleet == Fleet::Limited(NonZeroUsize::MIN) {
+            macc_adg::build(&start, &actions)
+        } else {
+            macc_adg::build_reordered(macc_world::Profile::Cuboid, &start, &actions)
+        };
+        let graph = match built {
             Ok(g) => g,
             Err(e) => {
                 println!("{:<44} adg_fail {e}", scenario.name);

@@ -49,9 +49,6 @@ impl St {
         let p = self.0 >> 1;
         (p != 0).then(|| (p - 1) as usize)
     }
-    pub(crate) fn pose(self, dims: Dims) -> Option<Pose> {
-        self.pose_index().map(|i| Pose::from_index(dims, i))
-    }
 }
 
 /// A constraint on one agent (the domain's own type; the engine only collects them).
@@ -399,6 +396,11 @@ impl<'a> RoundDomain<'a> {
         }
     }
 
+    /// The pose of a state in the world (none at the depot).
+    fn pose_of(&self, s: St) -> Option<Pose> {
+        s.pose_index().map(|i| self.committed.poses()[i])
+    }
+
     /// Whether the swept cells avoid the committed robots' cells of step `t`.
     fn free(&self, t: Time, cells: impl IntoIterator<Item = Cell>) -> bool {
         match self.committed.reserved_at(t) {
@@ -418,7 +420,7 @@ impl<'a> RoundDomain<'a> {
 
     fn action_between(&self, ag: &Agent, from: St, to: St) -> Action {
         let carry = ag.carry[from.done() as usize];
-        match (from.pose(self.dims), to.pose(self.dims)) {
+        match (self.pose_of(from), self.pose_of(to)) {
             (None, None) => Action::Wait,
             (None, Some(p)) => Action::Enter {
                 at: p.cell,
@@ -648,7 +650,7 @@ impl Domain for RoundDomain<'_> {
             let ag = &self.agents[agent];
             for (q, c) in &mut out[first..] {
                 *c += extra;
-                if let (Some(f), Some(p)) = (&self.future, q.pose(self.dims))
+                if let (Some(f), Some(p)) = (&self.future, self.pose_of(*q))
                     && robot_cells(p, ag.carry[q.done() as usize]).any(|x| f.is_filled(x))
                 {
                     *c += FUTURE_WEIGHT;
@@ -735,12 +737,12 @@ impl Domain for RoundDomain<'_> {
             let ag = &self.agents[b];
             for (k, w) in p.states.windows(2).enumerate() {
                 let i = (p.start_time + k as Time - start) as usize;
-                if let Some(q) = w[1].pose(dims) {
+                if let Some(q) = self.pose_of(w[1]) {
                     for c in robot_cells(q, ag.carry[w[1].done() as usize]) {
                         table.occupied[i + 1].set(c, true);
                     }
                 }
-                for c in self.swept(ag, w[0], w[1]) {
+                for &c in self.swept(ag, w[0], w[1]).iter() {
                     table.swept[i].set(c, true);
                 }
             }
@@ -749,13 +751,14 @@ impl Domain for RoundDomain<'_> {
     }
 
     fn transition_conflicts(&self, table: &Table, from: &St, to: &St, time: Time) -> u32 {
-        if to.pose_index().is_none() && from.pose_index().is_none() {
+        // Alone in its round (prioritized planning), an agent has no one to conflict with.
+        if self.agents.len() == 1 || (to.pose_index().is_none() && from.pose_index().is_none()) {
             return 0;
         }
         let ag = &self.agents[table.agent];
         let mut n = 0;
         // Relying on, or getting in the way of, another round agent's block.
-        if let Some(q) = to.pose(self.dims) {
+        if let Some(q) = self.pose_of(*to) {
             let cells = robot_cells(q, ag.carry[to.done() as usize]).chain([q.cell.below()]);
             for c in cells {
                 if let Some(i) = self.dims.index(c)
@@ -773,7 +776,7 @@ impl Domain for RoundDomain<'_> {
             if self.swept(ag, *from, *to).iter().any(|&c| sw.is_filled(c)) {
                 n += 1;
             }
-            if let (Some(q), Some(occ)) = (to.pose(self.dims), table.occupied.get(i + 1))
+            if let (Some(q), Some(occ)) = (self.pose_of(*to), table.occupied.get(i + 1))
                 && robot_cells(q, ag.carry[to.done() as usize]).any(|c| occ.is_filled(c))
             {
                 n += 1;
@@ -838,7 +841,7 @@ impl Domain for RoundDomain<'_> {
                     }
                 }
                 // Robot-World: the end state against W_t and W_{t+1}.
-                if let Some(q) = to.pose(dims) {
+                if let Some(q) = self.pose_of(to) {
                     let carry = ag.carry[to.done() as usize];
                     let hit = robot_cells(q, carry)
                         .find_map(|c| self.culprit(i, c, false, t, t + 1, &steps));
@@ -851,7 +854,7 @@ impl Domain for RoundDomain<'_> {
                     }
                 }
                 // Edge-World: a turn's square against W_t and W_{t+1}.
-                if let (Some(p), Some(q)) = (from.pose(dims), to.pose(dims))
+                if let (Some(p), Some(q)) = (self.pose_of(from), self.pose_of(to))
                     && p.cell == q.cell
                     && from.done() == to.done()
                 {
@@ -879,7 +882,7 @@ impl Domain for RoundDomain<'_> {
             for a in 0..n {
                 let (from, to) = (state_at(a, t), state_at(a, t + 1));
                 let ag = &self.agents[a];
-                if let Some(q) = to.pose(dims) {
+                if let Some(q) = self.pose_of(to) {
                     for c in robot_cells(q, ag.carry[to.done() as usize]) {
                         let Some(ci) = dims.index(c) else { continue };
                         if stamp_v[ci] == t && owner_v[ci] as usize != a {
@@ -902,7 +905,7 @@ impl Domain for RoundDomain<'_> {
                 if from == to && from.pose_index().is_none() {
                     continue;
                 }
-                for c in self.swept(ag, from, to) {
+                for &c in self.swept(ag, from, to).iter() {
                     let Some(ci) = dims.index(c) else { continue };
                     if stamp_e[ci] == t && owner_e[ci] as usize != a {
                         let b = owner_e[ci] as usize;
@@ -1009,8 +1012,11 @@ impl RoundDomain<'_> {
         );
         let (e0, e1) = (e0 - ag.view_base, e1 - ag.view_base);
         let (v0, v1) = (&ag.views[e0][d], &ag.views[e1][d]);
+        // Most steps change no committed block: then both worlds are one view, checked once.
+        let same = e0 == e1;
         let carry = ag.carry[d];
-        let Some(p) = s.pose(dims) else {
+        let legal = |q: Pose, carry: Carry| v0.legal(q, carry) && (same || v1.legal(q, carry));
+        let Some(p) = self.pose_of(*s) else {
             out.push((*s, 0));
             if !done {
                 for &q in &self.boundary {
@@ -1018,10 +1024,7 @@ impl RoundDomain<'_> {
                     if reach != INF && t + 1 + Time::from(reach) + ENTER_SLACK < ag.earliest {
                         continue;
                     }
-                    if v0.legal(q, carry)
-                        && v1.legal(q, carry)
-                        && self.free(t, robot_cells(q, carry))
-                    {
+                    if legal(q, carry) && self.free(t, robot_cells(q, carry)) {
                         out.push((St::at(dims, q, false), 1));
                     }
                 }
@@ -1032,19 +1035,15 @@ impl RoundDomain<'_> {
         for flat in p.drive_neighbours() {
             for dz in [0, 1, -1] {
                 let q = Pose::new(flat.offset(0, 0, dz), p.rotation);
-                if v0.legal(q, carry)
-                    && v1.legal(q, carry)
-                    && self.free(t, here().chain(robot_cells(q, carry)))
-                {
+                if legal(q, carry) && self.free(t, here().chain(robot_cells(q, carry))) {
                     out.push((St::at(dims, q, done), 1));
                 }
             }
         }
         let q = Pose::new(p.cell, p.rotation.flipped());
         if v0.turn_clear(p, carry)
-            && v1.turn_clear(p, carry)
-            && v0.legal(q, carry)
-            && v1.legal(q, carry)
+            && (same || v1.turn_clear(p, carry))
+            && legal(q, carry)
             && self.free(
                 t,
                 here()
@@ -1093,25 +1092,28 @@ impl RoundDomain<'_> {
         if constraints.is_empty() {
             return true;
         }
-        let dims = self.dims;
         let ag = &self.agents[agent];
-        let end = to.pose(dims);
+        let end = self.pose_of(*to);
         let occupies = |cell: Cell| {
             end.is_some_and(|q| robot_cells(q, ag.carry[to.done() as usize]).any(|c| c == cell))
         };
         let stands = |cell: Cell| end.is_some_and(|q| q.cell.z > 0 && q.cell.below() == cell);
-        let turn_square_has = |cell: Cell| match (from.pose(dims), end) {
+        let turn_square_has = |cell: Cell| match (self.pose_of(*from), end) {
             (Some(p), Some(q)) if p.cell == q.cell && from.done() == to.done() => {
                 turn_square(p, ag.carry[from.done() as usize]).any(|c| c == cell)
             }
             _ => false,
         };
         let s1 = time + 1;
+        let swept = std::cell::OnceCell::new();
         constraints.iter().all(|c| match *c {
             Constraint::Occupy { cell, lo, hi } => !((lo..=hi).contains(&s1) && occupies(cell)),
             Constraint::Stand { cell, lo, hi } => !((lo..=hi).contains(&s1) && stands(cell)),
             Constraint::Sweep { cell, time: ct } => {
-                !(ct == time && self.swept(ag, *from, *to).contains(&cell))
+                !(ct == time
+                    && swept
+                        .get_or_init(|| self.swept(ag, *from, *to))
+                        .contains(&cell))
             }
             Constraint::Turn { cell, lo, hi } => {
                 !((lo..=hi).contains(&time) && turn_square_has(cell))
@@ -1140,19 +1142,16 @@ impl RoundDomain<'_> {
     }
 
     /// The swept cells of a transition of agent `ag` (RULES.md §3).
-    fn swept(&self, ag: &Agent, from: St, to: St) -> Vec<Cell> {
-        let dims = self.dims;
+    fn swept(&self, ag: &Agent, from: St, to: St) -> SweptCells {
         let cf = ag.carry[from.done() as usize];
         let ct = ag.carry[to.done() as usize];
-        // One allocation (this runs for every edge the searches check); 40 cells cover blocks
-        // of length up to 5, as in `macc_world::swept_cells`.
-        let mut cells = Vec::with_capacity(40);
-        if let Some(p) = from.pose(dims) {
+        let mut cells = SweptCells::default();
+        if let Some(p) = self.pose_of(from) {
             cells.extend(robot_cells(p, cf));
         }
-        if let Some(q) = to.pose(dims) {
+        if let Some(q) = self.pose_of(to) {
             cells.extend(robot_cells(q, ct));
-            if let Some(p) = from.pose(dims) {
+            if let Some(p) = self.pose_of(from) {
                 if from.done() != to.done() {
                     cells.extend(ag.action.block().cells().flat_map(|c| [c, c.above()]));
                 } else if p.cell == q.cell {
@@ -1161,6 +1160,40 @@ impl RoundDomain<'_> {
             }
         }
         cells
+    }
+}
+
+/// The swept cells of one step, on the stack: this runs for every edge the searches check, so
+/// it allocates nothing. 40 cells cover blocks of length up to 5: two robot states of 6 cells
+/// each, and a 5 × 5 turn square or a block's 5 cells and the 5 above them.
+#[derive(Clone, Copy)]
+pub(crate) struct SweptCells {
+    cells: [Cell; 40],
+    len: usize,
+}
+
+impl Default for SweptCells {
+    fn default() -> Self {
+        SweptCells {
+            cells: [Cell::new(0, 0, 0); 40],
+            len: 0,
+        }
+    }
+}
+
+impl SweptCells {
+    fn extend(&mut self, cells: impl IntoIterator<Item = Cell>) {
+        for c in cells {
+            self.cells[self.len] = c;
+            self.len += 1;
+        }
+    }
+}
+
+impl std::ops::Deref for SweptCells {
+    type Target = [Cell];
+    fn deref(&self) -> &[Cell] {
+        &self.cells[..self.len]
     }
 }
 

@@ -3,7 +3,7 @@
 //! step at which they use each cell.
 
 use macc_cbs::Time;
-use macc_world::{Action, BlockAction, Dims, Occupancy, RobotState, World, swept_cells};
+use macc_world::{Action, BlockAction, Dims, Occupancy, Pose, RobotState, World, swept_cells};
 
 /// The committed part of the plan, as seen by the robots planned after it.
 #[derive(Clone, Debug)]
@@ -20,6 +20,9 @@ pub(crate) struct Committed {
     last_use: Vec<Option<Time>>,
     /// Every committed robot is back at the depot and every committed change is done by then.
     end: Time,
+    /// Every pose by its index ([`Pose::index`]): the searches decode states to poses in their
+    /// inner loops, and a look-up is cheaper than the three divisions of [`Pose::from_index`].
+    poses: std::sync::Arc<[Pose]>,
 }
 
 impl Committed {
@@ -32,7 +35,15 @@ impl Committed {
             reserved: Vec::new(),
             last_use: vec![None; dims.cell_count()],
             end: 0,
+            poses: (0..2 * dims.cell_count())
+                .map(|i| Pose::from_index(dims, i))
+                .collect(),
         }
+    }
+
+    /// Every pose by its index.
+    pub(crate) fn poses(&self) -> &[Pose] {
+        &self.poses
     }
 
     pub(crate) fn dims(&self) -> Dims {

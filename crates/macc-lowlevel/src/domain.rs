@@ -295,15 +295,8 @@ impl<'a> RoundDomain<'a> {
         let mut always = epochs[0].1.occupancy().clone();
         let mut ever = epochs[0].1.occupancy().clone();
         for (_, w) in &epochs[1..] {
-            for i in 0..dims.cell_count() {
-                let c = dims.cell(i);
-                let f = w.occupancy().is_filled(c);
-                if !f {
-                    always.set(c, false);
-                } else {
-                    ever.set(c, true);
-                }
-            }
+            always.intersect_with(w.occupancy());
+            ever.union_with(w.occupancy());
         }
         for t in tasks {
             let b = t.action.block();

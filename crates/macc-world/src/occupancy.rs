@@ -75,6 +75,22 @@ impl Occupancy {
         })
     }
 
+    /// Keeps only the cells filled in both (the sizes must match).
+    pub fn intersect_with(&mut self, other: &Occupancy) {
+        assert_eq!(self.dims, other.dims, "occupancies of different worlds");
+        for (a, b) in self.words.iter_mut().zip(other.words.iter()) {
+            *a &= b;
+        }
+    }
+
+    /// Fills every cell filled in either (the sizes must match).
+    pub fn union_with(&mut self, other: &Occupancy) {
+        assert_eq!(self.dims, other.dims, "occupancies of different worlds");
+        for (a, b) in self.words.iter_mut().zip(other.words.iter()) {
+            *a |= b;
+        }
+    }
+
     /// The raw words of the bitset (for hashing and fingerprints).
     pub fn words(&self) -> &[u64] {
         &self.words

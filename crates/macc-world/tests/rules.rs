@@ -440,3 +440,25 @@ fn occupancy_reads_cells_outside_as_empty() {
         vec![Cell::new(1, 1, 1)]
     );
 }
+
+#[test]
+fn occupancy_intersection_and_union_work_cell_by_cell() {
+    let d = dims(9, 9, 2); // 162 cells: more than two words
+    let (mut a, mut b) = (Occupancy::empty(d), Occupancy::empty(d));
+    for c in [Cell::new(0, 0, 0), Cell::new(8, 8, 1), Cell::new(3, 4, 1)] {
+        a.set(c, true);
+    }
+    for c in [Cell::new(8, 8, 1), Cell::new(5, 5, 0)] {
+        b.set(c, true);
+    }
+    let mut both = a.clone();
+    both.intersect_with(&b);
+    assert_eq!(
+        both.filled_cells().collect::<Vec<_>>(),
+        vec![Cell::new(8, 8, 1)]
+    );
+    let mut either = a.clone();
+    either.union_with(&b);
+    assert_eq!(either.count(), 4);
+    assert!(either.is_filled(Cell::new(5, 5, 0)) && either.is_filled(Cell::new(3, 4, 1)));
+}

@@ -1,6 +1,7 @@
 //! Building the action dependency graph and what is computed on it.
 
 use crate::footprint::{Footprint, block_footprint, footprint};
+use crate::search::{MobilityCache, cuboid_trip};
 use macc_world::{
     BlockAction, Cell, Dims, Occupancy, Profile, TripError, World, WorldError,
     shortest_trip_avoiding, shortest_trip_in,
@@ -9,6 +10,7 @@ use macc_world::{Rotation, Trip};
 use petgraph::graph::{DiGraph, NodeIndex};
 use serde::Serialize;
 use std::collections::HashMap;
+use std::collections::hash_map::Entry;
 use std::fmt::Write as _;
 
 /// Why a sequence has no action dependency graph: an action is not executable after the
@@ -287,14 +289,17 @@ impl PlannedTrips {
     }
 }
 
-/// The trip searches of a reordering's builds, remembered: a search is a function of the
-/// occupancy, the action, whether the block to remove is present, and the cells to avoid, so a
-/// repeated one returns the remembered trip instead of two more BFS. A single build repeats
-/// almost none, so it does not remember (a tree plan's thousands of trips would only be copied).
+/// The trip searches of a build or of a reordering's builds. Under [`Profile::Cuboid`] they are
+/// [`crate::search`]'s (the library's trips, with legality tables shared by the searches in one
+/// world). A reordering's are also remembered: a search is a function of the occupancy, the
+/// action, whether the block to remove is present, and the cells to avoid, so a repeated one
+/// returns the remembered trip instead of two more BFS. A single build repeats almost none, so
+/// it does not remember (a tree plan's thousands of trips would only be copied).
 struct TripSearches {
     profile: Profile,
     /// `None`: searches are not remembered.
     known: Option<HashMap<TripQuery, Result<Trip, TripError>>>,
+    mobility: MobilityCache,
 }
 
 /// Everything a trip search reads.
@@ -314,6 +319,7 @@ impl TripSearches {
         TripSearches {
             profile,
             known: None,
+            mobility: MobilityCache::default(),
         }
     }
 
@@ -322,33 +328,48 @@ impl TripSearches {
         TripSearches {
             profile,
             known: Some(HashMap::new()),
+            mobility: MobilityCache::default(),
         }
     }
 
-    /// The remembered answer to `query`, or `search`'s, remembered.
-    fn answer(
+    /// The remembered answer, or a new search's, remembered: [`shortest_trip_in`] the
+    /// searches' profile, or [`shortest_trip_avoiding`] the in-world cells whose bits are set
+    /// in `avoid` (`filter` is the same set as a function).
+    fn search(
         &mut self,
-        query: impl FnOnce() -> TripQuery,
-        search: impl FnOnce() -> Result<Trip, TripError>,
+        world: &World,
+        action: BlockAction,
+        avoid: Option<(Vec<u64>, &dyn Fn(Cell) -> bool)>,
     ) -> Result<Trip, TripError> {
-        match &mut self.known {
-            None => search(),
-            Some(known) => known.entry(query()).or_insert_with(search).clone(),
+        let (bits, filter) = avoid.unzip();
+        let mobility = &mut self.mobility;
+        let profile = self.profile;
+        let mut search = |bits: Option<&[u64]>| match (profile, filter) {
+            (Profile::Cuboid, _) => cuboid_trip(mobility, world, action, bits),
+            (_, None) => shortest_trip_in(profile, world, action),
+            (_, Some(filter)) => shortest_trip_avoiding(profile, world, action, filter),
+        };
+        let Some(known) = &mut self.known else {
+            return search(bits.as_deref());
+        };
+        let query = TripQuery {
+            occupancy: world.occupancy().clone(),
+            action,
+            block_present: world.contains(&action.block()),
+            avoid: bits,
+        };
+        match known.entry(query) {
+            Entry::Occupied(e) => e.get().clone(),
+            Entry::Vacant(e) => {
+                let trip = search(e.key().avoid.as_deref());
+                e.insert(trip).clone()
+            }
         }
     }
 
     /// [`shortest_trip_in`] the searches' profile.
     fn shortest(&mut self, world: &World, action: BlockAction) -> Result<Trip, TripError> {
-        let profile = self.profile;
-        self.answer(
-            || TripQuery {
-                occupancy: world.occupancy().clone(),
-                action,
-                block_present: world.contains(&action.block()),
-                avoid: None,
-            },
-            || shortest_trip_in(profile, world, action),
-        )
+        self.search(world, action, None)
     }
 
     /// [`shortest_trip_avoiding`] the searches' profile.
@@ -358,27 +379,15 @@ impl TripSearches {
         action: BlockAction,
         avoid: &dyn Fn(Cell) -> bool,
     ) -> Result<Trip, TripError> {
-        let profile = self.profile;
-        self.answer(
-            || {
-                let dims = world.dims();
-                let mut bits = vec![0u64; dims.cell_count().div_ceil(64)];
-                // The filters of this file hold for in-world cells only, so the bits capture
-                // them.
-                for i in 0..dims.cell_count() {
-                    if avoid(dims.cell(i)) {
-                        bits[i / 64] |= 1 << (i % 64);
-                    }
-                }
-                TripQuery {
-                    occupancy: world.occupancy().clone(),
-                    action,
-                    block_present: world.contains(&action.block()),
-                    avoid: Some(bits),
-                }
-            },
-            || shortest_trip_avoiding(profile, world, action, avoid),
-        )
+        let dims = world.dims();
+        let mut bits = vec![0u64; dims.cell_count().div_ceil(64)];
+        // The filters of this file hold for in-world cells only, so the bits capture them.
+        for i in 0..dims.cell_count() {
+            if avoid(dims.cell(i)) {
+                bits[i / 64] |= 1 << (i % 64);
+            }
+        }
+        self.search(world, action, Some((bits, avoid)))
     }
 }
 

@@ -114,6 +114,7 @@
 
 mod footprint;
 mod graph;
+mod search;
 
 pub use graph::{
     ActionGraph, AdgError, AdgSummary, PARALLEL_TRIPS_MAX_ACTIONS, REORDER_BUILDS,

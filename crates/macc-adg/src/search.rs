@@ -1,0 +1,335 @@
+//! The trip searches of the interface stage under RULES.md's motions: the same trips as
+//! [`macc_world::shortest_trip_in`] and [`macc_world::shortest_trip_avoiding`] (the same
+//! breadth-first search, visiting the same states in the same order, and the same tie-breaking),
+//! but with each pose's legality and turn read from tables that the searches in one world share.
+//!
+//! Why: the trip choice searches up to six times (two breadth-first searches each) in the same
+//! world for the same action, with different cells to avoid, and the library search re-derives
+//! the legality of every pose from the occupancy each time it meets it (up to seven times per
+//! pose and search). The `same_trips_as_the_library` test keeps the two in step.
+
+use macc_world::{
+    Action, BlockAction, Carry, Cell, Dims, Occupancy, Pose, Profile, Rule, Trip, TripError, World,
+    is_clear_above, placeability, robot_cells, turn_square,
+};
+use std::collections::VecDeque;
+
+const UNREACHED: u32 = u32::MAX;
+/// No pose or cell (outside the world).
+const NONE: u32 = u32::MAX;
+
+/// The cells and poses around every pose of a world for one carried length: what the search
+/// and the legality tables read, as dense indices, computed once per searches and carry.
+struct Geometry {
+    carry: Carry,
+    /// Per pose index: the poses the moves reach, drive neighbours in
+    /// [`Pose::drive_neighbours`] order, each at `dz = 0, +1, -1` (the library's order);
+    /// `NONE` outside the world.
+    moves: Vec<[u32; 6]>,
+    /// Per pose index: the cell below, `NONE` on the floor.
+    below: Vec<u32>,
+    /// Per pose index: its in-world robot cells ([`robot_cells`]), a range of `cells`.
+    robot: Vec<(u32, u32)>,
+    /// Per pose index: its in-world turning square ([`turn_square`]), a range of `cells`.
+    turn: Vec<(u32, u32)>,
+    cells: Vec<u32>,
+    /// Every boundary pose at the floor, in [`Profile::entry_poses`] order.
+    entries: Vec<u32>,
+}
+
+impl Geometry {
+    fn new(dims: Dims, carry: Carry) -> Self {
+        let poses = 2 * dims.cell_count();
+        let index = |c: Cell| dims.index(c).map_or(NONE, |i| i as u32);
+        let pose_index = |p: Pose| p.index(dims).map_or(NONE, |i| i as u32);
+        let mut geometry = Geometry {
+            carry,
+            moves: Vec::with_capacity(poses),
+            below: Vec::with_capacity(poses),
+            robot: Vec::with_capacity(poses),
+            turn: Vec::with_capacity(poses),
+            cells: Vec::new(),
+            entries: Vec::new(),
+        };
+        for i in 0..poses {
+            let p = Pose::from_index(dims, i);
+            let mut moves = [NONE; 6];
+            for (k, flat) in p.drive_neighbours().into_iter().enumerate() {
+                for (m, dz) in [0, 1, -1].into_iter().enumerate() {
+                    moves[3 * k + m] = pose_index(Pose::new(flat.offset(0, 0, dz), p.rotation));
+                }
+            }
+            geometry.moves.push(moves);
+            geometry.below.push(if p.cell.z == 0 {
+                NONE
+            } else {
+                index(p.cell.below())
+            });
+            let from = geometry.cells.len() as u32;
+            geometry
+                .cells
+                .extend(robot_cells(p, carry).map(index).filter(|&c| c != NONE));
+            let mid = geometry.cells.len() as u32;
+            geometry
+                .cells
+                .extend(turn_square(p, carry).map(index).filter(|&c| c != NONE));
+            geometry.robot.push((from, mid));
+            geometry.turn.push((mid, geometry.cells.len() as u32));
+        }
+        // In an empty world every floor pose is legal, so these are all the boundary poses.
+        geometry.entries = Profile::Cuboid
+            .entry_poses(&Occupancy::empty(dims), carry)
+            .into_iter()
+            .map(pose_index)
+            .collect();
+        geometry
+    }
+
+    fn robot_cells(&self, pose: usize) -> &[u32] {
+        let (a, b) = self.robot[pose];
+        &self.cells[a as usize..b as usize]
+    }
+
+    fn turn_square(&self, pose: usize) -> &[u32] {
+        let (a, b) = self.turn[pose];
+        &self.cells[a as usize..b as usize]
+    }
+}
+
+/// Whether cell `c` (a dense index) is set in `bits`.
+fn bit(bits: &[u64], c: u32) -> bool {
+    bits[(c >> 6) as usize] >> (c & 63) & 1 == 1
+}
+
+/// Which poses a robot carrying `carry` may stand in, and turn from, in one occupancy: the part
+/// of a search that does not depend on the cells to avoid.
+struct Mobility {
+    occupancy: Occupancy,
+    carry: Carry,
+    /// Per pose index: [`is_legal`](macc_world::is_legal) (the robot can stand there and its
+    /// robot cells are empty; cells outside the world read as empty).
+    legal: Vec<bool>,
+    /// Per pose index: legal and [`turn_is_clear`](macc_world::turn_is_clear) (the turned pose
+    /// may still be illegal).
+    turn_clear: Vec<bool>,
+}
+
+impl Mobility {
+    fn new(geometry: &Geometry, occupancy: &Occupancy) -> Self {
+        let filled = |c: u32| bit(occupancy.words(), c);
+        let poses = geometry.moves.len();
+        let mut legal = Vec::with_capacity(poses);
+        let mut turn_clear = Vec::with_capacity(poses);
+        for p in 0..poses {
+            let below = geometry.below[p];
+            let ok = (below == NONE || filled(below))
+                && !geometry.robot_cells(p).iter().any(|&c| filled(c));
+            legal.push(ok);
+            turn_clear.push(ok && !geometry.turn_square(p).iter().any(|&c| filled(c)));
+        }
+        Mobility {
+            occupancy: occupancy.clone(),
+            carry: geometry.carry,
+            legal,
+            turn_clear,
+        }
+    }
+}
+
+/// Breadth-first distances from the depot, as [`macc_world::DistanceField`] computes them.
+struct Field {
+    dims: Dims,
+    carry: Carry,
+    dist: Vec<u32>,
+    /// The pose index each pose was first reached from, or `UNREACHED` for entry poses.
+    parent: Vec<u32>,
+}
+
+impl Field {
+    /// [`macc_world::DistanceField::from_depot_avoiding`] (or `from_depot_in` without `avoid`):
+    /// entry poses in the library's order, then per pose its moves in the library's order,
+    /// then its turn; a state or turn that reads an avoided cell is not taken.
+    fn search(dims: Dims, geometry: &Geometry, mobility: &Mobility, avoid: Option<&[u64]>) -> Self {
+        let state_ok = |p: usize| match avoid {
+            None => true,
+            Some(bits) => {
+                !geometry.robot_cells(p).iter().any(|&c| bit(bits, c))
+                    && (geometry.below[p] == NONE || !bit(bits, geometry.below[p]))
+            }
+        };
+        let n = geometry.moves.len();
+        let mut dist = vec![UNREACHED; n];
+        let mut parent = vec![UNREACHED; n];
+        let mut queue = VecDeque::with_capacity(n);
+        for &p in &geometry.entries {
+            let p = p as usize;
+            if mobility.legal[p] && state_ok(p) {
+                dist[p] = 1;
+                queue.push_back(p);
+            }
+        }
+        while let Some(p) = queue.pop_front() {
+            let next = dist[p] + 1;
+            for q in geometry.moves[p] {
+                let q = q as usize;
+                if q != NONE as usize && dist[q] == UNREACHED && mobility.legal[q] && state_ok(q) {
+                    dist[q] = next;
+                    parent[q] = p as u32;
+                    queue.push_back(q);
+                }
+            }
+            // Rotation codes are 0 and 1, so the turned pose is the other index of the cell.
+            let q = p ^ 1;
+            if mobility.turn_clear[p]
+                && dist[q] == UNREACHED
+                && mobility.legal[q]
+                && avoid.is_none_or(|bits| !geometry.turn_square(p).iter().any(|&c| bit(bits, c)))
+                && state_ok(q)
+            {
+                dist[q] = next;
+                parent[q] = p as u32;
+                queue.push_back(q);
+            }
+        }
+        Field {
+            dims,
+            carry: geometry.carry,
+            dist,
+            parent,
+        }
+    }
+
+    fn distance(&self, pose: Pose) -> Option<u32> {
+        let d = self.dist[pose.index(self.dims)?];
+        (d != UNREACHED).then_some(d)
+    }
+
+    /// The poses from an entry pose to `pose`, inclusive (`pose` reachable).
+    fn chain(&self, pose: Pose) -> Vec<Pose> {
+        let mut i = pose
+            .index(self.dims)
+            .expect("reachable poses are in the world");
+        let mut chain = vec![pose];
+        while self.parent[i] != UNREACHED {
+            i = self.parent[i] as usize;
+            chain.push(Pose::from_index(self.dims, i));
+        }
+        chain.reverse();
+        chain
+    }
+}
+
+/// The primitive that takes a robot from one pose to an adjacent one (a move or a turn).
+fn step_between(from: Pose, to: Pose) -> Action {
+    if from.cell == to.cell {
+        Action::Turn
+    } else {
+        Action::Move { to: to.cell }
+    }
+}
+
+/// The geometry of each carried length, and the mobility tables of the latest occupancies
+/// searched, so that the searches of one action (and an action's way back and the next one's
+/// way there, when they carry alike) share them.
+#[derive(Default)]
+pub(crate) struct MobilityCache {
+    geometries: Vec<Geometry>,
+    recent: Vec<Mobility>,
+}
+
+/// How many mobility tables the cache keeps: one action's two, and the next action's.
+const RECENT_MOBILITIES: usize = 3;
+
+impl MobilityCache {
+    fn get(&mut self, occupancy: &Occupancy, carry: Carry) -> (&Geometry, &Mobility) {
+        let g = match self.geometries.iter().position(|g| g.carry == carry) {
+            Some(g) => g,
+            None => {
+                self.geometries.push(Geometry::new(occupancy.dims(), carry));
+                self.geometries.len() - 1
+            }
+        };
+        let found = self
+            .recent
+            .iter()
+            .position(|m| m.carry == carry && m.occupancy == *occupancy);
+        let m = match found {
+            Some(m) => m,
+            None => {
+                if self.recent.len() == RECENT_MOBILITIES {
+                    self.recent.remove(0);
+                }
+                self.recent
+                    .push(Mobility::new(&self.geometries[g], occupancy));
+                self.recent.len() - 1
+            }
+        };
+        (&self.geometries[g], &self.recent[m])
+    }
+
+    fn field(&mut self, occupancy: &Occupancy, carry: Carry, avoid: Option<&[u64]>) -> Field {
+        let (geometry, mobility) = self.get(occupancy, carry);
+        Field::search(occupancy.dims(), geometry, mobility, avoid)
+    }
+}
+
+/// [`macc_world::shortest_trip_avoiding`] under [`Profile::Cuboid`] with the cells to avoid
+/// given as dense-index bits (`None`: [`macc_world::shortest_trip_in`]): the same checks in the
+/// same order, the same errors, the same trip.
+pub(crate) fn cuboid_trip(
+    cache: &mut MobilityCache,
+    world: &World,
+    action: BlockAction,
+    avoid: Option<&[u64]>,
+) -> Result<Trip, TripError> {
+    let profile = Profile::Cuboid;
+    let occ = world.occupancy();
+    let block = action.block();
+    match action {
+        BlockAction::Add(b) => {
+            placeability(occ, &b).map_err(|rule| TripError::Rule { action, rule })?
+        }
+        BlockAction::Remove(b) => {
+            if !world.contains(&b) {
+                return Err(TripError::Rule {
+                    action,
+                    rule: Rule::NoSuchBlock,
+                });
+            }
+            if !is_clear_above(occ, &b) {
+                return Err(TripError::Rule {
+                    action,
+                    rule: Rule::BlockedAbove,
+                });
+            }
+        }
+    }
+    let mut after = occ.clone();
+    action.apply_to(&mut after);
+    let to = cache.field(occ, action.carry_before(), avoid);
+    let back = cache.field(&after, action.carry_after(), avoid);
+    let best = profile
+        .access_locations(&block)
+        .into_iter()
+        .filter_map(|a| Some((to.distance(a)? + back.distance(a)?, a)))
+        .min_by_key(|&(d, _)| d);
+    let Some((_, access)) = best else {
+        return Err(TripError::Unreachable { action });
+    };
+    let there = to.chain(access);
+    let mut actions = vec![Action::Enter {
+        at: there[0].cell,
+        rotation: there[0].rotation,
+        carry: to.carry,
+    }];
+    actions.extend(there.windows(2).map(|w| step_between(w[0], w[1])));
+    actions.push(action.primitive());
+    let home = back.chain(access);
+    actions.extend(home.windows(2).rev().map(|w| step_between(w[1], w[0])));
+    actions.push(Action::Exit);
+    Ok(Trip {
+        action,
+        access,
+        actions,
+    })
+}

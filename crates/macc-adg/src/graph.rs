@@ -333,30 +333,36 @@ impl TripSearches {
     }
 
     /// The remembered answer, or a new search's, remembered: [`shortest_trip_in`] the
-    /// searches' profile, or [`shortest_trip_avoiding`] the in-world cells whose bits are set
-    /// in `avoid` (`filter` is the same set as a function).
+    /// searches' profile, or [`shortest_trip_avoiding`] the in-world cells whose dense-index
+    /// bits are set in `avoid`.
     fn search(
         &mut self,
         world: &World,
         action: BlockAction,
-        avoid: Option<(Vec<u64>, &dyn Fn(Cell) -> bool)>,
+        avoid: Option<Vec<u64>>,
     ) -> Result<Trip, TripError> {
-        let (bits, filter) = avoid.unzip();
         let mobility = &mut self.mobility;
         let profile = self.profile;
-        let mut search = |bits: Option<&[u64]>| match (profile, filter) {
-            (Profile::Cuboid, _) => cuboid_trip(mobility, world, action, bits),
+        let mut search = |avoid: Option<&[u64]>| match (profile, avoid) {
+            (Profile::Cuboid, _) => cuboid_trip(mobility, world, action, avoid),
             (_, None) => shortest_trip_in(profile, world, action),
-            (_, Some(filter)) => shortest_trip_avoiding(profile, world, action, filter),
+            (_, Some(bits)) => {
+                let dims = world.dims();
+                let filter = |c: Cell| {
+                    dims.index(c)
+                        .is_some_and(|i| bits[i / 64] >> (i % 64) & 1 == 1)
+                };
+                shortest_trip_avoiding(profile, world, action, &filter)
+            }
         };
         let Some(known) = &mut self.known else {
-            return search(bits.as_deref());
+            return search(avoid.as_deref());
         };
         let query = TripQuery {
             occupancy: world.occupancy().clone(),
             action,
             block_present: world.contains(&action.block()),
-            avoid: bits,
+            avoid,
         };
         match known.entry(query) {
             Entry::Occupied(e) => e.get().clone(),
@@ -372,22 +378,15 @@ impl TripSearches {
         self.search(world, action, None)
     }
 
-    /// [`shortest_trip_avoiding`] the searches' profile.
+    /// [`shortest_trip_avoiding`] the searches' profile, avoiding the in-world cells whose
+    /// dense-index bits are set in `avoid`.
     fn avoiding(
         &mut self,
         world: &World,
         action: BlockAction,
-        avoid: &dyn Fn(Cell) -> bool,
+        avoid: Vec<u64>,
     ) -> Result<Trip, TripError> {
-        let dims = world.dims();
-        let mut bits = vec![0u64; dims.cell_count().div_ceil(64)];
-        // The filters of this file hold for in-world cells only, so the bits capture them.
-        for i in 0..dims.cell_count() {
-            if avoid(dims.cell(i)) {
-                bits[i / 64] |= 1 << (i % 64);
-            }
-        }
-        self.search(world, action, Some((bits, avoid)))
+        self.search(world, action, Some(avoid))
     }
 }
 
@@ -580,10 +579,19 @@ impl TripContext<'_> {
             .unwrap_or(0)
     }
 
-    fn changed_from_round(&self, dims: Dims, c: Cell, round: usize) -> bool {
-        dims.index(c)
-            .and_then(|i| self.set.changed_in[i])
-            .is_some_and(|r| r >= round)
+    /// The in-world cells changed in round `round` or later, and with `later` also those that
+    /// a later action changes, as dense-index bits.
+    fn avoid_bits(&self, round: usize, later: bool) -> Vec<u64> {
+        let cells = self.last_change.len();
+        let mut bits = vec![0u64; cells.div_ceil(64)];
+        for i in 0..cells {
+            if self.set.changed_in[i].is_some_and(|r| r >= round)
+                || later && self.last_change[i].is_some_and(|k| k > self.index)
+            {
+                bits[i / 64] |= 1 << (i % 64);
+            }
+        }
+        bits
     }
 
     fn changed_later(&self, dims: Dims, c: Cell) -> bool {
@@ -619,8 +627,8 @@ fn choose_trip(
     // A few rounds from the forced one are tried: each try is two searches, and long
     // sequences (a tree plan's thousands of actions) have hundreds of rounds.
     for limit in (forced..shortest_round).take(EARLIER_ROUND_TRIES) {
-        let avoid = |c: Cell| context.changed_from_round(dims, c, limit);
-        let Ok(trip) = searches.avoiding(world, chosen.0.action, &avoid) else {
+        let avoid = context.avoid_bits(limit, false);
+        let Ok(trip) = searches.avoiding(world, chosen.0.action, avoid) else {
             continue;
         };
         if trip.cost() <= chosen.0.cost() + EARLIER_ROUND_SLACK {
@@ -642,9 +650,8 @@ fn choose_trip(
         .into_iter()
         .any(|c| context.changed_later(dims, c))
     {
-        let avoid =
-            |c: Cell| context.changed_from_round(dims, c, *round) || context.changed_later(dims, c);
-        if let Ok(off) = searches.avoiding(world, trip.action, &avoid)
+        let avoid = context.avoid_bits(*round, true);
+        if let Ok(off) = searches.avoiding(world, trip.action, avoid)
             && off.cost() <= trip.cost() + LATER_CELLS_SLACK
         {
             let fp = footprint(dims, &off);

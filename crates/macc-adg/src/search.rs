@@ -333,3 +333,92 @@ pub(crate) fn cuboid_trip(
         actions,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use macc_world::{
+        Block, BlockLength, DistanceField, Rotation, shortest_trip_avoiding, shortest_trip_in,
+    };
+    use rand::{Rng, SeedableRng};
+
+    /// Every pose's distance and path from the depot are the library's.
+    fn same_fields(cache: &mut MobilityCache, occ: &Occupancy, carry: Carry, bits: Option<&[u64]>) {
+        let dims = occ.dims();
+        let ours = cache.field(occ, carry, bits);
+        let theirs = match bits {
+            None => DistanceField::from_depot_in(Profile::Cuboid, occ, carry),
+            Some(bits) => {
+                let avoid = |c: Cell| dims.index(c).is_some_and(|i| bit(bits, i as u32));
+                DistanceField::from_depot_avoiding(Profile::Cuboid, occ, carry, &avoid)
+            }
+        };
+        for i in 0..2 * dims.cell_count() {
+            let p = Pose::from_index(dims, i);
+            assert_eq!(ours.distance(p), theirs.distance(p), "{p}");
+            if let Some(path) = theirs.path_from_depot(p) {
+                let chain = ours.chain(p);
+                assert_eq!(
+                    path[0],
+                    Action::Enter {
+                        at: chain[0].cell,
+                        rotation: chain[0].rotation,
+                        carry
+                    }
+                );
+                let steps: Vec<Action> =
+                    chain.windows(2).map(|w| step_between(w[0], w[1])).collect();
+                assert_eq!(path[1..], steps[..], "{p}");
+            }
+        }
+    }
+
+    /// Random worlds and actions (executable or not), with and without cells to avoid: the
+    /// distance fields, trips and errors are the library's.
+    #[test]
+    fn same_trips_as_the_library() {
+        let dims = Dims::new(8, 7, 4).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut world = World::empty(dims);
+        let mut cache = MobilityCache::default();
+        let mut found = 0;
+        for _ in 0..400 {
+            let present: Vec<Block> = world.blocks().copied().collect();
+            let action = if !present.is_empty() && rng.random_bool(0.15) {
+                BlockAction::Remove(present[rng.random_range(0..present.len())])
+            } else {
+                let length = BlockLength::new([1, 1, 3, 5][rng.random_range(0..4)]).unwrap();
+                let rotation = Rotation::from_code(rng.random_range(0..2)).unwrap();
+                let (x, y) = (rng.random_range(0..dims.x()), rng.random_range(0..dims.y()));
+                let z = (0..dims.z())
+                    .find(|&z| !world.occupancy().is_filled(Cell::new(x, y, z)))
+                    .unwrap_or(dims.z());
+                BlockAction::Add(Block::new(length, rotation, Cell::new(x, y, z)))
+            };
+            let plain = shortest_trip_in(Profile::Cuboid, &world, action);
+            assert_eq!(cuboid_trip(&mut cache, &world, action, None), plain);
+            for density in [0.05, 0.2] {
+                let mut bits = vec![0u64; dims.cell_count().div_ceil(64)];
+                for i in 0..dims.cell_count() {
+                    if rng.random_bool(density) {
+                        bits[i / 64] |= 1 << (i % 64);
+                    }
+                }
+                let avoid = |c: Cell| dims.index(c).is_some_and(|i| bit(&bits, i as u32));
+                same_fields(&mut cache, world.occupancy(), None, Some(&bits));
+                assert_eq!(
+                    cuboid_trip(&mut cache, &world, action, Some(&bits)),
+                    shortest_trip_avoiding(Profile::Cuboid, &world, action, &avoid),
+                    "{action} avoiding {density}"
+                );
+            }
+            let carry = BlockLength::new([1, 3, 5][rng.random_range(0..3)]);
+            same_fields(&mut cache, world.occupancy(), carry, None);
+            if plain.is_ok() {
+                found += 1;
+                world.apply(&action).expect("executable");
+            }
+        }
+        assert!(found > 80, "only {found} executable actions");
+    }
+}

@@ -80,6 +80,15 @@
 //! (`random_10x10x4_15block_n144`: 89 → 59 million instructions under callgrind; the interface
 //! median over the 200 random structures 16 → 12 ms on a loaded machine).
 //!
+//! Under RULES.md's profile the searches themselves are the crate's own (`search.rs`): the
+//! library's breadth-first search, state for state in the same order (a test compares every
+//! distance and path with [`macc_world::DistanceField`]'s), but reading each pose's legality,
+//! turn and neighbours from tables — per carried length the geometry, per occupancy which poses
+//! are legal — that the up to six searches of one action in one world share, instead of
+//! re-deriving them from the occupancy at every step. Same graphs again, about 3x fewer
+//! instructions in [`build_reordered`] (`random_10x10x4_15block_n144`: 59 → 20 million,
+//! `random_10x10x4_15block_n1`: 156 → 49 million). `macc2020` keeps the library's searches.
+//!
 //! ## Why it is sound
 //!
 //! Describe a world cell-wise: each cell is empty or occupied by one particular block. An

@@ -215,6 +215,9 @@ pub(crate) struct Agent {
     /// `views[epoch - view_base][done]`, from the epoch of `start` on (the agent's search
     /// never looks earlier).
     views: Vec<[View; 2]>,
+    /// Per view, per pose index: whether the pose is legal there with the view's carry (0: not
+    /// worked out yet, 1: legal, 2: not). The searches ask the same few poses again and again.
+    legal_memo: Vec<[Vec<std::cell::Cell<u8>>; 2]>,
     view_base: usize,
     /// Relaxed cost-to-go per pose index, before and after the action (`u32::MAX`: none).
     h: [Vec<u32>; 2],
@@ -353,7 +356,7 @@ impl<'a> RoundDomain<'a> {
             let h0 = relaxed_dijkstra(dims, &relaxed, carry[0], &sources);
             let h_depot = from_depot(&h0);
             let view_base = committed.epoch_index(t.start);
-            let views = committed.epochs()[view_base..]
+            let views: Vec<[View; 2]> = committed.epochs()[view_base..]
                 .iter()
                 .map(|(_, w)| {
                     [false, true].map(|done| agent_view(w.occupancy(), tasks, a, done, &owner))
@@ -366,6 +369,9 @@ impl<'a> RoundDomain<'a> {
                 trip_len: t.trip_len,
                 carry,
                 access,
+                legal_memo: (0..views.len())
+                    .map(|_| [(); 2].map(|_| vec![std::cell::Cell::new(0); 2 * dims.cell_count()]))
+                    .collect(),
                 views,
                 view_base,
                 h: [h0, back],
@@ -1008,7 +1014,18 @@ impl RoundDomain<'_> {
         // Most steps change no committed block: then both worlds are one view, checked once.
         let same = e0 == e1;
         let carry = ag.carry[d];
-        let legal = |q: Pose, carry: Carry| v0.legal(q, carry) && (same || v1.legal(q, carry));
+        let memo_legal = |e: usize, q: Pose| -> bool {
+            let Some(i) = q.index(dims) else {
+                return false;
+            };
+            let memo = &ag.legal_memo[e][d][i];
+            if memo.get() == 0 {
+                memo.set(if ag.views[e][d].legal(q, carry) { 1 } else { 2 });
+            }
+            memo.get() == 1
+        };
+        // (Only with the view's own carry, which the memo assumes.)
+        let legal = |q: Pose| memo_legal(e0, q) && (same || memo_legal(e1, q));
         let Some(p) = self.pose_of(*s) else {
             out.push((*s, 0));
             if !done {
@@ -1017,18 +1034,22 @@ impl RoundDomain<'_> {
                     if reach != INF && t + 1 + Time::from(reach) + ENTER_SLACK < ag.earliest {
                         continue;
                     }
-                    if legal(q, carry) && self.free(t, robot_cells(q, carry)) {
+                    if legal(q) && self.free(t, robot_cells(q, carry)) {
                         out.push((St::at(dims, q, false), 1));
                     }
                 }
             }
             return;
         };
-        let here = || robot_cells(p, carry);
+        // Every step from a pose sweeps the robot's own cells there: if a committed robot
+        // sweeps one of them in this step, nothing is possible (checked once, not per step).
+        if !self.free(t, robot_cells(p, carry)) {
+            return;
+        }
         for flat in p.drive_neighbours() {
             for dz in [0, 1, -1] {
                 let q = Pose::new(flat.offset(0, 0, dz), p.rotation);
-                if legal(q, carry) && self.free(t, here().chain(robot_cells(q, carry))) {
+                if legal(q) && self.free(t, robot_cells(q, carry)) {
                     out.push((St::at(dims, q, done), 1));
                 }
             }
@@ -1036,17 +1057,12 @@ impl RoundDomain<'_> {
         let q = Pose::new(p.cell, p.rotation.flipped());
         if v0.turn_clear(p, carry)
             && (same || v1.turn_clear(p, carry))
-            && legal(q, carry)
-            && self.free(
-                t,
-                here()
-                    .chain(robot_cells(q, carry))
-                    .chain(turn_square(p, carry)),
-            )
+            && legal(q)
+            && self.free(t, robot_cells(q, carry).chain(turn_square(p, carry)))
         {
             out.push((St::at(dims, q, done), 1));
         }
-        if dims.is_boundary(p.cell) && self.free(t, here()) {
+        if dims.is_boundary(p.cell) {
             out.push((St::depot(done), 1));
         }
         if !done && t >= ag.earliest && ag.access.contains(&p) {
@@ -1064,9 +1080,7 @@ impl RoundDomain<'_> {
                 && v1_after.legal(p, after)
                 && self.free(
                     t,
-                    here()
-                        .chain(robot_cells(p, after))
-                        .chain(b.cells().flat_map(|c| [c, c.above()])),
+                    robot_cells(p, after).chain(b.cells().flat_map(|c| [c, c.above()])),
                 )
             {
                 out.push((St::at(dims, p, true), 1));

@@ -24,12 +24,15 @@
 use crate::domain::{INF, View, relaxed_bfs, relaxed_bfs_from};
 use crate::timeline::next_state;
 use macc_world::{
-    Action, Block, BlockAction, Occupancy, Pose, RobotState, Rotation, World, apply_action,
+    Action, Block, BlockAction, Carry, Occupancy, Pose, RobotState, Rotation, World, apply_action,
     legality, swept_cells, turn_is_clear,
 };
+use std::cell::RefCell;
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::{BTreeMap, BinaryHeap, HashMap, VecDeque};
 use std::hash::{BuildHasherDefault, Hasher};
+use std::rc::Rc;
+use std::sync::{Arc, mpsc};
 
 /// A small deterministic hasher for the search's maps (keys are small integers).
 #[derive(Default)]
@@ -153,6 +156,12 @@ fn block_change(a: &Action) -> Option<BlockAction> {
 
 /// Improves a valid plan by trip re-planning (see the module documentation); returns the plan
 /// (valid whenever the input was) and what was done.
+///
+/// With `parallel`, a second thread re-plans trips ahead in the order, speculatively, against
+/// the same plan: most re-plannings give nothing, and as long as the earlier ones give nothing
+/// the later results are what one thread would have computed; after a change, the results made
+/// against the old plan are dropped. So the plan (and the statistics, which count only the
+/// results used) are the same with one thread or two.
 pub(crate) fn improve(
     start: &World,
     goal: &[Block],
@@ -160,23 +169,159 @@ pub(crate) fn improve(
     budget: Budget,
     max_passes: usize,
     early: bool,
+    parallel: bool,
 ) -> (Vec<Vec<Action>>, ImproveStats) {
-    let mut robots = robots;
+    let Some(rp) = replay(start, &robots, budget.deadline) else {
+        return (robots, ImproveStats::default());
+    };
+    let snap = Arc::new(Snapshot { robots, rp });
+    if !parallel {
+        return improve_passes(start, goal, snap, budget, max_passes, early, None);
+    }
+    std::thread::scope(|scope| {
+        let (job_tx, job_rx) = mpsc::channel::<Job>();
+        let (done_tx, done_rx) = mpsc::channel::<Done>();
+        scope.spawn(move || {
+            for Job {
+                epoch,
+                pos,
+                trip,
+                snap,
+            } in job_rx
+            {
+                let mut stats = ImproveStats::default();
+                let outcome = try_trip(start, goal, &snap, trip, early, budget, &mut stats);
+                if done_tx
+                    .send(Done {
+                        epoch,
+                        pos,
+                        outcome,
+                        stats,
+                    })
+                    .is_err()
+                {
+                    break;
+                }
+            }
+        });
+        let helper = Helper {
+            jobs: job_tx,
+            done: done_rx,
+            busy: false,
+        };
+        // Returning drops the job sender, which ends the helper's loop.
+        improve_passes(start, goal, snap, budget, max_passes, early, Some(helper))
+    })
+}
+
+/// A plan and its replay, shared with the helper thread.
+struct Snapshot {
+    robots: Vec<Vec<Action>>,
+    rp: Replay,
+}
+
+/// A trip for the helper to re-plan: position `pos` of the pass's order, against `snap`, made
+/// in `epoch` (a result from an older epoch was made against an older plan).
+struct Job {
+    epoch: u64,
+    pos: usize,
+    trip: TripRef,
+    snap: Arc<Snapshot>,
+}
+
+/// The helper's answer to a [`Job`].
+struct Done {
+    epoch: u64,
+    pos: usize,
+    outcome: Outcome,
+    stats: ImproveStats,
+}
+
+/// The helper thread's channels; it has at most one job at a time.
+struct Helper {
+    jobs: mpsc::Sender<Job>,
+    done: mpsc::Receiver<Done>,
+    busy: bool,
+}
+
+/// What re-planning one trip of a pass gave.
+enum Outcome {
+    /// Nothing better.
+    Same,
+    /// The robot's new action list (validated where the other robots may be affected).
+    Changed(Vec<Action>),
+    /// No time is left to validate: the pass stops.
+    Stop,
+}
+
+/// Re-plans one trip, its block action within its window first, else at its step.
+fn try_trip(
+    start: &World,
+    goal: &[Block],
+    snap: &Snapshot,
+    (r, k): TripRef,
+    early: bool,
+    budget: Budget,
+    stats: &mut ImproveStats,
+) -> Outcome {
+    let robots = &snap.robots;
+    for flexible in [true, false] {
+        let new_list = match replan_trip(
+            start,
+            robots,
+            &snap.rp,
+            (r, k),
+            Mode::plain(flexible, early),
+            stats,
+        ) {
+            Replanned::Better(list) => list,
+            Replanned::NotBetter => break,
+            Replanned::TryFixed => continue,
+        };
+        if !flexible {
+            return Outcome::Changed(new_list);
+        }
+        if budget.no_room_to_validate() {
+            return Outcome::Stop;
+        }
+        // In the flexible mode the other robots may be affected: ask the validator.
+        let mut new = robots.clone();
+        new[r] = new_list;
+        if macc_world::validate(start, goal, &macc_world::Plan::new(new.clone())).is_ok() {
+            return Outcome::Changed(new.swap_remove(r));
+        }
+    }
+    Outcome::Same
+}
+
+/// The passes of [`improve`] over the replayed plan `snap`, with the helper thread if any.
+fn improve_passes(
+    start: &World,
+    goal: &[Block],
+    mut snap: Arc<Snapshot>,
+    budget: Budget,
+    max_passes: usize,
+    early: bool,
+    mut helper: Option<Helper>,
+) -> (Vec<Vec<Action>>, ImproveStats) {
     let mut stats = ImproveStats::default();
-    let Some(mut rp) = replay(start, &robots, budget.deadline) else {
-        return (robots, stats);
+    let finish = |snap: Arc<Snapshot>, stats| {
+        let robots = Arc::try_unwrap(snap).map_or_else(|s| s.robots.clone(), |s| s.robots);
+        (robots, stats)
     };
     // The plan's version (changes kept so far), and per trip the version at which re-planning
     // it last gave nothing: at the same version it would give nothing again (the searches are
     // deterministic), so it is skipped.
     let mut version = 0u64;
     let mut failed_at: std::collections::BTreeMap<(usize, usize), u64> = Default::default();
+    // Bumped with every change and every pass: the helper's results of older epochs are stale.
+    let mut epoch = 0u64;
     for _ in 0..max_passes {
         let mut improved = false;
         // (robot, trip ordinal): latest exit first (those set the makespan), or in the early
         // mode earliest block action first (so that later ones can follow them).
         let mut order: Vec<(usize, usize, usize)> = Vec::new();
-        for (r, acts) in robots.iter().enumerate() {
+        for (r, acts) in snap.robots.iter().enumerate() {
             if let Some(trips) = trips_of(acts) {
                 for (k, t) in trips.iter().enumerate() {
                     order.push((t.exit, r, k));
@@ -187,58 +332,108 @@ pub(crate) fn improve(
             }
         }
         order.sort_by_key(|&(exit, r, k)| (Reverse(exit), r, k));
-        for &(_, r, k) in &order {
-            if budget.over() {
-                return (robots, stats);
-            }
-            if failed_at.get(&(r, k)) == Some(&version) {
-                continue;
-            }
-            stats.trips_replanned += 1;
-            let mut changed = false;
-            for flexible in [true, false] {
-                let new_list = match replan_trip(
-                    start,
-                    &robots,
-                    &rp,
-                    (r, k),
-                    Mode::plain(flexible, early),
-                    &mut stats,
-                ) {
-                    Replanned::Better(list) => list,
-                    Replanned::NotBetter => break,
-                    Replanned::TryFixed => continue,
-                };
-                if flexible && budget.no_room_to_validate() {
-                    return (robots, stats);
+        let trip_at = |pos: usize| (order[pos].1, order[pos].2);
+        epoch += 1;
+        // Results of this epoch not used yet, by position; positions before `next` have been
+        // evaluated or handed to the helper in this epoch; `cursor` is the next one to use.
+        let mut results: BTreeMap<usize, (Outcome, ImproveStats)> = BTreeMap::new();
+        let mut next = 0;
+        let mut cursor = 0;
+        loop {
+            // Use the results in order, as one thread would have computed them.
+            while cursor < order.len() {
+                if budget.over() {
+                    return finish(snap, stats);
                 }
-                let old = std::mem::replace(&mut robots[r], new_list);
-                // In the flexible mode the other robots may be affected: ask the validator.
-                let ok = !flexible
-                    || macc_world::validate(start, goal, &macc_world::Plan::new(robots.clone()))
-                        .is_ok();
-                if ok {
-                    stats.improvements += 1;
-                    improved = true;
-                    changed = true;
-                    version += 1;
-                    match replay(start, &robots, budget.deadline) {
-                        Some(x) => rp = x,
-                        None => return (robots, stats),
-                    }
+                let (r, k) = trip_at(cursor);
+                if failed_at.get(&(r, k)) == Some(&version) {
+                    cursor += 1;
+                    continue;
+                }
+                let Some((outcome, s)) = results.remove(&cursor) else {
                     break;
+                };
+                stats.absorb(&s);
+                stats.trips_replanned += 1;
+                match outcome {
+                    Outcome::Stop => return finish(snap, stats),
+                    Outcome::Same => {
+                        failed_at.insert((r, k), version);
+                    }
+                    Outcome::Changed(list) => {
+                        let mut robots = snap.robots.clone();
+                        robots[r] = list;
+                        stats.improvements += 1;
+                        improved = true;
+                        version += 1;
+                        let Some(rp) = replay(start, &robots, budget.deadline) else {
+                            return (robots, stats);
+                        };
+                        snap = Arc::new(Snapshot { robots, rp });
+                        epoch += 1;
+                        results.clear();
+                        next = cursor + 1;
+                    }
                 }
-                robots[r] = old;
+                cursor += 1;
             }
-            if !changed {
-                failed_at.insert((r, k), version);
+            if cursor >= order.len() {
+                break;
+            }
+            // The next positions not handed out yet (none is skipped: the versions of the
+            // failures ahead do not change within an epoch).
+            next = next.max(cursor);
+            let mut take = || {
+                while next < order.len() && failed_at.get(&trip_at(next)) == Some(&version) {
+                    next += 1;
+                }
+                (next < order.len()).then(|| {
+                    next += 1;
+                    next - 1
+                })
+            };
+            let mine = take();
+            if let Some(h) = helper.as_mut().filter(|h| !h.busy)
+                && let Some(pos) = take()
+            {
+                let job = Job {
+                    epoch,
+                    pos,
+                    trip: trip_at(pos),
+                    snap: Arc::clone(&snap),
+                };
+                h.busy = h.jobs.send(job).is_ok();
+            }
+            if let Some(pos) = mine {
+                let mut s = ImproveStats::default();
+                let outcome = try_trip(start, goal, &snap, trip_at(pos), early, budget, &mut s);
+                results.insert(pos, (outcome, s));
+            }
+            // The helper's result: wait for it only when there is nothing else to do.
+            if let Some(h) = helper.as_mut().filter(|h| h.busy) {
+                let got = if mine.is_none() {
+                    h.done.recv().ok()
+                } else {
+                    h.done.try_recv().ok()
+                };
+                if let Some(d) = got {
+                    h.busy = false;
+                    if d.epoch == epoch {
+                        results.insert(d.pos, (d.outcome, d.stats));
+                    }
+                } else if mine.is_none() {
+                    // The helper is gone (it panicked): go on alone.
+                    helper = None;
+                    next = cursor;
+                    results.retain(|&p, _| p < cursor);
+                }
             }
         }
         if !improved {
             break;
         }
     }
-    (robots, stats)
+    finish(snap, stats)
 }
 
 fn makespan_of(robots: &[Vec<Action>]) -> usize {
@@ -748,6 +943,10 @@ fn replan_trip(
             normal(t)
         }
     };
+    // Per step of the trip and done or not: whether the world after it has the same cells.
+    let same_next: Vec<[bool; 2]> = (a..=tmax)
+        .map(|t| [false, true].map(|done| occ(t, done) == occ(t + 1, done)))
+        .collect();
     // The other robots' swept cells per step: all of them, less this trip's own (no two robots
     // sweep one cell in one step of the valid plan).
     let own_swept = |t: usize| -> &[usize] {
@@ -784,10 +983,10 @@ fn replan_trip(
     let boundary = boundary_poses(dims);
     let carry_before = own.carry_before();
     let carry_after = own.carry_after();
-    let d_back = relaxed_bfs(dims, &view, carry_after, &boundary);
+    let d_back = cached_bfs(dims, &view, carry_after, None, &boundary);
     let access = own_block.access_locations();
     let sources: Vec<usize> = access.iter().filter_map(|p| p.index(dims)).collect();
-    let d_acc = relaxed_bfs_from(dims, &view, carry_before, &sources, 0);
+    let d_acc = cached_bfs(dims, &view, carry_before, Some(&sources), &boundary);
     let min_back = access
         .iter()
         .filter_map(|p| p.index(dims))
@@ -937,7 +1136,12 @@ fn replan_trip(
                 continue;
             };
             let w1 = occ(t + 1, done);
-            if !step_fits(dims, w0, w1, &state, action, &end, |i| {
+            let same = if done == n.done {
+                same_next[(t - a) as usize][usize::from(done)]
+            } else {
+                w0 == w1
+            };
+            if !step_fits(dims, w0, w1, same, &state, action, &end, |i| {
                 reserved(t as usize, i)
             }) {
                 continue;
@@ -1158,24 +1362,32 @@ fn push_motions(dims: macc_world::Dims, pose: Pose, cand: &mut Vec<Action>) {
     cand.push(Action::Turn);
 }
 
-/// Whether one step fits the fixed rest of the plan: the end state legal in the worlds before
-/// and after the step, a turn's square clear after it, and none of its swept cells reserved by
-/// another robot (`reserved` takes a cell index).
+/// Whether one step that [`apply_action`] allowed in `w0` fits the fixed rest of the plan: the
+/// end state legal in the worlds before and after the step, a turn's square clear after it, and
+/// none of its swept cells reserved by another robot (`reserved` takes a cell index). `same`:
+/// `w1` has the same cells as `w0`.
+#[allow(clippy::too_many_arguments)] // the step and its two worlds
 fn step_fits(
     dims: macc_world::Dims,
     w0: &Occupancy,
     w1: &Occupancy,
+    same: bool,
     state: &RobotState,
     action: &Action,
     end: &RobotState,
     reserved: impl Fn(usize) -> bool,
 ) -> bool {
+    // `apply_action` has checked a motion's end state (and a turn's square) in `w0` already; a
+    // block action's end state has another carry.
+    let block_action = matches!(action, Action::Place(_) | Action::Pickup(_));
     if let RobotState::InWorld { pose, carry } = *end
-        && (legality(w0, pose, carry).is_err() || legality(w1, pose, carry).is_err())
+        && ((block_action && legality(w0, pose, carry).is_err())
+            || (!same && legality(w1, pose, carry).is_err()))
     {
         return false;
     }
     if let (Action::Turn, RobotState::InWorld { pose, carry }) = (action, *state)
+        && !same
         && !turn_is_clear(w1, pose, carry)
     {
         return false;
@@ -1218,6 +1430,52 @@ fn relaxed_view<'a>(dims: macc_world::Dims, worlds: impl Iterator<Item = &'a Occ
         }
     }
     View { sure, poss }
+}
+
+/// How many relaxed distance tables each thread keeps ([`cached_bfs`]).
+const BFS_CACHE: usize = 32;
+
+/// Relaxed distance tables with their inputs (view, carry, sources: `None` = the boundary).
+type BfsEntry = (View, Carry, Option<Vec<usize>>, Rc<Vec<u32>>);
+
+thread_local! {
+    /// The last [`BFS_CACHE`] tables computed on this thread, oldest first. Per thread, so
+    /// that the helper thread needs no lock; the tables do not depend on it.
+    static BFS_TABLES: RefCell<VecDeque<BfsEntry>> = const { RefCell::new(VecDeque::new()) };
+}
+
+/// The relaxed distances in `view` carrying `carry` from the pose indices `sources` (at 0),
+/// or with `None` to the `boundary` poses (at 1): [`relaxed_bfs_from`] and [`relaxed_bfs`],
+/// remembered, as a trip re-planned again after a change elsewhere in the plan, or in the next
+/// pass, mostly has the same view as before.
+fn cached_bfs(
+    dims: macc_world::Dims,
+    view: &View,
+    carry: Carry,
+    sources: Option<&[usize]>,
+    boundary: &[Pose],
+) -> Rc<Vec<u32>> {
+    BFS_TABLES.with_borrow_mut(|tables| {
+        let hit = tables.iter().find(|(v, c, s, _)| {
+            *c == carry && s.as_deref() == sources && v.sure == view.sure && v.poss == view.poss
+        });
+        if let Some((.., d)) = hit {
+            return Rc::clone(d);
+        }
+        let d = Rc::new(match sources {
+            Some(sources) => relaxed_bfs_from(dims, view, carry, sources, 0),
+            None => relaxed_bfs(dims, view, carry, boundary),
+        });
+        if tables.len() == BFS_CACHE {
+            tables.pop_front();
+        }
+        let key = View {
+            sure: view.sure.clone(),
+            poss: view.poss.clone(),
+        };
+        tables.push_back((key, carry, sources.map(<[usize]>::to_vec), Rc::clone(&d)));
+        d
+    })
 }
 
 /// Every boundary pose (both rotations), where trips enter and leave.
@@ -1383,6 +1641,7 @@ fn search_fixed(
             }
         }
         let (w0, w1) = (world(t), world(t + 1));
+        let same = w0 == w1;
         for action in &cand {
             let Ok(end) = apply_action(w0, has, state, action) else {
                 continue;
@@ -1404,7 +1663,7 @@ fn search_fixed(
             let Some((_, h)) = estimate(&node) else {
                 continue;
             };
-            if !step_fits(dims, w0, w1, &state, action, &end, |i| {
+            if !step_fits(dims, w0, w1, same, &state, action, &end, |i| {
                 reserved(t as usize, i)
             }) {
                 continue;
@@ -1463,13 +1722,13 @@ mod tests {
             deadline: Instant::now() + std::time::Duration::from_secs(10),
             validation: std::time::Duration::ZERO,
         };
-        let (robots, stats) = improve(&start, &goal, vec![detour], deadline, 4, false);
+        let (robots, stats) = improve(&start, &goal, vec![detour], deadline, 4, false, false);
         let after = Plan::new(robots.clone());
         assert!(macc_world::validate(&start, &goal, &after).is_ok());
         assert_eq!(after.sum_of_costs(), 7, "{robots:?}");
         assert!(after.makespan() <= before.makespan());
         assert!(stats.improvements >= 1);
-        let (again, stats) = improve(&start, &goal, robots.clone(), deadline, 4, false);
+        let (again, stats) = improve(&start, &goal, robots.clone(), deadline, 4, false, true);
         assert_eq!(again, robots);
         assert_eq!(stats.improvements, 0);
     }

@@ -84,7 +84,11 @@
 //! or carries a block it picked up on to where a block of that length is placed, with every
 //! block action at its old step (one trip instead of two). Every change is kept only if the
 //! (makespan, sum of costs) strictly improves, and the final plan is validated again. A trip
-//! whose re-planning gave nothing is not re-planned again until the plan has changed.
+//! whose re-planning gave nothing is not re-planned again until the plan has changed. When the
+//! plan is post-optimised alone and there is a second core, a helper thread re-plans the next
+//! trips of the order speculatively against the same plan (most re-plannings give nothing);
+//! results made against a plan that has changed since are dropped, so the outcome is the same
+//! as with one thread.
 //! [`LowLevelOptions::post_optimise_rounds`] repeats the whole sequence.
 //!
 //! Then come *trip boosts* ([`LowLevelOptions::trip_boosts`], on by default for plans of
@@ -515,22 +519,24 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             let rounds = options.post_optimise_rounds.get();
             let boosts = options.trip_boosts.then_some(options.boost_makespan);
             let results = match second {
+                // Alone, the plan's trip re-planning can use the second core.
                 None => vec![post_optimise_rounds(
-                    start, &goal, best, budget, rounds, boosts,
+                    start, &goal, best, budget, rounds, boosts, parallel,
                 )],
                 Some(second) if parallel => std::thread::scope(|scope| {
                     let other = scope.spawn(|| {
-                        post_optimise_rounds(start, &goal, second, budget, rounds, boosts)
+                        post_optimise_rounds(start, &goal, second, budget, rounds, boosts, false)
                     });
-                    let a = post_optimise_rounds(start, &goal, best, budget, rounds, boosts);
+                    let a = post_optimise_rounds(start, &goal, best, budget, rounds, boosts, false);
                     match other.join() {
                         Ok(b) => vec![a, b],
                         Err(_) => vec![a],
                     }
                 }),
                 Some(second) => {
-                    let a = post_optimise_rounds(start, &goal, best, budget, rounds, boosts);
-                    let b = post_optimise_rounds(start, &goal, second, budget, rounds, boosts);
+                    let a = post_optimise_rounds(start, &goal, best, budget, rounds, boosts, false);
+                    let b =
+                        post_optimise_rounds(start, &goal, second, budget, rounds, boosts, false);
                     vec![a, b]
                 }
             };
@@ -597,7 +603,8 @@ struct Deadlines {
     hard: Instant,
 }
 
-/// Up to `rounds` rounds of [`post_optimise`], until one gains nothing.
+/// Up to `rounds` rounds of [`post_optimise`], until one gains nothing; `spare_core`: a
+/// second thread may help with the trip re-planning.
 fn post_optimise_rounds(
     start: &World,
     goal: &[macc_world::Block],
@@ -605,10 +612,11 @@ fn post_optimise_rounds(
     budget: improve::Budget,
     rounds: usize,
     boosts: Option<usize>,
+    spare_core: bool,
 ) -> LowLevelPlan {
     for _ in 0..rounds {
         let before = (done.makespan, done.sum_of_costs);
-        done = post_optimise(start, goal, done, budget, false);
+        done = post_optimise(start, goal, done, budget, false, spare_core);
         if (done.makespan, done.sum_of_costs) == before {
             break;
         }
@@ -616,7 +624,7 @@ fn post_optimise_rounds(
     // Then trip boosts, and if one helped the usual passes again (kept only if better, so
     // never worse than without).
     if boosts.is_some_and(|m| done.makespan >= m) {
-        done = post_optimise(start, goal, done, budget, true);
+        done = post_optimise(start, goal, done, budget, true, spare_core);
     }
     done
 }
@@ -631,6 +639,7 @@ fn post_optimise(
     mut done: LowLevelPlan,
     budget: improve::Budget,
     boost: bool,
+    spare_core: bool,
 ) -> LowLevelPlan {
     let deadline = budget.deadline;
     if Instant::now() >= deadline {
@@ -654,16 +663,24 @@ fn post_optimise(
     } else {
         robots
     };
-    let (robots, s) = improve::improve(start, goal, robots, budget, 1, true);
+    let (robots, s) = improve::improve(start, goal, robots, budget, 1, true, spare_core);
     stats.push(s);
-    let (mut robots, s) = improve::improve(start, goal, robots, budget, IMPROVE_PASSES, false);
+    let (mut robots, s) = improve::improve(
+        start,
+        goal,
+        robots,
+        budget,
+        IMPROVE_PASSES,
+        false,
+        spare_core,
+    );
     stats.push(s);
     {
         // Last: merge trips (place, then walk on to a pick-up, or carry a picked-up block on to
         // its next place), then one plain pass for the others.
         let mut s = improve::ImproveStats::default();
         if improve::merge_trips(start, goal, &mut robots, budget, &mut s) {
-            let (again, s2) = improve::improve(start, goal, robots, budget, 1, false);
+            let (again, s2) = improve::improve(start, goal, robots, budget, 1, false, spare_core);
             robots = again;
             stats.push(s2);
         }

@@ -65,18 +65,25 @@ type Time = u64;
 
 /// The post-optimisation's time: it stops at `deadline`, and starts no validation that
 /// (taking about `validation`, as the first one did) would end after it.
+/// A speculative post-optimisation also stops once `cancel` is set (its result is then not
+/// wanted).
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Budget {
+pub(crate) struct Budget<'a> {
     pub(crate) deadline: Instant,
     pub(crate) validation: std::time::Duration,
+    pub(crate) cancel: Option<&'a std::sync::atomic::AtomicBool>,
 }
 
-impl Budget {
+impl Budget<'_> {
+    fn cancelled(&self) -> bool {
+        self.cancel
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+    }
     fn over(&self) -> bool {
-        Instant::now() >= self.deadline
+        self.cancelled() || Instant::now() >= self.deadline
     }
     fn no_room_to_validate(&self) -> bool {
-        Instant::now() + self.validation >= self.deadline
+        self.cancelled() || Instant::now() + self.validation >= self.deadline
     }
 }
 
@@ -1721,6 +1728,7 @@ mod tests {
         let deadline = Budget {
             deadline: Instant::now() + std::time::Duration::from_secs(10),
             validation: std::time::Duration::ZERO,
+            cancel: None,
         };
         let (robots, stats) = improve(&start, &goal, vec![detour], deadline, 4, false, false);
         let after = Plan::new(robots.clone());
@@ -1778,6 +1786,7 @@ mod tests {
         let deadline = Budget {
             deadline: Instant::now() + std::time::Duration::from_secs(10),
             validation: std::time::Duration::ZERO,
+            cancel: None,
         };
         assert!(merge_trips(
             &start,

@@ -91,6 +91,15 @@
 //! as with one thread.
 //! [`LowLevelOptions::post_optimise_rounds`] repeats the whole sequence.
 //!
+//! The round-by-round plan usually takes longer than the two others together, so the second
+//! thread, once its plans are made, post-optimises the better of them *speculatively* while
+//! the first one is still being made. When all three are known, the choice is made by the
+//! rule above; if it takes the speculated plan, its result is used as it is (the passes give
+//! the same result whenever they run), otherwise the speculation is cancelled. It is not
+//! started when the first plan is already there (the post-optimisation then gets both cores).
+//! On a quiet machine this took the low level's median from about 0.12 to 0.08–0.10 s on the
+//! 200 random structures, with the same plans (session 6, `docs/benchmarks.md`).
+//!
 //! Then come *trip boosts* ([`LowLevelOptions::trip_boosts`], on by default for plans of
 //! makespan at least [`LowLevelOptions::boost_makespan`]): a trip that
 //! other robots' paths keep from acting earlier (every trip, block actions earliest first) or
@@ -443,11 +452,60 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     let first_plan = || Run::new(start, graph, options, deadlines, false).solve();
     let parallel =
         options.post_optimise && std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
-    let (first, alts) = if parallel {
+    let rounds = options.post_optimise_rounds.get();
+    let boosts = options.trip_boosts.then_some(options.boost_makespan);
+    // With two cores the second thread, its alternatives done, post-optimises the better one
+    // while the first plan is still being made (it usually takes longer): when that plan turns
+    // out to be one that gets the post-optimisation, its result is taken as it is (the same
+    // plan as computed later: the passes do not depend on when they run); otherwise the
+    // speculation is cancelled. Both threads record the key they know; whoever learns the
+    // second decides.
+    let speculation = Speculation::default();
+    let alternatives_then_speculate =
+        || -> (Vec<(Alternative, Option<LowLevelPlan>)>, Speculated) {
+            let alts = alternatives();
+            let best = alts
+                .iter()
+                .map_while(|(kind, p)| p.as_ref().map(|p| (*kind, p)))
+                .min_by_key(|(_, p)| (p.makespan, p.sum_of_costs));
+            let Some((kind, plan)) = best else {
+                return (alts, None);
+            };
+            if !speculation.learn(
+                Learned::Alternative((plan.makespan, plan.sum_of_costs)),
+                options,
+            ) {
+                return (alts, None);
+            }
+            let validated = Instant::now();
+            if macc_world::validate(start, &goal, &plan.plan).is_err() {
+                return (alts, None);
+            }
+            let validation = validated.elapsed();
+            let budget = improve::Budget {
+                deadline: deadlines
+                    .hard
+                    .checked_sub(validation)
+                    .unwrap_or(deadlines.hard),
+                validation,
+                cancel: Some(&speculation.cancel),
+            };
+            let mut plan = plan.clone();
+            plan.stats.alternative = Some(kind);
+            let done = post_optimise_rounds(start, &goal, plan, budget, rounds, boosts, false);
+            let speculated = (!speculation.cancelled()).then_some((kind, done));
+            (alts, speculated)
+        };
+    let (first, alts, speculated) = if parallel {
         std::thread::scope(|scope| {
-            let alts = scope.spawn(alternatives);
+            let alts = scope.spawn(alternatives_then_speculate);
             let first = first_plan();
-            (first, alts.join().unwrap_or_default())
+            speculation.learn(
+                Learned::First(first.as_ref().map(|p| (p.makespan, p.sum_of_costs))),
+                options,
+            );
+            let (alts, speculated) = alts.join().unwrap_or_default();
+            (first, alts, speculated)
         })
     } else {
         let first = first_plan();
@@ -456,7 +514,7 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
         } else {
             Vec::new()
         };
-        (first, alts)
+        (first, alts, None)
     };
     let Some(first) = first else {
         return out_of_budget("the first plan");
@@ -510,34 +568,47 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
                     .checked_sub(validation)
                     .unwrap_or(deadlines.hard),
                 validation,
+                cancel: None,
             };
             // The best two get the post-optimisation (the second on another thread when there
-            // is one); the better result is returned (ties: the better start).
+            // is one); the better result is returned (ties: the better start). A plan the
+            // second thread has post-optimised already (see above) is taken as it is.
             let mut plans = plans.into_iter();
             let best = plans.next().expect("the first plan");
             let second = plans.next();
-            let rounds = options.post_optimise_rounds.get();
-            let boosts = options.trip_boosts.then_some(options.boost_makespan);
+            let mut speculated = speculated;
+            let mut take_speculated = |p: &LowLevelPlan| -> Option<LowLevelPlan> {
+                let kind = p.stats.alternative?;
+                if !speculated.as_ref().is_some_and(|(k, _)| *k == kind) {
+                    return None;
+                }
+                speculated.take().map(|(_, mut done)| {
+                    done.stats.time_limit_reached |= p.stats.time_limit_reached;
+                    done
+                })
+            };
+            let post = |p: LowLevelPlan, spare_core: bool| {
+                post_optimise_rounds(start, &goal, p, budget, rounds, boosts, spare_core)
+            };
             let results = match second {
                 // Alone, the plan's trip re-planning can use the second core.
-                None => vec![post_optimise_rounds(
-                    start, &goal, best, budget, rounds, boosts, parallel,
-                )],
-                Some(second) if parallel => std::thread::scope(|scope| {
-                    let other = scope.spawn(|| {
-                        post_optimise_rounds(start, &goal, second, budget, rounds, boosts, false)
-                    });
-                    let a = post_optimise_rounds(start, &goal, best, budget, rounds, boosts, false);
-                    match other.join() {
-                        Ok(b) => vec![a, b],
-                        Err(_) => vec![a],
-                    }
-                }),
+                None => vec![take_speculated(&best).unwrap_or_else(|| post(best, parallel))],
                 Some(second) => {
-                    let a = post_optimise_rounds(start, &goal, best, budget, rounds, boosts, false);
-                    let b =
-                        post_optimise_rounds(start, &goal, second, budget, rounds, boosts, false);
-                    vec![a, b]
+                    let (best_done, second_done) =
+                        (take_speculated(&best), take_speculated(&second));
+                    match (best_done, second_done) {
+                        (Some(a), _) => vec![a, post(second, parallel)],
+                        (None, Some(b)) => vec![post(best, parallel), b],
+                        (None, None) if parallel => std::thread::scope(|scope| {
+                            let other = scope.spawn(|| post(second, false));
+                            let a = post(best, false);
+                            match other.join() {
+                                Ok(b) => vec![a, b],
+                                Err(_) => vec![a],
+                            }
+                        }),
+                        (None, None) => vec![post(best, false), post(second, false)],
+                    }
                 }
             };
             let best = results
@@ -601,6 +672,75 @@ pub fn chain_estimate(graph: &ActionGraph) -> u64 {
 struct Deadlines {
     search: Instant,
     hard: Instant,
+}
+
+/// A plan's (makespan, sum of costs).
+type Key = (usize, u64);
+
+/// What one thread of the first phase learns: the first plan's key (`None`: no plan), or the
+/// best alternative's.
+#[derive(Clone, Copy, Debug)]
+enum Learned {
+    First(Option<Key>),
+    Alternative(Key),
+}
+
+/// The speculative post-optimisation of the best alternative plan, made by the second thread
+/// while the first plan is still being made, and its alternative's kind.
+type Speculated = Option<(Alternative, LowLevelPlan)>;
+
+/// What the two threads of the first phase share to decide whether the best alternative's
+/// speculative post-optimisation is wanted.
+#[derive(Debug, Default)]
+struct Speculation {
+    keys: std::sync::Mutex<(Option<Option<Key>>, Option<Key>)>,
+    cancel: std::sync::atomic::AtomicBool,
+}
+
+impl Speculation {
+    /// Records what a thread learnt; once both keys are known, cancels the speculation if its
+    /// plan will not be post-optimised. Returns whether it is still worth it: not when the
+    /// first plan is already there (then the post-optimisation runs after the first phase,
+    /// with both cores).
+    fn learn(&self, learned: Learned, options: &LowLevelOptions) -> bool {
+        let mut keys = self.keys.lock().unwrap_or_else(|e| e.into_inner());
+        let alternative = matches!(learned, Learned::Alternative(_));
+        match learned {
+            Learned::First(k) => keys.0 = Some(k),
+            Learned::Alternative(k) => keys.1 = Some(k),
+        }
+        let wanted = match *keys {
+            // The first plan is there before the speculation began.
+            (Some(_), _) if alternative => false,
+            // No first plan: nothing is post-optimised.
+            (Some(None), _) => false,
+            (Some(Some(first)), Some(alt)) => alternative_is_post_optimised(first, alt, options),
+            _ => true,
+        };
+        if !wanted {
+            self.cancel
+                .store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        wanted
+    }
+
+    fn cancelled(&self) -> bool {
+        self.cancel.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}
+
+/// Whether the best alternative (key `alt`) is among the plans that get the post-optimisation,
+/// by the rule of [`plan`]: the plans sorted by key, the first plan first on ties (the other
+/// alternative cannot come before the best one), and the best one or two taken.
+fn alternative_is_post_optimised(first: Key, alt: Key, options: &LowLevelOptions) -> bool {
+    let rank = usize::from(first <= alt);
+    let top = first.min(alt);
+    let wanted = if top.0 >= options.large_makespan {
+        2
+    } else {
+        options.post_optimised_plans.get()
+    };
+    rank < wanted.min(2)
 }
 
 /// Up to `rounds` rounds of [`post_optimise`], until one gains nothing; `spare_core`: a
@@ -1190,5 +1330,79 @@ fn limit_name(l: Limit) -> &'static str {
         Limit::HighLevelNodes => "constraint-tree nodes",
         Limit::Time => "time",
         Limit::LowLevelExpansions => "single-agent expansions",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn speculation_is_wanted_exactly_when_the_alternative_gets_post_optimised() {
+        let options = LowLevelOptions::default(); // one plan, two from makespan 50 on
+        // A strictly better alternative is the one post-optimised.
+        assert!(alternative_is_post_optimised(
+            (40, 200),
+            (39, 250),
+            &options
+        ));
+        assert!(alternative_is_post_optimised(
+            (40, 200),
+            (40, 199),
+            &options
+        ));
+        // On a tie the first plan comes first, so the alternative is not.
+        assert!(!alternative_is_post_optimised(
+            (40, 200),
+            (40, 200),
+            &options
+        ));
+        assert!(!alternative_is_post_optimised(
+            (40, 200),
+            (41, 100),
+            &options
+        ));
+        // Long plans: the best two are post-optimised, so the best alternative always is.
+        assert!(alternative_is_post_optimised(
+            (50, 200),
+            (60, 100),
+            &options
+        ));
+        assert!(alternative_is_post_optimised(
+            (70, 200),
+            (50, 300),
+            &options
+        ));
+        // ... unless the better of the two is short.
+        assert!(!alternative_is_post_optimised(
+            (49, 200),
+            (60, 100),
+            &options
+        ));
+    }
+
+    #[test]
+    fn the_second_key_learnt_decides_and_a_late_alternative_is_not_speculated() {
+        let options = LowLevelOptions::default();
+        // The alternative first: speculate; then a better first plan cancels it.
+        let s = Speculation::default();
+        assert!(s.learn(Learned::Alternative((40, 210)), &options));
+        assert!(!s.cancelled());
+        s.learn(Learned::First(Some((40, 200))), &options);
+        assert!(s.cancelled());
+        // A worse first plan leaves it running.
+        let s = Speculation::default();
+        assert!(s.learn(Learned::Alternative((40, 190)), &options));
+        s.learn(Learned::First(Some((40, 200))), &options);
+        assert!(!s.cancelled());
+        // No first plan: nothing is post-optimised.
+        let s = Speculation::default();
+        assert!(s.learn(Learned::Alternative((40, 190)), &options));
+        s.learn(Learned::First(None), &options);
+        assert!(s.cancelled());
+        // The first plan already there: no speculation (the post-optimisation gets both cores).
+        let s = Speculation::default();
+        s.learn(Learned::First(Some((40, 200))), &options);
+        assert!(!s.learn(Learned::Alternative((30, 100)), &options));
     }
 }

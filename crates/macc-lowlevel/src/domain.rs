@@ -772,7 +772,7 @@ impl Domain for RoundDomain<'_> {
         }
         let i = (time - table.start) as usize;
         if let Some(sw) = table.swept.get(i) {
-            if self.swept(ag, *from, *to).iter().any(|&c| sw.is_filled(c)) {
+            if self.swept_any(ag, *from, *to, |c| sw.is_filled(c)) {
                 n += 1;
             }
             if let (Some(q), Some(occ)) = (self.pose_of(*to), table.occupied.get(i + 1))
@@ -1112,15 +1112,11 @@ impl RoundDomain<'_> {
             _ => false,
         };
         let s1 = time + 1;
-        let swept = std::cell::OnceCell::new();
         constraints.iter().all(|c| match *c {
             Constraint::Occupy { cell, lo, hi } => !((lo..=hi).contains(&s1) && occupies(cell)),
             Constraint::Stand { cell, lo, hi } => !((lo..=hi).contains(&s1) && stands(cell)),
             Constraint::Sweep { cell, time: ct } => {
-                !(ct == time
-                    && swept
-                        .get_or_init(|| self.swept(ag, *from, *to))
-                        .contains(&cell))
+                !(ct == time && self.swept_any(ag, *from, *to, |c| c == cell))
             }
             Constraint::Turn { cell, lo, hi } => {
                 !((lo..=hi).contains(&time) && turn_square_has(cell))
@@ -1146,6 +1142,33 @@ impl RoundDomain<'_> {
     /// vertex, edge.
     pub(crate) fn splits(&self) -> [u64; 5] {
         self.splits.get()
+    }
+
+    /// Whether `hit` holds for some swept cell of a transition of agent `ag` (the cells of
+    /// [`RoundDomain::swept`], not collected: the tie-breaking asks this for every edge).
+    fn swept_any(&self, ag: &Agent, from: St, to: St, mut hit: impl FnMut(Cell) -> bool) -> bool {
+        let cf = ag.carry[from.done() as usize];
+        let ct = ag.carry[to.done() as usize];
+        let p = self.pose_of(from);
+        if p.is_some_and(|p| robot_cells(p, cf).any(&mut hit)) {
+            return true;
+        }
+        let Some(q) = self.pose_of(to) else {
+            return false;
+        };
+        if robot_cells(q, ct).any(&mut hit) {
+            return true;
+        }
+        match p {
+            Some(_) if from.done() != to.done() => ag
+                .action
+                .block()
+                .cells()
+                .flat_map(|c| [c, c.above()])
+                .any(hit),
+            Some(p) if p.cell == q.cell => turn_square(p, cf).any(hit),
+            _ => false,
+        }
     }
 
     /// The swept cells of a transition of agent `ag` (RULES.md §3).

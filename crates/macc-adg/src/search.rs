@@ -9,8 +9,8 @@
 //! pose and search). The `same_trips_as_the_library` test keeps the two in step.
 
 use macc_world::{
-    Action, BlockAction, Carry, Cell, Dims, Occupancy, Pose, Profile, Rule, Trip, TripError, World,
-    is_clear_above, placeability, robot_cells, turn_square,
+    Action, BlockAction, Carry, Cell, Dims, Occupancy, Pose, Profile, Trip, TripError, World,
+    action_is_possible, robot_cells, turn_square,
 };
 use std::collections::VecDeque;
 
@@ -283,27 +283,9 @@ pub(crate) fn cuboid_trip(
     avoid: Option<&[u64]>,
 ) -> Result<Trip, TripError> {
     let profile = Profile::Cuboid;
+    action_is_possible(profile, world, action)?;
     let occ = world.occupancy();
     let block = action.block();
-    match action {
-        BlockAction::Add(b) => {
-            placeability(occ, &b).map_err(|rule| TripError::Rule { action, rule })?
-        }
-        BlockAction::Remove(b) => {
-            if !world.contains(&b) {
-                return Err(TripError::Rule {
-                    action,
-                    rule: Rule::NoSuchBlock,
-                });
-            }
-            if !is_clear_above(occ, &b) {
-                return Err(TripError::Rule {
-                    action,
-                    rule: Rule::BlockedAbove,
-                });
-            }
-        }
-    }
     let mut after = occ.clone();
     action.apply_to(&mut after);
     let to = cache.field(occ, action.carry_before(), avoid);

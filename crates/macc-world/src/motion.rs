@@ -297,17 +297,18 @@ pub fn shortest_trip_avoiding(
     trip_search(profile, world, action, Some(avoid))
 }
 
-fn trip_search(
+/// The checks a trip search makes before it searches: the block is allowed under `profile`, and
+/// an add is placeable in `world`, a removed block is there with nothing on top of it. A trip
+/// search gives these errors first (then [`TripError::Unreachable`] if no trip exists).
+pub fn action_is_possible(
     profile: Profile,
     world: &impl BlockSet,
     action: BlockAction,
-    avoid: Option<&dyn Fn(Cell) -> bool>,
-) -> Result<Trip, TripError> {
+) -> Result<(), TripError> {
     let occ = world.occupancy();
     if let Err((_, rule)) = profile.check_structure(occ.dims(), &[action.block()]) {
         return Err(TripError::Rule { action, rule });
     }
-    let block = action.block();
     match action {
         BlockAction::Add(b) => {
             placeability(occ, &b).map_err(|rule| TripError::Rule { action, rule })?
@@ -327,6 +328,18 @@ fn trip_search(
             }
         }
     }
+    Ok(())
+}
+
+fn trip_search(
+    profile: Profile,
+    world: &impl BlockSet,
+    action: BlockAction,
+    avoid: Option<&dyn Fn(Cell) -> bool>,
+) -> Result<Trip, TripError> {
+    action_is_possible(profile, world, action)?;
+    let occ = world.occupancy();
+    let block = action.block();
     let mut after = occ.clone();
     action.apply_to(&mut after);
     let field = |occ: &Occupancy, carry: Carry| match avoid {

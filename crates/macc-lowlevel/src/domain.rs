@@ -217,7 +217,8 @@ pub(crate) struct Agent {
     views: Vec<[View; 2]>,
     /// Per view, per pose index: whether the pose is legal there with the view's carry (0: not
     /// worked out yet, 1: legal, 2: not). The searches ask the same few poses again and again.
-    legal_memo: Vec<[Vec<std::cell::Cell<u8>>; 2]>,
+    /// Each table is made when its view is first used (most views of a long timeline never are).
+    legal_memo: Vec<[std::cell::OnceCell<Vec<std::cell::Cell<u8>>>; 2]>,
     view_base: usize,
     /// Relaxed cost-to-go per pose index, before and after the action (`u32::MAX`: none).
     h: [Vec<u32>; 2],
@@ -369,9 +370,7 @@ impl<'a> RoundDomain<'a> {
                 trip_len: t.trip_len,
                 carry,
                 access,
-                legal_memo: (0..views.len())
-                    .map(|_| [(); 2].map(|_| vec![std::cell::Cell::new(0); 2 * dims.cell_count()]))
-                    .collect(),
+                legal_memo: (0..views.len()).map(|_| Default::default()).collect(),
                 views,
                 view_base,
                 h: [h0, back],
@@ -1018,7 +1017,8 @@ impl RoundDomain<'_> {
             let Some(i) = q.index(dims) else {
                 return false;
             };
-            let memo = &ag.legal_memo[e][d][i];
+            let memo = &ag.legal_memo[e][d]
+                .get_or_init(|| vec![std::cell::Cell::new(0); 2 * dims.cell_count()])[i];
             if memo.get() == 0 {
                 memo.set(if ag.views[e][d].legal(q, carry) { 1 } else { 2 });
             }

@@ -272,6 +272,13 @@ pub struct LowLevelPlan {
     pub stats: LowLevelStats,
 }
 
+impl LowLevelPlan {
+    /// The objective, lexicographic: (makespan, sum of costs).
+    fn key(&self) -> Key {
+        (self.makespan, self.sum_of_costs)
+    }
+}
+
 /// How a (sub-)round was solved.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -467,14 +474,11 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             let best = alts
                 .iter()
                 .map_while(|(kind, p)| p.as_ref().map(|p| (*kind, p)))
-                .min_by_key(|(_, p)| (p.makespan, p.sum_of_costs));
+                .min_by_key(|(_, p)| p.key());
             let Some((kind, plan)) = best else {
                 return (alts, None);
             };
-            if !speculation.learn(
-                Learned::Alternative((plan.makespan, plan.sum_of_costs)),
-                options,
-            ) {
+            if !speculation.learn(Learned::Alternative(plan.key()), options) {
                 return (alts, None);
             }
             let validated = Instant::now();
@@ -501,7 +505,7 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             let alts = scope.spawn(alternatives_then_speculate);
             let first = first_plan();
             speculation.learn(
-                Learned::First(first.as_ref().map(|p| (p.makespan, p.sum_of_costs))),
+                Learned::First(first.as_ref().map(LowLevelPlan::key)),
                 options,
             );
             let (alts, speculated) = alts.join().unwrap_or_default();
@@ -526,7 +530,6 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
         Ok(_) if !options.post_optimise => LowLevelOutcome::Solved(first),
         Ok(_) => {
             // The valid plans, lowest (makespan, sum of costs) first (ties: the order made).
-            let key = |p: &LowLevelPlan| (p.makespan, p.sum_of_costs);
             let mut cut = false;
             let mut plans = vec![(first, true)];
             for (kind, alt) in alts {
@@ -535,9 +538,11 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
                     break;
                 };
                 alt.stats.alternative = Some(kind);
-                plans.push((alt, false));
+                // The speculated alternative passed the validator on the second thread.
+                let checked = speculated.as_ref().is_some_and(|(k, _)| *k == kind);
+                plans.push((alt, checked));
             }
-            plans.sort_by_key(|(p, _)| key(p));
+            plans.sort_by_key(|(p, _)| p.key());
             // The alternatives still need the validator (checked only when chosen, if there is
             // time for it).
             // A long plan gets two post-optimised plans.
@@ -613,7 +618,7 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             };
             let best = results
                 .into_iter()
-                .min_by_key(key)
+                .min_by_key(LowLevelPlan::key)
                 .expect("at least one result");
             LowLevelOutcome::Solved(best)
         }
@@ -755,9 +760,9 @@ fn post_optimise_rounds(
     spare_core: bool,
 ) -> LowLevelPlan {
     for _ in 0..rounds {
-        let before = (done.makespan, done.sum_of_costs);
+        let before = done.key();
         done = post_optimise(start, goal, done, budget, false, spare_core);
-        if (done.makespan, done.sum_of_costs) == before {
+        if done.key() == before {
             break;
         }
     }
@@ -834,10 +839,9 @@ fn post_optimise(
     }
     let plan = Plan::new(robots);
     let key = (plan.makespan(), plan.sum_of_costs());
-    if key < (done.makespan, done.sum_of_costs) && macc_world::validate(start, goal, &plan).is_ok()
-    {
+    if key < done.key() && macc_world::validate(start, goal, &plan).is_ok() {
         if done.stats.before_improve.is_none() {
-            done.stats.before_improve = Some((done.makespan, done.sum_of_costs));
+            done.stats.before_improve = Some(done.key());
         }
         (done.makespan, done.sum_of_costs) = key;
         done.robots_used = plan

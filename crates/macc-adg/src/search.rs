@@ -10,7 +10,7 @@
 
 use macc_world::{
     Action, BlockAction, Carry, Cell, Dims, Occupancy, Pose, Profile, Trip, TripError, World,
-    action_is_possible, robot_cells, turn_square,
+    action_is_possible, best_access, robot_cells, turn_square,
 };
 use std::collections::VecDeque;
 
@@ -290,12 +290,8 @@ pub(crate) fn cuboid_trip(
     action.apply_to(&mut after);
     let to = cache.field(occ, action.carry_before(), avoid);
     let back = cache.field(&after, action.carry_after(), avoid);
-    let best = profile
-        .access_locations(&block)
-        .into_iter()
-        .filter_map(|a| Some((to.distance(a)? + back.distance(a)?, a)))
-        .min_by_key(|&(d, _)| d);
-    let Some((_, access)) = best else {
+    let Some(access) = best_access(profile, &block, |a| to.distance(a), |a| back.distance(a))
+    else {
         return Err(TripError::Unreachable { action });
     };
     let there = to.chain(access);

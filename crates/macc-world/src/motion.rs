@@ -331,6 +331,24 @@ pub fn action_is_possible(
     Ok(())
 }
 
+/// The access location of `block` with the shortest trip through it: the way there (`to`,
+/// from the depot, carrying what the action needs) plus the way back (`back`, to the depot, in
+/// the world after the action); ties go to the first in the profile's order. `None` if no
+/// access location is reachable both ways.
+pub fn best_access(
+    profile: Profile,
+    block: &crate::geometry::Block,
+    to: impl Fn(Pose) -> Option<u32>,
+    back: impl Fn(Pose) -> Option<u32>,
+) -> Option<Pose> {
+    profile
+        .access_locations(block)
+        .into_iter()
+        .filter_map(|a| Some((to(a)? + back(a)?, a)))
+        .min_by_key(|&(d, _)| d)
+        .map(|(_, a)| a)
+}
+
 fn trip_search(
     profile: Profile,
     world: &impl BlockSet,
@@ -348,12 +366,8 @@ fn trip_search(
     };
     let to = field(occ, action.carry_before());
     let back = field(&after, action.carry_after());
-    let best = profile
-        .access_locations(&block)
-        .into_iter()
-        .filter_map(|a| Some((to.distance(a)? + back.distance(a)?, a)))
-        .min_by_key(|&(d, _)| d);
-    let Some((_, access)) = best else {
+    let Some(access) = best_access(profile, &block, |a| to.distance(a), |a| back.distance(a))
+    else {
         return Err(TripError::Unreachable { action });
     };
     let mut actions = to.path_from_depot(access).expect("reachable");

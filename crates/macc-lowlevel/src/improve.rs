@@ -25,7 +25,7 @@ use crate::domain::{INF, View, relaxed_bfs, relaxed_bfs_from};
 use crate::timeline::next_state;
 use macc_world::{
     Action, Block, BlockAction, Carry, Occupancy, Pose, RobotState, Rotation, World, apply_action,
-    legality, swept_cells, turn_is_clear,
+    legality, swept_cell_iter, turn_is_clear,
 };
 use std::cell::RefCell;
 use std::cmp::Reverse;
@@ -84,6 +84,26 @@ impl Budget<'_> {
     }
     fn no_room_to_validate(&self) -> bool {
         self.cancelled() || Instant::now() + self.validation >= self.deadline
+    }
+}
+
+/// Whether a second core is free for a helper thread: never, always, or from when another
+/// thread, its own work done, sets the flag (it then only waits, leaving its core free).
+/// Helpers never change a result (see [`improve`] and [`boost_pass`]), only when it is there.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum SpareCore<'a> {
+    Never,
+    Always,
+    Once(&'a std::sync::atomic::AtomicBool),
+}
+
+impl SpareCore<'_> {
+    pub(crate) fn free(self) -> bool {
+        match self {
+            SpareCore::Never => false,
+            SpareCore::Always => true,
+            SpareCore::Once(flag) => flag.load(std::sync::atomic::Ordering::Relaxed),
+        }
     }
 }
 
@@ -164,11 +184,12 @@ fn block_change(a: &Action) -> Option<BlockAction> {
 /// Improves a valid plan by trip re-planning (see the module documentation); returns the plan
 /// (valid whenever the input was) and what was done.
 ///
-/// With `parallel`, a second thread re-plans trips ahead in the order, speculatively, against
-/// the same plan: most re-plannings give nothing, and as long as the earlier ones give nothing
-/// the later results are what one thread would have computed; after a change, the results made
-/// against the old plan are dropped. So the plan (and the statistics, which count only the
-/// results used) are the same with one thread or two.
+/// With a spare core (`spare`, from the start or from when it becomes free), a second thread
+/// re-plans trips ahead in the order, speculatively, against the same plan: most re-plannings
+/// give nothing, and as long as the earlier ones give nothing the later results are what one
+/// thread would have computed; after a change, the results made against the old plan are
+/// dropped. So the plan (and the statistics, which count only the results used) are the same
+/// with one thread or two.
 pub(crate) fn improve(
     start: &World,
     goal: &[Block],
@@ -176,48 +197,59 @@ pub(crate) fn improve(
     budget: Budget,
     max_passes: usize,
     early: bool,
-    parallel: bool,
+    spare: SpareCore,
 ) -> (Vec<Vec<Action>>, ImproveStats) {
     let Some(rp) = replay(start, &robots, budget.deadline) else {
         return (robots, ImproveStats::default());
     };
     let snap = Arc::new(Snapshot { robots, rp });
-    if !parallel {
-        return improve_passes(start, goal, snap, budget, max_passes, early, None);
+    if matches!(spare, SpareCore::Never) {
+        return improve_passes(start, goal, snap, budget, max_passes, early, spare, None);
     }
     std::thread::scope(|scope| {
-        let (job_tx, job_rx) = mpsc::channel::<Job>();
-        let (done_tx, done_rx) = mpsc::channel::<Done>();
-        scope.spawn(move || {
-            for Job {
-                epoch,
-                pos,
-                trip,
-                snap,
-            } in job_rx
-            {
-                let mut stats = ImproveStats::default();
-                let outcome = try_trip(start, goal, &snap, trip, early, budget, &mut stats);
-                if done_tx
-                    .send(Done {
-                        epoch,
-                        pos,
-                        outcome,
-                        stats,
-                    })
-                    .is_err()
+        let spawn_helper = || {
+            let (job_tx, job_rx) = mpsc::channel::<Job>();
+            let (done_tx, done_rx) = mpsc::channel::<Done>();
+            scope.spawn(move || {
+                for Job {
+                    epoch,
+                    pos,
+                    trip,
+                    snap,
+                } in job_rx
                 {
-                    break;
+                    let mut stats = ImproveStats::default();
+                    let outcome = try_trip(start, goal, &snap, trip, early, budget, &mut stats);
+                    if done_tx
+                        .send(Done {
+                            epoch,
+                            pos,
+                            outcome,
+                            stats,
+                        })
+                        .is_err()
+                    {
+                        break;
+                    }
                 }
+            });
+            Helper {
+                jobs: job_tx,
+                done: done_rx,
+                busy: false,
             }
-        });
-        let helper = Helper {
-            jobs: job_tx,
-            done: done_rx,
-            busy: false,
         };
         // Returning drops the job sender, which ends the helper's loop.
-        improve_passes(start, goal, snap, budget, max_passes, early, Some(helper))
+        improve_passes(
+            start,
+            goal,
+            snap,
+            budget,
+            max_passes,
+            early,
+            spare,
+            Some(&spawn_helper),
+        )
     })
 }
 
@@ -301,7 +333,9 @@ fn try_trip(
     Outcome::Same
 }
 
-/// The passes of [`improve`] over the replayed plan `snap`, with the helper thread if any.
+/// The passes of [`improve`] over the replayed plan `snap`, with a helper thread made by
+/// `spawn_helper` once `spare` says a core is free.
+#[allow(clippy::too_many_arguments)]
 fn improve_passes(
     start: &World,
     goal: &[Block],
@@ -309,8 +343,10 @@ fn improve_passes(
     budget: Budget,
     max_passes: usize,
     early: bool,
-    mut helper: Option<Helper>,
+    spare: SpareCore,
+    mut spawn_helper: Option<&dyn Fn() -> Helper>,
 ) -> (Vec<Vec<Action>>, ImproveStats) {
+    let mut helper: Option<Helper> = None;
     let mut stats = ImproveStats::default();
     let finish = |snap: Arc<Snapshot>, stats| {
         let robots = Arc::try_unwrap(snap).map_or_else(|s| s.robots.clone(), |s| s.robots);
@@ -400,6 +436,12 @@ fn improve_passes(
                 })
             };
             let mine = take();
+            if helper.is_none()
+                && spare.free()
+                && let Some(spawn) = spawn_helper.take()
+            {
+                helper = Some(spawn());
+            }
             if let Some(h) = helper.as_mut().filter(|h| !h.busy)
                 && let Some(pos) = take()
             {
@@ -503,10 +545,7 @@ fn boost_trip(
         let mut state = RobotState::Depot;
         for (t, a) in ideal.iter().enumerate() {
             let next = next_state(state, a);
-            for c in swept_cells(&state, a, &next)
-                .into_iter()
-                .filter_map(|c| dims.index(c))
-            {
+            for c in swept_cell_iter(&state, a, &next).filter_map(|c| dims.index(c)) {
                 if !rp.swept_by_any(t, c) {
                     continue;
                 }
@@ -573,16 +612,17 @@ fn boost_trip(
 }
 
 /// One pass of trip boosts ([`boost_trip`]): in the early mode on every trip, earliest block
-/// action first, else on the trips that end last, latest first. With `parallel`, the next
-/// candidate is boosted on a second thread at the same time, on the same plan; its result is
-/// used only if the first one changed nothing (so the outcome is the same as one at a time).
+/// action first, else on the trips that end last, latest first. The next
+/// candidate is boosted on a second thread at the same time when `spare` says a core is free, on
+/// the same plan; its result is used only if the first one changed nothing (so the outcome is
+/// the same as one at a time).
 pub(crate) fn boost_pass(
     start: &World,
     goal: &[Block],
     robots: Vec<Vec<Action>>,
     budget: Budget,
     early: bool,
-    parallel: bool,
+    spare: SpareCore,
 ) -> (Vec<Vec<Action>>, ImproveStats) {
     let mut robots = robots;
     let mut stats = ImproveStats::default();
@@ -617,7 +657,7 @@ pub(crate) fn boost_pass(
             boost_trip(start, goal, &robots, &rp, t, early, budget, stats)
         };
         let (first, second) = match next {
-            Some(j) if parallel => std::thread::scope(|scope| {
+            Some(j) if spare.free() => std::thread::scope(|scope| {
                 let b = (order[j].1, order[j].2);
                 let other = scope.spawn(move || {
                     let mut s = ImproveStats::default();
@@ -723,8 +763,7 @@ fn replay(start: &World, robots: &[Vec<Action>], deadline: Instant) -> Option<Re
         let mut sw = Vec::with_capacity(acts.len());
         for (t, a) in acts.iter().enumerate() {
             let next = next_state(state, a);
-            let cells: Vec<usize> = swept_cells(&state, a, &next)
-                .into_iter()
+            let cells: Vec<usize> = swept_cell_iter(&state, a, &next)
                 .filter_map(|c| dims.index(c))
                 .collect();
             sw.push(cells);
@@ -780,6 +819,41 @@ struct Node {
     t: Time,
     pose: u32,
     done: bool,
+}
+
+/// A queue entry of [`replan_trip`]'s search: (f = (end, action step, cost), later time
+/// first, g, node) packed into two integers whose order is that tuple's, so that the heap
+/// compares two words instead of nine fields. Times must be below [`QueueKey::MAX_TIME`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct QueueKey(u128, u64);
+
+impl QueueKey {
+    const BITS: u32 = 21;
+    const MASK: u128 = (1 << Self::BITS) - 1;
+    /// Every time and cost of a key is below this.
+    const MAX_TIME: Time = 1 << (Self::BITS - 1);
+
+    fn new(f: [Time; 3], g: (Time, Time), n: Node) -> Self {
+        let later_first = Self::MASK - u128::from(n.t);
+        let fields = [f[0], f[1], f[2]].map(u128::from);
+        let hi = fields[0] << (5 * Self::BITS)
+            | fields[1] << (4 * Self::BITS)
+            | fields[2] << (3 * Self::BITS)
+            | later_first << (2 * Self::BITS)
+            | u128::from(g.0) << Self::BITS
+            | u128::from(g.1);
+        QueueKey(hi, u64::from(n.pose) << 1 | u64::from(n.done))
+    }
+
+    fn get(self) -> ([Time; 3], (Time, Time), Node) {
+        let field = |k: u32| ((self.0 >> (k * Self::BITS)) & Self::MASK) as Time;
+        let node = Node {
+            t: Self::MASK as Time - field(2),
+            pose: (self.1 >> 1) as u32,
+            done: self.1 & 1 == 1,
+        };
+        ([field(5), field(4), field(3)], (field(1), field(0)), node)
+    }
 }
 
 /// Which other robots' swept cells a re-planned trip must keep off.
@@ -1072,25 +1146,27 @@ fn replan_trip(
     if (p0.max(m_rest), a0, h0) >= old_key {
         return Replanned::NotBetter;
     }
+    // Every time in the queue's keys fits its fields (longer plans are left as they are).
+    if tmax.max(m_rest) >= QueueKey::MAX_TIME {
+        return Replanned::NotBetter;
+    }
     // g = (the block action's step once done, in the early mode; cost so far).
     type G = (Time, Time);
     let mut heap = BinaryHeap::new();
-    let mut best: NodeMap<G> = NodeMap::default();
-    let mut parent: NodeMap<(Node, Action)> = NodeMap::default();
-    best.insert(start_node, (0, 0));
-    heap.push(Reverse((
-        p0.max(m_rest),
-        a0,
-        h0,
-        Reverse(start_node.t),
+    // Per node reached: the best g and the node and action it was reached by.
+    let mut best: NodeMap<(G, Node, Action)> = NodeMap::default();
+    best.insert(start_node, ((0, 0), start_node, Action::Wait));
+    heap.push(Reverse(QueueKey::new(
+        [p0.max(m_rest), a0, h0],
         (0, 0),
         start_node,
     )));
     let mut expansions = 0u64;
     let mut cand: Vec<Action> = Vec::new();
     let mut goal = None;
-    while let Some(Reverse((f0, f1, f2, _, g, n))) = heap.pop() {
-        if best.get(&n).is_some_and(|&b| b < g) {
+    while let Some(Reverse(key)) = heap.pop() {
+        let ([f0, f1, f2], g, n) = key.get();
+        if best.get(&n).is_some_and(|&(b, ..)| b < g) {
             continue;
         }
         if (f0, f1, f2) >= old_key {
@@ -1136,7 +1212,7 @@ fn replan_trip(
                 if is_own && early { t } else { g.0 },
                 g.1 + Time::from(*action != Action::Wait),
             );
-            if best.get(&m).is_some_and(|&b| b <= g2) {
+            if best.get(&m).is_some_and(|&(b, ..)| b <= g2) {
                 continue;
             }
             let Some((pm, am, hm)) = estimate(&m) else {
@@ -1153,14 +1229,10 @@ fn replan_trip(
             }) {
                 continue;
             }
-            best.insert(m, g2);
-            parent.insert(m, (n, *action));
+            best.insert(m, (g2, n, *action));
             let act = if done { g2.0 } else { am };
-            heap.push(Reverse((
-                pm.max(m_rest),
-                act,
-                g2.1 + hm,
-                Reverse(m.t),
+            heap.push(Reverse(QueueKey::new(
+                [pm.max(m_rest), act, g2.1 + hm],
                 g2,
                 m,
             )));
@@ -1181,7 +1253,7 @@ fn replan_trip(
     let mut path = Vec::new();
     let mut n = goal;
     while n != start_node {
-        let (p, act) = parent[&n];
+        let (_, p, act) = best[&n];
         path.push(act);
         n = p;
     }
@@ -1399,9 +1471,7 @@ fn step_fits(
     {
         return false;
     }
-    !swept_cells(state, action, end)
-        .into_iter()
-        .any(|c| dims.index(c).is_some_and(&reserved))
+    !swept_cell_iter(state, action, end).any(|c| dims.index(c).is_some_and(&reserved))
 }
 
 /// The relaxed view of a stretch of worlds (the first one included): the cells filled in every
@@ -1698,6 +1768,37 @@ mod tests {
     use super::*;
     use macc_world::{BlockLength, Cell, Dims, Plan};
 
+    /// The packed queue keys order as the tuples they pack, and give them back.
+    #[test]
+    fn queue_keys_order_as_their_tuples() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |n: u64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x % n
+        };
+        let mut keys = Vec::new();
+        for _ in 0..2000 {
+            // Small ranges, so that many keys tie on their first fields.
+            let f = [next(4), next(4), next(4)];
+            let g = (next(3), next(3));
+            let n = Node {
+                t: [0, 1, QueueKey::MAX_TIME - 1][next(3) as usize],
+                pose: next(3) as u32,
+                done: next(2) == 1,
+            };
+            let key = QueueKey::new(f, g, n);
+            assert_eq!(key.get(), (f, g, n));
+            keys.push(((f[0], f[1], f[2], Reverse(n.t), g, n), key));
+        }
+        for (a, ka) in &keys[..200] {
+            for (b, kb) in &keys {
+                assert_eq!(a.cmp(b), ka.cmp(kb), "{a:?} {b:?}");
+            }
+        }
+    }
+
     /// A robot that dithers before placing its block gets a shortest trip, and the plan stays
     /// valid; a plan that is already shortest is left alone.
     #[test]
@@ -1730,13 +1831,29 @@ mod tests {
             validation: std::time::Duration::ZERO,
             cancel: None,
         };
-        let (robots, stats) = improve(&start, &goal, vec![detour], deadline, 4, false, false);
+        let (robots, stats) = improve(
+            &start,
+            &goal,
+            vec![detour],
+            deadline,
+            4,
+            false,
+            SpareCore::Never,
+        );
         let after = Plan::new(robots.clone());
         assert!(macc_world::validate(&start, &goal, &after).is_ok());
         assert_eq!(after.sum_of_costs(), 7, "{robots:?}");
         assert!(after.makespan() <= before.makespan());
         assert!(stats.improvements >= 1);
-        let (again, stats) = improve(&start, &goal, robots.clone(), deadline, 4, false, true);
+        let (again, stats) = improve(
+            &start,
+            &goal,
+            robots.clone(),
+            deadline,
+            4,
+            false,
+            SpareCore::Always,
+        );
         assert_eq!(again, robots);
         assert_eq!(stats.improvements, 0);
     }

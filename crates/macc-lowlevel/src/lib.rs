@@ -172,11 +172,13 @@ mod improve;
 mod timeline;
 
 use domain::{RoundDomain, TaskSpec};
+use improve::SpareCore;
 use macc_adg::ActionGraph;
 use macc_cbs::{CbsConfig, Limit, Limits, Objective, Outcome, Time};
 use macc_world::{Action, Plan, World};
 use serde::Serialize;
 use std::num::NonZeroUsize;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 use timeline::Committed;
 
@@ -496,7 +498,9 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             };
             let mut plan = plan.clone();
             plan.stats.alternative = Some(kind);
-            let done = post_optimise_rounds(start, &goal, plan, budget, rounds, boosts, false);
+            // Its helper threads start once the first plan is done (that thread then waits).
+            let spare = SpareCore::Once(&speculation.first_done);
+            let done = post_optimise_rounds(start, &goal, plan, budget, rounds, boosts, spare);
             let speculated = (!speculation.cancelled()).then_some((kind, done));
             (alts, speculated)
         };
@@ -508,6 +512,8 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
                 Learned::First(first.as_ref().map(LowLevelPlan::key)),
                 options,
             );
+            // This thread now only waits: its core is the speculation's.
+            speculation.first_done.store(true, Ordering::Relaxed);
             let (alts, speculated) = alts.join().unwrap_or_default();
             (first, alts, speculated)
         })
@@ -592,27 +598,41 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
                     done
                 })
             };
-            let post = |p: LowLevelPlan, spare_core: bool| {
+            let post = |p: LowLevelPlan, spare_core: SpareCore| {
                 post_optimise_rounds(start, &goal, p, budget, rounds, boosts, spare_core)
+            };
+            let alone = if parallel {
+                SpareCore::Always
+            } else {
+                SpareCore::Never
             };
             let results = match second {
                 // Alone, the plan's trip re-planning can use the second core.
-                None => vec![take_speculated(&best).unwrap_or_else(|| post(best, parallel))],
+                None => vec![take_speculated(&best).unwrap_or_else(|| post(best, alone))],
                 Some(second) => {
                     let (best_done, second_done) =
                         (take_speculated(&best), take_speculated(&second));
                     match (best_done, second_done) {
-                        (Some(a), _) => vec![a, post(second, parallel)],
-                        (None, Some(b)) => vec![post(best, parallel), b],
-                        (None, None) if parallel => std::thread::scope(|scope| {
-                            let other = scope.spawn(|| post(second, false));
-                            let a = post(best, false);
-                            match other.join() {
-                                Ok(b) => vec![a, b],
-                                Err(_) => vec![a],
-                            }
-                        }),
-                        (None, None) => vec![post(best, false), post(second, false)],
+                        (Some(a), _) => vec![a, post(second, alone)],
+                        (None, Some(b)) => vec![post(best, alone), b],
+                        // One thread each; the one done first leaves its core to the other.
+                        (None, None) if parallel => {
+                            let done = [AtomicBool::new(false), AtomicBool::new(false)];
+                            std::thread::scope(|scope| {
+                                let other = scope.spawn(|| {
+                                    let b = post(second, SpareCore::Once(&done[0]));
+                                    done[1].store(true, Ordering::Relaxed);
+                                    b
+                                });
+                                let a = post(best, SpareCore::Once(&done[1]));
+                                done[0].store(true, Ordering::Relaxed);
+                                match other.join() {
+                                    Ok(b) => vec![a, b],
+                                    Err(_) => vec![a],
+                                }
+                            })
+                        }
+                        (None, None) => vec![post(best, alone), post(second, alone)],
                     }
                 }
             };
@@ -699,7 +719,9 @@ type Speculated = Option<(Alternative, LowLevelPlan)>;
 #[derive(Debug, Default)]
 struct Speculation {
     keys: std::sync::Mutex<(Option<Option<Key>>, Option<Key>)>,
-    cancel: std::sync::atomic::AtomicBool,
+    cancel: AtomicBool,
+    /// Set once the first plan's thread is done with it and only waits.
+    first_done: AtomicBool,
 }
 
 impl Speculation {
@@ -723,14 +745,13 @@ impl Speculation {
             _ => true,
         };
         if !wanted {
-            self.cancel
-                .store(true, std::sync::atomic::Ordering::Relaxed);
+            self.cancel.store(true, Ordering::Relaxed);
         }
         wanted
     }
 
     fn cancelled(&self) -> bool {
-        self.cancel.load(std::sync::atomic::Ordering::Relaxed)
+        self.cancel.load(Ordering::Relaxed)
     }
 }
 
@@ -757,7 +778,7 @@ fn post_optimise_rounds(
     budget: improve::Budget,
     rounds: usize,
     boosts: Option<usize>,
-    spare_core: bool,
+    spare_core: SpareCore,
 ) -> LowLevelPlan {
     for _ in 0..rounds {
         let before = done.key();
@@ -784,7 +805,7 @@ fn post_optimise(
     mut done: LowLevelPlan,
     budget: improve::Budget,
     boost: bool,
-    spare_core: bool,
+    spare_core: SpareCore,
 ) -> LowLevelPlan {
     let deadline = budget.deadline;
     if Instant::now() >= deadline {
@@ -796,9 +817,8 @@ fn post_optimise(
     let robots = if boost {
         // Trip boosts alone (the plain passes gave all they could before): block actions
         // earlier, then the trips that end last; the usual passes follow only if one helped.
-        let parallel = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
-        let (robots, s1) = improve::boost_pass(start, goal, robots, budget, true, parallel);
-        let (robots, s2) = improve::boost_pass(start, goal, robots, budget, false, parallel);
+        let (robots, s1) = improve::boost_pass(start, goal, robots, budget, true, spare_core);
+        let (robots, s2) = improve::boost_pass(start, goal, robots, budget, false, spare_core);
         let helped = s1.improvements + s2.improvements > 0;
         stats.extend([s1, s2]);
         if !helped {

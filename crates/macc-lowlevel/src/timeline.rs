@@ -3,7 +3,9 @@
 //! step at which they use each cell.
 
 use macc_cbs::Time;
-use macc_world::{Action, BlockAction, Dims, Occupancy, Pose, RobotState, World, swept_cells};
+use macc_world::{
+    Action, BlockAction, Dims, Occupancy, Pose, RobotState, World, swept_cell_iter, swept_cells,
+};
 
 /// The committed part of the plan, as seen by the robots planned after it.
 #[derive(Clone, Debug)]
@@ -108,7 +110,7 @@ impl Committed {
                     self.last_use[i] = Some(self.last_use[i].map_or(t, |u| u.max(t)));
                 }
             }
-            for c in swept_cells(&state, action, &next) {
+            for c in swept_cell_iter(&state, action, &next) {
                 self.reserved[ti].set(c, true);
             }
             match action {

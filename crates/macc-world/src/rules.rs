@@ -301,28 +301,38 @@ pub fn placeability(occ: &Occupancy, block: &Block) -> Result<(), Rule> {
 /// occ(end)`, plus the turning square for a turn, plus the block's cells and the cells directly
 /// above them for a place or pick-up. May contain duplicates and out-of-world cells.
 pub fn swept_cells(start: &RobotState, action: &Action, end: &RobotState) -> Vec<Cell> {
-    // One allocation: the low level calls this for every step it checks. 40 cells cover every
-    // step with blocks of length up to 5 (a turn carrying one: 6 + 6 + a square of 25);
-    // longer blocks grow the vector.
+    // One allocation: 40 cells cover every step with blocks of length up to 5 (a turn carrying
+    // one: 6 + 6 + a square of 25); longer blocks grow the vector.
     let mut cells = Vec::with_capacity(40);
-    for s in [start, end] {
-        if let RobotState::InWorld { pose, carry } = *s {
-            cells.extend(robot_cells(pose, carry));
-        }
-    }
-    match (action, start) {
-        (Action::Turn, RobotState::InWorld { pose, carry }) => {
-            cells.extend(turn_square(*pose, *carry));
-        }
-        (Action::Place(b) | Action::Pickup(b), _) => {
-            for c in b.cells() {
-                cells.push(c);
-                cells.push(c.above());
-            }
-        }
-        _ => {}
-    }
+    cells.extend(swept_cell_iter(start, action, end));
     cells
+}
+
+/// The cells of [`swept_cells`], in the same order, without collecting them: for the searches
+/// that only ask whether one of them is taken, once per step they check.
+pub fn swept_cell_iter(
+    start: &RobotState,
+    action: &Action,
+    end: &RobotState,
+) -> impl Iterator<Item = Cell> {
+    let body = |s: &RobotState| match *s {
+        RobotState::InWorld { pose, carry } => Some(robot_cells(pose, carry)),
+        RobotState::Depot => None,
+    };
+    let turn = match (action, start) {
+        (Action::Turn, RobotState::InWorld { pose, carry }) => Some(turn_square(*pose, *carry)),
+        _ => None,
+    };
+    let block = match action {
+        Action::Place(b) | Action::Pickup(b) => Some(b.cells().flat_map(|c| [c, c.above()])),
+        _ => None,
+    };
+    body(start)
+        .into_iter()
+        .flatten()
+        .chain(body(end).into_iter().flatten())
+        .chain(turn.into_iter().flatten())
+        .chain(block.into_iter().flatten())
 }
 
 /// Applies one action of one robot to its state, checking every rule that concerns the world

@@ -87,23 +87,16 @@ impl Budget<'_> {
     }
 }
 
-/// Whether a second core is free for a helper thread: never, always, or from when another
-/// thread, its own work done, sets the flag (it then only waits, leaving its core free).
-/// Helpers never change a result (see [`improve`] and [`boost_pass`]), only when it is there.
+/// Whether a second core is free for a helper thread: from when the flag is set (by another
+/// thread that, its own work done, only waits), or never (`None`). Helpers never change a
+/// result (see [`improve`] and [`boost_pass`]), only when it is there.
 #[derive(Clone, Copy, Debug)]
-pub(crate) enum SpareCore<'a> {
-    Never,
-    Always,
-    Once(&'a std::sync::atomic::AtomicBool),
-}
+pub(crate) struct SpareCore<'a>(pub(crate) Option<&'a std::sync::atomic::AtomicBool>);
 
 impl SpareCore<'_> {
     pub(crate) fn free(self) -> bool {
-        match self {
-            SpareCore::Never => false,
-            SpareCore::Always => true,
-            SpareCore::Once(flag) => flag.load(std::sync::atomic::Ordering::Relaxed),
-        }
+        self.0
+            .is_some_and(|flag| flag.load(std::sync::atomic::Ordering::Relaxed))
     }
 }
 
@@ -203,7 +196,7 @@ pub(crate) fn improve(
         return (robots, ImproveStats::default());
     };
     let snap = Arc::new(Snapshot { robots, rp });
-    if matches!(spare, SpareCore::Never) {
+    if spare.0.is_none() {
         return improve_passes(start, goal, snap, budget, max_passes, early, spare, None);
     }
     std::thread::scope(|scope| {
@@ -1838,13 +1831,14 @@ mod tests {
             deadline,
             4,
             false,
-            SpareCore::Never,
+            SpareCore(None),
         );
         let after = Plan::new(robots.clone());
         assert!(macc_world::validate(&start, &goal, &after).is_ok());
         assert_eq!(after.sum_of_costs(), 7, "{robots:?}");
         assert!(after.makespan() <= before.makespan());
         assert!(stats.improvements >= 1);
+        let core = std::sync::atomic::AtomicBool::new(true);
         let (again, stats) = improve(
             &start,
             &goal,
@@ -1852,7 +1846,7 @@ mod tests {
             deadline,
             4,
             false,
-            SpareCore::Always,
+            SpareCore(Some(&core)),
         );
         assert_eq!(again, robots);
         assert_eq!(stats.improvements, 0);

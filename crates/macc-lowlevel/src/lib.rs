@@ -68,10 +68,9 @@
 //!
 //! Two more plans are made task by task (prioritized, one single-agent search each) in
 //! topological orders that take first the task with the longest chain of dependent tasks,
-//! or the longest estimated time from its block action to the end; they are made on a second
-//! thread while the round-by-round plan is made (the choice does not depend on it). The one of
+//! or the longest estimated time from its block action to the end. The one of
 //! the three plans with the lowest (makespan, sum of costs) (or the best
-//! [`LowLevelOptions::post_optimised_plans`], each on its own thread) then gets one pass that
+//! [`LowLevelOptions::post_optimised_plans`]) then gets one pass that
 //! moves block actions as
 //! early as the rest allows (so later ones can follow), and *trip re-planning*: one robot
 //! trip (depot to depot) at a time is taken out and
@@ -91,14 +90,16 @@
 //! as with one thread.
 //! [`LowLevelOptions::post_optimise_rounds`] repeats the whole sequence.
 //!
-//! The round-by-round plan usually takes longer than the two others together, so the second
-//! thread, once its plans are made, post-optimises the better of them *speculatively* while
-//! the first one is still being made. When all three are known, the choice is made by the
-//! rule above; if it takes the speculated plan, its result is used as it is (the passes give
-//! the same result whenever they run), otherwise the speculation is cancelled. It is not
-//! started when the first plan is already there (the post-optimisation then gets both cores).
-//! On a quiet machine this took the low level's median from about 0.12 to 0.08–0.10 s on the
-//! 200 random structures, with the same plans (session 6, `docs/benchmarks.md`).
+//! **Two threads** (`two_threads.rs`) share this work: the three plans are made first (one
+//! thread makes the round-by-round plan, the other the two alternatives, which usually take
+//! about as long together), then the chosen plans are post-optimised (two at once when two
+//! are wanted). A thread with nothing left to make post-optimises the best plan known so far
+//! *speculatively*: if the choice, once all three are known, takes it, its result is used as
+//! it is (the passes give the same result whenever they run), otherwise it is cancelled. A
+//! thread with nothing to do leaves its core to the other's trip re-planning helper. The work
+//! done is the same as on one thread, so is the plan; only the order changes. Session 6's
+//! version of this (speculation only by the second thread, one plan at a time) took the low
+//! level's median from about 0.12 to 0.08–0.10 s on the 200 random structures.
 //!
 //! Then come *trip boosts* ([`LowLevelOptions::trip_boosts`], on by default for plans of
 //! makespan at least [`LowLevelOptions::boost_makespan`]): a trip that
@@ -170,6 +171,7 @@
 mod domain;
 mod improve;
 mod timeline;
+mod two_threads;
 
 use domain::{RoundDomain, TaskSpec};
 use improve::SpareCore;
@@ -178,7 +180,7 @@ use macc_cbs::{CbsConfig, Limit, Limits, Objective, Outcome, Time};
 use macc_world::{Action, Plan, World};
 use serde::Serialize;
 use std::num::NonZeroUsize;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 use timeline::Committed;
 
@@ -276,7 +278,7 @@ pub struct LowLevelPlan {
 
 impl LowLevelPlan {
     /// The objective, lexicographic: (makespan, sum of costs).
-    fn key(&self) -> Key {
+    pub(crate) fn key(&self) -> Key {
         (self.makespan, self.sum_of_costs)
     }
 }
@@ -434,233 +436,93 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
             options.time_limit.as_secs_f64()
         ),
     };
-    // Two more plans, task by task in critical orders, made on a second thread while this one
-    // makes the round-by-round plan (the result does not depend on it: the same plans are
-    // compared in the same order). Past the search deadline an alternative would only be
-    // sequentialised, so it is not started (or is abandoned).
-    let alternatives = || -> Vec<(Alternative, Option<LowLevelPlan>)> {
-        if !options.post_optimise {
-            return Vec::new();
-        }
-        let mut out = Vec::new();
-        for kind in [Alternative::CriticalOrder, Alternative::TimedOrder] {
-            if Instant::now() >= deadlines.search {
-                out.push((kind, None));
-                break;
-            }
-            let timed = kind == Alternative::TimedOrder;
-            let alt = Run::new(start, graph, options, deadlines, false).solve_ordered(timed);
-            let stop = alt.is_none();
-            out.push((kind, alt));
-            if stop {
-                break;
-            }
-        }
-        out
+    let first_plan = || {
+        let _span = tracing::info_span!("first_plan").entered();
+        Run::new(start, graph, options, deadlines, false).solve()
     };
-    let first_plan = || Run::new(start, graph, options, deadlines, false).solve();
-    let parallel =
-        options.post_optimise && std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
+    let validate = |p: &LowLevelPlan| {
+        let began = Instant::now();
+        let checked = macc_world::validate(start, &goal, &p.plan);
+        (checked.err().map(|v| v.to_string()), began.elapsed())
+    };
+    // Never hand out an invalid plan: redo everything sequentially, which is valid by the
+    // ADG's guarantee.
+    let safety_net = |violation: String| {
+        let Some(mut safe) = Run::new(start, graph, options, deadlines, true).solve() else {
+            return out_of_budget("the sequential re-plan of an invalid plan");
+        };
+        match macc_world::validate(start, &goal, &safe.plan) {
+            Ok(_) => {
+                safe.stats.invalid_first_plan = Some(violation);
+                LowLevelOutcome::Solved(safe)
+            }
+            Err(v2) => LowLevelOutcome::Infeasible {
+                reason: format!(
+                    "internal error: the planned multi-robot plan is invalid ({violation}) \
+                     and so is the sequential one ({v2})"
+                ),
+            },
+        }
+    };
+    if !options.post_optimise {
+        let Some(first) = first_plan() else {
+            return out_of_budget("the first plan");
+        };
+        return match validate(&first) {
+            (None, _) => LowLevelOutcome::Solved(first),
+            (Some(violation), _) => safety_net(violation),
+        };
+    }
+    // Plan 0 is the round-by-round plan; plans 1 and 2 are made task by task in critical
+    // orders. Past the search deadline an alternative would only be sequentialised, so it is
+    // not started.
+    let make = |i: usize| -> Option<LowLevelPlan> {
+        if i == 0 {
+            return first_plan();
+        }
+        if Instant::now() >= deadlines.search {
+            return None;
+        }
+        let kind = [Alternative::CriticalOrder, Alternative::TimedOrder][i - 1];
+        let _span = tracing::info_span!("alternative", kind = ?kind).entered();
+        let timed = kind == Alternative::TimedOrder;
+        let mut alt = Run::new(start, graph, options, deadlines, false).solve_ordered(timed)?;
+        alt.stats.alternative = Some(kind);
+        Some(alt)
+    };
     let rounds = options.post_optimise_rounds.get();
     let boosts = options.trip_boosts.then_some(options.boost_makespan);
-    // With two cores the second thread, its alternatives done, post-optimises the better one
-    // while the first plan is still being made (it usually takes longer): when that plan turns
-    // out to be one that gets the post-optimisation, its result is taken as it is (the same
-    // plan as computed later: the passes do not depend on when they run); otherwise the
-    // speculation is cancelled. Both threads record the key they know; whoever learns the
-    // second decides.
-    let speculation = Speculation::default();
-    let alternatives_then_speculate =
-        || -> (Vec<(Alternative, Option<LowLevelPlan>)>, Speculated) {
-            let alts = alternatives();
-            let best = alts
-                .iter()
-                .map_while(|(kind, p)| p.as_ref().map(|p| (*kind, p)))
-                .min_by_key(|(_, p)| p.key());
-            let Some((kind, plan)) = best else {
-                return (alts, None);
-            };
-            if !speculation.learn(Learned::Alternative(plan.key()), options) {
-                return (alts, None);
-            }
-            let validated = Instant::now();
-            if macc_world::validate(start, &goal, &plan.plan).is_err() {
-                return (alts, None);
-            }
-            let validation = validated.elapsed();
+    // The post-optimisation must leave room for the final validation (one more like the
+    // plan's first).
+    let post =
+        |plan: LowLevelPlan, validation: Duration, cancel: &AtomicBool, spare: SpareCore<'_>| {
             let budget = improve::Budget {
                 deadline: deadlines
                     .hard
                     .checked_sub(validation)
                     .unwrap_or(deadlines.hard),
                 validation,
-                cancel: Some(&speculation.cancel),
+                cancel: Some(cancel),
             };
-            let mut plan = plan.clone();
-            plan.stats.alternative = Some(kind);
-            // Its helper threads start once the first plan is done (that thread then waits).
-            let spare = SpareCore::Once(&speculation.first_done);
-            let done = post_optimise_rounds(start, &goal, plan, budget, rounds, boosts, spare);
-            let speculated = (!speculation.cancelled()).then_some((kind, done));
-            (alts, speculated)
+            post_optimise_rounds(start, &goal, plan, budget, rounds, boosts, spare)
         };
-    let (first, alts, speculated) = if parallel {
-        std::thread::scope(|scope| {
-            let alts = scope.spawn(alternatives_then_speculate);
-            let first = first_plan();
-            speculation.learn(
-                Learned::First(first.as_ref().map(LowLevelPlan::key)),
-                options,
-            );
-            // This thread now only waits: its core is the speculation's.
-            speculation.first_done.store(true, Ordering::Relaxed);
-            let (alts, speculated) = alts.join().unwrap_or_default();
-            (first, alts, speculated)
-        })
+    let work = two_threads::Work {
+        make: &make,
+        validate: &validate,
+        post: &post,
+    };
+    let threads = if std::thread::available_parallelism().is_ok_and(|n| n.get() > 1) {
+        2
     } else {
-        let first = first_plan();
-        let alts = if first.is_some() {
-            alternatives()
-        } else {
-            Vec::new()
-        };
-        (first, alts, None)
+        1
     };
-    let Some(first) = first else {
-        return out_of_budget("the first plan");
-    };
-    let validated = Instant::now();
-    let checked = macc_world::validate(start, &goal, &first.plan);
-    let validation = validated.elapsed();
-    match checked {
-        Ok(_) if !options.post_optimise => LowLevelOutcome::Solved(first),
-        Ok(_) => {
-            // The valid plans, lowest (makespan, sum of costs) first (ties: the order made).
-            let mut cut = false;
-            let mut plans = vec![(first, true)];
-            for (kind, alt) in alts {
-                let Some(mut alt) = alt else {
-                    cut = true;
-                    break;
-                };
-                alt.stats.alternative = Some(kind);
-                // The speculated alternative passed the validator on the second thread.
-                let checked = speculated.as_ref().is_some_and(|(k, _)| *k == kind);
-                plans.push((alt, checked));
-            }
-            plans.sort_by_key(|(p, _)| p.key());
-            // The alternatives still need the validator (checked only when chosen, if there is
-            // time for it).
-            // A long plan gets two post-optimised plans.
-            let large = plans[0].0.makespan >= options.large_makespan;
-            let wanted = if large {
-                2
-            } else {
-                options.post_optimised_plans.get()
-            };
-            let plans: Vec<LowLevelPlan> = plans
-                .into_iter()
-                .filter(|(p, checked)| {
-                    *checked
-                        || (Instant::now() + validation < deadlines.hard
-                            && macc_world::validate(start, &goal, &p.plan).is_ok())
-                })
-                .map(|(mut p, _)| {
-                    p.stats.time_limit_reached |= cut;
-                    p
-                })
-                .take(wanted.min(2))
-                .collect();
-            // The final validation must fit in the limit too: the post-optimisation stops
-            // early enough for one more validation like the first one.
-            let budget = improve::Budget {
-                deadline: deadlines
-                    .hard
-                    .checked_sub(validation)
-                    .unwrap_or(deadlines.hard),
-                validation,
-                cancel: None,
-            };
-            // The best two get the post-optimisation (the second on another thread when there
-            // is one); the better result is returned (ties: the better start). A plan the
-            // second thread has post-optimised already (see above) is taken as it is.
-            let mut plans = plans.into_iter();
-            let best = plans.next().expect("the first plan");
-            let second = plans.next();
-            let mut speculated = speculated;
-            let mut take_speculated = |p: &LowLevelPlan| -> Option<LowLevelPlan> {
-                let kind = p.stats.alternative?;
-                if !speculated.as_ref().is_some_and(|(k, _)| *k == kind) {
-                    return None;
-                }
-                speculated.take().map(|(_, mut done)| {
-                    done.stats.time_limit_reached |= p.stats.time_limit_reached;
-                    done
-                })
-            };
-            let post = |p: LowLevelPlan, spare_core: SpareCore| {
-                post_optimise_rounds(start, &goal, p, budget, rounds, boosts, spare_core)
-            };
-            let alone = if parallel {
-                SpareCore::Always
-            } else {
-                SpareCore::Never
-            };
-            let results = match second {
-                // Alone, the plan's trip re-planning can use the second core.
-                None => vec![take_speculated(&best).unwrap_or_else(|| post(best, alone))],
-                Some(second) => {
-                    let (best_done, second_done) =
-                        (take_speculated(&best), take_speculated(&second));
-                    match (best_done, second_done) {
-                        (Some(a), _) => vec![a, post(second, alone)],
-                        (None, Some(b)) => vec![post(best, alone), b],
-                        // One thread each; the one done first leaves its core to the other.
-                        (None, None) if parallel => {
-                            let done = [AtomicBool::new(false), AtomicBool::new(false)];
-                            std::thread::scope(|scope| {
-                                let other = scope.spawn(|| {
-                                    let b = post(second, SpareCore::Once(&done[0]));
-                                    done[1].store(true, Ordering::Relaxed);
-                                    b
-                                });
-                                let a = post(best, SpareCore::Once(&done[1]));
-                                done[0].store(true, Ordering::Relaxed);
-                                match other.join() {
-                                    Ok(b) => vec![a, b],
-                                    Err(_) => vec![a],
-                                }
-                            })
-                        }
-                        (None, None) => vec![post(best, alone), post(second, alone)],
-                    }
-                }
-            };
-            let best = results
-                .into_iter()
-                .min_by_key(LowLevelPlan::key)
-                .expect("at least one result");
+    match two_threads::run(&work, options, threads) {
+        two_threads::Ended::Solved { mut best, cut } => {
+            best.stats.time_limit_reached |= cut;
             LowLevelOutcome::Solved(best)
         }
-        Err(violation) => {
-            // Never hand out an invalid plan: redo everything sequentially, which is valid by
-            // the ADG's guarantee.
-            let Some(mut safe) = Run::new(start, graph, options, deadlines, true).solve() else {
-                return out_of_budget("the sequential re-plan of an invalid plan");
-            };
-            match macc_world::validate(start, &goal, &safe.plan) {
-                Ok(_) => {
-                    safe.stats.invalid_first_plan = Some(violation.to_string());
-                    LowLevelOutcome::Solved(safe)
-                }
-                Err(v2) => LowLevelOutcome::Infeasible {
-                    reason: format!(
-                        "internal error: the planned multi-robot plan is invalid ({violation}) \
-                         and so is the sequential one ({v2})"
-                    ),
-                },
-            }
-        }
+        two_threads::Ended::NoFirstPlan => out_of_budget("the first plan"),
+        two_threads::Ended::InvalidFirstPlan(violation) => safety_net(violation),
     }
 }
 
@@ -700,74 +562,7 @@ struct Deadlines {
 }
 
 /// A plan's (makespan, sum of costs).
-type Key = (usize, u64);
-
-/// What one thread of the first phase learns: the first plan's key (`None`: no plan), or the
-/// best alternative's.
-#[derive(Clone, Copy, Debug)]
-enum Learned {
-    First(Option<Key>),
-    Alternative(Key),
-}
-
-/// The speculative post-optimisation of the best alternative plan, made by the second thread
-/// while the first plan is still being made, and its alternative's kind.
-type Speculated = Option<(Alternative, LowLevelPlan)>;
-
-/// What the two threads of the first phase share to decide whether the best alternative's
-/// speculative post-optimisation is wanted.
-#[derive(Debug, Default)]
-struct Speculation {
-    keys: std::sync::Mutex<(Option<Option<Key>>, Option<Key>)>,
-    cancel: AtomicBool,
-    /// Set once the first plan's thread is done with it and only waits.
-    first_done: AtomicBool,
-}
-
-impl Speculation {
-    /// Records what a thread learnt; once both keys are known, cancels the speculation if its
-    /// plan will not be post-optimised. Returns whether it is still worth it: not when the
-    /// first plan is already there (then the post-optimisation runs after the first phase,
-    /// with both cores).
-    fn learn(&self, learned: Learned, options: &LowLevelOptions) -> bool {
-        let mut keys = self.keys.lock().unwrap_or_else(|e| e.into_inner());
-        let alternative = matches!(learned, Learned::Alternative(_));
-        match learned {
-            Learned::First(k) => keys.0 = Some(k),
-            Learned::Alternative(k) => keys.1 = Some(k),
-        }
-        let wanted = match *keys {
-            // The first plan is there before the speculation began.
-            (Some(_), _) if alternative => false,
-            // No first plan: nothing is post-optimised.
-            (Some(None), _) => false,
-            (Some(Some(first)), Some(alt)) => alternative_is_post_optimised(first, alt, options),
-            _ => true,
-        };
-        if !wanted {
-            self.cancel.store(true, Ordering::Relaxed);
-        }
-        wanted
-    }
-
-    fn cancelled(&self) -> bool {
-        self.cancel.load(Ordering::Relaxed)
-    }
-}
-
-/// Whether the best alternative (key `alt`) is among the plans that get the post-optimisation,
-/// by the rule of [`plan`]: the plans sorted by key, the first plan first on ties (the other
-/// alternative cannot come before the best one), and the best one or two taken.
-fn alternative_is_post_optimised(first: Key, alt: Key, options: &LowLevelOptions) -> bool {
-    let rank = usize::from(first <= alt);
-    let top = first.min(alt);
-    let wanted = if top.0 >= options.large_makespan {
-        2
-    } else {
-        options.post_optimised_plans.get()
-    };
-    rank < wanted.min(2)
-}
+pub(crate) type Key = (usize, u64);
 
 /// Up to `rounds` rounds of [`post_optimise`], until one gains nothing; `spare_core`: a
 /// second thread may help with the trip re-planning.
@@ -812,6 +607,13 @@ fn post_optimise(
         done.stats.time_limit_reached = true;
         return done;
     }
+    let _span = tracing::info_span!(
+        "post_optimise",
+        boost,
+        makespan = done.makespan,
+        alternative = ?done.stats.alternative
+    )
+    .entered();
     let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
     let mut stats = Vec::new();
     let robots = if boost {
@@ -1354,79 +1156,5 @@ fn limit_name(l: Limit) -> &'static str {
         Limit::HighLevelNodes => "constraint-tree nodes",
         Limit::Time => "time",
         Limit::LowLevelExpansions => "single-agent expansions",
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn speculation_is_wanted_exactly_when_the_alternative_gets_post_optimised() {
-        let options = LowLevelOptions::default(); // one plan, two from makespan 50 on
-        // A strictly better alternative is the one post-optimised.
-        assert!(alternative_is_post_optimised(
-            (40, 200),
-            (39, 250),
-            &options
-        ));
-        assert!(alternative_is_post_optimised(
-            (40, 200),
-            (40, 199),
-            &options
-        ));
-        // On a tie the first plan comes first, so the alternative is not.
-        assert!(!alternative_is_post_optimised(
-            (40, 200),
-            (40, 200),
-            &options
-        ));
-        assert!(!alternative_is_post_optimised(
-            (40, 200),
-            (41, 100),
-            &options
-        ));
-        // Long plans: the best two are post-optimised, so the best alternative always is.
-        assert!(alternative_is_post_optimised(
-            (50, 200),
-            (60, 100),
-            &options
-        ));
-        assert!(alternative_is_post_optimised(
-            (70, 200),
-            (50, 300),
-            &options
-        ));
-        // ... unless the better of the two is short.
-        assert!(!alternative_is_post_optimised(
-            (49, 200),
-            (60, 100),
-            &options
-        ));
-    }
-
-    #[test]
-    fn the_second_key_learnt_decides_and_a_late_alternative_is_not_speculated() {
-        let options = LowLevelOptions::default();
-        // The alternative first: speculate; then a better first plan cancels it.
-        let s = Speculation::default();
-        assert!(s.learn(Learned::Alternative((40, 210)), &options));
-        assert!(!s.cancelled());
-        s.learn(Learned::First(Some((40, 200))), &options);
-        assert!(s.cancelled());
-        // A worse first plan leaves it running.
-        let s = Speculation::default();
-        assert!(s.learn(Learned::Alternative((40, 190)), &options));
-        s.learn(Learned::First(Some((40, 200))), &options);
-        assert!(!s.cancelled());
-        // No first plan: nothing is post-optimised.
-        let s = Speculation::default();
-        assert!(s.learn(Learned::Alternative((40, 190)), &options));
-        s.learn(Learned::First(None), &options);
-        assert!(s.cancelled());
-        // The first plan already there: no speculation (the post-optimisation gets both cores).
-        let s = Speculation::default();
-        s.learn(Learned::First(Some((40, 200))), &options);
-        assert!(!s.learn(Learned::Alternative((30, 100)), &options));
     }
 }

@@ -25,7 +25,7 @@ use crate::domain::{INF, View, relaxed_bfs, relaxed_bfs_from};
 use crate::timeline::next_state;
 use macc_world::{
     Action, Block, BlockAction, Carry, Occupancy, Pose, RobotState, Rotation, World, apply_action,
-    legality, swept_cell_iter, turn_is_clear,
+    legality, robot_cells, swept_cell_iter, turn_is_clear, turn_square,
 };
 use std::cell::RefCell;
 use std::cmp::Reverse;
@@ -1021,6 +1021,58 @@ fn replan_trip(
     let same_next: Vec<[bool; 2]> = (a..=tmax)
         .map(|t| [false, true].map(|done| occ(t, done) == occ(t + 1, done)))
         .collect();
+    // The distinct worlds of the trip's steps (equal neighbours, and both sides of `done`
+    // where the own change does not matter, share one), so that a pose's legality is checked
+    // once per world: `world_id[t - a][done]`.
+    let mut worlds: Vec<&Occupancy> = Vec::new();
+    let mut world_id: Vec<[usize; 2]> = Vec::with_capacity(n_times - a as usize);
+    for t in a..n_times as Time {
+        let mut ids = [0; 2];
+        for done in [false, true] {
+            let w = occ(t, done);
+            let d = usize::from(done);
+            ids[d] = if done && std::ptr::eq(w, occ(t, false)) {
+                ids[0]
+            } else if t > a && t <= tmax + 1 && same_next[(t - 1 - a) as usize][d] {
+                world_id[(t - 1 - a) as usize][d]
+            } else {
+                worlds.push(w);
+                worlds.len() - 1
+            };
+        }
+        world_id.push(ids);
+    }
+    let id_of = |t: Time, done: bool| {
+        world_id[(t.min(n_times as Time - 1) - a) as usize][usize::from(done)]
+    };
+    let pose_count = dims.cell_count() * 2;
+    let carry_of = |done: bool| {
+        if done {
+            own.carry_after()
+        } else {
+            own.carry_before()
+        }
+    };
+    // Per world, lazily: 0 unknown, 1 legal, 2 not, per (done, pose index).
+    let mut legal_memo: Vec<Vec<u8>> = vec![Vec::new(); worlds.len()];
+    let mut legal = |id: usize, done: bool, pose: Pose| -> bool {
+        let Some(i) = pose.index(dims) else {
+            return false;
+        };
+        let table = &mut legal_memo[id];
+        if table.is_empty() {
+            table.resize(2 * pose_count, 0);
+        }
+        let k = usize::from(done) * pose_count + i;
+        if table[k] == 0 {
+            table[k] = if legality(worlds[id], pose, carry_of(done)).is_ok() {
+                1
+            } else {
+                2
+            };
+        }
+        table[k] == 1
+    };
     // The other robots' swept cells per step: all of them, less this trip's own (no two robots
     // sweep one cell in one step of the valid plan).
     let own_swept = |t: usize| -> &[usize] {
@@ -1194,9 +1246,56 @@ fn replan_trip(
                 }
             }
         }
+        let (id0, id1) = (id_of(t, n.done), id_of(t + 1, n.done));
+        // Every step from here sweeps the robot's cells now: if another robot takes one, no
+        // step fits; else the steps other than the own block action need not check them again.
+        let here = match state {
+            RobotState::InWorld { pose, carry } => Some((pose, carry)),
+            RobotState::Depot => None,
+        };
+        if here.is_some_and(|(pose, carry)| {
+            robot_cells(pose, carry).any(|c| dims.index(c).is_some_and(|i| reserved(t as usize, i)))
+        }) {
+            continue;
+        }
         for action in &cand {
             let is_own = block_change(action).is_some();
-            let Ok(end) = apply_action(w0, |b| *b == own_block, state, action) else {
+            // Every step but the own block action: `apply_action` and the legality part of
+            // `step_fits`, with the poses' legality remembered per world.
+            let end = if is_own {
+                apply_action(w0, |b| *b == own_block, state, action).ok()
+            } else {
+                let same = same_next[(t - a) as usize][usize::from(n.done)];
+                let mut fits = |q: Pose| legal(id0, n.done, q) && (same || legal(id1, n.done, q));
+                match (state, *action) {
+                    (RobotState::Depot, Action::Wait) => Some(RobotState::Depot),
+                    (
+                        RobotState::Depot,
+                        Action::Enter {
+                            at,
+                            rotation,
+                            carry,
+                        },
+                    ) => {
+                        let q = Pose::new(at, rotation);
+                        fits(q).then_some(RobotState::at(q, carry))
+                    }
+                    (RobotState::InWorld { pose, carry }, Action::Move { to }) => {
+                        let q = Pose::new(to, pose.rotation);
+                        fits(q).then_some(RobotState::at(q, carry))
+                    }
+                    (RobotState::InWorld { pose, carry }, Action::Turn) => {
+                        let q = Pose::new(pose.cell, pose.rotation.flipped());
+                        (turn_is_clear(w0, pose, carry)
+                            && fits(q)
+                            && (same || turn_is_clear(occ(t + 1, n.done), pose, carry)))
+                        .then_some(RobotState::at(q, carry))
+                    }
+                    (RobotState::InWorld { .. }, Action::Exit) => Some(RobotState::Depot),
+                    _ => apply_action(w0, |b| *b == own_block, state, action).ok(),
+                }
+            };
+            let Some(end) = end else {
                 continue;
             };
             let done = n.done || is_own;
@@ -1217,9 +1316,27 @@ fn replan_trip(
             } else {
                 w0 == w1
             };
-            if !step_fits(dims, w0, w1, same, &state, action, &end, |i| {
-                reserved(t as usize, i)
-            }) {
+            let fits = if is_own {
+                step_fits(dims, w0, w1, same, &state, action, &end, |i| {
+                    reserved(t as usize, i)
+                })
+            } else {
+                // The cells now are checked above: the end's and a turn's square are left.
+                let end_cells = match end {
+                    RobotState::InWorld { pose, carry } => Some(robot_cells(pose, carry)),
+                    RobotState::Depot => None,
+                };
+                let square = match (action, here) {
+                    (Action::Turn, Some((pose, carry))) => Some(turn_square(pose, carry)),
+                    _ => None,
+                };
+                !end_cells
+                    .into_iter()
+                    .flatten()
+                    .chain(square.into_iter().flatten())
+                    .any(|c| dims.index(c).is_some_and(|i| reserved(t as usize, i)))
+            };
+            if !fits {
                 continue;
             }
             best.insert(m, (g2, n, *action));

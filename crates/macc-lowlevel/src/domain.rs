@@ -29,6 +29,7 @@ use macc_world::{
     turn_square,
 };
 use std::collections::BinaryHeap;
+use std::rc::Rc;
 
 /// An agent state: bit 0 = action done; the rest = pose index + 1, or 0 at the depot.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -221,11 +222,11 @@ pub(crate) struct Agent {
     legal_memo: Vec<[std::cell::OnceCell<Vec<std::cell::Cell<u8>>>; 2]>,
     view_base: usize,
     /// Relaxed cost-to-go per pose index, before and after the action (`u32::MAX`: none).
-    h: [Vec<u32>; 2],
+    h: [Rc<Vec<u32>>; 2],
     h_depot: u32,
     min_back: u32,
     /// Relaxed steps until the block action is done, per pose index, and from the depot.
-    to_action: Vec<u32>,
+    to_action: Rc<Vec<u32>>,
     to_action_depot: u32,
 }
 
@@ -313,13 +314,14 @@ impl<'a> RoundDomain<'a> {
             sure: always,
             poss: ever,
         };
-        let mut depot_dist: Vec<(Carry, Vec<u32>)> = Vec::new();
+        let mut depot_dist: Vec<(Carry, Rc<Vec<u32>>)> = Vec::new();
         let mut agents = Vec::with_capacity(tasks.len());
         for (a, t) in tasks.iter().enumerate() {
             let carry = [t.action.carry_before(), t.action.carry_after()];
             for c in carry {
                 if !depot_dist.iter().any(|(k, _)| *k == c) {
-                    depot_dist.push((c, relaxed_bfs(dims, &relaxed, c, &boundary)));
+                    let field = relaxed_field(dims, &relaxed, c, FieldFrom::Boundary(&boundary));
+                    depot_dist.push((c, field));
                 }
             }
             let dist = |c: Carry| {
@@ -340,7 +342,12 @@ impl<'a> RoundDomain<'a> {
                 .collect();
             let min_back = sources.iter().map(|&(_, d)| d - 1).min().unwrap_or(INF);
             let action_sources: Vec<usize> = sources.iter().map(|&(i, _)| i).collect();
-            let to_action = relaxed_bfs_from(dims, &relaxed, carry[0], &action_sources, 1);
+            let to_action = relaxed_field(
+                dims,
+                &relaxed,
+                carry[0],
+                FieldFrom::Poses(&action_sources, 1),
+            );
             // From the depot: enter at a legal boundary pose (one step), then the field's distance.
             let from_depot = |field: &[u32]| -> u32 {
                 boundary
@@ -354,7 +361,7 @@ impl<'a> RoundDomain<'a> {
                     .unwrap_or(INF)
             };
             let to_action_depot = from_depot(&to_action);
-            let h0 = relaxed_dijkstra(dims, &relaxed, carry[0], &sources);
+            let h0 = relaxed_field(dims, &relaxed, carry[0], FieldFrom::Weighted(&sources));
             let h_depot = from_depot(&h0);
             let view_base = committed.epoch_index(t.start);
             let views: Vec<[View; 2]> = committed.epochs()[view_base..]
@@ -524,6 +531,63 @@ fn relaxed_neighbours(view: &View, p: Pose, carry: Carry, out: &mut Vec<Pose>) {
     if view.turn_clear(p, carry) && view.legal(q, carry) {
         out.push(q);
     }
+}
+
+/// Where a relaxed distance field starts: the legal boundary poses at 1 ([`relaxed_bfs`]),
+/// pose indices all at one distance ([`relaxed_bfs_from`]), or pose indices each at its own
+/// ([`relaxed_dijkstra`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum FieldFrom<'s> {
+    Boundary(&'s [Pose]),
+    Poses(&'s [usize], u32),
+    Weighted(&'s [(usize, u32)]),
+}
+
+/// A remembered field's inputs: view, carry, and its start (`None`: the boundary, which is
+/// the same for every caller of one world size).
+type FieldKey = (View, Carry, u8, Option<Vec<(usize, u32)>>);
+
+/// How many relaxed distance fields each thread keeps ([`relaxed_field`]).
+const FIELD_CACHE: usize = 48;
+
+thread_local! {
+    /// The last [`FIELD_CACHE`] fields computed on this thread, oldest first. Per thread, so
+    /// that threads need no lock; the fields do not depend on the thread.
+    static FIELDS: std::cell::RefCell<std::collections::VecDeque<(FieldKey, Rc<Vec<u32>>)>> =
+        const { std::cell::RefCell::new(std::collections::VecDeque::new()) };
+}
+
+/// A relaxed distance field, remembered: consecutive tasks and rounds, the three plans and
+/// the trips re-planned again after a change elsewhere mostly have the same relaxed views.
+pub(crate) fn relaxed_field(
+    dims: Dims,
+    view: &View,
+    carry: Carry,
+    from: FieldFrom,
+) -> Rc<Vec<u32>> {
+    let (kind, sources): (u8, Option<Vec<(usize, u32)>>) = match from {
+        FieldFrom::Boundary(_) => (0, None),
+        FieldFrom::Poses(p, d0) => (1, Some(p.iter().map(|&i| (i, d0)).collect())),
+        FieldFrom::Weighted(w) => (2, Some(w.to_vec())),
+    };
+    FIELDS.with_borrow_mut(|fields| {
+        let hit = fields.iter().find(|((v, c, k, s), _)| {
+            *c == carry && *k == kind && *s == sources && v.sure == view.sure && v.poss == view.poss
+        });
+        if let Some((_, d)) = hit {
+            return Rc::clone(d);
+        }
+        let d = Rc::new(match from {
+            FieldFrom::Boundary(boundary) => relaxed_bfs(dims, view, carry, boundary),
+            FieldFrom::Poses(p, d0) => relaxed_bfs_from(dims, view, carry, p, d0),
+            FieldFrom::Weighted(w) => relaxed_dijkstra(dims, view, carry, w),
+        });
+        if fields.len() == FIELD_CACHE {
+            fields.pop_front();
+        }
+        fields.push_back(((view.clone(), carry, kind, sources), Rc::clone(&d)));
+        d
+    })
 }
 
 /// Distances from the depot (enter = 1) in a relaxed view.

@@ -21,15 +21,14 @@
 //! no worse and the trip's block action earlier, else (the trips that end last) a lower
 //! (makespan, sum of costs).
 
-use crate::domain::{INF, View, relaxed_bfs, relaxed_bfs_from};
+use crate::domain::{FieldFrom, INF, View, relaxed_field};
 use crate::timeline::next_state;
 use macc_world::{
-    Action, Block, BlockAction, Carry, Occupancy, Pose, RobotState, Rotation, World, apply_action,
+    Action, Block, BlockAction, Occupancy, Pose, RobotState, Rotation, World, apply_action,
     legality, robot_cells, swept_cell_iter, turn_is_clear, turn_square,
 };
-use std::cell::RefCell;
 use std::cmp::Reverse;
-use std::collections::{BTreeMap, BinaryHeap, HashMap, VecDeque};
+use std::collections::{BTreeMap, BinaryHeap, HashMap};
 use std::hash::{BuildHasherDefault, Hasher};
 use std::rc::Rc;
 use std::sync::{Arc, mpsc};
@@ -1109,10 +1108,10 @@ fn replan_trip(
     let boundary = boundary_poses(dims);
     let carry_before = own.carry_before();
     let carry_after = own.carry_after();
-    let d_back = cached_bfs(dims, &view, carry_after, None, &boundary);
+    let d_back = relaxed_field(dims, &view, carry_after, FieldFrom::Boundary(&boundary));
     let access = own_block.access_locations();
     let sources: Vec<usize> = access.iter().filter_map(|p| p.index(dims)).collect();
-    let d_acc = cached_bfs(dims, &view, carry_before, Some(&sources), &boundary);
+    let d_acc = relaxed_field(dims, &view, carry_before, FieldFrom::Poses(&sources, 0));
     let min_back = access
         .iter()
         .filter_map(|p| p.index(dims))
@@ -1619,52 +1618,6 @@ fn relaxed_view<'a>(dims: macc_world::Dims, worlds: impl Iterator<Item = &'a Occ
     View { sure, poss }
 }
 
-/// How many relaxed distance tables each thread keeps ([`cached_bfs`]).
-const BFS_CACHE: usize = 32;
-
-/// Relaxed distance tables with their inputs (view, carry, sources: `None` = the boundary).
-type BfsEntry = (View, Carry, Option<Vec<usize>>, Rc<Vec<u32>>);
-
-thread_local! {
-    /// The last [`BFS_CACHE`] tables computed on this thread, oldest first. Per thread, so
-    /// that the helper thread needs no lock; the tables do not depend on it.
-    static BFS_TABLES: RefCell<VecDeque<BfsEntry>> = const { RefCell::new(VecDeque::new()) };
-}
-
-/// The relaxed distances in `view` carrying `carry` from the pose indices `sources` (at 0),
-/// or with `None` to the `boundary` poses (at 1): [`relaxed_bfs_from`] and [`relaxed_bfs`],
-/// remembered, as a trip re-planned again after a change elsewhere in the plan, or in the next
-/// pass, mostly has the same view as before.
-fn cached_bfs(
-    dims: macc_world::Dims,
-    view: &View,
-    carry: Carry,
-    sources: Option<&[usize]>,
-    boundary: &[Pose],
-) -> Rc<Vec<u32>> {
-    BFS_TABLES.with_borrow_mut(|tables| {
-        let hit = tables.iter().find(|(v, c, s, _)| {
-            *c == carry && s.as_deref() == sources && v.sure == view.sure && v.poss == view.poss
-        });
-        if let Some((.., d)) = hit {
-            return Rc::clone(d);
-        }
-        let d = Rc::new(match sources {
-            Some(sources) => relaxed_bfs_from(dims, view, carry, sources, 0),
-            None => relaxed_bfs(dims, view, carry, boundary),
-        });
-        if tables.len() == BFS_CACHE {
-            tables.pop_front();
-        }
-        let key = View {
-            sure: view.sure.clone(),
-            poss: view.poss.clone(),
-        };
-        tables.push_back((key, carry, sources.map(<[usize]>::to_vec), Rc::clone(&d)));
-        d
-    })
-}
-
 /// Every boundary pose (both rotations), where trips enter and leave.
 fn boundary_poses(dims: macc_world::Dims) -> Vec<Pose> {
     dims.boundary_cells()
@@ -1706,8 +1659,8 @@ fn search_fixed(
     // `world(a)` is the first of them (`from == a`).
     let view = relaxed_view(dims, (from..=to).map(|t| world(t as Time)));
     let boundary = boundary_poses(dims);
-    let d_back = relaxed_bfs(dims, &view, carry(n), &boundary);
-    let d_acc: Vec<Vec<u32>> = (0..n)
+    let d_back = relaxed_field(dims, &view, carry(n), FieldFrom::Boundary(&boundary));
+    let d_acc: Vec<Rc<Vec<u32>>> = (0..n)
         .map(|i| {
             let sources: Vec<usize> = acts[i]
                 .1
@@ -1716,7 +1669,7 @@ fn search_fixed(
                 .iter()
                 .filter_map(|p| p.index(dims))
                 .collect();
-            relaxed_bfs_from(dims, &view, carry(i), &sources, 0)
+            relaxed_field(dims, &view, carry(i), FieldFrom::Poses(&sources, 0))
         })
         .collect();
     let min_back = acts[n - 1]

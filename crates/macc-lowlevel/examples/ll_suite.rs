@@ -48,6 +48,7 @@ fn main() {
     let defaults = LowLevelOptions::default();
     let mut plans = defaults.post_optimised_plans;
     let mut rounds = defaults.post_optimise_rounds;
+    let mut round_expansions = defaults.round_expansions_per_cell;
     while let Some(a) = args.next() {
         let mut value = |name: &str| {
             args.next()
@@ -89,6 +90,11 @@ fn main() {
                 plans = value("--plans")
                     .parse()
                     .unwrap_or_else(|_| usage("bad --plans"))
+            }
+            "--round-expansions-per-cell" => {
+                round_expansions = value("--round-expansions-per-cell")
+                    .parse()
+                    .unwrap_or_else(|_| usage("bad --round-expansions-per-cell"))
             }
             "--rounds" => {
                 rounds = value("--rounds")
@@ -187,6 +193,7 @@ fn main() {
             post_optimise_rounds: rounds,
             trip_boosts: boosts,
             boost_makespan,
+            round_expansions_per_cell: round_expansions,
             ..LowLevelOptions::default()
         };
         let result = plan(&start, &graph, &options);

@@ -205,6 +205,13 @@ pub struct LowLevelOptions {
     pub max_cbs_nodes: usize,
     /// Expansions of one single-agent search before it gives up.
     pub max_low_level_expansions: usize,
+    /// Expansions of one single-agent search inside a round's CBS, per cell of the world,
+    /// before the round gives up on CBS and is planned agent by agent. A search that needs
+    /// many more than its neighbours is mostly one under constraints that leave no good path,
+    /// in a CBS that then runs out of nodes anyway: 10 (5,000 expansions in a 10x10x5 world)
+    /// changed 3 of the 200 random plans (makespans +1, −1, +2) and took a quarter off the low
+    /// level's median time (session 7).
+    pub round_expansions_per_cell: usize,
     /// After the round-by-round plan: a second plan in critical-chain order, trip re-planning
     /// of both, and the better one returned (see the crate documentation). Off: the
     /// round-by-round plan as it is.
@@ -241,6 +248,7 @@ impl Default for LowLevelOptions {
             time_limit: Duration::from_secs(30),
             max_cbs_nodes: 8,
             max_low_level_expansions: 200_000,
+            round_expansions_per_cell: 10,
             post_optimise: true,
             post_optimised_plans: NonZeroUsize::MIN,
             post_optimise_rounds: NonZeroUsize::MIN,
@@ -959,7 +967,16 @@ impl<'g> Run<'g> {
         Some(occ)
     }
 
-    fn cbs_config(&self, max_nodes: usize) -> Option<CbsConfig> {
+    /// The expansion cap of one search in a round's CBS (at most the general one).
+    fn round_expansions(&self) -> usize {
+        let cells = self.committed.dims().cell_count();
+        self.options
+            .round_expansions_per_cell
+            .saturating_mul(cells)
+            .min(self.options.max_low_level_expansions)
+    }
+
+    fn cbs_config(&self, max_nodes: usize, max_expansions: usize) -> Option<CbsConfig> {
         let left = self
             .deadlines
             .search
@@ -970,7 +987,7 @@ impl<'g> Run<'g> {
             limits: Limits {
                 max_nodes: Some(max_nodes as u64),
                 time: Some(left),
-                low_level_expansions: Some(self.options.max_low_level_expansions as u64),
+                low_level_expansions: Some(max_expansions as u64),
             },
             bypass: true,
             prioritize_conflicts: false,
@@ -993,7 +1010,9 @@ impl<'g> Run<'g> {
         let reason;
         if self.sequential_only {
             reason = Some("sequential re-plan after an invalid plan".to_string());
-        } else if let Some(config) = self.cbs_config(self.options.max_cbs_nodes) {
+        } else if let Some(config) =
+            self.cbs_config(self.options.max_cbs_nodes, self.round_expansions())
+        {
             let mut domain = RoundDomain::new(&self.committed, &specs);
             domain.weighted = true;
             domain.future = self.future_cells(tasks);
@@ -1103,7 +1122,7 @@ impl<'g> Run<'g> {
             let spec = self.spec(tasks[i], robots[i]);
             let mut done = false;
             if !self.sequential_only
-                && let Some(config) = self.cbs_config(1)
+                && let Some(config) = self.cbs_config(1, self.options.max_low_level_expansions)
             {
                 let mut domain = RoundDomain::new(&self.committed, &[spec]);
                 domain.weighted = true;

@@ -28,7 +28,6 @@ use macc_world::{
     Action, Block, BlockAction, Carry, Cell, Dims, Occupancy, Pose, Rotation, robot_cells,
     turn_square,
 };
-use std::collections::BinaryHeap;
 use std::rc::Rc;
 
 /// An agent state: bit 0 = action done; the rest = pose index + 1, or 0 at the depot.
@@ -320,7 +319,8 @@ impl<'a> RoundDomain<'a> {
             let carry = [t.action.carry_before(), t.action.carry_after()];
             for c in carry {
                 if !depot_dist.iter().any(|(k, _)| *k == c) {
-                    let field = relaxed_field(dims, &relaxed, c, FieldFrom::Boundary(&boundary));
+                    let field =
+                        relaxed_field(dims, &relaxed, c, FieldFrom::Boundary(&boundary), true);
                     depot_dist.push((c, field));
                 }
             }
@@ -347,6 +347,7 @@ impl<'a> RoundDomain<'a> {
                 &relaxed,
                 carry[0],
                 FieldFrom::Poses(&action_sources, 1),
+                true,
             );
             // From the depot: enter at a legal boundary pose (one step), then the field's distance.
             let from_depot = |field: &[u32]| -> u32 {
@@ -361,7 +362,13 @@ impl<'a> RoundDomain<'a> {
                     .unwrap_or(INF)
             };
             let to_action_depot = from_depot(&to_action);
-            let h0 = relaxed_field(dims, &relaxed, carry[0], FieldFrom::Weighted(&sources));
+            let h0 = relaxed_field(
+                dims,
+                &relaxed,
+                carry[0],
+                FieldFrom::Weighted(&sources),
+                true,
+            );
             let h_depot = from_depot(&h0);
             let view_base = committed.epoch_index(t.start);
             let views: Vec<[View; 2]> = committed.epochs()[view_base..]
@@ -516,26 +523,8 @@ fn agent_view(
     View { sure, poss }
 }
 
-/// Neighbouring legal poses (moves and the turn) in a view, for the relaxed searches.
-fn relaxed_neighbours(view: &View, p: Pose, carry: Carry, out: &mut Vec<Pose>) {
-    out.clear();
-    for flat in p.drive_neighbours() {
-        for dz in [0, 1, -1] {
-            let q = Pose::new(flat.offset(0, 0, dz), p.rotation);
-            if view.legal(q, carry) {
-                out.push(q);
-            }
-        }
-    }
-    let q = Pose::new(p.cell, p.rotation.flipped());
-    if view.turn_clear(p, carry) && view.legal(q, carry) {
-        out.push(q);
-    }
-}
-
-/// Where a relaxed distance field starts: the legal boundary poses at 1 ([`relaxed_bfs`]),
-/// pose indices all at one distance ([`relaxed_bfs_from`]), or pose indices each at its own
-/// ([`relaxed_dijkstra`]).
+/// Where a relaxed distance field starts: the legal boundary poses at 1, pose indices all at
+/// one distance, or pose indices each at its own.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum FieldFrom<'s> {
     Boundary(&'s [Pose]),
@@ -559,11 +548,14 @@ thread_local! {
 
 /// A relaxed distance field, remembered: consecutive tasks and rounds, the three plans and
 /// the trips re-planned again after a change elsewhere mostly have the same relaxed views.
+/// `shared`: other fields of the same view and carry will follow (then they share one
+/// [`MotionGraph`]).
 pub(crate) fn relaxed_field(
     dims: Dims,
     view: &View,
     carry: Carry,
     from: FieldFrom,
+    shared: bool,
 ) -> Rc<Vec<u32>> {
     let (kind, sources): (u8, Option<Vec<(usize, u32)>>) = match from {
         FieldFrom::Boundary(_) => (0, None),
@@ -577,16 +569,126 @@ pub(crate) fn relaxed_field(
         if let Some((_, d)) = hit {
             return Rc::clone(d);
         }
-        let d = Rc::new(match from {
-            FieldFrom::Boundary(boundary) => relaxed_bfs(dims, view, carry, boundary),
-            FieldFrom::Poses(p, d0) => relaxed_bfs_from(dims, view, carry, p, d0),
-            FieldFrom::Weighted(w) => relaxed_dijkstra(dims, view, carry, w),
-        });
+        let d = Rc::new(field_of(dims, view, carry, from, shared));
         if fields.len() == FIELD_CACHE {
             fields.pop_front();
         }
         fields.push_back(((view.clone(), carry, kind, sources), Rc::clone(&d)));
         d
+    })
+}
+
+/// The relaxed motion graph of one view and carry: whether each pose is legal, and its
+/// neighbours (its legal moves and its turn) in compressed rows. The
+/// fields of one view and carry (from the depot, to the action, the heuristic) share it, so a
+/// pose's legality and turn are worked out once for all of them.
+struct MotionGraph {
+    legal: Vec<bool>,
+    offsets: Vec<u32>,
+    targets: Vec<u32>,
+}
+
+impl MotionGraph {
+    fn new(dims: Dims, view: &View, carry: Carry) -> Self {
+        let poses = 2 * dims.cell_count();
+        let legal: Vec<bool> = (0..poses)
+            .map(|i| view.legal(Pose::from_index(dims, i), carry))
+            .collect();
+        let mut offsets = Vec::with_capacity(poses + 1);
+        let mut targets = Vec::with_capacity(poses * 3);
+        offsets.push(0);
+        for i in 0..poses {
+            let p = Pose::from_index(dims, i);
+            for flat in p.drive_neighbours() {
+                for dz in [0, 1, -1] {
+                    if let Some(qi) = Pose::new(flat.offset(0, 0, dz), p.rotation).index(dims)
+                        && legal[qi]
+                    {
+                        targets.push(qi as u32);
+                    }
+                }
+            }
+            // The turn: the same cell, the other rotation (pose index `i ^ 1`).
+            if legal[i ^ 1] && view.turn_clear(p, carry) {
+                targets.push((i ^ 1) as u32);
+            }
+            offsets.push(targets.len() as u32);
+        }
+        MotionGraph {
+            legal,
+            offsets,
+            targets,
+        }
+    }
+
+    fn neighbours(&self, i: usize) -> &[u32] {
+        &self.targets[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    /// Unit-cost distances from pose indices each at its own initial distance (buckets by
+    /// distance: Dijkstra's distances, without a heap).
+    fn distances(&self, sources: impl Iterator<Item = (usize, u32)>) -> Vec<u32> {
+        let mut dist = vec![INF; self.legal.len()];
+        let mut buckets: Vec<Vec<u32>> = Vec::new();
+        for (i, d) in sources {
+            if d < dist[i] {
+                dist[i] = d;
+                let d = d as usize;
+                if buckets.len() <= d {
+                    buckets.resize_with(d + 1, Vec::new);
+                }
+                buckets[d].push(i as u32);
+            }
+        }
+        let mut level = 0;
+        while level < buckets.len() {
+            let frontier = std::mem::take(&mut buckets[level]);
+            let next = level as u32 + 1;
+            for &i in &frontier {
+                let i = i as usize;
+                if dist[i] != level as u32 {
+                    continue;
+                }
+                for &q in self.neighbours(i) {
+                    let q = q as usize;
+                    if next < dist[q] {
+                        dist[q] = next;
+                        if buckets.len() <= next as usize {
+                            buckets.resize_with(next as usize + 1, Vec::new);
+                        }
+                        buckets[next as usize].push(q as u32);
+                    }
+                }
+            }
+            level += 1;
+        }
+        dist
+    }
+}
+
+/// How many motion graphs each thread keeps.
+const GRAPH_CACHE: usize = 16;
+
+thread_local! {
+    /// The last [`GRAPH_CACHE`] motion graphs built on this thread, oldest first.
+    static GRAPHS: std::cell::RefCell<std::collections::VecDeque<((View, Carry), Rc<MotionGraph>)>> =
+        const { std::cell::RefCell::new(std::collections::VecDeque::new()) };
+}
+
+fn motion_graph(dims: Dims, view: &View, carry: Carry) -> Rc<MotionGraph> {
+    GRAPHS.with_borrow_mut(|graphs| {
+        let hit = graphs
+            .iter()
+            .find(|((v, c), _)| *c == carry && v.sure == view.sure && v.poss == view.poss);
+        if let Some((_, g)) = hit {
+            return Rc::clone(g);
+        }
+        let g = Rc::new(MotionGraph::new(dims, view, carry));
+        if graphs.len() == GRAPH_CACHE {
+            graphs.pop_front();
+        }
+        graphs.push_back(((view.clone(), carry), Rc::clone(&g)));
+        g
     })
 }
 
@@ -651,37 +753,30 @@ pub(crate) fn relaxed_bfs_from(
     dist
 }
 
-/// Unit-cost shortest distances from several sources with initial values. The relaxed motion
-/// graph is symmetric, so these are also distances *to* the sources.
-pub(crate) fn relaxed_dijkstra(
-    dims: Dims,
-    view: &View,
-    carry: Carry,
-    sources: &[(usize, u32)],
-) -> Vec<u32> {
-    let mut dist = vec![INF; 2 * dims.cell_count()];
-    let mut heap = BinaryHeap::new();
-    for &(i, d) in sources {
-        if d < dist[i] {
-            dist[i] = d;
-            heap.push(std::cmp::Reverse((d, i)));
+/// Unit-cost distances in a relaxed view: from the legal `boundary` poses at 1 (the depot's
+/// distances, enter = 1), from pose indices all at one distance, or from pose indices each at
+/// its own (the relaxed motion graph is symmetric, so these are also distances *to* them).
+fn field_of(dims: Dims, view: &View, carry: Carry, from: FieldFrom, shared: bool) -> Vec<u32> {
+    // A field alone in its view is cheaper by a search that checks only the poses it reaches.
+    match from {
+        FieldFrom::Boundary(boundary) if !shared => {
+            return relaxed_bfs(dims, view, carry, boundary);
         }
+        FieldFrom::Poses(p, d0) if !shared => return relaxed_bfs_from(dims, view, carry, p, d0),
+        _ => {}
     }
-    let mut nb = Vec::new();
-    while let Some(std::cmp::Reverse((d, i))) = heap.pop() {
-        if d > dist[i] {
-            continue;
-        }
-        relaxed_neighbours(view, Pose::from_index(dims, i), carry, &mut nb);
-        for q in &nb {
-            let qi = q.index(dims).expect("legal poses are in the world");
-            if d + 1 < dist[qi] {
-                dist[qi] = d + 1;
-                heap.push(std::cmp::Reverse((d + 1, qi)));
-            }
-        }
+    let graph = motion_graph(dims, view, carry);
+    match from {
+        FieldFrom::Boundary(boundary) => graph.distances(
+            boundary
+                .iter()
+                .filter_map(|p| p.index(dims))
+                .filter(|&i| graph.legal[i])
+                .map(|i| (i, 1)),
+        ),
+        FieldFrom::Poses(p, d0) => graph.distances(p.iter().map(|&i| (i, d0))),
+        FieldFrom::Weighted(w) => graph.distances(w.iter().copied()),
     }
-    dist
 }
 
 impl Domain for RoundDomain<'_> {

@@ -1108,10 +1108,22 @@ fn replan_trip(
     let boundary = boundary_poses(dims);
     let carry_before = own.carry_before();
     let carry_after = own.carry_after();
-    let d_back = relaxed_field(dims, &view, carry_after, FieldFrom::Boundary(&boundary));
+    let d_back = relaxed_field(
+        dims,
+        &view,
+        carry_after,
+        FieldFrom::Boundary(&boundary),
+        false,
+    );
     let access = own_block.access_locations();
     let sources: Vec<usize> = access.iter().filter_map(|p| p.index(dims)).collect();
-    let d_acc = relaxed_field(dims, &view, carry_before, FieldFrom::Poses(&sources, 0));
+    let d_acc = relaxed_field(
+        dims,
+        &view,
+        carry_before,
+        FieldFrom::Poses(&sources, 0),
+        false,
+    );
     let min_back = access
         .iter()
         .filter_map(|p| p.index(dims))
@@ -1659,7 +1671,7 @@ fn search_fixed(
     // `world(a)` is the first of them (`from == a`).
     let view = relaxed_view(dims, (from..=to).map(|t| world(t as Time)));
     let boundary = boundary_poses(dims);
-    let d_back = relaxed_field(dims, &view, carry(n), FieldFrom::Boundary(&boundary));
+    let d_back = relaxed_field(dims, &view, carry(n), FieldFrom::Boundary(&boundary), false);
     let d_acc: Vec<Rc<Vec<u32>>> = (0..n)
         .map(|i| {
             let sources: Vec<usize> = acts[i]
@@ -1669,7 +1681,7 @@ fn search_fixed(
                 .iter()
                 .filter_map(|p| p.index(dims))
                 .collect();
-            relaxed_field(dims, &view, carry(i), FieldFrom::Poses(&sources, 0))
+            relaxed_field(dims, &view, carry(i), FieldFrom::Poses(&sources, 0), false)
         })
         .collect();
     let min_back = acts[n - 1]

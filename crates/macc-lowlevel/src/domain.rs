@@ -669,9 +669,12 @@ impl MotionGraph {
 /// How many motion graphs each thread keeps.
 const GRAPH_CACHE: usize = 16;
 
+/// Motion graphs with their view and carry.
+type GraphEntry = ((View, Carry), Rc<MotionGraph>);
+
 thread_local! {
     /// The last [`GRAPH_CACHE`] motion graphs built on this thread, oldest first.
-    static GRAPHS: std::cell::RefCell<std::collections::VecDeque<((View, Carry), Rc<MotionGraph>)>> =
+    static GRAPHS: std::cell::RefCell<std::collections::VecDeque<GraphEntry>> =
         const { std::cell::RefCell::new(std::collections::VecDeque::new()) };
 }
 

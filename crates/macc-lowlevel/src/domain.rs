@@ -1399,6 +1399,77 @@ mod tests {
     use super::*;
     use macc_world::{BlockLength, World};
 
+    /// The motion graph's fields are the searches' fields: from the boundary, from poses at
+    /// one distance, and from poses each at its own (by definition the least over the sources
+    /// of its distance plus the distance from it), in random relaxed worlds.
+    #[test]
+    fn motion_graph_fields_are_the_search_fields() {
+        let dims = Dims::new(6, 5, 3).expect("dims");
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = |n: u64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x % n
+        };
+        let boundary: Vec<Pose> = dims
+            .boundary_cells()
+            .flat_map(|c| Rotation::BOTH.map(|r| Pose::new(c, r)))
+            .collect();
+        for _ in 0..20 {
+            let mut sure = Occupancy::empty(dims);
+            let mut poss = Occupancy::empty(dims);
+            for i in 0..dims.cell_count() {
+                let c = dims.cell(i);
+                match next(6) {
+                    0 => {
+                        sure.set(c, true);
+                        poss.set(c, true);
+                    }
+                    1 => {
+                        poss.set(c, true);
+                    }
+                    _ => {}
+                }
+            }
+            let view = View { sure, poss };
+            for carry in [None, Some(BlockLength::ONE), Some(BlockLength::THREE)] {
+                let graph_field = |from| field_of(dims, &view, carry, from, true);
+                assert_eq!(
+                    graph_field(FieldFrom::Boundary(&boundary)),
+                    relaxed_bfs(dims, &view, carry, &boundary)
+                );
+                let sources: Vec<usize> = (0..3)
+                    .map(|_| next(2 * dims.cell_count() as u64) as usize)
+                    .collect();
+                assert_eq!(
+                    graph_field(FieldFrom::Poses(&sources, 2)),
+                    relaxed_bfs_from(dims, &view, carry, &sources, 2)
+                );
+                let weighted: Vec<(usize, u32)> =
+                    sources.iter().map(|&i| (i, next(9) as u32)).collect();
+                let expected: Vec<u32> = {
+                    let single: Vec<Vec<u32>> = weighted
+                        .iter()
+                        .map(|&(i, _)| relaxed_bfs_from(dims, &view, carry, &[i], 0))
+                        .collect();
+                    (0..2 * dims.cell_count())
+                        .map(|p| {
+                            weighted
+                                .iter()
+                                .zip(&single)
+                                .filter(|(_, d)| d[p] != INF)
+                                .map(|(&(_, d0), d)| d0 + d[p])
+                                .min()
+                                .unwrap_or(INF)
+                        })
+                        .collect()
+                };
+                assert_eq!(graph_field(FieldFrom::Weighted(&weighted)), expected);
+            }
+        }
+    }
+
     fn b1(x: i32, y: i32) -> Block {
         Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(x, y, 0))
     }

@@ -1405,13 +1405,7 @@ mod tests {
     #[test]
     fn motion_graph_fields_are_the_search_fields() {
         let dims = Dims::new(6, 5, 3).expect("dims");
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = |n: u64| {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x % n
-        };
+        let mut next = crate::test_rng(0x9e37_79b9_7f4a_7c15);
         let boundary: Vec<Pose> = dims
             .boundary_cells()
             .flat_map(|c| Rotation::BOTH.map(|r| Pose::new(c, r)))

@@ -1846,13 +1846,7 @@ mod tests {
     /// The packed queue keys order as the tuples they pack, and give them back.
     #[test]
     fn queue_keys_order_as_their_tuples() {
-        let mut x = 0x2545_f491_4f6c_dd1du64;
-        let mut next = |n: u64| {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x % n
-        };
+        let mut next = crate::test_rng(0x2545_f491_4f6c_dd1d);
         let mut keys = Vec::new();
         for _ in 0..2000 {
             // Small ranges, so that many keys tie on their first fields.

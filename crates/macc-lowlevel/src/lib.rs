@@ -173,6 +173,18 @@ mod improve;
 mod timeline;
 mod two_threads;
 
+/// A small deterministic random source for the unit tests (xorshift): `next(n)` in `0..n`.
+#[cfg(test)]
+fn test_rng(seed: u64) -> impl FnMut(u64) -> u64 {
+    let mut x = seed;
+    move |n| {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x % n
+    }
+}
+
 use domain::{RoundDomain, TaskSpec};
 use improve::SpareCore;
 use macc_adg::ActionGraph;

@@ -410,9 +410,8 @@ mod tests {
     #[test]
     fn a_missing_alternative_cuts_the_ones_after_it_and_a_missing_first_plan_fails() {
         let mut b = board();
-        for i in 0..PLANS {
+        for _ in 0..PLANS {
             b.next_job();
-            let _ = i;
         }
         b.made(0, Made::Valid((40, 300)));
         b.made(1, Made::Missing);

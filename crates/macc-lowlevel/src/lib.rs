@@ -112,6 +112,15 @@
 //! trips' times (not a strict bound: the plans are far above it, mostly from robots and
 //! changing worlds in each other's way, not from the dependencies).
 //!
+//! ## Figures (session 7: the job board, the round CBS cap, faster trip re-planning, LTO)
+//!
+//! `macc batch ../shared/suites/dars24-random-200 --world 10x10x5 --jobs 1`, session 6's final
+//! build and session 7's one after the other in the same hour: low level median 0.071 → 0.049 s,
+//! total median 0.124 → 0.083 s (109 of the 200 within 0.1 s); `--robots 4`: low level median
+//! 0.029 s. Plans: 3 of the 200 changed (the round CBS cap,
+//! [`LowLevelOptions::round_expansions_per_cell`]), the same with `--jobs 1`, `--jobs 2` and
+//! on one core. Details in `docs/benchmarks.md`.
+//!
 //! ## Figures (session 4: trip boosts, two post-optimised plans for long plans)
 //!
 //! `macc batch ../shared/suites/dars24-random-200 --world 10x10x5 --robots auto --jobs 1`, each

@@ -25,7 +25,7 @@ use crate::domain::{FieldFrom, INF, View, relaxed_field};
 use crate::timeline::next_state;
 use macc_world::{
     Action, Block, BlockAction, Occupancy, Pose, RobotState, Rotation, World, apply_action,
-    legality, robot_cells, swept_cell_iter, turn_is_clear, turn_square,
+    apply_action_with, legality, robot_cells, swept_cell_iter, turn_is_clear, turn_square,
 };
 use std::cmp::Reverse;
 use std::collections::{BTreeMap, BinaryHeap, HashMap};
@@ -1271,40 +1271,28 @@ fn replan_trip(
         }
         for action in &cand {
             let is_own = block_change(action).is_some();
-            // Every step but the own block action: `apply_action` and the legality part of
-            // `step_fits`, with the poses' legality remembered per world.
+            // Every step but the own block action: the rules of `apply_action` and the
+            // legality part of `step_fits` (the end state legal after the step too, a turn's
+            // square clear after it), with the poses' legality remembered per world.
             let end = if is_own {
                 apply_action(w0, |b| *b == own_block, state, action).ok()
             } else {
                 let same = same_next[(t - a) as usize][usize::from(n.done)];
-                let mut fits = |q: Pose| legal(id0, n.done, q) && (same || legal(id1, n.done, q));
-                match (state, *action) {
-                    (RobotState::Depot, Action::Wait) => Some(RobotState::Depot),
-                    (
-                        RobotState::Depot,
-                        Action::Enter {
-                            at,
-                            rotation,
-                            carry,
-                        },
-                    ) => {
-                        let q = Pose::new(at, rotation);
-                        fits(q).then_some(RobotState::at(q, carry))
+                let fits = |q: Pose, _: macc_world::Carry| {
+                    if legal(id0, n.done, q) && (same || legal(id1, n.done, q)) {
+                        Ok(())
+                    } else {
+                        Err(macc_world::Rule::EndStateBlocked)
                     }
-                    (RobotState::InWorld { pose, carry }, Action::Move { to }) => {
-                        let q = Pose::new(to, pose.rotation);
-                        fits(q).then_some(RobotState::at(q, carry))
-                    }
-                    (RobotState::InWorld { pose, carry }, Action::Turn) => {
-                        let q = Pose::new(pose.cell, pose.rotation.flipped());
-                        (turn_is_clear(w0, pose, carry)
-                            && fits(q)
-                            && (same || turn_is_clear(occ(t + 1, n.done), pose, carry)))
-                        .then_some(RobotState::at(q, carry))
-                    }
-                    (RobotState::InWorld { .. }, Action::Exit) => Some(RobotState::Depot),
-                    _ => apply_action(w0, |b| *b == own_block, state, action).ok(),
-                }
+                };
+                apply_action_with(w0, |b| *b == own_block, state, action, fits)
+                    .ok()
+                    .filter(|_| match (action, here) {
+                        (Action::Turn, Some((pose, carry))) => {
+                            same || turn_is_clear(occ(t + 1, n.done), pose, carry)
+                        }
+                        _ => true,
+                    })
             };
             let Some(end) = end else {
                 continue;
@@ -1321,14 +1309,9 @@ fn replan_trip(
             let Some((pm, am, hm)) = estimate(&m) else {
                 continue;
             };
-            let w1 = occ(t + 1, done);
-            let same = if done == n.done {
-                same_next[(t - a) as usize][usize::from(done)]
-            } else {
-                w0 == w1
-            };
             let fits = if is_own {
-                step_fits(dims, w0, w1, same, &state, action, &end, |i| {
+                let w1 = occ(t + 1, done);
+                step_fits(dims, w0, w1, w0 == w1, &state, action, &end, |i| {
                     reserved(t as usize, i)
                 })
             } else {

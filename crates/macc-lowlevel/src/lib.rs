@@ -230,8 +230,8 @@ pub struct LowLevelOptions {
     /// before the round gives up on CBS and is planned agent by agent. A search that needs
     /// many more than its neighbours is mostly one under constraints that leave no good path,
     /// in a CBS that then runs out of nodes anyway: 10 (5,000 expansions in a 10x10x5 world)
-    /// changed 3 of the 200 random plans (makespans +1, −1, +2) and took a quarter off the low
-    /// level's median time (session 7).
+    /// changed 3 of the 200 random plans (makespans +1, −1, +2) and took 12 % off the low
+    /// level's CPU time and 12–15 % off its median time (session 7).
     pub round_expansions_per_cell: usize,
     /// After the round-by-round plan: a second plan in critical-chain order, trip re-planning
     /// of both, and the better one returned (see the crate documentation). Off: the

@@ -347,6 +347,21 @@ pub fn apply_action(
     state: RobotState,
     action: &Action,
 ) -> Result<RobotState, Rule> {
+    apply_action_with(occ, has_block, state, action, |pose, carry| {
+        legality(occ, pose, carry)
+    })
+}
+
+/// [`apply_action`] with the legality of a motion's end state (enter, move, turn) asked of
+/// `legal` instead of [`legality`] in `occ`: for searches that remember it per pose, or that
+/// need it in the world after the step as well. Every other rule is checked as there.
+pub fn apply_action_with(
+    occ: &Occupancy,
+    has_block: impl Fn(&Block) -> bool,
+    state: RobotState,
+    action: &Action,
+    mut legal: impl FnMut(Pose, Carry) -> Result<(), Rule>,
+) -> Result<RobotState, Rule> {
     let dims = occ.dims();
     match (state, *action) {
         (RobotState::Depot, Action::Wait) => Ok(RobotState::Depot),
@@ -363,7 +378,7 @@ pub fn apply_action(
                 return Err(Rule::EnterNotBoundary);
             }
             let pose = Pose::new(at, rotation);
-            legality(occ, pose, carry)?;
+            legal(pose, carry)?;
             Ok(RobotState::at(pose, carry))
         }
         (RobotState::InWorld { .. }, Action::Enter { .. }) => Err(Rule::EnterFromWorld),
@@ -383,7 +398,7 @@ pub fn apply_action(
                 return Err(Rule::MoveNotAlongDrivingAxis);
             }
             let end = Pose::new(to, pose.rotation);
-            legality(occ, end, carry)?;
+            legal(end, carry)?;
             Ok(RobotState::at(end, carry))
         }
         (RobotState::InWorld { pose, carry }, Action::Turn) => {
@@ -391,7 +406,7 @@ pub fn apply_action(
                 return Err(Rule::TurnSquareBlocked);
             }
             let end = Pose::new(pose.cell, pose.rotation.flipped());
-            legality(occ, end, carry)?;
+            legal(end, carry)?;
             Ok(RobotState::at(end, carry))
         }
         (RobotState::InWorld { pose, carry }, Action::Place(block)) => {

@@ -274,3 +274,59 @@ fn tree_high_level_enlarges_the_world_for_a_ramp_outside_it() {
     assert!(validate(&World::empty(solved.dims), &solved.goal, plan).is_ok());
     assert!(validate(&World::empty(s.dims), &s.goal, plan).is_err());
 }
+
+#[test]
+fn more_heuristics_report_the_best_validated_candidate() {
+    use macc_highlevel::HeuristicKind;
+    for s in project_scenarios() {
+        let r = solve(
+            &s,
+            &SolveOptions {
+                also_heuristics: vec![HeuristicKind::Paper, HeuristicKind::Zero],
+                ..options(Robots::Auto)
+            },
+        );
+        check_solved(&s, &r);
+        let candidates = r.candidates.as_ref().expect("the candidates are reported");
+        let names: Vec<&str> = candidates.iter().map(|c| c.heuristic.as_str()).collect();
+        assert_eq!(names, ["staircase", "paper", "zero"], "{}", s.name);
+        let chosen: Vec<_> = candidates.iter().filter(|c| c.chosen).collect();
+        assert_eq!(chosen.len(), 1, "{}: one candidate is reported", s.name);
+        let chosen = chosen[0];
+        assert_eq!(r.heuristic.as_deref(), Some(chosen.heuristic.as_str()));
+        assert_eq!(
+            (
+                chosen.makespan,
+                chosen.sum_of_costs,
+                chosen.abstract_actions
+            ),
+            (r.makespan, r.sum_of_costs, r.abstract_actions)
+        );
+        // The lowest (makespan, sum of costs) of the solved ones, the first such on ties.
+        let key = |c: &macc_driver::Candidate| (c.makespan.unwrap(), c.sum_of_costs.unwrap());
+        let solved: Vec<_> = candidates
+            .iter()
+            .filter(|c| c.status == Status::Solved)
+            .collect();
+        let best = solved.iter().map(|c| key(c)).min().unwrap();
+        assert_eq!(key(chosen), best, "{}", s.name);
+        let first_best = solved.iter().find(|c| key(c) == best).unwrap();
+        assert_eq!(
+            first_best.heuristic, chosen.heuristic,
+            "{}: ties go to the earlier",
+            s.name
+        );
+        // The stage times are the candidates' sums.
+        let sum: f64 = candidates.iter().filter_map(|c| c.time_s.low_level).sum();
+        assert!((r.time_s.low_level.unwrap() - sum).abs() < 1e-9);
+        // Without more heuristics the first candidate's plan is the plain run's.
+        let plain = solve(&s, &options(Robots::Auto));
+        assert_eq!(plain.candidates, None);
+        assert_eq!(
+            (plain.makespan, plain.sum_of_costs),
+            (candidates[0].makespan, candidates[0].sum_of_costs),
+            "{}",
+            s.name
+        );
+    }
+}

@@ -6,7 +6,10 @@
 //! **What it takes.** A loaded [`Scenario`](macc_world::Scenario) and [`SolveOptions`]: the fleet
 //! ([`Robots`]: one robot, a limited fleet or `auto`), one total time budget, a memory budget for
 //! the high level, and which high level to run ([`HighLevel`]: the A* of `macc-highlevel` with a
-//! heuristic and a mode, or the tree-based planner of `macc-tree` for heightmap goals).
+//! heuristic and a mode, or the tree-based planner of `macc-tree` for heightmap goals), and
+//! optionally more A* heuristics whose plans compete with the first one's
+//! ([`SolveOptions::also_heuristics`]: the best validated plan is reported, with every
+//! [`Candidate`]).
 //!
 //! **What it returns.** [`solve`] gives a [`SolveReport`]: status (`solved`, `infeasible`,
 //! `timeout`, `out_of_memory`, `error`), the failing stage, the reason, the figures of RULES.md
@@ -42,6 +45,7 @@ pub mod tree;
 pub use bound::soc_lower_bound;
 pub use lowlevel::LOW_LEVEL_AVAILABLE;
 pub use pipeline::{
-    HighLevel, HighLevelResult, Robots, SolveOptions, abstract_plan, action_graph, solve,
+    HighLevel, HighLevelResult, Robots, SolveOptions, abstract_plan, action_graph, heuristic_name,
+    solve,
 };
-pub use report::{SolveReport, Stage, StageTimes, Status};
+pub use report::{Candidate, SolveReport, Stage, StageTimes, Status};

@@ -2,7 +2,7 @@
 
 use crate::bound::soc_lower_bound;
 use crate::lowlevel::{self, LowLevelResult};
-use crate::report::{SolveReport, Stage, Status, one_line};
+use crate::report::{Candidate, SolveReport, Stage, StageTimes, Status, one_line};
 use macc_highlevel::{Budget, HeuristicKind, Limit, Outcome, SearchMode, SearchOptions};
 use macc_tree::TreeMethod;
 use macc_world::{Block, BlockAction, Plan, Profile, Scenario, World, validate_with};
@@ -99,6 +99,13 @@ pub struct SolveOptions {
     /// The rules: RULES.md's, or `macc2020` (the cube planner of `macc-cube` then runs, and
     /// `high_level` is not used).
     pub rules: Profile,
+    /// More A* heuristics to plan with after `high_level` (RULES.md's rules, A* only): each
+    /// one's sequence goes through the interface, the low level and the validator too, and the
+    /// best validated plan — lowest (makespan, sum of costs), the earlier candidate on ties —
+    /// is reported ([`Candidate`]). Each candidate gets the time the ones before it left.
+    /// Why: the high level minimises the number of actions, and sequences of about the same
+    /// length can give plans of quite different makespan and sum of costs.
+    pub also_heuristics: Vec<HeuristicKind>,
 }
 
 impl Default for SolveOptions {
@@ -109,6 +116,7 @@ impl Default for SolveOptions {
             memory_limit_bytes: 2048 << 20,
             high_level: HighLevel::default(),
             rules: Profile::Cuboid,
+            also_heuristics: Vec::new(),
         }
     }
 }
@@ -152,6 +160,14 @@ pub fn solve(scenario: &Scenario, options: &SolveOptions) -> SolveReport {
         Profile::Cuboid => run_stages(scenario, options, started, &mut report),
         Profile::Macc2020 => crate::cube::run_stages(scenario, options, started, &mut report),
     };
+    let result = match (&options.high_level, options.rules) {
+        (HighLevel::AStar { heuristic, .. }, Profile::Cuboid)
+            if !options.also_heuristics.is_empty() =>
+        {
+            run_candidates(scenario, options, *heuristic, started, &mut report, result)
+        }
+        _ => result,
+    };
     if let Err((stage, failure)) = result {
         report.status = failure.status;
         report.stage = Some(stage);
@@ -162,6 +178,135 @@ pub fn solve(scenario: &Scenario, options: &SolveOptions) -> SolveReport {
     }
     report.time_s.total = started.elapsed().as_secs_f64();
     report
+}
+
+/// The name of a heuristic in reports and on the command line.
+pub fn heuristic_name(h: HeuristicKind) -> &'static str {
+    match h {
+        HeuristicKind::Zero => "zero",
+        HeuristicKind::Paper => "paper",
+        HeuristicKind::Staircase => "staircase",
+        HeuristicKind::PoseStaircase => "pose-staircase",
+    }
+}
+
+/// Runs the pipeline once more per [`SolveOptions::also_heuristics`] and leaves the best solved
+/// candidate in `report` (the first one's `result` came in). The stage times become the sums
+/// over the candidates, so that they still add up to the total; each candidate's own are in
+/// [`SolveReport::candidates`].
+fn run_candidates(
+    scenario: &Scenario,
+    options: &SolveOptions,
+    first: HeuristicKind,
+    started: Instant,
+    report: &mut SolveReport,
+    result: Result<(), (Stage, Failure)>,
+) -> Result<(), (Stage, Failure)> {
+    report.time_s.total = started.elapsed().as_secs_f64();
+    let mut best = (report.clone(), result);
+    let mut candidates = vec![candidate(first, &best.0, &best.1)];
+    // Which candidate `best` is (the first one when none is solved: its failure is reported).
+    let mut chosen = 0;
+    for &heuristic in &options.also_heuristics {
+        let left = options.time_limit.saturating_sub(started.elapsed());
+        let HighLevel::AStar {
+            mode, max_nodes, ..
+        } = options.high_level
+        else {
+            unreachable!("candidates are only made for the A* high level")
+        };
+        let one = SolveOptions {
+            time_limit: left,
+            high_level: HighLevel::AStar {
+                heuristic,
+                mode,
+                max_nodes,
+            },
+            also_heuristics: Vec::new(),
+            ..options.clone()
+        };
+        let span = info_span!("candidate", heuristic = heuristic_name(heuristic));
+        let _entered = span.enter();
+        let mut next = SolveReport::new(
+            &report.scenario,
+            report.robots.clone(),
+            report.high_level.clone(),
+        );
+        next.rules = report.rules.clone();
+        next.world = report.world;
+        next.goal_blocks = report.goal_blocks;
+        next.soc_lower_bound = report.soc_lower_bound;
+        let t0 = Instant::now();
+        let outcome = if left.is_zero() {
+            Err((
+                Stage::HighLevel,
+                Failure {
+                    status: Status::Timeout,
+                    reason: "no time left for this candidate".to_string(),
+                },
+            ))
+        } else {
+            run_stages(scenario, &one, t0, &mut next)
+        };
+        next.time_s.total = t0.elapsed().as_secs_f64();
+        candidates.push(candidate(heuristic, &next, &outcome));
+        let key = |r: &SolveReport, ok: bool| {
+            ok.then(|| {
+                (
+                    r.makespan.unwrap_or(usize::MAX),
+                    r.sum_of_costs.unwrap_or(u64::MAX),
+                )
+            })
+        };
+        let better = match (key(&best.0, best.1.is_ok()), key(&next, outcome.is_ok())) {
+            (None, Some(_)) => true,
+            (Some(b), Some(n)) => n < b,
+            _ => false,
+        };
+        if better {
+            best = (next, outcome);
+            chosen = candidates.len() - 1;
+        }
+    }
+    candidates[chosen].chosen = true;
+    let (mut chosen_report, result) = best;
+    let sum = |f: fn(&StageTimes) -> Option<f64>| {
+        let v: Vec<f64> = candidates.iter().filter_map(|c| f(&c.time_s)).collect();
+        (!v.is_empty()).then(|| v.iter().sum())
+    };
+    chosen_report.time_s = StageTimes {
+        high_level: sum(|t| t.high_level),
+        interface: sum(|t| t.interface),
+        low_level: sum(|t| t.low_level),
+        validation: sum(|t| t.validation),
+        total: 0.0,
+    };
+    chosen_report.heuristic = Some(candidates[chosen].heuristic.clone());
+    chosen_report.candidates = Some(candidates);
+    *report = chosen_report;
+    result
+}
+
+fn candidate(
+    heuristic: HeuristicKind,
+    report: &SolveReport,
+    result: &Result<(), (Stage, Failure)>,
+) -> Candidate {
+    let (status, stage, reason) = match result {
+        Ok(()) => (Status::Solved, None, None),
+        Err((stage, f)) => (f.status, Some(*stage), Some(one_line(&f.reason))),
+    };
+    Candidate {
+        heuristic: heuristic_name(heuristic).to_string(),
+        status,
+        stage,
+        reason,
+        abstract_actions: report.abstract_actions,
+        makespan: report.makespan,
+        sum_of_costs: report.sum_of_costs,
+        time_s: report.time_s,
+        chosen: false,
+    }
 }
 
 fn run_stages(

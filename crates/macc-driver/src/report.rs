@@ -87,6 +87,25 @@ pub struct StageTimes {
     pub total: f64,
 }
 
+/// One run of the pipeline with one A* heuristic, when several were asked for
+/// ([`SolveOptions::also_heuristics`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    /// The heuristic's name (`staircase`, `paper`, `zero`).
+    pub heuristic: String,
+    pub status: Status,
+    /// The stage that failed, and why (`None` when solved).
+    pub stage: Option<Stage>,
+    pub reason: Option<String>,
+    pub abstract_actions: Option<usize>,
+    pub makespan: Option<usize>,
+    pub sum_of_costs: Option<u64>,
+    /// This candidate's stages.
+    pub time_s: StageTimes,
+    /// Whether this is the reported plan.
+    pub chosen: bool,
+}
+
 /// The outcome of one structure, serialised as the object of RULES.md §7 (field order as there).
 ///
 /// Fields a failed stage could not fill are `None` (JSON `null`). The plan is kept for
@@ -149,6 +168,13 @@ pub struct SolveReport {
     /// A remark for the human output (an enlarged world).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub note: Option<String>,
+    /// With more than one A* heuristic ([`crate::SolveOptions::also_heuristics`]): the one
+    /// whose plan is reported ...
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heuristic: Option<String>,
+    /// ... and every candidate's outcome, in the order they ran.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub candidates: Option<Vec<Candidate>>,
     #[serde(skip)]
     pub plan: Option<Plan>,
     /// The scenario the plan is for when it is not the input (an enlarged world).
@@ -187,6 +213,8 @@ impl SolveReport {
             world_enlarged_from: None,
             goal_shift: None,
             note: None,
+            heuristic: None,
+            candidates: None,
             plan: None,
             solved_scenario: None,
         }

@@ -9,7 +9,9 @@
 //! `--no-improve` turns the low level's post-optimisation off; `--no-boosts` its trip boosts, `--boost-makespan M` boosts from makespan M on;
 //! `--plans N` and `--rounds N` set
 //! how many plans get it and how many rounds of it. `--cache DIR` keeps each structure's high-level sequence in `DIR/NAME.json` and reuses it on
-//! later runs (for iterating on the low level alone).
+//! later runs (for iterating on the low level alone). `--heuristic staircase|paper|zero` picks the
+//! high level's estimate. Each line also gives the graph's chain estimate (`chain=`) and the sum of
+//! its single-robot trips (`solo=`).
 
 use macc_lowlevel::{Fleet, LowLevelOptions, LowLevelOutcome, chain_estimate, plan};
 use macc_world::{Dims, Scenario, World};
@@ -43,6 +45,7 @@ fn main() {
     let mut files = Vec::new();
     let mut cache: Option<std::path::PathBuf> = None;
     let mut improve = true;
+    let mut heuristic = macc_highlevel::HeuristicKind::Staircase;
     let mut boosts = true;
     let mut boost_makespan = LowLevelOptions::default().boost_makespan;
     let defaults = LowLevelOptions::default();
@@ -79,6 +82,14 @@ fn main() {
                     .unwrap_or_else(|_| usage("bad --time-limit"))
             }
             "--cache" => cache = Some(value("--cache").into()),
+            "--heuristic" => {
+                heuristic = match value("--heuristic").as_str() {
+                    "staircase" => macc_highlevel::HeuristicKind::Staircase,
+                    "paper" => macc_highlevel::HeuristicKind::Paper,
+                    "zero" => macc_highlevel::HeuristicKind::Zero,
+                    _ => usage("--heuristic takes staircase, paper or zero"),
+                }
+            }
             "--no-improve" => improve = false,
             "--no-boosts" => boosts = false,
             "--boost-makespan" => {
@@ -152,6 +163,7 @@ fn main() {
             None => {
                 let mut hl = macc_highlevel::SearchOptions::default();
                 hl.budget.time_limit = Duration::from_secs_f64(hl_time);
+                hl.heuristic = heuristic;
                 let (outcome, _) = macc_highlevel::plan(dims, &scenario.goal, &hl);
                 let macc_highlevel::Outcome::Solved(actions) = outcome else {
                     let t_hl = t0.elapsed().as_secs_f64();
@@ -206,7 +218,7 @@ fn main() {
                 }
                 let s = &p.stats;
                 println!(
-                    "{:<44} {:>9} {:>5} {:>6} {:>6} {:>4} {:>5} {:>8.3} {:>8.3} {:>8.3} {:>8.3}  chain={} cbs={} prio={} seq={} nodes={} before={:?} trips={} changes={} exp={} alt={:?}{}",
+                    "{:<44} {:>9} {:>5} {:>6} {:>6} {:>4} {:>5} {:>8.3} {:>8.3} {:>8.3} {:>8.3}  chain={} solo={} cbs={} prio={} seq={} nodes={} before={:?} trips={} changes={} exp={} alt={:?}{}",
                     scenario.name,
                     if valid { "solved" } else { "INVALID" },
                     actions.len(),
@@ -219,6 +231,7 @@ fn main() {
                     t_ll,
                     t_hl + t_adg + t_ll,
                     chain_estimate(&graph),
+                    graph.trips().iter().map(|t| t.cost()).sum::<u64>(),
                     s.rounds_cbs,
                     s.rounds_prioritized,
                     s.rounds_sequential,

@@ -54,6 +54,11 @@ pub struct PlannerArgs {
     /// A* heuristic.
     #[arg(long, value_enum, default_value_t = HeuristicArg::Staircase)]
     pub heuristic: HeuristicArg,
+    /// Also plan with this A* heuristic (repeatable): its sequence goes through the whole
+    /// pipeline too, and the better validated plan (makespan, then sum of costs) is reported.
+    /// Takes about as long again per heuristic.
+    #[arg(long, value_enum, value_name = "HEURISTIC")]
+    pub also_heuristic: Vec<HeuristicArg>,
     /// One plain A* pass over every scaffold cell instead of the default portfolio of passes.
     #[arg(long)]
     pub single_pass: bool,
@@ -105,6 +110,16 @@ pub enum HeuristicArg {
     Zero,
 }
 
+impl HeuristicArg {
+    fn kind(self) -> HeuristicKind {
+        match self {
+            HeuristicArg::Staircase => HeuristicKind::Staircase,
+            HeuristicArg::Paper => HeuristicKind::Paper,
+            HeuristicArg::Zero => HeuristicKind::Zero,
+        }
+    }
+}
+
 fn parse_seconds(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(s) if (0.0..1e9).contains(&s) => Ok(s),
@@ -123,6 +138,13 @@ impl PlannerArgs {
     /// Usage errors between options: the cube planner of `--rules macc2020` has its own high
     /// level, so `--high-level tree` cannot go with it.
     pub fn check(&self) -> Result<(), CliError> {
+        if !self.also_heuristic.is_empty()
+            && (self.rules.rules == Profile::Macc2020 || self.high_level == HighLevelArg::Tree)
+        {
+            return Err(CliError::BadInput(anyhow::anyhow!(
+                "--also-heuristic needs the A* high level under --rules cuboid"
+            )));
+        }
         if self.rules.rules == Profile::Macc2020 && self.high_level == HighLevelArg::Tree {
             return Err(CliError::BadInput(anyhow::anyhow!(
                 "--high-level tree is not available with --rules macc2020 (the cube planner has its own high level)"
@@ -136,11 +158,7 @@ impl PlannerArgs {
         let high_level = match self.high_level {
             HighLevelArg::Tree => HighLevel::Tree(self.tree_method),
             HighLevelArg::Astar => {
-                let heuristic = match self.heuristic {
-                    HeuristicArg::Staircase => HeuristicKind::Staircase,
-                    HeuristicArg::Paper => HeuristicKind::Paper,
-                    HeuristicArg::Zero => HeuristicKind::Zero,
-                };
+                let heuristic = self.heuristic.kind();
                 let mode = match (self.greedy, self.weight, self.single_pass) {
                     (true, _, _) => Some(SearchMode::Greedy),
                     (false, Some(w), _) if w > 1.0 => Some(SearchMode::Weighted(w)),
@@ -165,6 +183,7 @@ impl PlannerArgs {
             memory_limit_bytes: self.memory_limit.saturating_mul(1 << 20),
             high_level,
             rules: self.rules.rules,
+            also_heuristics: self.also_heuristic.iter().map(|h| h.kind()).collect(),
         }
     }
 }

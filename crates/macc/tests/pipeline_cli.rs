@@ -458,3 +458,54 @@ fn expect_ok(o: &Output) -> &Output {
     expect(o, 0);
     o
 }
+
+#[test]
+fn also_heuristic_reports_its_candidates_and_needs_the_astar() {
+    let o = macc(&[
+        "solve",
+        "scenarios/tower_5x5x4.ron",
+        "--also-heuristic",
+        "paper",
+        "--json",
+    ]);
+    expect(&o, 0);
+    let v = json(&o);
+    assert_eq!(v["status"], "solved");
+    let candidates = v["candidates"].as_array().expect("candidates");
+    assert_eq!(candidates.len(), 2);
+    assert_eq!(candidates[0]["heuristic"], "staircase");
+    assert_eq!(candidates[1]["heuristic"], "paper");
+    let chosen: Vec<_> = candidates.iter().filter(|c| c["chosen"] == true).collect();
+    assert_eq!(chosen.len(), 1);
+    assert_eq!(chosen[0]["heuristic"], v["heuristic"]);
+    assert_eq!(chosen[0]["makespan"], v["makespan"]);
+    assert_eq!(chosen[0]["sum_of_costs"], v["sum_of_costs"]);
+    // Without the option the report has neither field.
+    let plain = json(&macc(&["solve", "scenarios/tower_5x5x4.ron", "--json"]));
+    assert!(plain.get("candidates").is_none() && plain.get("heuristic").is_none());
+    // The human summary lists them.
+    let o = macc(&[
+        "solve",
+        "scenarios/tower_5x5x4.ron",
+        "--also-heuristic",
+        "zero",
+    ]);
+    let out = stdout(&o);
+    assert!(
+        out.contains("heuristics (times above are their sums): staircase"),
+        "{out}"
+    );
+    assert!(out.contains("zero"), "{out}");
+    // Only the A* under RULES.md's rules has heuristics.
+    for extra in [["--high-level", "tree"], ["--rules", "macc2020"]] {
+        let mut args = vec![
+            "solve",
+            "scenarios/tower_5x5x4.ron",
+            "--also-heuristic",
+            "paper",
+        ];
+        args.extend(extra);
+        let err = expect(&macc(&args), 2);
+        assert!(err.contains("--also-heuristic"), "{err}");
+    }
+}

@@ -118,5 +118,28 @@ pub fn human(r: &SolveReport) -> String {
         secs(r.time_s.validation),
         secs(Some(r.time_s.total)),
     ));
+    if let Some(candidates) = &r.candidates {
+        let each: Vec<String> = candidates
+            .iter()
+            .map(|c| {
+                let outcome = match (c.status, c.makespan, c.sum_of_costs) {
+                    (macc_driver::Status::Solved, Some(m), Some(s)) => {
+                        format!("makespan {m}, sum of costs {s}")
+                    }
+                    (status, ..) => status.name().to_string(),
+                };
+                let mark = if c.chosen { " (reported)" } else { "" };
+                format!(
+                    "{} {outcome}, {}{mark}",
+                    c.heuristic,
+                    secs(Some(c.time_s.total))
+                )
+            })
+            .collect();
+        out.push_str(&format!(
+            "  heuristics (times above are their sums): {}\n",
+            each.join("; ")
+        ));
+    }
     out
 }

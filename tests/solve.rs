@@ -282,7 +282,13 @@ fn more_heuristics_report_the_best_validated_candidate() {
         let r = solve(
             &s,
             &SolveOptions {
-                also_heuristics: vec![HeuristicKind::Paper, HeuristicKind::Zero],
+                // The repeated ones do not run again.
+                also_heuristics: vec![
+                    HeuristicKind::Paper,
+                    HeuristicKind::Staircase,
+                    HeuristicKind::Zero,
+                    HeuristicKind::Paper,
+                ],
                 ..options(Robots::Auto)
             },
         );

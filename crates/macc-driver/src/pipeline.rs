@@ -102,7 +102,8 @@ pub struct SolveOptions {
     /// More A* heuristics to plan with after `high_level` (RULES.md's rules, A* only): each
     /// one's sequence goes through the interface, the low level and the validator too, and the
     /// best validated plan — lowest (makespan, sum of costs), the earlier candidate on ties —
-    /// is reported ([`Candidate`]). Each candidate gets the time the ones before it left.
+    /// is reported ([`Candidate`]). Each candidate gets the time the ones before it left; a
+    /// heuristic that ran already is not run again.
     /// Why: the high level minimises the number of actions, and sequences of about the same
     /// length can give plans of quite different makespan and sum of costs.
     pub also_heuristics: Vec<HeuristicKind>,
@@ -208,6 +209,14 @@ fn run_candidates(
     // Which candidate `best` is (the first one when none is solved: its failure is reported).
     let mut chosen = 0;
     for &heuristic in &options.also_heuristics {
+        // A heuristic that ran already would give the same plan again (the search is
+        // deterministic).
+        if candidates
+            .iter()
+            .any(|c| c.heuristic == heuristic_name(heuristic))
+        {
+            continue;
+        }
         let left = options.time_limit.saturating_sub(started.elapsed());
         let HighLevel::AStar {
             mode, max_nodes, ..

@@ -158,18 +158,27 @@ pub(crate) struct View {
 }
 
 impl View {
+    /// [`macc_world::is_legal`] with "can stand" read in `poss` and the robot's cells in `sure`.
     pub(crate) fn legal(&self, pose: Pose, carry: Carry) -> bool {
         let c = pose.cell;
-        if !self.sure.dims().contains(c) {
+        if !self.sure.dims().contains(c) || self.sure.is_filled(c) {
             return false;
         }
         if c.z > 0 && !self.poss.is_filled(c.below()) {
             return false;
         }
-        robot_cells(pose, carry).all(|x| !self.sure.is_filled(x))
+        // The carried cells as a plain loop: the searches ask this millions of times, and the
+        // chained iterator of `robot_cells` costs several times the bit tests.
+        let Some(length) = carry else {
+            return true;
+        };
+        let h = length.half();
+        let (ax, ay) = pose.rotation.long_axis();
+        let above = c.above();
+        (-h..=h).all(|d| !self.sure.is_filled(above.offset(d * ax, d * ay, 0)))
     }
     fn turn_clear(&self, pose: Pose, carry: Carry) -> bool {
-        turn_square(pose, carry).all(|x| !self.sure.is_filled(x))
+        macc_world::turn_is_clear(&self.sure, pose, carry)
     }
     fn supported(&self, b: &Block) -> bool {
         macc_world::is_supported(&self.poss, b)
@@ -413,6 +422,14 @@ impl<'a> RoundDomain<'a> {
         s.pose_index().map(|i| self.committed.poses()[i])
     }
 
+    /// Whether the robot's cells in `pose` avoid the committed robots' cells of step `t`
+    /// ([`RoundDomain::free`] of [`robot_cells`], faster).
+    fn pose_free(&self, t: Time, pose: Pose, carry: Carry) -> bool {
+        self.committed
+            .reserved_at(t)
+            .is_none_or(|r| macc_world::robot_cells_clear(r, pose, carry))
+    }
+
     /// Whether the swept cells avoid the committed robots' cells of step `t`.
     fn free(&self, t: Time, cells: impl IntoIterator<Item = Cell>) -> bool {
         match self.committed.reserved_at(t) {
@@ -591,14 +608,24 @@ struct MotionGraph {
 impl MotionGraph {
     fn new(dims: Dims, view: &View, carry: Carry) -> Self {
         let poses = 2 * dims.cell_count();
-        let legal: Vec<bool> = (0..poses)
-            .map(|i| view.legal(Pose::from_index(dims, i), carry))
-            .collect();
+        // The poses in index order (x fastest, then y, then z; each cell's two rotations),
+        // made without dividing indices back into cells.
+        let mut all_poses = Vec::with_capacity(poses);
+        for z in 0..dims.z() {
+            for y in 0..dims.y() {
+                for x in 0..dims.x() {
+                    for r in Rotation::BOTH {
+                        all_poses.push(Pose::new(Cell::new(x, y, z), r));
+                    }
+                }
+            }
+        }
+        let legal: Vec<bool> = all_poses.iter().map(|&p| view.legal(p, carry)).collect();
         let mut offsets = Vec::with_capacity(poses + 1);
         let mut targets = Vec::with_capacity(poses * 3);
         offsets.push(0);
-        for i in 0..poses {
-            let p = Pose::from_index(dims, i);
+        for (i, &p) in all_poses.iter().enumerate() {
+            debug_assert_eq!(p.index(dims), Some(i));
             for flat in p.drive_neighbours() {
                 for dz in [0, 1, -1] {
                     if let Some(qi) = Pose::new(flat.offset(0, 0, dz), p.rotation).index(dims)
@@ -1196,7 +1223,7 @@ impl RoundDomain<'_> {
                     if reach != INF && t + 1 + Time::from(reach) + ENTER_SLACK < ag.earliest {
                         continue;
                     }
-                    if legal(q) && self.free(t, robot_cells(q, carry)) {
+                    if legal(q) && self.pose_free(t, q, carry) {
                         out.push((St::at(dims, q, false), 1));
                     }
                 }
@@ -1205,13 +1232,13 @@ impl RoundDomain<'_> {
         };
         // Every step from a pose sweeps the robot's own cells there: if a committed robot
         // sweeps one of them in this step, nothing is possible (checked once, not per step).
-        if !self.free(t, robot_cells(p, carry)) {
+        if !self.pose_free(t, p, carry) {
             return;
         }
         for flat in p.drive_neighbours() {
             for dz in [0, 1, -1] {
                 let q = Pose::new(flat.offset(0, 0, dz), p.rotation);
-                if legal(q) && self.free(t, robot_cells(q, carry)) {
+                if legal(q) && self.pose_free(t, q, carry) {
                     out.push((St::at(dims, q, done), 1));
                 }
             }
@@ -1220,7 +1247,11 @@ impl RoundDomain<'_> {
         if v0.turn_clear(p, carry)
             && (same || v1.turn_clear(p, carry))
             && legal(q)
-            && self.free(t, robot_cells(q, carry).chain(turn_square(p, carry)))
+            && self.pose_free(t, q, carry)
+            && self
+                .committed
+                .reserved_at(t)
+                .is_none_or(|r| macc_world::turn_is_clear(r, p, carry))
         {
             out.push((St::at(dims, q, done), 1));
         }

@@ -44,7 +44,7 @@ pub use profile::{Profile, UnknownProfile};
 pub use rules::{
     Action, BlockAction, BlockChange, RobotState, Rule, apply_action, apply_action_with, can_stand,
     is_access_location, is_clear_above, is_legal, is_supported, legality, placeability,
-    robot_cells, swept_cell_iter, swept_cells, turn_is_clear, turn_square,
+    robot_cells, robot_cells_clear, swept_cell_iter, swept_cells, turn_is_clear, turn_square,
 };
 pub use scenario::{Scenario, ScenarioError};
 pub use validate::{ValidationReport, Violation, validate, validate_with};

@@ -232,10 +232,26 @@ pub fn legality(occ: &Occupancy, pose: Pose, carry: Carry) -> Result<(), Rule> {
     if !can_stand(occ, pose.cell) {
         return Err(Rule::CannotStand);
     }
-    if robot_cells(pose, carry).any(|c| occ.is_filled(c)) {
+    if !robot_cells_clear(occ, pose, carry) {
         return Err(Rule::EndStateBlocked);
     }
     Ok(())
+}
+
+/// No cell of [`robot_cells`] is filled in `occ` (cells outside the world are never filled).
+pub fn robot_cells_clear(occ: &Occupancy, pose: Pose, carry: Carry) -> bool {
+    // Plain tests instead of `robot_cells`' chained iterator: this is the inner test of every
+    // search, and the iterator costs several times the bit tests.
+    if occ.is_filled(pose.cell) {
+        return false;
+    }
+    let Some(length) = carry else {
+        return true;
+    };
+    let h = length.half();
+    let (ax, ay) = pose.rotation.long_axis();
+    let above = pose.cell.above();
+    (-h..=h).all(|d| !occ.is_filled(above.offset(d * ax, d * ay, 0)))
 }
 
 /// Legal: can stand, and no in-world cell of `occ(state)` is filled.
@@ -252,7 +268,13 @@ pub fn turn_square(pose: Pose, carry: Carry) -> impl Iterator<Item = Cell> {
 
 /// A turn is possible iff its square has no filled in-world cell.
 pub fn turn_is_clear(occ: &Occupancy, pose: Pose, carry: Carry) -> bool {
-    turn_square(pose, carry).all(|c| !occ.is_filled(c))
+    // `turn_square` as nested loops (see `legality`).
+    let Some(length) = carry else {
+        return true;
+    };
+    let h = length.half();
+    let above = pose.cell.above();
+    (-h..=h).all(|dx| (-h..=h).all(|dy| !occ.is_filled(above.offset(dx, dy, 0))))
 }
 
 /// Supported (RULES.md §1): `z = 0`, or the cell below the centre filled, or for some

@@ -12,7 +12,6 @@ use crate::profile::Profile;
 use crate::rules::{Action, RobotState, Rule, legality, swept_cells, turn_is_clear};
 use crate::world::World;
 use serde::Serialize;
-use std::collections::HashMap;
 use std::fmt;
 
 /// A valid plan's figures.
@@ -120,6 +119,8 @@ pub fn validate_with(
         detail,
     };
 
+    // Per in-world cell, the robot whose cells (of one set of step 5) hold it.
+    let mut owner: Vec<Option<usize>> = vec![None; start.dims().cell_count()];
     for t in 0..steps {
         let actions: Vec<Action> = plan
             .robots
@@ -214,10 +215,10 @@ pub fn validate_with(
             (&occupied, Rule::RobotCollision),
             (&swept, Rule::SweptCollision),
         ] {
-            let mut owner: HashMap<Cell, usize> = HashMap::new();
             for (i, cells) in sets.iter().enumerate() {
                 for &c in cells {
-                    if let Some(&j) = owner.get(&c) {
+                    let k = dims.index_unchecked(c);
+                    if let Some(j) = owner[k] {
                         return Err(Violation {
                             step: t,
                             robot: Some(j),
@@ -227,8 +228,12 @@ pub fn validate_with(
                             detail: format!("cell {c}"),
                         });
                     }
-                    owner.insert(c, i);
+                    owner[k] = Some(i);
                 }
+            }
+            // Back to all-`None` for the next set, touching only what was set.
+            for &c in sets.iter().flatten() {
+                owner[dims.index_unchecked(c)] = None;
             }
         }
 

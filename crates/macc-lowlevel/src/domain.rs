@@ -553,8 +553,9 @@ pub(crate) enum FieldFrom<'s> {
 /// the same for every caller of one world size).
 type FieldKey = (View, Carry, u8, Option<Vec<(usize, u32)>>);
 
-/// How many relaxed distance fields each thread keeps ([`relaxed_field`]).
-const FIELD_CACHE: usize = 48;
+/// How many relaxed distance fields each thread keeps ([`relaxed_field`]; 4 KiB each in a
+/// 10x10x5 world). 48 → 128: −0.6 % instructions on four median structures.
+const FIELD_CACHE: usize = 128;
 
 thread_local! {
     /// The last [`FIELD_CACHE`] fields computed on this thread, oldest first. Per thread, so
@@ -693,8 +694,10 @@ impl MotionGraph {
     }
 }
 
-/// How many motion graphs each thread keeps.
-const GRAPH_CACHE: usize = 16;
+/// How many motion graphs each thread keeps (about 17 KiB each in a 10x10x5 world). 16 → 64
+/// built 477 instead of 579 graphs on four median structures (−2 % instructions); 256 did not
+/// build fewer.
+const GRAPH_CACHE: usize = 64;
 
 /// Motion graphs with their view and carry.
 type GraphEntry = ((View, Carry), Rc<MotionGraph>);

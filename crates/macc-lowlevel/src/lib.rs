@@ -112,6 +112,13 @@
 //! trips' times (not a strict bound: the plans are far above it, mostly from robots and
 //! changing worlds in each other's way, not from the dependencies).
 //!
+//! ## Figures (session 8: plain-loop legality tests, larger per-thread caches)
+//!
+//! The same plans as session 7 on all 200 (`auto` and `--robots 4`). Session 7's final build
+//! and this one after each other in the same hour: low level median 0.056 → 0.044 s, total
+//! median 0.090 → 0.078 s (110 of the 200 within 0.1 s); under callgrind on four median
+//! structures −12.9 % instructions. `--robots 4`: low level median 0.028 s.
+//!
 //! ## Figures (session 7: the job board, the round CBS cap, faster trip re-planning, LTO)
 //!
 //! `macc batch ../shared/suites/dars24-random-200 --world 10x10x5 --jobs 1`, session 6's final

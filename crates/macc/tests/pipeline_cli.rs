@@ -508,4 +508,15 @@ fn also_heuristic_reports_its_candidates_and_needs_the_astar() {
         let err = expect(&macc(&args), 2);
         assert!(err.contains("--also-heuristic"), "{err}");
     }
+    // `adg` prints one sequence's graph.
+    let err = expect(
+        &macc(&[
+            "adg",
+            "scenarios/tower_5x5x4.ron",
+            "--also-heuristic",
+            "paper",
+        ]),
+        2,
+    );
+    assert!(err.contains("--also-heuristic"), "{err}");
 }

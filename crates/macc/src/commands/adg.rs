@@ -24,6 +24,11 @@ pub struct AdgArgs {
 }
 
 pub fn run(args: AdgArgs) -> Result<(), CliError> {
+    if !args.planner.also_heuristic.is_empty() {
+        return Err(CliError::BadInput(anyhow::anyhow!(
+            "--also-heuristic is for solve and batch: adg prints the graph of one sequence"
+        )));
+    }
     let scenario = load::named_scenario(&args.scenario, args.world)?;
     let (actions, _) = macc_driver::abstract_plan(&scenario, &args.planner.options());
     let actions = actions.map_err(|(status, reason)| {

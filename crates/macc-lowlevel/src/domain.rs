@@ -161,21 +161,9 @@ impl View {
     /// [`macc_world::is_legal`] with "can stand" read in `poss` and the robot's cells in `sure`.
     pub(crate) fn legal(&self, pose: Pose, carry: Carry) -> bool {
         let c = pose.cell;
-        if !self.sure.dims().contains(c) || self.sure.is_filled(c) {
-            return false;
-        }
-        if c.z > 0 && !self.poss.is_filled(c.below()) {
-            return false;
-        }
-        // The carried cells as a plain loop: the searches ask this millions of times, and the
-        // chained iterator of `robot_cells` costs several times the bit tests.
-        let Some(length) = carry else {
-            return true;
-        };
-        let h = length.half();
-        let (ax, ay) = pose.rotation.long_axis();
-        let above = c.above();
-        (-h..=h).all(|d| !self.sure.is_filled(above.offset(d * ax, d * ay, 0)))
+        self.sure.dims().contains(c)
+            && (c.z == 0 || self.poss.is_filled(c.below()))
+            && macc_world::robot_cells_clear(&self.sure, pose, carry)
     }
     fn turn_clear(&self, pose: Pose, carry: Carry) -> bool {
         macc_world::turn_is_clear(&self.sure, pose, carry)

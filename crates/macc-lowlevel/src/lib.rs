@@ -117,7 +117,7 @@
 //! The same plans as session 7 on all 200 (`auto` and `--robots 4`). Session 7's final build
 //! and this one after each other in the same hour: low level median 0.056 → 0.044 s, total
 //! median 0.090 → 0.078 s (110 of the 200 within 0.1 s); under callgrind on four median
-//! structures −12.9 % instructions. `--robots 4`: low level median 0.028 s.
+//! structures −13.5 % instructions. `--robots 4`: low level median 0.028 s.
 //!
 //! ## Figures (session 7: the job board, the round CBS cap, faster trip re-planning, LTO)
 //!

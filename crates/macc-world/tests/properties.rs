@@ -5,8 +5,9 @@ mod common;
 
 use common::*;
 use macc_world::{
-    Action, Block, BlockAction, BlockLength, Carry, Cell, Plan, Rotation, World, placeability,
-    shortest_trip, validate,
+    Action, Block, BlockAction, BlockLength, Carry, Cell, Occupancy, Plan, Pose, Rotation, World,
+    placeability, robot_cells, robot_cells_clear, shortest_trip, turn_is_clear, turn_square,
+    validate,
 };
 use proptest::prelude::*;
 
@@ -72,6 +73,30 @@ fn small_block() -> impl Strategy<Value = Block> {
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// The plain-loop tests of the search's inner loop agree with the cell iterators that
+    /// define them, in and at the edge of a randomly filled world.
+    #[test]
+    fn robot_cells_and_turn_tests_match_their_cells(
+        filled in prop::collection::vec(any_cell(), 0..60),
+        cell in any_cell(),
+        r in 0..2u8,
+        carry in any_carry(),
+    ) {
+        let mut occ = Occupancy::empty(dims(6, 6, 3));
+        for c in filled {
+            occ.set(c, true);
+        }
+        let pose = Pose::new(cell, rot(r));
+        prop_assert_eq!(
+            robot_cells_clear(&occ, pose, carry),
+            robot_cells(pose, carry).all(|c| !occ.is_filled(c))
+        );
+        prop_assert_eq!(
+            turn_is_clear(&occ, pose, carry),
+            turn_square(pose, carry).all(|c| !occ.is_filled(c))
+        );
+    }
 
     #[test]
     fn the_validator_never_panics(

@@ -479,6 +479,9 @@ pub struct Summary {
     pub failures: BTreeMap<(Stage, Status), usize>,
     /// Rows of Table 1 over the solved structures: (label, spread).
     pub rows: Vec<(&'static str, Option<Spread>)>,
+    /// With more than one heuristic (`--also-heuristic`): how many solved structures report each
+    /// heuristic's plan.
+    pub reported_heuristics: BTreeMap<String, usize>,
 }
 
 impl Summary {
@@ -520,11 +523,16 @@ impl Summary {
             ),
             ("robots used", spread(&|r| r.robots_used.map(|v| v as f64))),
         ];
+        let mut reported_heuristics = BTreeMap::new();
+        for h in solved.iter().filter_map(|r| r.heuristic.as_ref()) {
+            *reported_heuristics.entry(h.clone()).or_insert(0) += 1;
+        }
         Summary {
             structures: reports.len(),
             by_status,
             failures,
             rows,
+            reported_heuristics,
         }
     }
 
@@ -566,6 +574,14 @@ impl fmt::Display for Summary {
                 .map(|((stage, status), n)| format!("{} {}: {n}", stage.name(), status.name()))
                 .collect();
             writeln!(f, "not solved, by stage: {}", fails.join(", "))?;
+        }
+        if !self.reported_heuristics.is_empty() {
+            let each: Vec<String> = self
+                .reported_heuristics
+                .iter()
+                .map(|(h, n)| format!("{h} {n}"))
+                .collect();
+            writeln!(f, "plans reported, by heuristic: {}", each.join(", "))?;
         }
         writeln!(f, "over the {} solved:", self.solved())?;
         writeln!(f, "| | min | median | mean | max |")?;
@@ -612,6 +628,32 @@ mod tests {
         assert!("3/3".parse::<Shard>().is_err());
         assert!("0/0".parse::<Shard>().is_err());
         assert!("x".parse::<Shard>().is_err());
+    }
+
+    #[test]
+    fn summary_counts_the_reported_heuristics() {
+        let report = |status: Status, heuristic: Option<&str>| {
+            let mut r = SolveReport::new("s", "auto".to_string(), "astar".to_string());
+            r.status = status;
+            r.valid = Some(status == Status::Solved);
+            r.heuristic = heuristic.map(str::to_string);
+            r
+        };
+        let plain = Summary::of(&[report(Status::Solved, None)]);
+        assert!(plain.reported_heuristics.is_empty());
+        assert!(!plain.to_string().contains("by heuristic"));
+        let both = Summary::of(&[
+            report(Status::Solved, Some("paper")),
+            report(Status::Solved, Some("staircase")),
+            report(Status::Solved, Some("paper")),
+            // Not solved: its candidate is not counted.
+            report(Status::Timeout, Some("staircase")),
+        ]);
+        assert!(
+            both.to_string()
+                .contains("plans reported, by heuristic: paper 2, staircase 1\n"),
+            "{both}"
+        );
     }
 
     #[test]

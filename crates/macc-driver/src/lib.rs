@@ -45,7 +45,6 @@ pub mod tree;
 pub use bound::soc_lower_bound;
 pub use lowlevel::LOW_LEVEL_AVAILABLE;
 pub use pipeline::{
-    HighLevel, HighLevelResult, Robots, SolveOptions, abstract_plan, action_graph, heuristic_name,
-    solve,
+    HighLevel, HighLevelResult, Robots, SolveOptions, abstract_plan, action_graph, solve,
 };
 pub use report::{Candidate, SolveReport, Stage, StageTimes, Status};

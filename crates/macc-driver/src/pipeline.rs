@@ -147,25 +147,45 @@ pub fn solve(scenario: &Scenario, options: &SolveOptions) -> SolveReport {
         Profile::Cuboid => options.high_level.name(),
         Profile::Macc2020 => "cube",
     };
-    let mut report = SolveReport::new(
+    // What every report of this scenario starts with (the stages fill in the rest).
+    let mut blank = SolveReport::new(
         &scenario.name,
         options.robots.to_string(),
         high_level.to_string(),
     );
-    report.rules = options.rules.name().to_string();
+    blank.rules = options.rules.name().to_string();
     let dims = scenario.dims;
-    report.world = Some([dims.x(), dims.y(), dims.z()]);
-    report.goal_blocks = Some(scenario.goal.len());
-    report.soc_lower_bound = Some(soc_lower_bound(dims, &scenario.goal));
+    blank.world = Some([dims.x(), dims.y(), dims.z()]);
+    blank.goal_blocks = Some(scenario.goal.len());
+    blank.soc_lower_bound = Some(soc_lower_bound(dims, &scenario.goal));
+    let mut report = blank.clone();
     let result = match options.rules {
         Profile::Cuboid => run_stages(scenario, options, started, &mut report),
         Profile::Macc2020 => crate::cube::run_stages(scenario, options, started, &mut report),
     };
     let result = match (&options.high_level, options.rules) {
-        (HighLevel::AStar { heuristic, .. }, Profile::Cuboid)
-            if !options.also_heuristics.is_empty() =>
-        {
-            run_candidates(scenario, options, *heuristic, started, &mut report, result)
+        (
+            &HighLevel::AStar {
+                heuristic,
+                mode,
+                max_nodes,
+            },
+            Profile::Cuboid,
+        ) if !options.also_heuristics.is_empty() => {
+            let first = Run {
+                heuristic,
+                mode,
+                max_nodes,
+            };
+            run_candidates(
+                scenario,
+                options,
+                first,
+                &blank,
+                started,
+                &mut report,
+                result,
+            )
         }
         _ => result,
     };
@@ -181,70 +201,54 @@ pub fn solve(scenario: &Scenario, options: &SolveOptions) -> SolveReport {
     report
 }
 
-/// The name of a heuristic in reports and on the command line.
-pub fn heuristic_name(h: HeuristicKind) -> &'static str {
-    match h {
-        HeuristicKind::Zero => "zero",
-        HeuristicKind::Paper => "paper",
-        HeuristicKind::Staircase => "staircase",
-        HeuristicKind::PoseStaircase => "pose-staircase",
-    }
+/// The A* settings of the first candidate; the others differ in the heuristic only.
+struct Run {
+    heuristic: HeuristicKind,
+    mode: Option<SearchMode>,
+    max_nodes: usize,
 }
 
 /// Runs the pipeline once more per [`SolveOptions::also_heuristics`] and leaves the best solved
 /// candidate in `report` (the first one's `result` came in). The stage times become the sums
 /// over the candidates, so that they still add up to the total; each candidate's own are in
 /// [`SolveReport::candidates`].
+/// `blank` is the report before any stage ran.
 fn run_candidates(
     scenario: &Scenario,
     options: &SolveOptions,
-    first: HeuristicKind,
+    first: Run,
+    blank: &SolveReport,
     started: Instant,
     report: &mut SolveReport,
     result: Result<(), (Stage, Failure)>,
 ) -> Result<(), (Stage, Failure)> {
     report.time_s.total = started.elapsed().as_secs_f64();
     let mut best = (report.clone(), result);
-    let mut candidates = vec![candidate(first, &best.0, &best.1)];
+    let mut candidates = vec![candidate(first.heuristic, &best.0, &best.1)];
+    let mut ran = vec![first.heuristic];
     // Which candidate `best` is (the first one when none is solved: its failure is reported).
     let mut chosen = 0;
     for &heuristic in &options.also_heuristics {
         // A heuristic that ran already would give the same plan again (the search is
         // deterministic).
-        if candidates
-            .iter()
-            .any(|c| c.heuristic == heuristic_name(heuristic))
-        {
+        if ran.contains(&heuristic) {
             continue;
         }
+        ran.push(heuristic);
         let left = options.time_limit.saturating_sub(started.elapsed());
-        let HighLevel::AStar {
-            mode, max_nodes, ..
-        } = options.high_level
-        else {
-            unreachable!("candidates are only made for the A* high level")
-        };
         let one = SolveOptions {
             time_limit: left,
             high_level: HighLevel::AStar {
                 heuristic,
-                mode,
-                max_nodes,
+                mode: first.mode,
+                max_nodes: first.max_nodes,
             },
             also_heuristics: Vec::new(),
             ..options.clone()
         };
-        let span = info_span!("candidate", heuristic = heuristic_name(heuristic));
+        let span = info_span!("candidate", heuristic = heuristic.name());
         let _entered = span.enter();
-        let mut next = SolveReport::new(
-            &report.scenario,
-            report.robots.clone(),
-            report.high_level.clone(),
-        );
-        next.rules = report.rules.clone();
-        next.world = report.world;
-        next.goal_blocks = report.goal_blocks;
-        next.soc_lower_bound = report.soc_lower_bound;
+        let mut next = blank.clone();
         let t0 = Instant::now();
         let outcome = if left.is_zero() {
             Err((
@@ -306,7 +310,7 @@ fn candidate(
         Err((stage, f)) => (f.status, Some(*stage), Some(one_line(&f.reason))),
     };
     Candidate {
-        heuristic: heuristic_name(heuristic).to_string(),
+        heuristic: heuristic.name().to_string(),
         status,
         stage,
         reason,

@@ -19,6 +19,19 @@ pub enum HeuristicKind {
     PoseStaircase,
 }
 
+impl HeuristicKind {
+    /// The name in reports and on the command line (`zero`, `paper`, `staircase`,
+    /// `pose-staircase`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            HeuristicKind::Zero => "zero",
+            HeuristicKind::Paper => "paper",
+            HeuristicKind::Staircase => "staircase",
+            HeuristicKind::PoseStaircase => "pose-staircase",
+        }
+    }
+}
+
 /// A relaxed count of the scaffold cubes still needed to reach the unplaced goal blocks.
 ///
 /// A robot *spot* is a column and a level `(c, k)` with the cell `(c, k)` empty now. Standing

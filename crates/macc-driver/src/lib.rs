@@ -38,6 +38,7 @@ mod cube;
 pub mod generate;
 mod lowlevel;
 mod pipeline;
+mod refine;
 mod report;
 pub mod timeline;
 pub mod tree;
@@ -47,4 +48,4 @@ pub use lowlevel::LOW_LEVEL_AVAILABLE;
 pub use pipeline::{
     HighLevel, HighLevelResult, Robots, SolveOptions, abstract_plan, action_graph, solve,
 };
-pub use report::{Candidate, SolveReport, Stage, StageTimes, Status};
+pub use report::{Candidate, Refinement, SolveReport, Stage, StageTimes, Status};

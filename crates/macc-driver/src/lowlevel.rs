@@ -17,7 +17,8 @@ pub(crate) enum LowLevelResult {
     OutOfBudget(String),
 }
 
-/// Runs the low level on the ADG with at most `fleet` robots (`None`: one robot per task).
+/// Runs the low level on the ADG with at most `fleet` robots (`None`: one robot per task),
+/// with the default or the [thorough](LowLevelOptions::thorough) post-optimisation.
 /// The low level opens a `round` span per ADG round inside the `low_level` span; each
 /// (sub-)round's outcome is also logged as a `round` event (tasks, robots, steps, method, seconds).
 pub(crate) fn run(
@@ -25,11 +26,17 @@ pub(crate) fn run(
     graph: &ActionGraph,
     fleet: Option<NonZeroUsize>,
     time_limit: Duration,
+    thorough: bool,
 ) -> LowLevelResult {
+    let base = if thorough {
+        LowLevelOptions::thorough()
+    } else {
+        LowLevelOptions::default()
+    };
     let options = LowLevelOptions {
         fleet: fleet.map_or(Fleet::Auto, Fleet::Limited),
         time_limit,
-        ..LowLevelOptions::default()
+        ..base
     };
     match macc_lowlevel::plan(start, graph, &options) {
         LowLevelOutcome::Solved(plan) => {

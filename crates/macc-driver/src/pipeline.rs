@@ -2,6 +2,7 @@
 
 use crate::bound::soc_lower_bound;
 use crate::lowlevel::{self, LowLevelResult};
+use crate::refine::Planned;
 use crate::report::{Candidate, SolveReport, Stage, StageTimes, Status, one_line};
 use macc_highlevel::{Budget, HeuristicKind, Limit, Outcome, SearchMode, SearchOptions};
 use macc_tree::TreeMethod;
@@ -107,6 +108,14 @@ pub struct SolveOptions {
     /// Why: the high level minimises the number of actions, and sequences of about the same
     /// length can give plans of quite different makespan and sum of costs.
     pub also_heuristics: Vec<HeuristicKind>,
+    /// The low level post-optimises at its most thorough
+    /// ([`macc_lowlevel::LowLevelOptions::thorough`]): better plans, about 1.7 times its time.
+    pub thorough_low_level: bool,
+    /// After the first plan, up to this many sequences of the same length (a scaffold or the
+    /// staircase moved, an action moved a few places; [`macc_highlevel::sequence_moves`]) go
+    /// through the interface and the low level too, in a hill climb that keeps a move when its
+    /// validated plan has a lower (makespan, sum of costs) ([`crate::Refinement`]). 0: off.
+    pub refine: usize,
 }
 
 impl Default for SolveOptions {
@@ -118,6 +127,8 @@ impl Default for SolveOptions {
             high_level: HighLevel::default(),
             rules: Profile::Cuboid,
             also_heuristics: Vec::new(),
+            thorough_low_level: false,
+            refine: 0,
         }
     }
 }
@@ -395,17 +406,54 @@ fn run_stages(
                 &graph,
                 options.robots,
                 remaining,
+                options.thorough_low_level,
                 &mut methods,
             )
         },
     );
     report.time_s.low_level = Some(secs);
-    if let Some([cbs, prioritized, sequential]) = methods {
+    let plan = plan.map_err(|f| (Stage::LowLevel, f))?;
+    let mut planned = Planned {
+        actions,
+        graph,
+        plan,
+        methods,
+    };
+    if options.refine > 0 {
+        let span = info_span!("refine", budget = options.refine);
+        let _entered = span.enter();
+        // A panic in a stage is an `error` at that stage, as in `timed`.
+        let refined = catch_unwind(AssertUnwindSafe(|| {
+            crate::refine::refine(&start_world, &scenario.goal, options, started, planned)
+        }));
+        let (refined, refinement, spent) = refined.map_err(|payload| {
+            (
+                Stage::LowLevel,
+                Failure::error(format!(
+                    "the refinement panicked: {}",
+                    panic_message(payload.as_ref())
+                )),
+            )
+        })?;
+        tracing::info!(
+            evaluated = refinement.evaluated,
+            kept = refinement.kept.len(),
+            stopped = %refinement.stopped,
+            "refined"
+        );
+        planned = refined;
+        let add = |t: &mut Option<f64>, d: Duration| *t = Some(t.unwrap_or(0.0) + d.as_secs_f64());
+        add(&mut report.time_s.interface, spent.interface);
+        add(&mut report.time_s.low_level, spent.low_level);
+        record_graph(report, &planned.graph);
+        report.refinement = Some(refinement);
+    }
+    if let Some([cbs, prioritized, sequential]) = planned.methods {
         report.rounds_cbs = Some(cbs);
         report.rounds_prioritized = Some(prioritized);
         report.rounds_sequential = Some(sequential);
     }
-    let plan = plan.map_err(|f| (Stage::LowLevel, f))?;
+    let plan = planned.plan;
 
     validation_stage(report, &start_world, &scenario.goal, plan, Profile::Cuboid)
 }
@@ -603,12 +651,13 @@ pub fn abstract_plan(
     }
 }
 
-fn low_level(
+pub(crate) fn low_level(
     start: &World,
     actions: &[BlockAction],
     graph: &macc_adg::ActionGraph,
     robots: Robots,
     remaining: Duration,
+    thorough: bool,
     methods: &mut Option<[usize; 3]>,
 ) -> Result<Plan, Failure> {
     if robots == Robots::ONE {
@@ -626,7 +675,7 @@ fn low_level(
         Robots::Auto => None,
         Robots::Limited(n) => Some(n),
     };
-    match lowlevel::run(start, graph, fleet, remaining) {
+    match lowlevel::run(start, graph, fleet, remaining, thorough) {
         LowLevelResult::Solved(ll) => {
             *methods = Some([
                 ll.stats.rounds_cbs,

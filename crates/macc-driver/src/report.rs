@@ -106,6 +106,26 @@ pub struct Candidate {
     pub chosen: bool,
 }
 
+/// What the refinement of the sequence did ([`crate::SolveOptions::refine`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Refinement {
+    /// Moved sequences run through the interface and the low level (the moves that did not
+    /// give an executable sequence included).
+    pub evaluated: usize,
+    /// The first plan's makespan and sum of costs, before any move.
+    pub makespan_before: usize,
+    pub sum_of_costs_before: u64,
+    /// The moves kept, in order (`relocate`, `translate`, `shift`): each gave a validated plan
+    /// with a lower (makespan, sum of costs).
+    pub kept: Vec<String>,
+    /// Why it stopped: `budget` (all evaluations used), `local_optimum` (no move of the last
+    /// sequence helped) or `time` (the time limit).
+    pub stopped: String,
+    /// Seconds spent, in the interface and the low level of the moved sequences and their
+    /// validation; part of the report's stage times.
+    pub seconds: f64,
+}
+
 /// The outcome of one structure, serialised as the object of RULES.md §7 (field order as there).
 ///
 /// Fields a failed stage could not fill are `None` (JSON `null`). The plan is kept for
@@ -175,6 +195,9 @@ pub struct SolveReport {
     /// ... and every candidate's outcome, in the order they ran.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub candidates: Option<Vec<Candidate>>,
+    /// With `--refine N`: what the refinement of the sequence did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refinement: Option<Refinement>,
     #[serde(skip)]
     pub plan: Option<Plan>,
     /// The scenario the plan is for when it is not the input (an enlarged world).
@@ -215,6 +238,7 @@ impl SolveReport {
             note: None,
             heuristic: None,
             candidates: None,
+            refinement: None,
             plan: None,
             solved_scenario: None,
         }

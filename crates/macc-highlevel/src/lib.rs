@@ -37,14 +37,20 @@
 //!   stage is planned as before.
 //! - Deterministic: no hash-order iteration influences the result (time limits aside).
 //! - Every search ends: node, time and memory budgets give `OutOfBudget`.
+//!
+//! [`sequence_moves`] lists variations of a sequence that keep its length (a scaffold or the
+//! whole staircase one cell over, an action a few places earlier or later), unchecked, for a
+//! caller that judges sequences by the plans they give (see [`moves`]).
 
 pub mod heuristic;
+pub mod moves;
 mod polish;
 pub mod reach;
 pub mod search;
 mod staged;
 
 pub use heuristic::HeuristicKind;
+pub use moves::{MoveKind, SequenceMove, sequence_moves};
 pub use search::{
     Budget, Focus, Limit, Outcome, Pass, Problem, SearchMode, SearchOptions, SearchStats,
     default_passes, search,

@@ -287,6 +287,21 @@ impl Default for LowLevelOptions {
     }
 }
 
+impl LowLevelOptions {
+    /// The post-optimisation at its most thorough: trip boosts on every plan, up to five
+    /// rounds, the best three plans post-optimised. On the 36 published-anchored structures it
+    /// made the low level's median time 0.037 -> 0.062 s and gave 28 of them a plan no worse
+    /// than the published planner's on both makespan and sum of costs (the defaults: 27).
+    pub fn thorough() -> Self {
+        LowLevelOptions {
+            boost_makespan: 0,
+            post_optimise_rounds: NonZeroUsize::new(5).expect("5 > 0"),
+            post_optimised_plans: NonZeroUsize::new(3).expect("3 > 0"),
+            ..LowLevelOptions::default()
+        }
+    }
+}
+
 /// How the low level ended.
 #[derive(Clone, Debug)]
 #[allow(clippy::large_enum_variant)]

@@ -59,6 +59,16 @@ pub struct PlannerArgs {
     /// Takes about as long again per heuristic.
     #[arg(long, value_enum, value_name = "HEURISTIC")]
     pub also_heuristic: Vec<HeuristicArg>,
+    /// After the first plan, run up to N sequences of the same length through the interface and
+    /// the low level (a scaffold or the staircase one cell over, an action a few places earlier
+    /// or later), keeping each move whose validated plan has a lower (makespan, sum of costs).
+    /// Takes about N low-level runs more; 0 is off.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub refine: usize,
+    /// The low level's post-optimisation at its most thorough (trip boosts on every plan, up to
+    /// five rounds, three plans): better plans for about 1.7 times the low level's time.
+    #[arg(long)]
+    pub thorough: bool,
     /// One plain A* pass over every scaffold cell instead of the default portfolio of passes.
     #[arg(long)]
     pub single_pass: bool,
@@ -145,6 +155,11 @@ impl PlannerArgs {
                 "--also-heuristic needs the A* high level under --rules cuboid"
             )));
         }
+        if self.rules.rules == Profile::Macc2020 && (self.refine > 0 || self.thorough) {
+            return Err(CliError::BadInput(anyhow::anyhow!(
+                "--refine and --thorough are for the cuboid low level, not --rules macc2020"
+            )));
+        }
         if self.rules.rules == Profile::Macc2020 && self.high_level == HighLevelArg::Tree {
             return Err(CliError::BadInput(anyhow::anyhow!(
                 "--high-level tree is not available with --rules macc2020 (the cube planner has its own high level)"
@@ -184,6 +199,8 @@ impl PlannerArgs {
             high_level,
             rules: self.rules.rules,
             also_heuristics: self.also_heuristic.iter().map(|h| h.kind()).collect(),
+            thorough_low_level: self.thorough,
+            refine: self.refine,
         }
     }
 }

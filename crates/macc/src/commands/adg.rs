@@ -29,6 +29,11 @@ pub fn run(args: AdgArgs) -> Result<(), CliError> {
             "--also-heuristic is for solve and batch: adg prints the graph of one sequence"
         )));
     }
+    if args.planner.refine > 0 || args.planner.thorough {
+        return Err(CliError::BadInput(anyhow::anyhow!(
+            "--refine and --thorough are for solve and batch: adg prints the graph of the high level's sequence"
+        )));
+    }
     let scenario = load::named_scenario(&args.scenario, args.world)?;
     let (actions, _) = macc_driver::abstract_plan(&scenario, &args.planner.options());
     let actions = actions.map_err(|(status, reason)| {

@@ -141,5 +141,21 @@ pub fn human(r: &SolveReport) -> String {
             each.join("; ")
         ));
     }
+    if let Some(f) = &r.refinement {
+        let kept = if f.kept.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", f.kept.join(", "))
+        };
+        out.push_str(&format!(
+            "  refinement: {} moved sequences tried, {} kept{kept}, from makespan {}, sum of costs {}; stopped: {}, {}\n",
+            f.evaluated,
+            f.kept.len(),
+            f.makespan_before,
+            f.sum_of_costs_before,
+            f.stopped.replace('_', " "),
+            secs(Some(f.seconds)),
+        ));
+    }
     out
 }

@@ -1,0 +1,240 @@
+//! Variations of a sequence that keep its length, for callers that judge sequences by more than
+//! their length: the driver's refinement (`macc solve --refine N`) runs each through the
+//! interface and the low level and keeps the one whose plan has the lowest (makespan, sum of
+//! costs). The high level minimises actions only, and sequences of one length can give plans of
+//! quite different makespan and sum of costs: where a staircase stands decides how far every
+//! trip over it goes, and where an action sits in the sequence decides which others it waits
+//! for.
+//!
+//! The moves are not checked: a moved sequence may not be executable (a scaffold moved under
+//! nothing, an action moved before its support). The caller checks, e.g. by building its action
+//! dependency graph, which names the first action that is not executable.
+
+use macc_world::{Block, BlockAction, Cell, Dims};
+
+/// How far [`SequenceMove::Shift`] moves an action, either way.
+pub const SHIFT_REACH: usize = 3;
+
+/// A change to a sequence that keeps its length and its goal blocks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SequenceMove {
+    /// The scaffold added at index `add` and taken away at index `remove` stands at `to`
+    /// instead: a horizontal neighbour of its cell.
+    Relocate { add: usize, remove: usize, to: Cell },
+    /// Every scaffold of the sequence moved by `(dx, dy)`: the whole staircase one cell over.
+    Translate { dx: i32, dy: i32 },
+    /// The action at index `from` moved to index `to`, the others keeping their order.
+    Shift { from: usize, to: usize },
+}
+
+/// The kinds of [`SequenceMove`], for counting which ones helped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum MoveKind {
+    Relocate,
+    Translate,
+    Shift,
+}
+
+impl MoveKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            MoveKind::Relocate => "relocate",
+            MoveKind::Translate => "translate",
+            MoveKind::Shift => "shift",
+        }
+    }
+}
+
+impl SequenceMove {
+    pub fn kind(&self) -> MoveKind {
+        match self {
+            SequenceMove::Relocate { .. } => MoveKind::Relocate,
+            SequenceMove::Translate { .. } => MoveKind::Translate,
+            SequenceMove::Shift { .. } => MoveKind::Shift,
+        }
+    }
+
+    /// The moved sequence. `seq` must be the one the move was made for ([`sequence_moves`]).
+    pub fn apply(&self, goal: &[Block], seq: &[BlockAction]) -> Vec<BlockAction> {
+        let mut out = seq.to_vec();
+        match *self {
+            SequenceMove::Relocate { add, remove, to } => {
+                out[add] = moved_to(out[add], to);
+                out[remove] = moved_to(out[remove], to);
+            }
+            SequenceMove::Translate { dx, dy } => {
+                for (add, remove) in scaffold_pairs(goal, seq) {
+                    let to = seq[add].block().centre.offset(dx, dy, 0);
+                    out[add] = moved_to(out[add], to);
+                    out[remove] = moved_to(out[remove], to);
+                }
+            }
+            SequenceMove::Shift { from, to } => {
+                let action = out.remove(from);
+                out.insert(to, action);
+            }
+        }
+        out
+    }
+}
+
+const HORIZONTAL: [(i32, i32); 4] = [(1, 0), (-1, 0), (0, 1), (0, -1)];
+
+/// The moves of `seq` in a fixed order: each scaffold's relocations (scaffolds in sequence
+/// order, then the directions +x, −x, +y, −y), the translations of all scaffolds (the same
+/// directions), then each action's shifts by up to [`SHIFT_REACH`] places (earlier first).
+/// Relocations and translations leave out cells outside the world and goal cells, which no
+/// scaffold may fill.
+pub fn sequence_moves(dims: Dims, goal: &[Block], seq: &[BlockAction]) -> Vec<SequenceMove> {
+    let mut goal_cells = macc_world::Occupancy::empty(dims);
+    for b in goal {
+        goal_cells.set_block(b, true);
+    }
+    let free = |c: Cell| dims.contains(c) && !goal_cells.is_filled(c);
+    let pairs = scaffold_pairs(goal, seq);
+    let mut moves = Vec::new();
+    for &(add, remove) in &pairs {
+        let at = seq[add].block().centre;
+        for (dx, dy) in HORIZONTAL {
+            let to = at.offset(dx, dy, 0);
+            if free(to) {
+                moves.push(SequenceMove::Relocate { add, remove, to });
+            }
+        }
+    }
+    if !pairs.is_empty() {
+        for (dx, dy) in HORIZONTAL {
+            let fits =
+                (pairs.iter()).all(|&(add, _)| free(seq[add].block().centre.offset(dx, dy, 0)));
+            if fits {
+                moves.push(SequenceMove::Translate { dx, dy });
+            }
+        }
+    }
+    for from in 0..seq.len() {
+        let lo = from.saturating_sub(SHIFT_REACH);
+        let hi = (from + SHIFT_REACH).min(seq.len() - 1);
+        moves.extend(
+            (lo..=hi)
+                .filter(|&to| to != from)
+                .map(|to| SequenceMove::Shift { from, to }),
+        );
+    }
+    moves
+}
+
+/// The scaffolds of `seq` as (index of the ADD, index of the REMOVE that takes it away), in
+/// sequence order. A scaffold never taken away has no pair (and is not moved).
+fn scaffold_pairs(goal: &[Block], seq: &[BlockAction]) -> Vec<(usize, usize)> {
+    let mut pairs = Vec::new();
+    for (add, action) in seq.iter().enumerate() {
+        let BlockAction::Add(b) = action else {
+            continue;
+        };
+        if goal.iter().any(|g| g.same_goal_block(b)) {
+            continue;
+        }
+        let remove = (add + 1..seq.len())
+            .find(|&j| matches!(seq[j], BlockAction::Remove(r) if r.centre == b.centre));
+        if let Some(remove) = remove {
+            pairs.push((add, remove));
+        }
+    }
+    pairs
+}
+
+fn moved_to(action: BlockAction, to: Cell) -> BlockAction {
+    match action {
+        BlockAction::Add(b) => BlockAction::Add(Block { centre: to, ..b }),
+        BlockAction::Remove(b) => BlockAction::Remove(Block { centre: to, ..b }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use macc_world::{BlockLength, Rotation};
+
+    fn cube(x: i32, y: i32, z: i32) -> Block {
+        Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(x, y, z))
+    }
+
+    /// A two-high goal column at (2, 2) built over a one-cube staircase at (1, 2).
+    fn column() -> (Dims, Vec<Block>, Vec<BlockAction>) {
+        let dims = Dims::new(5, 5, 3).unwrap();
+        let goal = vec![cube(2, 2, 0), cube(2, 2, 1)];
+        let seq = vec![
+            BlockAction::Add(goal[0]),
+            BlockAction::Add(cube(1, 2, 0)),
+            BlockAction::Add(goal[1]),
+            BlockAction::Remove(cube(1, 2, 0)),
+        ];
+        (dims, goal, seq)
+    }
+
+    #[test]
+    fn moves_keep_the_length_and_the_actions_of_goal_blocks() {
+        let (dims, goal, seq) = column();
+        let moves = sequence_moves(dims, &goal, &seq);
+        // Relocations: +x is the goal's cell, so three; translations the same three; shifts:
+        // 3 + 3 + 3 + 3 (each action to every other index within reach of a 4-long sequence).
+        let count = |k| moves.iter().filter(|m| m.kind() == k).count();
+        assert_eq!(count(MoveKind::Relocate), 3);
+        assert_eq!(count(MoveKind::Translate), 3);
+        assert_eq!(count(MoveKind::Shift), 12);
+        for m in &moves {
+            let moved = m.apply(&goal, &seq);
+            assert_eq!(moved.len(), seq.len(), "{m:?}");
+            for g in &goal {
+                let adds = |s: &[BlockAction]| {
+                    s.iter()
+                        .filter(|a| matches!(a, BlockAction::Add(b) if b == g))
+                        .count()
+                };
+                assert_eq!(adds(&moved), adds(&seq), "{m:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_relocation_moves_the_add_and_its_remove() {
+        let (dims, goal, seq) = column();
+        let to = Cell::new(1, 1, 0);
+        let m = SequenceMove::Relocate {
+            add: 1,
+            remove: 3,
+            to,
+        };
+        assert!(sequence_moves(dims, &goal, &seq).contains(&m));
+        let moved = m.apply(&goal, &seq);
+        assert_eq!(moved[1], BlockAction::Add(cube(1, 1, 0)));
+        assert_eq!(moved[3], BlockAction::Remove(cube(1, 1, 0)));
+        assert_eq!(moved[0], seq[0]);
+        assert_eq!(moved[2], seq[2]);
+    }
+
+    #[test]
+    fn a_shift_moves_one_action_and_keeps_the_order_of_the_rest() {
+        let (_, goal, seq) = column();
+        let moved = SequenceMove::Shift { from: 3, to: 1 }.apply(&goal, &seq);
+        assert_eq!(moved, vec![seq[0], seq[3], seq[1], seq[2]]);
+        let back = SequenceMove::Shift { from: 1, to: 3 }.apply(&goal, &moved);
+        assert_eq!(back, seq);
+    }
+
+    #[test]
+    fn without_scaffolding_only_shifts() {
+        let dims = Dims::new(5, 5, 3).unwrap();
+        let goal = vec![cube(0, 0, 0), cube(4, 4, 0)];
+        let seq: Vec<BlockAction> = goal.iter().map(|&b| BlockAction::Add(b)).collect();
+        let moves = sequence_moves(dims, &goal, &seq);
+        assert_eq!(
+            moves,
+            vec![
+                SequenceMove::Shift { from: 0, to: 1 },
+                SequenceMove::Shift { from: 1, to: 0 }
+            ]
+        );
+        assert!(sequence_moves(dims, &goal, &[]).is_empty());
+    }
+}

@@ -336,3 +336,88 @@ fn more_heuristics_report_the_best_validated_candidate() {
         );
     }
 }
+
+#[test]
+fn refinement_keeps_only_better_validated_plans() {
+    // The project's hand-built scenarios (no move helps them within this budget) and a
+    // generated structure on which one action moved lowers the sum of costs.
+    let mut scenarios = project_scenarios();
+    let improvable =
+        root().join("scenarios/generated/random-8x8x4-10/random_8x8x4_10block_s2_n3.ron");
+    scenarios.push(Scenario::load(&improvable, None).unwrap());
+    let budget = 30;
+    let mut improved = 0;
+    for s in &scenarios {
+        let plain = solve(s, &options(Robots::Auto));
+        check_solved(s, &plain);
+        assert_eq!(plain.refinement, None);
+        let r = solve(
+            s,
+            &SolveOptions {
+                refine: budget,
+                ..options(Robots::Auto)
+            },
+        );
+        check_solved(s, &r);
+        let f = r.refinement.as_ref().expect("the refinement is reported");
+        let before = (plain.makespan.unwrap(), plain.sum_of_costs.unwrap());
+        assert_eq!(
+            (f.makespan_before, f.sum_of_costs_before),
+            before,
+            "{}",
+            s.name
+        );
+        let after = (r.makespan.unwrap(), r.sum_of_costs.unwrap());
+        assert!(f.evaluated <= budget);
+        match f.stopped.as_str() {
+            "budget" => assert_eq!(f.evaluated, budget),
+            "local_optimum" => assert!(f.evaluated < budget),
+            other => panic!("{}: stopped by {other}", s.name),
+        }
+        if f.kept.is_empty() {
+            assert_eq!(after, before, "{}", s.name);
+            assert_eq!(
+                r.plan, plain.plan,
+                "{}: nothing kept, the first plan",
+                s.name
+            );
+        } else {
+            assert!(after < before, "{}: {after:?} after {before:?}", s.name);
+            improved += 1;
+        }
+        // Same actions, moved: as many, as many scaffolds.
+        assert_eq!(r.abstract_actions, plain.abstract_actions);
+        assert_eq!(r.scaffold_blocks, plain.scaffold_blocks);
+    }
+    assert!(improved >= 1, "the generated structure is improved");
+    // Deterministic.
+    let last = scenarios.last().unwrap();
+    let again = |_| {
+        solve(
+            last,
+            &SolveOptions {
+                refine: budget,
+                ..options(Robots::Auto)
+            },
+        )
+        .plan
+    };
+    assert_eq!(again(0), again(1));
+}
+
+#[test]
+fn the_thorough_low_level_is_no_worse() {
+    for s in project_scenarios() {
+        let plain = solve(&s, &options(Robots::Auto));
+        let r = solve(
+            &s,
+            &SolveOptions {
+                thorough_low_level: true,
+                ..options(Robots::Auto)
+            },
+        );
+        check_solved(&s, &r);
+        let key = |r: &SolveReport| (r.makespan.unwrap(), r.sum_of_costs.unwrap());
+        assert!(key(&r) <= key(&plain), "{}", s.name);
+    }
+}

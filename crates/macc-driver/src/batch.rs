@@ -482,6 +482,20 @@ pub struct Summary {
     /// With more than one heuristic (`--also-heuristic`): how many solved structures report each
     /// heuristic's plan.
     pub reported_heuristics: BTreeMap<String, usize>,
+    /// With `--refine N`, over the solved structures: how many were refined, on how many a move
+    /// was kept, and the sums of (makespan, sum of costs) before and after.
+    pub refinement: Option<RefinementSummary>,
+}
+
+/// The refinement over a batch's solved structures (see [`Summary::refinement`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RefinementSummary {
+    pub refined: usize,
+    pub improved: usize,
+    pub makespan_before: u64,
+    pub makespan_after: u64,
+    pub sum_of_costs_before: u64,
+    pub sum_of_costs_after: u64,
 }
 
 impl Summary {
@@ -527,12 +541,27 @@ impl Summary {
         for h in solved.iter().filter_map(|r| r.heuristic.as_ref()) {
             *reported_heuristics.entry(h.clone()).or_insert(0) += 1;
         }
+        let mut refinement: Option<RefinementSummary> = None;
+        for r in &solved {
+            let (Some(f), Some(makespan), Some(soc)) = (&r.refinement, r.makespan, r.sum_of_costs)
+            else {
+                continue;
+            };
+            let sum = refinement.get_or_insert_with(RefinementSummary::default);
+            sum.refined += 1;
+            sum.improved += usize::from(!f.kept.is_empty());
+            sum.makespan_before += f.makespan_before as u64;
+            sum.makespan_after += makespan as u64;
+            sum.sum_of_costs_before += f.sum_of_costs_before;
+            sum.sum_of_costs_after += soc;
+        }
         Summary {
             structures: reports.len(),
             by_status,
             failures,
             rows,
             reported_heuristics,
+            refinement,
         }
     }
 
@@ -582,6 +611,18 @@ impl fmt::Display for Summary {
                 .map(|(h, n)| format!("{h} {n}"))
                 .collect();
             writeln!(f, "plans reported, by heuristic: {}", each.join(", "))?;
+        }
+        if let Some(r) = &self.refinement {
+            writeln!(
+                f,
+                "refinement: a move kept on {} of {} refined; sum of makespans {} -> {}, of sums of costs {} -> {}",
+                r.improved,
+                r.refined,
+                r.makespan_before,
+                r.makespan_after,
+                r.sum_of_costs_before,
+                r.sum_of_costs_after
+            )?;
         }
         writeln!(f, "over the {} solved:", self.solved())?;
         writeln!(f, "| | min | median | mean | max |")?;
@@ -653,6 +694,43 @@ mod tests {
             both.to_string()
                 .contains("plans reported, by heuristic: paper 2, staircase 1\n"),
             "{both}"
+        );
+    }
+
+    #[test]
+    fn summary_sums_the_refinement() {
+        let report = |status: Status, before: (usize, u64), after: (usize, u64), kept: usize| {
+            let mut r = SolveReport::new("s", "auto".to_string(), "astar".to_string());
+            r.status = status;
+            r.valid = Some(status == Status::Solved);
+            r.makespan = Some(after.0);
+            r.sum_of_costs = Some(after.1);
+            r.refinement = Some(crate::Refinement {
+                evaluated: 10,
+                not_executable: 3,
+                same_order: 2,
+                makespan_before: before.0,
+                sum_of_costs_before: before.1,
+                kept: vec!["shift".to_string(); kept],
+                stopped: "budget".to_string(),
+                seconds: 0.1,
+            });
+            r
+        };
+        let plain = Summary::of(&[SolveReport::new("s", "auto".into(), "astar".into())]);
+        assert_eq!(plain.refinement, None);
+        assert!(!plain.to_string().contains("refinement"));
+        let summary = Summary::of(&[
+            report(Status::Solved, (40, 200), (38, 202), 2),
+            report(Status::Solved, (20, 90), (20, 90), 0),
+            // Not solved: not counted.
+            report(Status::Timeout, (10, 10), (9, 9), 1),
+        ]);
+        assert!(
+            summary.to_string().contains(
+                "refinement: a move kept on 1 of 2 refined; sum of makespans 60 -> 58, of sums of costs 290 -> 292\n"
+            ),
+            "{summary}"
         );
     }
 

@@ -114,7 +114,9 @@ pub struct SolveOptions {
     /// After the first plan, up to this many sequences of the same length (a scaffold or the
     /// staircase moved, an action moved a few places; [`macc_highlevel::sequence_moves`]) go
     /// through the interface and the low level too, in a hill climb that keeps a move when its
-    /// validated plan has a lower (makespan, sum of costs) ([`crate::Refinement`]). 0: off.
+    /// validated plan has a lower (makespan, sum of costs) ([`crate::Refinement`]); this many
+    /// low-level runs at most (a moved sequence that is not executable, or whose graph has an
+    /// order planned already, costs only its graph). 0: off.
     pub refine: usize,
 }
 

@@ -13,6 +13,7 @@ use crate::pipeline::{action_graph, low_level, low_level_time};
 use crate::report::Refinement;
 use macc_adg::ActionGraph;
 use macc_world::{Block, BlockAction, Plan, World, validate};
+use std::collections::HashSet;
 use std::time::{Duration, Instant};
 
 /// A sequence with its graph and its low-level plan.
@@ -38,8 +39,10 @@ fn key(plan: &Plan) -> (usize, u64) {
 
 /// Climbs from `first`: the moves of the current sequence are tried in their order, and the
 /// first whose plan has a lower (makespan, sum of costs) and passes the validator becomes the
-/// current one; it stops after `options.refine` moved sequences, when no move of the current
-/// sequence helps, or when less than a twentieth of the time budget is left. Deterministic
+/// current one. A moved sequence that is not executable, or whose graph has an order of the
+/// actions planned already (the interface reorders), costs only its graph. It stops after
+/// `options.refine` low-level runs, when no move of the current sequence helps, or when less
+/// than a twentieth of the time budget is left. Deterministic
 /// (time limits aside): the moves come in a fixed order, and every stage is deterministic.
 pub(crate) fn refine(
     start: &World,
@@ -53,6 +56,8 @@ pub(crate) fn refine(
     let mut best = key(&current.plan);
     let mut report = Refinement {
         evaluated: 0,
+        not_executable: 0,
+        same_order: 0,
         makespan_before: best.0,
         sum_of_costs_before: best.1,
         kept: Vec::new(),
@@ -61,6 +66,8 @@ pub(crate) fn refine(
     };
     let mut spent = Spent::default();
     let reserve = options.time_limit / 20;
+    let mut planned_orders: HashSet<Vec<BlockAction>> = HashSet::new();
+    planned_orders.insert(current.graph.actions().to_vec());
     'climb: loop {
         let moves = macc_highlevel::sequence_moves(start.dims(), goal, &current.actions);
         let mut better = None;
@@ -74,15 +81,22 @@ pub(crate) fn refine(
                 report.stopped = "time".to_string();
                 break 'climb;
             }
-            report.evaluated += 1;
             let actions = m.apply(goal, &current.actions);
             let t = Instant::now();
             let graph = action_graph(start, &actions, options.robots);
             spent.interface += t.elapsed();
             // Not executable in this order or place.
             let Ok(graph) = graph else {
+                report.not_executable += 1;
                 continue;
             };
+            // The interface reorders: moves often end in an order planned already, and the
+            // low level is a function of the graph, which is one of the order.
+            if !planned_orders.insert(graph.actions().to_vec()) {
+                report.same_order += 1;
+                continue;
+            }
+            report.evaluated += 1;
             let t = Instant::now();
             let mut methods = None;
             let planned = low_level(

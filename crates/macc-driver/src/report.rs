@@ -109,9 +109,13 @@ pub struct Candidate {
 /// What the refinement of the sequence did ([`crate::SolveOptions::refine`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Refinement {
-    /// Moved sequences run through the interface and the low level (the moves that did not
-    /// give an executable sequence included).
+    /// Moved sequences run through the interface and the low level.
     pub evaluated: usize,
+    /// Moved sequences that were not executable (the interface said so) ...
+    pub not_executable: usize,
+    /// ... and those whose graph had an order of the actions planned already (the interface
+    /// reorders), so the low level did not run again.
+    pub same_order: usize,
     /// The first plan's makespan and sum of costs, before any move.
     pub makespan_before: usize,
     pub sum_of_costs_before: u64,

@@ -80,19 +80,41 @@ impl SequenceMove {
 
 const HORIZONTAL: [(i32, i32); 4] = [(1, 0), (-1, 0), (0, 1), (0, -1)];
 
-/// The moves of `seq` in a fixed order: each scaffold's relocations (scaffolds in sequence
-/// order, then the directions +x, −x, +y, −y), the translations of all scaffolds (the same
-/// directions), then each action's shifts by up to [`SHIFT_REACH`] places (earlier first).
-/// Relocations and translations leave out cells outside the world and goal cells, which no
-/// scaffold may fill.
+/// The moves of `seq` in a fixed order: shifts by one place (each pair of neighbours swapped
+/// once), then by two and by three places up to [`SHIFT_REACH`] (by action, later first), then
+/// each scaffold's relocations (scaffolds in sequence order, then the directions +x, −x, +y,
+/// −y), then the translations of all scaffolds when there are two or more (the same
+/// directions). Relocations and
+/// translations leave out cells outside the world and goal cells, which no scaffold may fill.
+///
+/// Shifts come first because they are what helps: with `macc solve --refine 150 --thorough` on
+/// ten random structures (the moves in the other order), 13 of the 14 moves kept were shifts.
 pub fn sequence_moves(dims: Dims, goal: &[Block], seq: &[BlockAction]) -> Vec<SequenceMove> {
     let mut goal_cells = macc_world::Occupancy::empty(dims);
     for b in goal {
         goal_cells.set_block(b, true);
     }
     let free = |c: Cell| dims.contains(c) && !goal_cells.is_filled(c);
-    let pairs = scaffold_pairs(goal, seq);
     let mut moves = Vec::new();
+    for distance in 1..=SHIFT_REACH {
+        for from in 0..seq.len() {
+            if from + distance < seq.len() {
+                moves.push(SequenceMove::Shift {
+                    from,
+                    to: from + distance,
+                });
+            }
+            // Moving an action one place earlier swaps the same two as moving its neighbour
+            // one place later.
+            if distance > 1 && from >= distance {
+                moves.push(SequenceMove::Shift {
+                    from,
+                    to: from - distance,
+                });
+            }
+        }
+    }
+    let pairs = scaffold_pairs(goal, seq);
     for &(add, remove) in &pairs {
         let at = seq[add].block().centre;
         for (dx, dy) in HORIZONTAL {
@@ -102,7 +124,8 @@ pub fn sequence_moves(dims: Dims, goal: &[Block], seq: &[BlockAction]) -> Vec<Se
             }
         }
     }
-    if !pairs.is_empty() {
+    // With one scaffold, its relocations are the translations.
+    if pairs.len() > 1 {
         for (dx, dy) in HORIZONTAL {
             let fits =
                 (pairs.iter()).all(|&(add, _)| free(seq[add].block().centre.offset(dx, dy, 0)));
@@ -110,15 +133,6 @@ pub fn sequence_moves(dims: Dims, goal: &[Block], seq: &[BlockAction]) -> Vec<Se
                 moves.push(SequenceMove::Translate { dx, dy });
             }
         }
-    }
-    for from in 0..seq.len() {
-        let lo = from.saturating_sub(SHIFT_REACH);
-        let hi = (from + SHIFT_REACH).min(seq.len() - 1);
-        moves.extend(
-            (lo..=hi)
-                .filter(|&to| to != from)
-                .map(|to| SequenceMove::Shift { from, to }),
-        );
     }
     moves
 }
@@ -176,12 +190,12 @@ mod tests {
     fn moves_keep_the_length_and_the_actions_of_goal_blocks() {
         let (dims, goal, seq) = column();
         let moves = sequence_moves(dims, &goal, &seq);
-        // Relocations: +x is the goal's cell, so three; translations the same three; shifts:
-        // 3 + 3 + 3 + 3 (each action to every other index within reach of a 4-long sequence).
+        // Relocations: +x is the goal's cell, so three; no translations (one scaffold); shifts in
+        // a 4-long sequence: 3 swaps of neighbours, 2 + 2 by two places, 1 + 1 by three.
         let count = |k| moves.iter().filter(|m| m.kind() == k).count();
         assert_eq!(count(MoveKind::Relocate), 3);
-        assert_eq!(count(MoveKind::Translate), 3);
-        assert_eq!(count(MoveKind::Shift), 12);
+        assert_eq!(count(MoveKind::Translate), 0);
+        assert_eq!(count(MoveKind::Shift), 9);
         for m in &moves {
             let moved = m.apply(&goal, &seq);
             assert_eq!(moved.len(), seq.len(), "{m:?}");
@@ -192,6 +206,20 @@ mod tests {
                         .count()
                 };
                 assert_eq!(adds(&moved), adds(&seq), "{m:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn no_two_moves_give_the_same_sequence() {
+        let (dims, goal, seq) = column();
+        let moved: Vec<_> = (sequence_moves(dims, &goal, &seq).iter())
+            .map(|m| m.apply(&goal, &seq))
+            .collect();
+        for (i, a) in moved.iter().enumerate() {
+            assert_ne!(a, &seq, "move {i} changes the sequence");
+            for b in &moved[i + 1..] {
+                assert_ne!(a, b);
             }
         }
     }
@@ -214,6 +242,24 @@ mod tests {
     }
 
     #[test]
+    fn a_translation_moves_every_scaffold() {
+        let (dims, goal, mut seq) = column();
+        // A second scaffold on top of the first, taken away first.
+        seq.insert(2, BlockAction::Add(cube(1, 2, 1)));
+        seq.insert(4, BlockAction::Remove(cube(1, 2, 1)));
+        let moves = sequence_moves(dims, &goal, &seq);
+        let m = SequenceMove::Translate { dx: 0, dy: -1 };
+        assert!(moves.contains(&m));
+        // +x would put both on the goal's column.
+        assert!(!moves.contains(&SequenceMove::Translate { dx: 1, dy: 0 }));
+        let moved = m.apply(&goal, &seq);
+        assert_eq!(moved[1], BlockAction::Add(cube(1, 1, 0)));
+        assert_eq!(moved[2], BlockAction::Add(cube(1, 1, 1)));
+        assert_eq!(moved[4], BlockAction::Remove(cube(1, 1, 1)));
+        assert_eq!(moved[5], BlockAction::Remove(cube(1, 1, 0)));
+    }
+
+    #[test]
     fn a_shift_moves_one_action_and_keeps_the_order_of_the_rest() {
         let (_, goal, seq) = column();
         let moved = SequenceMove::Shift { from: 3, to: 1 }.apply(&goal, &seq);
@@ -228,13 +274,7 @@ mod tests {
         let goal = vec![cube(0, 0, 0), cube(4, 4, 0)];
         let seq: Vec<BlockAction> = goal.iter().map(|&b| BlockAction::Add(b)).collect();
         let moves = sequence_moves(dims, &goal, &seq);
-        assert_eq!(
-            moves,
-            vec![
-                SequenceMove::Shift { from: 0, to: 1 },
-                SequenceMove::Shift { from: 1, to: 0 }
-            ]
-        );
+        assert_eq!(moves, vec![SequenceMove::Shift { from: 0, to: 1 }]);
         assert!(sequence_moves(dims, &goal, &[]).is_empty());
     }
 }

@@ -520,3 +520,48 @@ fn also_heuristic_reports_its_candidates_and_needs_the_astar() {
     );
     assert!(err.contains("--also-heuristic"), "{err}");
 }
+
+#[test]
+fn refine_reports_what_it_did_and_needs_the_cuboid_low_level() {
+    let improvable = "scenarios/generated/random-8x8x4-10/random_8x8x4_10block_s2_n3.ron";
+    let o = macc(&["solve", improvable, "--refine", "30", "--json"]);
+    expect(&o, 0);
+    let v = json(&o);
+    assert_eq!(v["status"], "solved");
+    assert_eq!(v["valid"], true);
+    let f = &v["refinement"];
+    assert!(f["evaluated"].as_u64().unwrap() <= 30, "{f}");
+    assert!(f["not_executable"].is_u64() && f["same_order"].is_u64(), "{f}");
+    let kept = f["kept"].as_array().expect("kept moves");
+    assert!(!kept.is_empty(), "a move helps this structure: {f}");
+    let key = |m: &serde_json::Value, s: &serde_json::Value| (m.as_u64(), s.as_u64());
+    assert!(
+        key(&v["makespan"], &v["sum_of_costs"])
+            < key(&f["makespan_before"], &f["sum_of_costs_before"]),
+        "{v}"
+    );
+    // The first plan is the plain run's.
+    let plain = json(&macc(&["solve", improvable, "--json"]));
+    assert!(plain.get("refinement").is_none());
+    assert_eq!(
+        key(&plain["makespan"], &plain["sum_of_costs"]),
+        key(&f["makespan_before"], &f["sum_of_costs_before"])
+    );
+    // The human summary says it too, and --thorough goes with it.
+    let out = stdout(&macc(&["solve", improvable, "--refine", "30", "--thorough"]));
+    assert!(out.contains("refinement: "), "{out}");
+    assert!(out.contains(" kept (shift"), "{out}");
+    // Not for the cube planner, nor for `adg`.
+    for flag in [&["--refine", "3"][..], &["--thorough"][..]] {
+        let mut args = vec!["solve", "scenarios/tower_5x5x4.ron", "--rules", "macc2020"];
+        args.extend(flag);
+        let err = expect(&macc(&args), 2);
+        assert!(err.contains("--refine and --thorough"), "{err}");
+        let mut args = vec!["adg", "scenarios/tower_5x5x4.ron"];
+        args.extend(flag);
+        let err = expect(&macc(&args), 2);
+        assert!(err.contains("--refine and --thorough"), "{err}");
+    }
+    let err = expect(&macc(&["solve", improvable, "--refine", "x"]), 2);
+    assert!(err.contains("--refine"), "{err}");
+}

@@ -148,8 +148,10 @@ pub fn human(r: &SolveReport) -> String {
             format!(" ({})", f.kept.join(", "))
         };
         out.push_str(&format!(
-            "  refinement: {} moved sequences tried, {} kept{kept}, from makespan {}, sum of costs {}; stopped: {}, {}\n",
+            "  refinement: {} moved sequences planned ({} not executable, {} in an order planned already), {} kept{kept}, from makespan {}, sum of costs {}; stopped: {}, {}\n",
             f.evaluated,
+            f.not_executable,
+            f.same_order,
             f.kept.len(),
             f.makespan_before,
             f.sum_of_costs_before,

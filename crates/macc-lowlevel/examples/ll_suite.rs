@@ -52,8 +52,6 @@ fn main() {
     let mut plans = defaults.post_optimised_plans;
     let mut rounds = defaults.post_optimise_rounds;
     let mut round_expansions = defaults.round_expansions_per_cell;
-    let mut polish_mode: Option<String> = None;
-    let mut polish_evals = 300usize;
     while let Some(a) = args.next() {
         let mut value = |name: &str| {
             args.next()
@@ -91,12 +89,6 @@ fn main() {
                     "zero" => macc_highlevel::HeuristicKind::Zero,
                     _ => usage("--heuristic takes staircase, paper or zero"),
                 }
-            }
-            "--trip-polish" => polish_mode = Some(value("--trip-polish")),
-            "--polish-evals" => {
-                polish_evals = value("--polish-evals")
-                    .parse()
-                    .unwrap_or_else(|_| usage("bad --polish-evals"))
             }
             "--no-improve" => improve = false,
             "--no-boosts" => boosts = false,
@@ -187,66 +179,9 @@ fn main() {
                 actions
             }
         };
-        let start = World::empty(dims);
-        let options = LowLevelOptions {
-            fleet,
-            time_limit: Duration::from_secs_f64(ll_time),
-            post_optimise: improve,
-            post_optimised_plans: plans,
-            post_optimise_rounds: rounds,
-            trip_boosts: boosts,
-            boost_makespan,
-            round_expansions_per_cell: round_expansions,
-            ..LowLevelOptions::default()
-        };
-        let actions = match polish_mode.as_deref() {
-            None => actions,
-            Some(mode) => {
-                let solo = |s: &[macc_world::BlockAction]| -> Option<u64> {
-                    solo_costs(&start, s).map(|v| v.iter().sum())
-                };
-                let key: Box<dyn Fn(&[macc_world::BlockAction]) -> Option<(u64, u64)>> = match mode
-                {
-                    "solo" => Box::new(move |s| solo(s).map(|x| (0, x))),
-                    "chain" => Box::new(|s| {
-                        let so = solo(s)?;
-                        let g = macc_adg::build_reordered(macc_world::Profile::Cuboid, &start, s)
-                            .ok()?;
-                        Some((chain_estimate(&g), so))
-                    }),
-                    "chainsum" => Box::new(|s| {
-                        let so = solo(s)?;
-                        let g = macc_adg::build_reordered(macc_world::Profile::Cuboid, &start, s)
-                            .ok()?;
-                        Some((
-                            chain_estimate(&g),
-                            g.trips().iter().map(|t| t.cost()).sum::<u64>() + so * 0,
-                        ))
-                    }),
-                    "ll" => Box::new(|s| {
-                        solo(s)?;
-                        let g = macc_adg::build_reordered(macc_world::Profile::Cuboid, &start, s)
-                            .ok()?;
-                        match plan(&start, &g, &options) {
-                            LowLevelOutcome::Solved(p) => Some((p.makespan as u64, p.sum_of_costs)),
-                            _ => None,
-                        }
-                    }),
-                    _ => usage("bad --trip-polish"),
-                };
-                let before = key(&actions);
-                let (a, evals) = trip_polish(&start, &scenario.goal, actions, &*key, polish_evals);
-                eprintln!(
-                    "{}: polish {:?} -> {:?} in {evals} evals",
-                    scenario.name,
-                    before,
-                    key(&a)
-                );
-                a
-            }
-        };
         let t_hl = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
+        let start = World::empty(dims);
         // As the driver: one robot does the sequence in order, a fleet gets the reordered graph.
         let built = if fleet == Fleet::Limited(NonZeroUsize::MIN) {
             macc_adg::build(&start, &actions)
@@ -262,6 +197,17 @@ fn main() {
         };
         let t_adg = t1.elapsed().as_secs_f64();
         let t2 = Instant::now();
+        let options = LowLevelOptions {
+            fleet,
+            time_limit: Duration::from_secs_f64(ll_time),
+            post_optimise: improve,
+            post_optimised_plans: plans,
+            post_optimise_rounds: rounds,
+            trip_boosts: boosts,
+            boost_makespan,
+            round_expansions_per_cell: round_expansions,
+            ..LowLevelOptions::default()
+        };
         let result = plan(&start, &graph, &options);
         let t_ll = t2.elapsed().as_secs_f64();
         match result {
@@ -366,124 +312,4 @@ fn main() {
         }
     }
     println!("solved {solved} of {total}");
-}
-
-/// Prototype: per-action single-robot trip costs of `seq` from `start`, or `None`.
-fn solo_costs(start: &World, seq: &[macc_world::BlockAction]) -> Option<Vec<u64>> {
-    let mut w = start.clone();
-    let mut out = Vec::with_capacity(seq.len());
-    for a in seq {
-        let t = macc_world::shortest_trip(&w, *a).ok()?;
-        out.push(t.cost());
-        w.apply(a).ok()?;
-    }
-    Some(out)
-}
-
-fn is_scaffold(goal: &[macc_world::Block], b: &macc_world::Block) -> bool {
-    !goal.iter().any(|g| g.same_goal_block(b))
-}
-
-fn with_centre(a: macc_world::BlockAction, c: macc_world::Cell) -> macc_world::BlockAction {
-    use macc_world::BlockAction::*;
-    match a {
-        Add(mut b) => {
-            b.centre = c;
-            Add(b)
-        }
-        Remove(mut b) => {
-            b.centre = c;
-            Remove(b)
-        }
-    }
-}
-
-/// Prototype local search: candidate sequences of the same length (adjacent swaps, short
-/// moves, scaffold relocations one cube or a whole group at a time), kept when the key is lower.
-fn trip_polish(
-    start: &World,
-    goal: &[macc_world::Block],
-    seq: Vec<macc_world::BlockAction>,
-    key: &dyn Fn(&[macc_world::BlockAction]) -> Option<(u64, u64)>,
-    max_evals: usize,
-) -> (Vec<macc_world::BlockAction>, usize) {
-    let mut best = seq;
-    let mut best_key = key(&best).expect("the input is executable");
-    let mut evals = 0;
-    loop {
-        let mut improved = false;
-        let n = best.len();
-        let mut cands: Vec<Vec<macc_world::BlockAction>> = Vec::new();
-        // Scaffold pairs: (add index, remove index).
-        let mut pairs = Vec::new();
-        for i in 0..n {
-            if let macc_world::BlockAction::Add(b) = best[i]
-                && is_scaffold(goal, &b)
-                && let Some(j) = (i + 1..n).find(|&j| {
-                    matches!(best[j], macc_world::BlockAction::Remove(r) if r.centre == b.centre)
-                })
-            {
-                pairs.push((i, j));
-            }
-        }
-        for &(i, j) in &pairs {
-            let c = best[i].block().centre;
-            for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
-                let c2 = c.offset(dx, dy, 0);
-                if !start.occupancy().dims().contains(c2) {
-                    continue;
-                }
-                let mut s = best.clone();
-                s[i] = with_centre(s[i], c2);
-                s[j] = with_centre(s[j], c2);
-                cands.push(s);
-            }
-        }
-        // Whole-group translations.
-        if !pairs.is_empty() {
-            for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
-                let mut s = best.clone();
-                let mut ok = true;
-                for &(i, j) in &pairs {
-                    let c2 = best[i].block().centre.offset(dx, dy, 0);
-                    if !start.occupancy().dims().contains(c2) {
-                        ok = false;
-                    }
-                    s[i] = with_centre(s[i], c2);
-                    s[j] = with_centre(s[j], c2);
-                }
-                if ok {
-                    cands.push(s);
-                }
-            }
-        }
-        for i in 0..n {
-            for j in i.saturating_sub(3)..(i + 4).min(n) {
-                if j == i {
-                    continue;
-                }
-                let mut s = best.clone();
-                let a = s.remove(i);
-                s.insert(j, a);
-                cands.push(s);
-            }
-        }
-        for s in cands {
-            if evals >= max_evals {
-                return (best, evals);
-            }
-            evals += 1;
-            if let Some(k) = key(&s)
-                && k < best_key
-            {
-                best = s;
-                best_key = k;
-                improved = true;
-                break;
-            }
-        }
-        if !improved {
-            return (best, evals);
-        }
-    }
 }

@@ -9,7 +9,9 @@
 //! heuristic and a mode, or the tree-based planner of `macc-tree` for heightmap goals), and
 //! optionally more A* heuristics whose plans compete with the first one's
 //! ([`SolveOptions::also_heuristics`]: the best validated plan is reported, with every
-//! [`Candidate`]).
+//! [`Candidate`]), a refinement budget ([`SolveOptions::refine`]: a hill climb over same-length
+//! variations of the sequence, each judged by its validated low-level plan; [`Refinement`]) and
+//! the low level's thoroughness ([`SolveOptions::thorough_low_level`]).
 //!
 //! **What it returns.** [`solve`] gives a [`SolveReport`]: status (`solved`, `infeasible`,
 //! `timeout`, `out_of_memory`, `error`), the failing stage, the reason, the figures of RULES.md

@@ -89,6 +89,7 @@
 //! results made against a plan that has changed since are dropped, so the outcome is the same
 //! as with one thread.
 //! [`LowLevelOptions::post_optimise_rounds`] repeats the whole sequence.
+//! [`LowLevelOptions::thorough`] sets everything to its most thorough (`macc solve --thorough`).
 //!
 //! **Two threads** (`two_threads.rs`) share this work: the three plans are made first (one
 //! thread makes the round-by-round plan, the other the two alternatives, which usually take

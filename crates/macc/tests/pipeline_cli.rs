@@ -531,7 +531,10 @@ fn refine_reports_what_it_did_and_needs_the_cuboid_low_level() {
     assert_eq!(v["valid"], true);
     let f = &v["refinement"];
     assert!(f["evaluated"].as_u64().unwrap() <= 30, "{f}");
-    assert!(f["not_executable"].is_u64() && f["same_order"].is_u64(), "{f}");
+    assert!(
+        f["not_executable"].is_u64() && f["same_order"].is_u64(),
+        "{f}"
+    );
     let kept = f["kept"].as_array().expect("kept moves");
     assert!(!kept.is_empty(), "a move helps this structure: {f}");
     let key = |m: &serde_json::Value, s: &serde_json::Value| (m.as_u64(), s.as_u64());
@@ -548,7 +551,13 @@ fn refine_reports_what_it_did_and_needs_the_cuboid_low_level() {
         key(&f["makespan_before"], &f["sum_of_costs_before"])
     );
     // The human summary says it too, and --thorough goes with it.
-    let out = stdout(&macc(&["solve", improvable, "--refine", "30", "--thorough"]));
+    let out = stdout(&macc(&[
+        "solve",
+        improvable,
+        "--refine",
+        "30",
+        "--thorough",
+    ]));
     assert!(out.contains("refinement: "), "{out}");
     assert!(out.contains(" kept (shift"), "{out}");
     // Not for the cube planner, nor for `adg`.

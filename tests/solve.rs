@@ -2,7 +2,9 @@
 //! has the fields of RULES.md §7 with `null` where a failed stage could not fill them, and the
 //! tree high level works on a small heightmap.
 
-use macc_driver::{HighLevel, Robots, SolveOptions, SolveReport, Stage, Status, solve};
+use macc_driver::{
+    HighLevel, RefinementStop, Robots, SolveOptions, SolveReport, Stage, Status, solve,
+};
 use macc_world::{Scenario, World, validate};
 use std::num::NonZeroUsize;
 use std::path::{Path, PathBuf};
@@ -369,10 +371,10 @@ fn refinement_keeps_only_better_validated_plans() {
         );
         let after = (r.makespan.unwrap(), r.sum_of_costs.unwrap());
         assert!(f.evaluated <= budget);
-        match f.stopped.as_str() {
-            "budget" => assert_eq!(f.evaluated, budget),
-            "local_optimum" => assert!(f.evaluated < budget),
-            other => panic!("{}: stopped by {other}", s.name),
+        match f.stopped {
+            RefinementStop::Budget => assert_eq!(f.evaluated, budget),
+            RefinementStop::LocalOptimum => assert!(f.evaluated < budget),
+            RefinementStop::Time => panic!("{}: stopped by the time limit", s.name),
         }
         if f.kept.is_empty() {
             assert_eq!(after, before, "{}", s.name);

@@ -711,8 +711,8 @@ mod tests {
                 same_order: 2,
                 makespan_before: before.0,
                 sum_of_costs_before: before.1,
-                kept: vec!["shift".to_string(); kept],
-                stopped: "budget".to_string(),
+                kept: vec![macc_highlevel::MoveKind::Shift; kept],
+                stopped: crate::RefinementStop::Budget,
                 seconds: 0.1,
             });
             r

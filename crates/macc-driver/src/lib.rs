@@ -50,4 +50,4 @@ pub use lowlevel::LOW_LEVEL_AVAILABLE;
 pub use pipeline::{
     HighLevel, HighLevelResult, Robots, SolveOptions, abstract_plan, action_graph, solve,
 };
-pub use report::{Candidate, Refinement, SolveReport, Stage, StageTimes, Status};
+pub use report::{Candidate, Refinement, RefinementStop, SolveReport, Stage, StageTimes, Status};

@@ -440,7 +440,7 @@ fn run_stages(
         tracing::info!(
             evaluated = refinement.evaluated,
             kept = refinement.kept.len(),
-            stopped = %refinement.stopped,
+            stopped = refinement.stopped.words(),
             "refined"
         );
         planned = refined;

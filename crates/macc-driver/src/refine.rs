@@ -10,7 +10,7 @@
 
 use crate::SolveOptions;
 use crate::pipeline::{action_graph, low_level, low_level_time};
-use crate::report::Refinement;
+use crate::report::{Refinement, RefinementStop};
 use macc_adg::ActionGraph;
 use macc_world::{Block, BlockAction, Plan, World, validate};
 use std::collections::HashSet;
@@ -61,7 +61,7 @@ pub(crate) fn refine(
         makespan_before: best.0,
         sum_of_costs_before: best.1,
         kept: Vec::new(),
-        stopped: "local_optimum".to_string(),
+        stopped: RefinementStop::LocalOptimum,
         seconds: 0.0,
     };
     let mut spent = Spent::default();
@@ -73,12 +73,12 @@ pub(crate) fn refine(
         let mut better = None;
         for m in moves {
             if report.evaluated >= options.refine {
-                report.stopped = "budget".to_string();
+                report.stopped = RefinementStop::Budget;
                 break 'climb;
             }
             let left = options.time_limit.saturating_sub(started.elapsed());
             if left <= reserve {
-                report.stopped = "time".to_string();
+                report.stopped = RefinementStop::Time;
                 break 'climb;
             }
             let actions = m.apply(goal, &current.actions);
@@ -114,7 +114,7 @@ pub(crate) fn refine(
             spent.low_level += t.elapsed();
             if let Some(plan) = kept {
                 best = key(&plan);
-                report.kept.push(m.kind().name().to_string());
+                report.kept.push(m.kind());
                 better = Some(Planned {
                     actions,
                     graph,

@@ -1,5 +1,6 @@
 //! The report of one structure: the JSON object of RULES.md §7.
 
+use macc_highlevel::MoveKind;
 use macc_world::{Plan, Scenario};
 use serde::{Deserialize, Serialize};
 
@@ -121,13 +122,34 @@ pub struct Refinement {
     pub sum_of_costs_before: u64,
     /// The moves kept, in order (`relocate`, `translate`, `shift`): each gave a validated plan
     /// with a lower (makespan, sum of costs).
-    pub kept: Vec<String>,
-    /// Why it stopped: `budget` (all evaluations used), `local_optimum` (no move of the last
-    /// sequence helped) or `time` (the time limit).
-    pub stopped: String,
+    pub kept: Vec<MoveKind>,
+    pub stopped: RefinementStop,
     /// Seconds spent, in the interface and the low level of the moved sequences and their
     /// validation; part of the report's stage times.
     pub seconds: f64,
+}
+
+/// Why the refinement stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RefinementStop {
+    /// Its low-level runs were all used.
+    Budget,
+    /// No move of the last sequence gave a better plan.
+    LocalOptimum,
+    /// A twentieth of the time budget was left.
+    Time,
+}
+
+impl RefinementStop {
+    /// The JSON name, with spaces.
+    pub fn words(self) -> &'static str {
+        match self {
+            RefinementStop::Budget => "budget",
+            RefinementStop::LocalOptimum => "local optimum",
+            RefinementStop::Time => "time",
+        }
+    }
 }
 
 /// The outcome of one structure, serialised as the object of RULES.md §7 (field order as there).

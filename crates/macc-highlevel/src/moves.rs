@@ -10,6 +10,7 @@
 //! nothing, an action moved before its support). The caller checks, e.g. by building its action
 //! dependency graph, which names the first action that is not executable.
 
+use crate::polish::scaffold_pairs;
 use macc_world::{Block, BlockAction, Cell, Dims};
 
 /// How far [`SequenceMove::Shift`] moves an action, either way.
@@ -28,7 +29,10 @@ pub enum SequenceMove {
 }
 
 /// The kinds of [`SequenceMove`], for counting which ones helped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum MoveKind {
     Relocate,
     Translate,
@@ -135,26 +139,6 @@ pub fn sequence_moves(dims: Dims, goal: &[Block], seq: &[BlockAction]) -> Vec<Se
         }
     }
     moves
-}
-
-/// The scaffolds of `seq` as (index of the ADD, index of the REMOVE that takes it away), in
-/// sequence order. A scaffold never taken away has no pair (and is not moved).
-fn scaffold_pairs(goal: &[Block], seq: &[BlockAction]) -> Vec<(usize, usize)> {
-    let mut pairs = Vec::new();
-    for (add, action) in seq.iter().enumerate() {
-        let BlockAction::Add(b) = action else {
-            continue;
-        };
-        if goal.iter().any(|g| g.same_goal_block(b)) {
-            continue;
-        }
-        let remove = (add + 1..seq.len())
-            .find(|&j| matches!(seq[j], BlockAction::Remove(r) if r.centre == b.centre));
-        if let Some(remove) = remove {
-            pairs.push((add, remove));
-        }
-    }
-    pairs
 }
 
 fn moved_to(action: BlockAction, to: Cell) -> BlockAction {

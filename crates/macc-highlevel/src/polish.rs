@@ -476,8 +476,9 @@ pub(crate) fn world_after(
         .then_some(occ)
 }
 
-/// The (ADD, REMOVE) index pairs of the scaffold blocks of a sequence, in ADD order.
-fn scaffold_pairs(goal: &[Block], actions: &[BlockAction]) -> Vec<(usize, usize)> {
+/// The (ADD, REMOVE) index pairs of the scaffold blocks of a sequence, in ADD order (a scaffold
+/// never taken away has none).
+pub(crate) fn scaffold_pairs(goal: &[Block], actions: &[BlockAction]) -> Vec<(usize, usize)> {
     next_on_same_cell(goal, actions, Kind::Add)
 }
 

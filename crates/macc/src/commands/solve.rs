@@ -145,7 +145,8 @@ pub fn human(r: &SolveReport) -> String {
         let kept = if f.kept.is_empty() {
             String::new()
         } else {
-            format!(" ({})", f.kept.join(", "))
+            let names: Vec<&str> = f.kept.iter().map(|k| k.name()).collect();
+            format!(" ({})", names.join(", "))
         };
         out.push_str(&format!(
             "  refinement: {} moved sequences planned ({} not executable, {} in an order planned already), {} kept{kept}, from makespan {}, sum of costs {}; stopped: {}, {}\n",
@@ -155,7 +156,7 @@ pub fn human(r: &SolveReport) -> String {
             f.kept.len(),
             f.makespan_before,
             f.sum_of_costs_before,
-            f.stopped.replace('_', " "),
+            f.stopped.words(),
             secs(Some(f.seconds)),
         ));
     }

@@ -707,6 +707,7 @@ mod tests {
             r.sum_of_costs = Some(after.1);
             r.refinement = Some(crate::Refinement {
                 evaluated: 10,
+                screened_out: 20,
                 not_executable: 3,
                 same_order: 2,
                 makespan_before: before.0,

@@ -10,7 +10,8 @@
 //! optionally more A* heuristics whose plans compete with the first one's
 //! ([`SolveOptions::also_heuristics`]: the best validated plan is reported, with every
 //! [`Candidate`]), a refinement budget ([`SolveOptions::refine`]: a hill climb over same-length
-//! variations of the sequence, each judged by its validated low-level plan; [`Refinement`]) and
+//! variations of the sequence, each screened by the low level's quick plan and judged by its
+//! validated full plan; [`Refinement`]) and
 //! the low level's thoroughness ([`SolveOptions::thorough_low_level`]).
 //!
 //! **What it returns.** [`solve`] gives a [`SolveReport`]: status (`solved`, `infeasible`,

@@ -17,8 +17,29 @@ pub(crate) enum LowLevelResult {
     OutOfBudget(String),
 }
 
+/// How much the low level works on a plan.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Effort {
+    /// The first plan only, without post-optimisation: for screening candidates.
+    Quick,
+    /// [`LowLevelOptions::default`].
+    Default,
+    /// [`LowLevelOptions::thorough`].
+    Thorough,
+}
+
+impl Effort {
+    pub(crate) fn chosen(thorough: bool) -> Self {
+        if thorough {
+            Effort::Thorough
+        } else {
+            Effort::Default
+        }
+    }
+}
+
 /// Runs the low level on the ADG with at most `fleet` robots (`None`: one robot per task),
-/// with the default or the [thorough](LowLevelOptions::thorough) post-optimisation.
+/// with the post-optimisation `effort` asks for.
 /// The low level opens a `round` span per ADG round inside the `low_level` span; each
 /// (sub-)round's outcome is also logged as a `round` event (tasks, robots, steps, method, seconds).
 pub(crate) fn run(
@@ -26,12 +47,15 @@ pub(crate) fn run(
     graph: &ActionGraph,
     fleet: Option<NonZeroUsize>,
     time_limit: Duration,
-    thorough: bool,
+    effort: Effort,
 ) -> LowLevelResult {
-    let base = if thorough {
-        LowLevelOptions::thorough()
-    } else {
-        LowLevelOptions::default()
+    let base = match effort {
+        Effort::Quick => LowLevelOptions {
+            post_optimise: false,
+            ..LowLevelOptions::default()
+        },
+        Effort::Default => LowLevelOptions::default(),
+        Effort::Thorough => LowLevelOptions::thorough(),
     };
     let options = LowLevelOptions {
         fleet: fleet.map_or(Fleet::Auto, Fleet::Limited),

@@ -1,7 +1,7 @@
 //! [`solve`]: high level → ADG → low level (or the one-robot planner) → independent validation.
 
 use crate::bound::soc_lower_bound;
-use crate::lowlevel::{self, LowLevelResult};
+use crate::lowlevel::{self, Effort, LowLevelResult};
 use crate::refine::Planned;
 use crate::report::{Candidate, SolveReport, Stage, StageTimes, Status, one_line};
 use macc_highlevel::{Budget, HeuristicKind, Limit, Outcome, SearchMode, SearchOptions};
@@ -115,8 +115,9 @@ pub struct SolveOptions {
     /// staircase moved, an action moved a few places; [`macc_highlevel::sequence_moves`]) go
     /// through the interface and the low level too, in a hill climb that keeps a move when its
     /// validated plan has a lower (makespan, sum of costs) ([`crate::Refinement`]); this many
-    /// low-level runs at most (a moved sequence that is not executable, or whose graph has an
-    /// order planned already, costs only its graph). 0: off.
+    /// full low-level runs at most (a moved sequence that is not executable, or whose graph has
+    /// an order planned already, costs only its graph; one whose quick plan, without
+    /// post-optimisation, does not beat the current sequence's costs only that). 0: off.
     pub refine: usize,
 }
 
@@ -408,7 +409,7 @@ fn run_stages(
                 &graph,
                 options.robots,
                 remaining,
-                options.thorough_low_level,
+                Effort::chosen(options.thorough_low_level),
                 &mut methods,
             )
         },
@@ -659,7 +660,7 @@ pub(crate) fn low_level(
     graph: &macc_adg::ActionGraph,
     robots: Robots,
     remaining: Duration,
-    thorough: bool,
+    effort: Effort,
     methods: &mut Option<[usize; 3]>,
 ) -> Result<Plan, Failure> {
     if robots == Robots::ONE {
@@ -677,7 +678,7 @@ pub(crate) fn low_level(
         Robots::Auto => None,
         Robots::Limited(n) => Some(n),
     };
-    match lowlevel::run(start, graph, fleet, remaining, thorough) {
+    match lowlevel::run(start, graph, fleet, remaining, effort) {
         LowLevelResult::Solved(ll) => {
             *methods = Some([
                 ll.stats.rounds_cbs,

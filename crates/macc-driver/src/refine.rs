@@ -7,9 +7,21 @@
 //! ties together. Estimates of those (the ADG's chain, the sum of single-robot trips) did not
 //! predict the low level's plans well enough to choose by (see docs/benchmarks.md), so every
 //! candidate is planned.
+//!
+//! Each candidate is planned twice at most: first *screened* by the low level's quick plan (the
+//! first plan, without post-optimisation, about a fifth of a thorough run), and only if that
+//! plan beats the current sequence's quick plan, by the full low level. Most moves give
+//! nothing, and most of those already show it in the quick plan. On the 36 published-anchored
+//! structures (`--refine 150 --thorough`), with shifts of up to three places, one candidate in
+//! twenty passed the screen and the median total time fell from 6.5 to 1.7 s, for as many
+//! structures with plans no worse than the published planner's (30) and slightly higher sums
+//! of makespans and of sums of costs (1 115 and 6 273 instead of 1 102 and 6 233). That made
+//! shifts of up to six places affordable: 2.4 s, the same 30, sums 1 108 and 6 216
+//! (docs/benchmarks.md).
 
 use crate::SolveOptions;
-use crate::pipeline::{action_graph, low_level, low_level_time};
+use crate::lowlevel::Effort;
+use crate::pipeline::{Robots, action_graph, low_level, low_level_time};
 use crate::report::{Refinement, RefinementStop};
 use macc_adg::ActionGraph;
 use macc_world::{Block, BlockAction, Plan, World, validate};
@@ -40,8 +52,10 @@ fn key(plan: &Plan) -> (usize, u64) {
 /// Climbs from `first`: the moves of the current sequence are tried in their order, and the
 /// first whose plan has a lower (makespan, sum of costs) and passes the validator becomes the
 /// current one. A moved sequence that is not executable, or whose graph has an order of the
-/// actions planned already (the interface reorders), costs only its graph. It stops after
-/// `options.refine` low-level runs, when no move of the current sequence helps, or when less
+/// actions planned already (the interface reorders), costs only its graph; one whose quick plan
+/// is not better than the current sequence's costs only that quick run (with more than one
+/// robot; the one-robot plan has no quicker version). It stops after `options.refine` full
+/// low-level runs, when no move of the current sequence helps, or when less
 /// than a twentieth of the time budget is left. Deterministic
 /// (time limits aside): the moves come in a fixed order, and every stage is deterministic.
 pub(crate) fn refine(
@@ -56,6 +70,7 @@ pub(crate) fn refine(
     let mut best = key(&current.plan);
     let mut report = Refinement {
         evaluated: 0,
+        screened_out: 0,
         not_executable: 0,
         same_order: 0,
         makespan_before: best.0,
@@ -68,6 +83,29 @@ pub(crate) fn refine(
     let reserve = options.time_limit / 20;
     let mut planned_orders: HashSet<Vec<BlockAction>> = HashSet::new();
     planned_orders.insert(current.graph.actions().to_vec());
+    let effort = Effort::chosen(options.thorough_low_level);
+    let quick = |actions: &[BlockAction], graph: &ActionGraph, left: Duration| {
+        (options.robots != Robots::ONE)
+            .then(|| {
+                let plan = low_level(
+                    start,
+                    actions,
+                    graph,
+                    options.robots,
+                    low_level_time(left),
+                    Effort::Quick,
+                    &mut None,
+                );
+                plan.ok().map(|p| key(&p))
+            })
+            .flatten()
+    };
+    // The current sequence's quick plan, which a candidate's must beat to be planned in full
+    // (`None`: no screening).
+    let t = Instant::now();
+    let left = options.time_limit.saturating_sub(started.elapsed());
+    let mut screen = quick(&current.actions, &current.graph, left);
+    spent.low_level += t.elapsed();
     'climb: loop {
         let moves = macc_highlevel::sequence_moves(start.dims(), goal, &current.actions);
         let mut better = None;
@@ -96,6 +134,17 @@ pub(crate) fn refine(
                 report.same_order += 1;
                 continue;
             }
+            let t = Instant::now();
+            let mut quick_key = None;
+            if let Some(bar) = screen {
+                quick_key = quick(&actions, &graph, left);
+                spent.low_level += t.elapsed();
+                let beats = quick_key.is_some_and(|q| q < bar);
+                if !beats {
+                    report.screened_out += 1;
+                    continue;
+                }
+            }
             report.evaluated += 1;
             let t = Instant::now();
             let mut methods = None;
@@ -105,7 +154,7 @@ pub(crate) fn refine(
                 &graph,
                 options.robots,
                 low_level_time(left),
-                options.thorough_low_level,
+                effort,
                 &mut methods,
             );
             let kept = planned
@@ -114,6 +163,9 @@ pub(crate) fn refine(
             spent.low_level += t.elapsed();
             if let Some(plan) = kept {
                 best = key(&plan);
+                if quick_key.is_some() {
+                    screen = quick_key;
+                }
                 report.kept.push(m.kind());
                 better = Some(Planned {
                     actions,

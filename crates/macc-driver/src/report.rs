@@ -110,8 +110,12 @@ pub struct Candidate {
 /// What the refinement of the sequence did ([`crate::SolveOptions::refine`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Refinement {
-    /// Moved sequences run through the interface and the low level.
+    /// Moved sequences run through the interface and the full low level.
     pub evaluated: usize,
+    /// Moved sequences whose quick low-level plan (no post-optimisation) was not better than
+    /// the current sequence's, so the full low level did not run.
+    #[serde(default)]
+    pub screened_out: usize,
     /// Moved sequences that were not executable (the interface said so) ...
     pub not_executable: usize,
     /// ... and those whose graph had an order of the actions planned already (the interface

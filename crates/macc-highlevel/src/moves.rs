@@ -13,8 +13,10 @@
 use crate::polish::scaffold_pairs;
 use macc_world::{Block, BlockAction, Cell, Dims};
 
-/// How far [`SequenceMove::Shift`] moves an action, either way.
-pub const SHIFT_REACH: usize = 3;
+/// How far [`SequenceMove::Shift`] moves an action, either way. Six rather than three: with the
+/// driver's screening of candidates by quick plans, the longer shifts cost little and gave
+/// lower sums of makespans and of sums of costs on the 36 published-anchored structures.
+pub const SHIFT_REACH: usize = 6;
 
 /// A change to a sequence that keeps its length and its goal blocks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -85,7 +87,7 @@ impl SequenceMove {
 const HORIZONTAL: [(i32, i32); 4] = [(1, 0), (-1, 0), (0, 1), (0, -1)];
 
 /// The moves of `seq` in a fixed order: shifts by one place (each pair of neighbours swapped
-/// once), then by two and by three places up to [`SHIFT_REACH`] (by action, later first), then
+/// once), then by two, three, ... places up to [`SHIFT_REACH`] (by action, later first), then
 /// each scaffold's relocations (scaffolds in sequence order, then the directions +x, −x, +y,
 /// −y), then the translations of all scaffolds when there are two or more (the same
 /// directions). Relocations and

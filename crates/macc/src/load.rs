@@ -62,8 +62,10 @@ pub struct PlannerArgs {
     /// After the first plan, run up to N sequences of the same length through the interface and
     /// the low level (a scaffold or the staircase one cell over, an action a few places earlier
     /// or later), keeping each move whose validated plan has a lower (makespan, sum of costs).
-    /// N is the most low-level runs it may add; moved sequences that are not executable, or that
-    /// the interface reorders into an order planned already, cost no run. 0 is off.
+    /// Each is screened first by the low level's quick plan (no post-optimisation) and planned in
+    /// full only if that beats the current sequence's. N is the most full low-level runs it may
+    /// add; moved sequences that are not executable, or that the interface reorders into an
+    /// order planned already, cost no run. 0 is off.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub refine: usize,
     /// The low level's post-optimisation at its most thorough (trip boosts on every plan, up to

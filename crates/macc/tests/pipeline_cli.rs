@@ -532,7 +532,7 @@ fn refine_reports_what_it_did_and_needs_the_cuboid_low_level() {
     let f = &v["refinement"];
     assert!(f["evaluated"].as_u64().unwrap() <= 30, "{f}");
     assert!(
-        f["not_executable"].is_u64() && f["same_order"].is_u64(),
+        f["not_executable"].is_u64() && f["same_order"].is_u64() && f["screened_out"].is_u64(),
         "{f}"
     );
     let kept = f["kept"].as_array().expect("kept moves");

@@ -149,8 +149,9 @@ pub fn human(r: &SolveReport) -> String {
             format!(" ({})", names.join(", "))
         };
         out.push_str(&format!(
-            "  refinement: {} moved sequences planned ({} not executable, {} in an order planned already), {} kept{kept}, from makespan {}, sum of costs {}; stopped: {}, {}\n",
+            "  refinement: {} moved sequences planned in full ({} screened out by their quick plans, {} not executable, {} in an order planned already), {} kept{kept}, from makespan {}, sum of costs {}; stopped: {}, {}\n",
             f.evaluated,
+            f.screened_out,
             f.not_executable,
             f.same_order,
             f.kept.len(),

@@ -16,8 +16,8 @@
 //! twenty passed the screen and the median total time fell from 6.5 to 1.7 s, for as many
 //! structures with plans no worse than the published planner's (30) and slightly higher sums
 //! of makespans and of sums of costs (1 115 and 6 273 instead of 1 102 and 6 233). That made
-//! shifts of up to six places affordable: 2.4 s, the same 30, sums 1 108 and 6 216
-//! (docs/benchmarks.md).
+//! shifts of up to six places and relocations of up to two cells affordable: 3.8 s, 31 of 36,
+//! sums 1 095 and 6 186 (docs/benchmarks.md).
 
 use crate::SolveOptions;
 use crate::lowlevel::Effort;

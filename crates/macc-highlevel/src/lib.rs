@@ -38,8 +38,8 @@
 //! - Deterministic: no hash-order iteration influences the result (time limits aside).
 //! - Every search ends: node, time and memory budgets give `OutOfBudget`.
 //!
-//! [`sequence_moves`] lists variations of a sequence that keep its length (a scaffold or the
-//! whole staircase one cell over, an action a few places earlier or later), unchecked, for a
+//! [`sequence_moves`] lists variations of a sequence that keep its length (a scaffold up to two
+//! cells over, the whole staircase one, an action a few places earlier or later), unchecked, for a
 //! caller that judges sequences by the plans they give (see [`moves`]).
 
 pub mod heuristic;

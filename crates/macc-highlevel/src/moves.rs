@@ -22,7 +22,7 @@ pub const SHIFT_REACH: usize = 6;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SequenceMove {
     /// The scaffold added at index `add` and taken away at index `remove` stands at `to`
-    /// instead: a horizontal neighbour of its cell.
+    /// instead: a cell of its level at most [`RELOCATION_REACH`] steps away.
     Relocate { add: usize, remove: usize, to: Cell },
     /// Every scaffold of the sequence moved by `(dx, dy)`: the whole staircase one cell over.
     Translate { dx: i32, dy: i32 },
@@ -84,12 +84,34 @@ impl SequenceMove {
     }
 }
 
-const HORIZONTAL: [(i32, i32); 4] = [(1, 0), (-1, 0), (0, 1), (0, -1)];
+/// How far [`SequenceMove::Relocate`] moves a scaffold: to every free cell of its level within
+/// this many steps along x and y (Manhattan distance). Two rather than one: on the 36
+/// published-anchored structures (`macc solve --refine 150 --thorough`) it made random n16's
+/// plan (57, 239) -> (50, 198), and 31 of the 36 no worse than the published planner's on both
+/// (30 with one); distance three added only sequences that were not executable.
+pub const RELOCATION_REACH: i32 = 2;
+
+/// The horizontal offsets `(dx, dy)` with `1 <= |dx| + |dy| <= reach`, nearest first; at
+/// distance 1 in the order +x, −x, +y, −y, further out by `dx`, then `dy` descending.
+fn horizontal_offsets(reach: i32) -> Vec<(i32, i32)> {
+    let mut offsets = vec![(1, 0), (-1, 0), (0, 1), (0, -1)];
+    for d in 2..=reach {
+        for dx in -d..=d {
+            let dy = d - dx.abs();
+            offsets.push((dx, dy));
+            if dy != 0 {
+                offsets.push((dx, -dy));
+            }
+        }
+    }
+    offsets
+}
 
 /// The moves of `seq` in a fixed order: shifts by one place (each pair of neighbours swapped
 /// once), then by two, three, ... places up to [`SHIFT_REACH`] (by action, later first), then
-/// each scaffold's relocations (scaffolds in sequence order, then the directions +x, −x, +y,
-/// −y), then the translations of all scaffolds when there are two or more (the same
+/// each scaffold's relocations (scaffolds in sequence order, then the cells one step away in
+/// the directions +x, −x, +y, −y, then those further out up to [`RELOCATION_REACH`]), then the
+/// translations of all scaffolds by one step when there are two or more (the same
 /// directions). Relocations and
 /// translations leave out cells outside the world and goal cells, which no scaffold may fill.
 ///
@@ -123,7 +145,7 @@ pub fn sequence_moves(dims: Dims, goal: &[Block], seq: &[BlockAction]) -> Vec<Se
     let pairs = scaffold_pairs(goal, seq);
     for &(add, remove) in &pairs {
         let at = seq[add].block().centre;
-        for (dx, dy) in HORIZONTAL {
+        for (dx, dy) in horizontal_offsets(RELOCATION_REACH) {
             let to = at.offset(dx, dy, 0);
             if free(to) {
                 moves.push(SequenceMove::Relocate { add, remove, to });
@@ -132,7 +154,7 @@ pub fn sequence_moves(dims: Dims, goal: &[Block], seq: &[BlockAction]) -> Vec<Se
     }
     // With one scaffold, its relocations are the translations.
     if pairs.len() > 1 {
-        for (dx, dy) in HORIZONTAL {
+        for (dx, dy) in horizontal_offsets(1) {
             let fits =
                 (pairs.iter()).all(|&(add, _)| free(seq[add].block().centre.offset(dx, dy, 0)));
             if fits {
@@ -176,10 +198,11 @@ mod tests {
     fn moves_keep_the_length_and_the_actions_of_goal_blocks() {
         let (dims, goal, seq) = column();
         let moves = sequence_moves(dims, &goal, &seq);
-        // Relocations: +x is the goal's cell, so three; no translations (one scaffold); shifts in
-        // a 4-long sequence: 3 swaps of neighbours, 2 + 2 by two places, 1 + 1 by three.
+        // Relocations: one step away, +x is the goal's cell, so three; two steps away, (-1, 2) is
+        // outside the world, so seven of eight; no translations (one scaffold); shifts in a
+        // 4-long sequence: 3 swaps of neighbours, 2 + 2 by two places, 1 + 1 by three.
         let count = |k| moves.iter().filter(|m| m.kind() == k).count();
-        assert_eq!(count(MoveKind::Relocate), 3);
+        assert_eq!(count(MoveKind::Relocate), 3 + 7);
         assert_eq!(count(MoveKind::Translate), 0);
         assert_eq!(count(MoveKind::Shift), 9);
         for m in &moves {
@@ -225,6 +248,32 @@ mod tests {
         assert_eq!(moved[3], BlockAction::Remove(cube(1, 1, 0)));
         assert_eq!(moved[0], seq[0]);
         assert_eq!(moved[2], seq[2]);
+    }
+
+    #[test]
+    fn relocations_reach_every_free_cell_within_the_reach() {
+        let offsets = horizontal_offsets(RELOCATION_REACH);
+        let mut expected = Vec::new();
+        for dx in -RELOCATION_REACH..=RELOCATION_REACH {
+            for dy in -RELOCATION_REACH..=RELOCATION_REACH {
+                let d = dx.abs() + dy.abs();
+                if (1..=RELOCATION_REACH).contains(&d) {
+                    expected.push((dx, dy));
+                }
+            }
+        }
+        let mut sorted = offsets.clone();
+        sorted.sort();
+        expected.sort();
+        assert_eq!(sorted, expected, "each offset once");
+        // Nearest first.
+        let distance = |&(dx, dy): &(i32, i32)| dx.abs() + dy.abs();
+        assert!(
+            offsets
+                .windows(2)
+                .all(|w| distance(&w[0]) <= distance(&w[1]))
+        );
+        assert_eq!(offsets[..4], [(1, 0), (-1, 0), (0, 1), (0, -1)]);
     }
 
     #[test]

@@ -92,7 +92,7 @@ impl SequenceMove {
 pub const RELOCATION_REACH: i32 = 2;
 
 /// The horizontal offsets `(dx, dy)` with `1 <= |dx| + |dy| <= reach`, nearest first; at
-/// distance 1 in the order +x, −x, +y, −y, further out by `dx`, then `dy` descending.
+/// distance 1 in the order +x, −x, +y, −y, further out by `dx` ascending, `+dy` before `−dy`.
 fn horizontal_offsets(reach: i32) -> Vec<(i32, i32)> {
     let mut offsets = vec![(1, 0), (-1, 0), (0, 1), (0, -1)];
     for d in 2..=reach {

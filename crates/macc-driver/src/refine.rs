@@ -85,20 +85,19 @@ pub(crate) fn refine(
     planned_orders.insert(current.graph.actions().to_vec());
     let effort = Effort::chosen(options.thorough_low_level);
     let quick = |actions: &[BlockAction], graph: &ActionGraph, left: Duration| {
-        (options.robots != Robots::ONE)
-            .then(|| {
-                let plan = low_level(
-                    start,
-                    actions,
-                    graph,
-                    options.robots,
-                    low_level_time(left),
-                    Effort::Quick,
-                    &mut None,
-                );
-                plan.ok().map(|p| key(&p))
-            })
-            .flatten()
+        if options.robots == Robots::ONE {
+            return None;
+        }
+        let plan = low_level(
+            start,
+            actions,
+            graph,
+            options.robots,
+            low_level_time(left),
+            Effort::Quick,
+            &mut None,
+        );
+        plan.ok().map(|p| key(&p))
     };
     // The current sequence's quick plan, which a candidate's must beat to be planned in full
     // (`None`: no screening).

@@ -349,7 +349,7 @@ fn refinement_keeps_only_better_validated_plans() {
     scenarios.push(Scenario::load(&improvable, None).unwrap());
     let budget = 30;
     let mut improved = 0;
-    let mut reports = Vec::new();
+    let mut screened = 0;
     for s in &scenarios {
         let plain = solve(s, &options(Robots::Auto));
         check_solved(s, &plain);
@@ -391,11 +391,10 @@ fn refinement_keeps_only_better_validated_plans() {
         // Same actions, moved: as many, as many scaffolds.
         assert_eq!(r.abstract_actions, plain.abstract_actions);
         assert_eq!(r.scaffold_blocks, plain.scaffold_blocks);
-        reports.push(f.clone());
+        screened += f.screened_out;
     }
     assert!(improved >= 1, "the generated structure is improved");
     // The quick plans screen candidates out: fewer full low-level runs than candidates.
-    let screened: usize = reports.iter().map(|f| f.screened_out).sum();
     assert!(screened > 0, "no candidate was screened out");
     // Deterministic.
     let last = scenarios.last().unwrap();

@@ -113,7 +113,8 @@ pub struct Refinement {
     /// Moved sequences run through the interface and the full low level.
     pub evaluated: usize,
     /// Moved sequences whose quick low-level plan (no post-optimisation) was not better than
-    /// the current sequence's, so the full low level did not run.
+    /// the current sequence's, so the full low level did not run. Defaults to 0 so that a
+    /// resumed `macc batch --out` file written before this field still reads its lines.
     #[serde(default)]
     pub screened_out: usize,
     /// Moved sequences that were not executable (the interface said so) ...

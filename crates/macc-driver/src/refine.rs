@@ -25,10 +25,11 @@ use crate::pipeline::{Robots, action_graph, low_level, low_level_time};
 use crate::report::{Refinement, RefinementStop};
 use macc_adg::ActionGraph;
 use macc_world::{Block, BlockAction, Plan, World, validate};
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::time::{Duration, Instant};
 
 /// A sequence with its graph and its low-level plan.
+#[derive(Clone)]
 pub(crate) struct Planned {
     pub(crate) actions: Vec<BlockAction>,
     pub(crate) graph: ActionGraph,
@@ -45,19 +46,51 @@ pub(crate) struct Spent {
 }
 
 /// The plan's objective: (makespan, sum of costs), lexicographic.
-fn key(plan: &Plan) -> (usize, u64) {
+type Key = (usize, u64);
+
+fn key(plan: &Plan) -> Key {
     (plan.makespan(), plan.sum_of_costs())
 }
 
-/// Climbs from `first`: the moves of the current sequence are tried in their order, and the
-/// first whose plan has a lower (makespan, sum of costs) and passes the validator becomes the
-/// current one. A moved sequence that is not executable, or whose graph has an order of the
-/// actions planned already (the interface reorders), costs only its graph; one whose quick plan
-/// is not better than the current sequence's costs only that quick run (with more than one
-/// robot; the one-robot plan has no quicker version). It stops after `options.refine` full
-/// low-level runs, when no move of the current sequence helps, or when less
-/// than a twentieth of the time budget is left. Deterministic
-/// (time limits aside): the moves come in a fixed order, and every stage is deterministic.
+/// Which figure of a plan a climb compares first. The reported plan is always the best in
+/// the objective's order (makespan first) of all the validated plans seen; a climb in the other
+/// order only explores, from the best so far, where the makespan-first climb ends too early.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Order {
+    MakespanFirst,
+    SumOfCostsFirst,
+}
+
+impl Order {
+    fn rank(self, (makespan, soc): Key) -> (u64, u64) {
+        match self {
+            Order::MakespanFirst => (makespan as u64, soc),
+            Order::SumOfCostsFirst => (soc, makespan as u64),
+        }
+    }
+}
+
+/// What is known of a graph's order of actions, from any climb.
+#[derive(Default)]
+struct Seen {
+    /// The quick plan's key (`None` inside: the quick low level failed).
+    quick: Option<Option<Key>>,
+    /// The full low level's validated plan (`None` inside: it failed or did not validate).
+    full: Option<Option<(Plan, Option<[usize; 3]>)>>,
+}
+
+/// Climbs from `first`, in turns: a climb in the objective's order (makespan, then sum of
+/// costs), then one in the other order from the best plan so far, and so on while a climb
+/// finds a better plan (in the objective's order) than the one it started from. Within a
+/// climb, the moves of the current sequence are tried in their order, and the first whose plan
+/// ranks lower in the climb's order and passes the validator becomes the current one. A moved
+/// sequence that is not executable, or whose graph has an order of the actions seen already in
+/// this climb (the interface reorders), costs only its graph; one whose quick plan does not
+/// rank below the current sequence's costs only that quick run (with more than one robot; the
+/// one-robot plan has no quicker version). Quick and full plans are remembered across climbs.
+/// It stops after `options.refine` full low-level runs, when a climb gives nothing, or when
+/// less than a twentieth of the time budget is left. Deterministic (time limits aside): the
+/// moves come in a fixed order, and every stage is deterministic.
 pub(crate) fn refine(
     start: &World,
     goal: &[Block],
@@ -66,120 +99,164 @@ pub(crate) fn refine(
     first: Planned,
 ) -> (Planned, Refinement, Spent) {
     let t0 = Instant::now();
-    let mut current = first;
-    let mut best = key(&current.plan);
+    let first_key = key(&first.plan);
     let mut report = Refinement {
         evaluated: 0,
         screened_out: 0,
         not_executable: 0,
         same_order: 0,
-        makespan_before: best.0,
-        sum_of_costs_before: best.1,
+        makespan_before: first_key.0,
+        sum_of_costs_before: first_key.1,
         kept: Vec::new(),
         stopped: RefinementStop::LocalOptimum,
         seconds: 0.0,
     };
     let mut spent = Spent::default();
     let reserve = options.time_limit / 20;
-    let mut planned_orders: HashSet<Vec<BlockAction>> = HashSet::new();
-    planned_orders.insert(current.graph.actions().to_vec());
     let effort = Effort::chosen(options.thorough_low_level);
-    let quick = |actions: &[BlockAction], graph: &ActionGraph, left: Duration| {
-        if options.robots == Robots::ONE {
-            return None;
-        }
-        let plan = low_level(
-            start,
-            actions,
-            graph,
-            options.robots,
-            low_level_time(left),
-            Effort::Quick,
-            &mut None,
-        );
-        plan.ok().map(|p| key(&p))
-    };
-    // The current sequence's quick plan, which a candidate's must beat to be planned in full
-    // (`None`: no screening).
-    let t = Instant::now();
-    let left = options.time_limit.saturating_sub(started.elapsed());
-    let mut screen = quick(&current.actions, &current.graph, left);
-    spent.low_level += t.elapsed();
-    'climb: loop {
-        let moves = macc_highlevel::sequence_moves(start.dims(), goal, &current.actions);
-        let mut better = None;
-        for m in moves {
-            if report.evaluated >= options.refine {
-                report.stopped = RefinementStop::Budget;
-                break 'climb;
-            }
+    let screening = options.robots != Robots::ONE;
+    let mut seen: HashMap<Vec<BlockAction>, Seen> = HashMap::new();
+    let quick = |seen: &mut HashMap<Vec<BlockAction>, Seen>,
+                 actions: &[BlockAction],
+                 graph: &ActionGraph,
+                 spent: &mut Spent| {
+        let entry = seen.entry(graph.actions().to_vec()).or_default();
+        *entry.quick.get_or_insert_with(|| {
+            let t = Instant::now();
             let left = options.time_limit.saturating_sub(started.elapsed());
-            if left <= reserve {
-                report.stopped = RefinementStop::Time;
-                break 'climb;
-            }
-            let actions = m.apply(goal, &current.actions);
-            let t = Instant::now();
-            let graph = action_graph(start, &actions, options.robots);
-            spent.interface += t.elapsed();
-            // Not executable in this order or place.
-            let Ok(graph) = graph else {
-                report.not_executable += 1;
-                continue;
-            };
-            // The interface reorders: moves often end in an order planned already, and the
-            // low level is a function of the graph, which is one of the order.
-            if !planned_orders.insert(graph.actions().to_vec()) {
-                report.same_order += 1;
-                continue;
-            }
-            let t = Instant::now();
-            let mut quick_key = None;
-            if let Some(bar) = screen {
-                quick_key = quick(&actions, &graph, left);
-                spent.low_level += t.elapsed();
-                let beats = quick_key.is_some_and(|q| q < bar);
-                if !beats {
-                    report.screened_out += 1;
-                    continue;
-                }
-            }
-            report.evaluated += 1;
-            let t = Instant::now();
-            let mut methods = None;
-            let planned = low_level(
+            let plan = low_level(
                 start,
-                &actions,
-                &graph,
+                actions,
+                graph,
                 options.robots,
                 low_level_time(left),
-                effort,
-                &mut methods,
+                Effort::Quick,
+                &mut None,
             );
-            let kept = planned
-                .ok()
-                .filter(|plan: &Plan| key(plan) < best && validate(start, goal, plan).is_ok());
             spent.low_level += t.elapsed();
-            if let Some(plan) = kept {
-                best = key(&plan);
-                if quick_key.is_some() {
-                    screen = quick_key;
+            plan.ok().map(|p| key(&p))
+        })
+    };
+    // The best plan so far, in the objective's order, and the moves that led to it.
+    let mut best = (first, Vec::new());
+    let mut order = Order::MakespanFirst;
+    let mut climbs = 0;
+    'climbs: loop {
+        climbs += 1;
+        let climb_start = key(&best.0.plan);
+        let mut current = best.clone();
+        let mut current_key = climb_start;
+        // The current sequence's quick plan, which a candidate's must rank below to be
+        // planned in full (`None`: no screening).
+        let mut screen = if screening {
+            quick(&mut seen, &current.0.actions, &current.0.graph, &mut spent)
+        } else {
+            None
+        };
+        let mut tried: HashSet<Vec<BlockAction>> = HashSet::new();
+        tried.insert(current.0.graph.actions().to_vec());
+        'climb: loop {
+            let moves = macc_highlevel::sequence_moves(start.dims(), goal, &current.0.actions);
+            let mut better = None;
+            for m in moves {
+                if report.evaluated >= options.refine {
+                    report.stopped = RefinementStop::Budget;
+                    break 'climbs;
                 }
-                report.kept.push(m.kind());
-                better = Some(Planned {
-                    actions,
-                    graph,
-                    plan,
-                    methods,
+                let left = options.time_limit.saturating_sub(started.elapsed());
+                if left <= reserve {
+                    report.stopped = RefinementStop::Time;
+                    break 'climbs;
+                }
+                let actions = m.apply(goal, &current.0.actions);
+                let t = Instant::now();
+                let graph = action_graph(start, &actions, options.robots);
+                spent.interface += t.elapsed();
+                // Not executable in this order or place.
+                let Ok(graph) = graph else {
+                    report.not_executable += 1;
+                    continue;
+                };
+                // The interface reorders: moves often end in an order tried already, and the
+                // low level is a function of the graph, which is one of the order.
+                if !tried.insert(graph.actions().to_vec()) {
+                    report.same_order += 1;
+                    continue;
+                }
+                let mut quick_key = None;
+                if let Some(bar) = screen {
+                    quick_key = quick(&mut seen, &actions, &graph, &mut spent);
+                    let beats = quick_key.is_some_and(|q| order.rank(q) < order.rank(bar));
+                    if !beats {
+                        report.screened_out += 1;
+                        continue;
+                    }
+                }
+                let entry = seen.entry(graph.actions().to_vec()).or_default();
+                let full = entry.full.get_or_insert_with(|| {
+                    report.evaluated += 1;
+                    let t = Instant::now();
+                    let mut methods = None;
+                    let planned = low_level(
+                        start,
+                        &actions,
+                        &graph,
+                        options.robots,
+                        low_level_time(left),
+                        effort,
+                        &mut methods,
+                    );
+                    let valid = planned
+                        .ok()
+                        .filter(|plan: &Plan| validate(start, goal, plan).is_ok());
+                    spent.low_level += t.elapsed();
+                    valid.map(|plan| (plan, methods))
                 });
-                break;
+                let Some((plan, methods)) = full.as_ref() else {
+                    continue;
+                };
+                let k = key(plan);
+                let candidate = || {
+                    let mut moves = current.1.clone();
+                    moves.push(m.kind());
+                    (
+                        Planned {
+                            actions: actions.clone(),
+                            graph: graph.clone(),
+                            plan: plan.clone(),
+                            methods: *methods,
+                        },
+                        moves,
+                    )
+                };
+                if k < key(&best.0.plan) {
+                    best = candidate();
+                }
+                if order.rank(k) < order.rank(current_key) {
+                    current_key = k;
+                    if quick_key.is_some() {
+                        screen = quick_key;
+                    }
+                    better = Some(candidate());
+                    break;
+                }
+            }
+            match better {
+                Some(next) => current = next,
+                None => break 'climb,
             }
         }
-        match better {
-            Some(next) => current = next,
-            None => break,
+        // The first climb is always followed by one in the other order; later ones only
+        // while they find better plans.
+        if climbs > 1 && key(&best.0.plan) >= climb_start {
+            break;
         }
+        order = match order {
+            Order::MakespanFirst => Order::SumOfCostsFirst,
+            Order::SumOfCostsFirst => Order::MakespanFirst,
+        };
     }
+    report.kept = best.1;
     report.seconds = t0.elapsed().as_secs_f64();
-    (current, report, spent)
+    (best.0, report, spent)
 }

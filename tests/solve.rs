@@ -374,7 +374,11 @@ fn refinement_keeps_only_better_validated_plans() {
         assert!(f.evaluated <= budget);
         match f.stopped {
             RefinementStop::Budget => assert_eq!(f.evaluated, budget),
-            RefinementStop::LocalOptimum => assert!(f.evaluated < budget),
+            // A climb by makespan first, then at least one by sum of costs first.
+            RefinementStop::LocalOptimum => {
+                assert!(f.evaluated < budget);
+                assert!(f.climbs >= 2, "{}: {} climbs", s.name, f.climbs);
+            }
             RefinementStop::Time => panic!("{}: stopped by the time limit", s.name),
         }
         if f.kept.is_empty() {

@@ -713,6 +713,7 @@ mod tests {
                 makespan_before: before.0,
                 sum_of_costs_before: before.1,
                 kept: vec![macc_highlevel::MoveKind::Shift; kept],
+                climbs: 2,
                 stopped: crate::RefinementStop::Budget,
                 seconds: 0.1,
             });

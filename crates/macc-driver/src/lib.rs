@@ -9,8 +9,8 @@
 //! heuristic and a mode, or the tree-based planner of `macc-tree` for heightmap goals), and
 //! optionally more A* heuristics whose plans compete with the first one's
 //! ([`SolveOptions::also_heuristics`]: the best validated plan is reported, with every
-//! [`Candidate`]), a refinement budget ([`SolveOptions::refine`]: a hill climb over same-length
-//! variations of the sequence, each screened by the low level's quick plan and judged by its
+//! [`Candidate`]), a refinement budget ([`SolveOptions::refine`]: hill climbs over same-length
+//! variations of the sequence, by makespan first and by sum of costs first in turns, each screened by the low level's quick plan and judged by its
 //! validated full plan; [`Refinement`]) and
 //! the low level's thoroughness ([`SolveOptions::thorough_low_level`]).
 //!

@@ -113,8 +113,10 @@ pub struct SolveOptions {
     pub thorough_low_level: bool,
     /// After the first plan, up to this many sequences of the same length (a scaffold or the
     /// staircase moved, an action moved a few places; [`macc_highlevel::sequence_moves`]) go
-    /// through the interface and the low level too, in a hill climb that keeps a move when its
-    /// validated plan has a lower (makespan, sum of costs) ([`crate::Refinement`]); this many
+    /// through the interface and the low level too, in hill climbs that keep a move when its
+    /// validated plan has a lower (makespan, sum of costs), or in every second climb a lower
+    /// (sum of costs, makespan); the best in (makespan, sum of costs) is reported
+    /// ([`crate::Refinement`]); this many
     /// full low-level runs at most (a moved sequence that is not executable, or whose graph has
     /// an order planned already, costs only its graph; one whose quick plan, without
     /// post-optimisation, does not beat the current sequence's costs only that). 0: off.

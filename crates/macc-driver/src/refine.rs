@@ -1,4 +1,4 @@
-//! The refinement of a solved sequence against the low level (`--refine N`): a hill climb over
+//! The refinement of a solved sequence against the low level (`--refine N`): hill climbs over
 //! [`macc_highlevel::sequence_moves`], each moved sequence judged by the plan the interface and
 //! the low level make of it.
 //!
@@ -18,6 +18,12 @@
 //! of makespans and of sums of costs (1 115 and 6 273 instead of 1 102 and 6 233). That made
 //! shifts of up to six places and relocations of up to two cells affordable: 3.8 s, 31 of 36,
 //! sums 1 095 and 6 186 (docs/benchmarks.md).
+//!
+//! Climbs take turns: a climb by makespan first ends where no single move lowers the makespan
+//! or, at that makespan, the sum of costs. One by sum of costs first, from the same plan, may
+//! pass through plans of a higher makespan to one lower in both: random n31 of the published
+//! set went from (38, 242) to (36, 208) that way. Whatever order a climb goes by, the plan
+//! reported is the best in the objective's order of all those validated.
 
 use crate::SolveOptions;
 use crate::lowlevel::Effort;
@@ -108,6 +114,7 @@ pub(crate) fn refine(
         makespan_before: first_key.0,
         sum_of_costs_before: first_key.1,
         kept: Vec::new(),
+        climbs: 0,
         stopped: RefinementStop::LocalOptimum,
         seconds: 0.0,
     };
@@ -257,6 +264,7 @@ pub(crate) fn refine(
         };
     }
     report.kept = best.1;
+    report.climbs = climbs;
     report.seconds = t0.elapsed().as_secs_f64();
     (best.0, report, spent)
 }

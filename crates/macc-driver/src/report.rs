@@ -112,8 +112,8 @@ pub struct Candidate {
 pub struct Refinement {
     /// Moved sequences run through the interface and the full low level.
     pub evaluated: usize,
-    /// Moved sequences whose quick low-level plan (no post-optimisation) was not better than
-    /// the current sequence's, so the full low level did not run. Defaults to 0 so that a
+    /// Moved sequences whose quick low-level plan (no post-optimisation) did not rank below
+    /// the current sequence's in the climb's order, so the full low level did not run. Defaults to 0 so that a
     /// resumed `macc batch --out` file written before this field still reads its lines.
     #[serde(default)]
     pub screened_out: usize,
@@ -125,13 +125,24 @@ pub struct Refinement {
     /// The first plan's makespan and sum of costs, before any move.
     pub makespan_before: usize,
     pub sum_of_costs_before: u64,
-    /// The moves kept, in order (`relocate`, `translate`, `shift`): each gave a validated plan
-    /// with a lower (makespan, sum of costs).
+    /// The moves from the first sequence to the reported one, in order (`relocate`,
+    /// `translate`, `shift`). Each gave a validated plan that ranked lower in its climb's
+    /// order; the last gave the reported plan, the best in (makespan, sum of costs) of all.
     pub kept: Vec<MoveKind>,
+    /// Hill climbs run: the first compares plans by makespan first, the next by sum of costs
+    /// first (from the best plan so far), and so on while a climb finds a better plan.
+    /// Defaults to 1, what a refinement did before the climbs took turns, so that a resumed
+    /// `macc batch --out` file written before this field still reads its lines.
+    #[serde(default = "one_climb")]
+    pub climbs: usize,
     pub stopped: RefinementStop,
     /// Seconds spent, in the interface and the low level of the moved sequences and their
     /// validation; part of the report's stage times.
     pub seconds: f64,
+}
+
+fn one_climb() -> usize {
+    1
 }
 
 /// Why the refinement stopped.

@@ -61,8 +61,10 @@ pub struct PlannerArgs {
     pub also_heuristic: Vec<HeuristicArg>,
     /// After the first plan, run up to N sequences of the same length through the interface and
     /// the low level (a scaffold up to two cells over, the staircase one, an action a few places
-    /// earlier or later), keeping each move whose validated plan has a lower (makespan, sum of
-    /// costs).
+    /// earlier or later), in hill climbs that take turns: one keeps each move whose validated
+    /// plan has a lower (makespan, sum of costs), the next one a lower (sum of costs, makespan),
+    /// from the best plan so far, and so on while a climb finds a better plan. The best
+    /// validated plan in (makespan, sum of costs) is reported.
     /// Each is screened first by the low level's quick plan (no post-optimisation) and planned in
     /// full only if that beats the current sequence's. N is the most full low-level runs it may
     /// add; moved sequences that are not executable, or that the interface reorders into an

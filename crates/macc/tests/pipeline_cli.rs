@@ -535,6 +535,7 @@ fn refine_reports_what_it_did_and_needs_the_cuboid_low_level() {
         f["not_executable"].is_u64() && f["same_order"].is_u64() && f["screened_out"].is_u64(),
         "{f}"
     );
+    assert!(f["climbs"].as_u64().unwrap() >= 1, "{f}");
     let kept = f["kept"].as_array().expect("kept moves");
     assert!(!kept.is_empty(), "a move helps this structure: {f}");
     let key = |m: &serde_json::Value, s: &serde_json::Value| (m.as_u64(), s.as_u64());

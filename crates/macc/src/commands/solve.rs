@@ -149,7 +149,7 @@ pub fn human(r: &SolveReport) -> String {
             format!(" ({})", names.join(", "))
         };
         out.push_str(&format!(
-            "  refinement: {} moved sequences planned in full ({} screened out by their quick plans, {} not executable, {} in an order planned already), {} kept{kept}, from makespan {}, sum of costs {}; stopped: {}, {}\n",
+            "  refinement: {} moved sequences planned in full ({} screened out by their quick plans, {} not executable, {} in an order planned already), {} kept{kept}, from makespan {}, sum of costs {}; {} climbs; stopped: {}, {}\n",
             f.evaluated,
             f.screened_out,
             f.not_executable,
@@ -157,6 +157,7 @@ pub fn human(r: &SolveReport) -> String {
             f.kept.len(),
             f.makespan_before,
             f.sum_of_costs_before,
+            f.climbs,
             f.stopped.words(),
             secs(Some(f.seconds)),
         ));

@@ -217,6 +217,15 @@ pub(crate) fn refine(
                         .ok()
                         .filter(|plan: &Plan| validate(start, goal, plan).is_ok());
                     spent.low_level += t.elapsed();
+                    if let Some(plan) = &valid {
+                        tracing::debug!(
+                            climb = climbs,
+                            ?order,
+                            makespan = plan.makespan(),
+                            sum_of_costs = plan.sum_of_costs(),
+                            "moved sequence planned in full"
+                        );
+                    }
                     valid.map(|plan| (plan, methods))
                 });
                 let Some((plan, methods)) = full.as_ref() else {

@@ -93,7 +93,8 @@ struct Seen {
 /// sequence that is not executable, or whose graph has an order of the actions seen already in
 /// this climb (the interface reorders), costs only its graph; one whose quick plan does not
 /// rank below the current sequence's costs only that quick run (with more than one robot; the
-/// one-robot plan has no quicker version). Quick and full plans are remembered across climbs.
+/// one-robot plan has no quicker version). Quick and full plans are remembered across climbs,
+/// and a sequence planned in full before is judged by that plan, unscreened.
 /// It stops after `options.refine` full low-level runs, when a climb gives nothing, or when
 /// less than a twentieth of the time budget is left. Deterministic (time limits aside): the
 /// moves come in a fixed order, and every stage is deterministic.
@@ -190,16 +191,17 @@ pub(crate) fn refine(
                     report.same_order += 1;
                     continue;
                 }
-                let mut quick_key = None;
-                if let Some(bar) = screen {
-                    quick_key = quick(&mut seen, &actions, &graph, &mut spent);
-                    let beats = quick_key.is_some_and(|q| order.rank(q) < order.rank(bar));
-                    if !beats {
+                let order_of = graph.actions().to_vec();
+                // A sequence planned in full in an earlier climb is judged by that plan.
+                let known = seen.get(&order_of).is_some_and(|e| e.full.is_some());
+                if let (false, Some(bar)) = (known, screen) {
+                    let quick_key = quick(&mut seen, &actions, &graph, &mut spent);
+                    if !quick_key.is_some_and(|q| order.rank(q) < order.rank(bar)) {
                         report.screened_out += 1;
                         continue;
                     }
                 }
-                let entry = seen.entry(graph.actions().to_vec()).or_default();
+                let entry = seen.entry(order_of).or_default();
                 let full = entry.full.get_or_insert_with(|| {
                     report.evaluated += 1;
                     let t = Instant::now();
@@ -232,28 +234,36 @@ pub(crate) fn refine(
                     continue;
                 };
                 let k = key(plan);
-                let candidate = || {
-                    let mut moves = current.1.clone();
-                    moves.push(m.kind());
-                    (
-                        Planned {
-                            actions: actions.clone(),
-                            graph: graph.clone(),
-                            plan: plan.clone(),
-                            methods: *methods,
-                        },
-                        moves,
-                    )
-                };
-                if k < key(&best.0.plan) {
-                    best = candidate();
+                let better_than_best = k < key(&best.0.plan);
+                let better_in_climb = order.rank(k) < order.rank(current_key);
+                if !better_than_best && !better_in_climb {
+                    continue;
                 }
-                if order.rank(k) < order.rank(current_key) {
+                let mut moves = current.1.clone();
+                moves.push(m.kind());
+                let candidate = (
+                    Planned {
+                        actions,
+                        graph,
+                        plan: plan.clone(),
+                        methods: *methods,
+                    },
+                    moves,
+                );
+                if better_than_best {
+                    best = candidate.clone();
+                }
+                if better_in_climb {
                     current_key = k;
-                    if quick_key.is_some() {
-                        screen = quick_key;
+                    if screening {
+                        screen = quick(
+                            &mut seen,
+                            &candidate.0.actions,
+                            &candidate.0.graph,
+                            &mut spent,
+                        );
                     }
-                    better = Some(candidate());
+                    better = Some(candidate);
                     break;
                 }
             }

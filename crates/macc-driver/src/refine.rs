@@ -196,7 +196,8 @@ pub(crate) fn refine(
                 let known = seen.get(&order_of).is_some_and(|e| e.full.is_some());
                 if let (false, Some(bar)) = (known, screen) {
                     let quick_key = quick(&mut seen, &actions, &graph, &mut spent);
-                    if !quick_key.is_some_and(|q| order.rank(q) < order.rank(bar)) {
+                    let beats = quick_key.is_some_and(|q| order.rank(q) < order.rank(bar));
+                    if !beats {
                         report.screened_out += 1;
                         continue;
                     }

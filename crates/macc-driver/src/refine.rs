@@ -153,7 +153,6 @@ pub(crate) fn refine(
         climbs += 1;
         let climb_start = key(&best.0.plan);
         let mut current = best.clone();
-        let mut current_key = climb_start;
         // The current sequence's quick plan, which a candidate's must rank below to be
         // planned in full (`None`: no screening).
         let mut screen = if screening {
@@ -236,7 +235,7 @@ pub(crate) fn refine(
                 };
                 let k = key(plan);
                 let better_than_best = k < key(&best.0.plan);
-                let better_in_climb = order.rank(k) < order.rank(current_key);
+                let better_in_climb = order.rank(k) < order.rank(key(&current.0.plan));
                 if !better_than_best && !better_in_climb {
                     continue;
                 }
@@ -255,7 +254,6 @@ pub(crate) fn refine(
                     best = candidate.clone();
                 }
                 if better_in_climb {
-                    current_key = k;
                     if screening {
                         screen = quick(
                             &mut seen,

@@ -10,9 +10,9 @@
 //! optionally more A* heuristics whose plans compete with the first one's
 //! ([`SolveOptions::also_heuristics`]: the best validated plan is reported, with every
 //! [`Candidate`]), a refinement budget ([`SolveOptions::refine`]: hill climbs over same-length
-//! variations of the sequence, by makespan first and by sum of costs first in turns, each screened by the low level's quick plan and judged by its
-//! validated full plan; [`Refinement`]) and
-//! the low level's thoroughness ([`SolveOptions::thorough_low_level`]).
+//! variations of the sequence, by makespan first and by sum of costs first in turns, each
+//! screened by the low level's quick plan and judged by its validated full plan;
+//! [`Refinement`]) and the low level's thoroughness ([`SolveOptions::thorough_low_level`]).
 //!
 //! **What it returns.** [`solve`] gives a [`SolveReport`]: status (`solved`, `infeasible`,
 //! `timeout`, `out_of_memory`, `error`), the failing stage, the reason, the figures of RULES.md

@@ -186,11 +186,11 @@ pub(crate) fn refine(
                 };
                 // The interface reorders: moves often end in an order tried already, and the
                 // low level is a function of the graph, which is one of the order.
-                if !tried.insert(graph.actions().to_vec()) {
+                let order_of = graph.actions().to_vec();
+                if !tried.insert(order_of.clone()) {
                     report.same_order += 1;
                     continue;
                 }
-                let order_of = graph.actions().to_vec();
                 // A sequence planned in full in an earlier climb is judged by that plan.
                 let known = seen.get(&order_of).is_some_and(|e| e.full.is_some());
                 if let (false, Some(bar)) = (known, screen) {

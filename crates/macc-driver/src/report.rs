@@ -113,8 +113,9 @@ pub struct Refinement {
     /// Moved sequences run through the interface and the full low level.
     pub evaluated: usize,
     /// Moved sequences whose quick low-level plan (no post-optimisation) did not rank below
-    /// the current sequence's in the climb's order, so the full low level did not run. Defaults to 0 so that a
-    /// resumed `macc batch --out` file written before this field still reads its lines.
+    /// the current sequence's in the climb's order, so the full low level did not run.
+    /// Defaults to 0 so that a resumed `macc batch --out` file written before this field
+    /// still reads its lines.
     #[serde(default)]
     pub screened_out: usize,
     /// Moved sequences that were not executable (the interface said so) ...

@@ -7,7 +7,7 @@
 //! ```
 //! `WORLD` is `XxYxZ` (e.g. `10x10x5`) or `auto` (the last `_XxYxZ` of each file name).
 //! `--no-improve` turns the low level's post-optimisation off; `--no-boosts` its trip boosts, `--boost-makespan M` boosts from makespan M on;
-//! `--plans N` and `--rounds N` set
+//! `--groups N` the groups of trips re-planned together at the end (0: none); `--plans N` and `--rounds N` set
 //! how many plans get it and how many rounds of it. `--cache DIR` keeps each structure's high-level sequence in `DIR/NAME.json` and reuses it on
 //! later runs (for iterating on the low level alone). `--heuristic staircase|paper|zero` picks the
 //! high level's estimate. Each line also gives the graph's chain estimate (`chain=`) and the sum of
@@ -52,6 +52,7 @@ fn main() {
     let mut plans = defaults.post_optimised_plans;
     let mut rounds = defaults.post_optimise_rounds;
     let mut round_expansions = defaults.round_expansions_per_cell;
+    let mut trip_groups = defaults.trip_groups;
     while let Some(a) = args.next() {
         let mut value = |name: &str| {
             args.next()
@@ -106,6 +107,11 @@ fn main() {
                 round_expansions = value("--round-expansions-per-cell")
                     .parse()
                     .unwrap_or_else(|_| usage("bad --round-expansions-per-cell"))
+            }
+            "--groups" => {
+                trip_groups = value("--groups")
+                    .parse()
+                    .unwrap_or_else(|_| usage("bad --groups"))
             }
             "--rounds" => {
                 rounds = value("--rounds")
@@ -206,6 +212,7 @@ fn main() {
             trip_boosts: boosts,
             boost_makespan,
             round_expansions_per_cell: round_expansions,
+            trip_groups,
             ..LowLevelOptions::default()
         };
         let result = plan(&start, &graph, &options);

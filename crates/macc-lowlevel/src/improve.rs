@@ -20,6 +20,12 @@
 //! result is kept if it validates and is better: in the early mode (every trip) the makespan
 //! no worse and the trip's block action earlier, else (the trips that end last) a lower
 //! (makespan, sum of costs).
+//!
+//! *Groups of trips* ([`group_pass`]) take on trips that are in each other's way: a trip
+//! longer than [`trip_lower_bound`] and the trips of up to [`GROUP_NEIGHBOURS`] robots near it
+//! are re-planned one after another in every order, each around everything but the group's
+//! trips not yet re-planned, block actions at their steps; a lower bound from each trip
+//! re-planned around all but the group's others passes over most groups early.
 
 use crate::domain::{FieldFrom, INF, View, relaxed_field};
 use crate::timeline::next_state;
@@ -730,7 +736,8 @@ enum Replanned {
 /// The world and robots of a plan replayed: `worlds[t]` = `W_t` (occupancy) for `t` up to the
 /// makespan, and the in-world swept cells of each robot in each step.
 struct Replay {
-    worlds: Vec<Occupancy>,
+    /// Shared by the replays of plans with the same world timeline ([`Replay::with_robot`]).
+    worlds: Arc<Vec<Occupancy>>,
     /// `swept[r][t]`: robot `r`'s in-world swept cells in step `t`.
     swept: Vec<Vec<Vec<usize>>>,
     /// Every block action `(step, robot, action)`.
@@ -778,16 +785,9 @@ fn replay(start: &World, robots: &[Vec<Action>], deadline: Instant) -> Option<Re
         }
     }
     let words = dims.cell_count().div_ceil(64);
-    let mut any = vec![0u64; (horizon + 1) * words];
-    for sw in &swept {
-        for (t, cs) in sw.iter().enumerate() {
-            for &c in cs {
-                any[t * words + c / 64] |= 1 << (c % 64);
-            }
-        }
-    }
+    let any = any_swept(&swept, horizon, words);
     Some(Replay {
-        worlds,
+        worlds: Arc::new(worlds),
         swept,
         changes,
         any,
@@ -795,7 +795,53 @@ fn replay(start: &World, robots: &[Vec<Action>], deadline: Instant) -> Option<Re
     })
 }
 
+/// The bits of [`Replay::any`] for these swept cells.
+fn any_swept(swept: &[Vec<Vec<usize>>], horizon: usize, words: usize) -> Vec<u64> {
+    let mut any = vec![0u64; (horizon + 1) * words];
+    for sw in swept {
+        for (t, cs) in sw.iter().enumerate() {
+            for &c in cs {
+                any[t * words + c / 64] |= 1 << (c % 64);
+            }
+        }
+    }
+    any
+}
+
+/// In-world swept cells of each step of an action list.
+fn swept_of(dims: macc_world::Dims, actions: &[Action]) -> Vec<Vec<usize>> {
+    let mut state = RobotState::Depot;
+    actions
+        .iter()
+        .map(|a| {
+            let next = next_state(state, a);
+            let cells = swept_cell_iter(&state, a, &next)
+                .filter_map(|c| dims.index(c))
+                .collect();
+            state = next;
+            cells
+        })
+        .collect()
+}
+
 impl Replay {
+    /// The replay of the plan with robot `r`'s actions replaced by `actions`, whose block
+    /// actions are those of the old list at the same steps (so the world timeline, shared,
+    /// and the list of changes stay as they are).
+    fn with_robot(&self, dims: macc_world::Dims, r: usize, actions: &[Action]) -> Replay {
+        let mut swept = self.swept.clone();
+        swept[r] = swept_of(dims, actions);
+        let horizon = swept.iter().map(Vec::len).max().unwrap_or(0);
+        let any = any_swept(&swept, horizon, self.words);
+        Replay {
+            worlds: Arc::clone(&self.worlds),
+            swept,
+            changes: self.changes.clone(),
+            any,
+            words: self.words,
+        }
+    }
+
     /// Whether some robot sweeps cell `c` in step `t`.
     fn swept_by_any(&self, t: usize, c: usize) -> bool {
         self.any
@@ -859,6 +905,9 @@ enum Reserve<'a> {
     Exact,
     /// Nobody's (only the world's timeline counts).
     Nobody,
+    /// Every other robot's except those of these trips `(robot, enter, exit)`, in a plan that
+    /// may be invalid.
+    ExactExcept(&'a [(usize, usize, usize)]),
 }
 
 /// How to re-plan a trip.
@@ -1092,6 +1141,16 @@ fn replan_trip(
                         && !trips
                             .iter()
                             .any(|&(rr, e, x)| (e..=x).contains(&t) && rp.swept[rr][t].contains(&c))
+                }
+                Reserve::ExactExcept(trips) => {
+                    rp.swept_by_any(t, c)
+                        && rp.swept.iter().enumerate().any(|(rr, sw)| {
+                            rr != r
+                                && sw.get(t).is_some_and(|x| x.contains(&c))
+                                && !trips
+                                    .iter()
+                                    .any(|&(tr, e, x)| tr == rr && (e..=x).contains(&t))
+                        })
                 }
                 Reserve::Exact => {
                     rp.swept_by_any(t, c)
@@ -1375,6 +1434,283 @@ fn replan_trip(
         list.pop();
     }
     Replanned::Better(list)
+}
+
+/// Trips of other robots in a group re-planned together with its seed.
+const GROUP_NEIGHBOURS: usize = 2;
+
+/// How near (in x and in y, in one step) another trip's swept cells must come to the seed's
+/// for it to join the seed's group.
+const GROUP_REACH: i32 = 2;
+
+/// What [`group_pass`] did.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct GroupStats {
+    /// Groups formed and looked at.
+    pub(crate) groups: u64,
+    /// Orders of a group re-planned trip by trip (the others were cut short by the bound).
+    pub(crate) orders: u64,
+    /// Groups whose re-planning was kept.
+    pub(crate) kept: u64,
+    pub(crate) expansions: u64,
+}
+
+/// Re-plans small groups of trips together, for trips that the robots around them keep from
+/// being short (a trip re-planned alone must go round the others as they are, so neither of
+/// two trips in each other's way gets shorter on its own).
+///
+/// A group is a *seed*, a trip longer than any trip to its block can be (the longest excess
+/// over [`trip_lower_bound`] first), and the trips of up to [`GROUP_NEIGHBOURS`] other robots
+/// whose swept cells come within [`GROUP_REACH`] of the seed's in the same steps (the most such
+/// steps first). Every trip of the group is first re-planned around everything but the
+/// group's other trips: its length then bounds its length in any order from below, and if
+/// these lengths add up to no less than the group's now, the group is passed over. Otherwise,
+/// for every order of the group led by a trip that got shorter that way, the trips are
+/// re-planned in turn, each around everything but the group's trips not yet re-planned, until
+/// the bound shows the order cannot help. Block actions stay at their steps, so the world's
+/// timeline does not change. The first order whose plan validates with a lower (makespan, sum
+/// of costs) is kept, and the seeds are taken again from the new plan. At most `max_groups`
+/// groups are looked at (a group is looked at once).
+pub(crate) fn group_pass(
+    start: &World,
+    goal: &[Block],
+    robots: Vec<Vec<Action>>,
+    budget: Budget,
+    max_groups: usize,
+) -> (Vec<Vec<Action>>, GroupStats) {
+    let dims = start.dims();
+    let mut robots = robots;
+    let mut stats = GroupStats::default();
+    let mut seen: std::collections::BTreeSet<Vec<(usize, usize)>> = Default::default();
+    let mut search = ImproveStats::default();
+    let finish = |robots, mut stats: GroupStats, search: &ImproveStats| {
+        stats.expansions = search.expansions;
+        (robots, stats)
+    };
+    'restart: loop {
+        if budget.over() {
+            return finish(robots, stats, &search);
+        }
+        let Some(rp) = replay(start, &robots, budget.deadline) else {
+            return finish(robots, stats, &search);
+        };
+        let old_key = plan_key(&robots);
+        let trips = single_action_trips(dims, &robots);
+        let mut seeds: Vec<usize> = (0..trips.len()).filter(|&i| trips[i].excess > 0).collect();
+        seeds.sort_by_key(|&i| (Reverse(trips[i].excess), trips[i].act, trips[i].robot));
+        let near = |a: &[usize], b: &[usize]| {
+            a.iter().any(|&x| {
+                let p = dims.cell(x);
+                b.iter().any(|&y| {
+                    let q = dims.cell(y);
+                    (p.x - q.x).abs() <= GROUP_REACH && (p.y - q.y).abs() <= GROUP_REACH
+                })
+            })
+        };
+        for &si in &seeds {
+            let seed = &trips[si];
+            // Other robots' trips, by the number of steps they come near the seed.
+            let mut close: Vec<(usize, usize)> = Vec::new();
+            for (j, t) in trips.iter().enumerate() {
+                if t.robot == seed.robot || t.exit < seed.enter || t.enter > seed.exit {
+                    continue;
+                }
+                let steps = (seed.enter.max(t.enter)..=seed.exit.min(t.exit))
+                    .filter(|&s| near(&rp.swept[seed.robot][s], &rp.swept[t.robot][s]))
+                    .count();
+                if steps > 0 {
+                    close.push((steps, j));
+                }
+            }
+            close.sort_by_key(|&(steps, j)| (Reverse(steps), j));
+            let mut group = vec![si];
+            for &(_, j) in &close {
+                if group.len() > GROUP_NEIGHBOURS {
+                    break;
+                }
+                if group.iter().all(|&g| trips[g].robot != trips[j].robot) {
+                    group.push(j);
+                }
+            }
+            if group.len() < 2 {
+                continue;
+            }
+            // A group is known by its trips' (robot, block action step).
+            let mut id: Vec<(usize, usize)> = group
+                .iter()
+                .map(|&g| (trips[g].robot, trips[g].act))
+                .collect();
+            id.sort_unstable();
+            if !seen.insert(id) {
+                continue;
+            }
+            if stats.groups >= max_groups as u64 {
+                return finish(robots, stats, &search);
+            }
+            stats.groups += 1;
+            // Each trip around everything but the group's other trips: (list, length alone,
+            // length now).
+            let mut alone: Vec<(Vec<Action>, Time, Time)> = Vec::with_capacity(group.len());
+            for &g in &group {
+                let t = &trips[g];
+                let others: Vec<(usize, usize, usize)> = group
+                    .iter()
+                    .filter(|&&h| h != g)
+                    .map(|&h| trips[h].span())
+                    .collect();
+                let mode = Mode {
+                    flexible: false,
+                    early: false,
+                    reserve: Reserve::ExactExcept(&others),
+                    improve: false,
+                };
+                let now = t.len();
+                alone.push(
+                    match replan_trip(start, &robots, &rp, (t.robot, t.trip), mode, &mut search) {
+                        Replanned::Better(list) => {
+                            let len = trip_len(&list, t.trip).unwrap_or(now);
+                            (list, len, now)
+                        }
+                        _ => (robots[t.robot].clone(), now, now),
+                    },
+                );
+            }
+            let now: Time = alone.iter().map(|a| a.2).sum();
+            if alone.iter().map(|a| a.1).sum::<Time>() >= now {
+                continue;
+            }
+            for order in permutations(group.len()) {
+                // An order led by a trip no shorter alone is an order of the others with that
+                // trip as it is: that is the group of another seed.
+                let lead = order[0];
+                if alone[lead].1 >= alone[lead].2 {
+                    continue;
+                }
+                if budget.no_room_to_validate() {
+                    return finish(robots, stats, &search);
+                }
+                stats.orders += 1;
+                let r0 = trips[group[lead]].robot;
+                let mut new = robots.clone();
+                new[r0] = alone[lead].0.clone();
+                let mut rp2 = rp.with_robot(dims, r0, &new[r0]);
+                let mut so_far = alone[lead].1;
+                let mut ok = true;
+                for (i, &o) in order.iter().enumerate().skip(1) {
+                    // The bound: the lengths so far, and the rest's lengths alone.
+                    if so_far + order[i..].iter().map(|&q| alone[q].1).sum::<Time>() >= now {
+                        ok = false;
+                        break;
+                    }
+                    let t = &trips[group[o]];
+                    let rest: Vec<(usize, usize, usize)> = order[i + 1..]
+                        .iter()
+                        .map(|&q| trips[group[q]].span())
+                        .collect();
+                    let mode = Mode {
+                        flexible: false,
+                        early: false,
+                        reserve: Reserve::ExactExcept(&rest),
+                        improve: false,
+                    };
+                    match replan_trip(start, &new, &rp2, (t.robot, t.trip), mode, &mut search) {
+                        Replanned::Better(list) => {
+                            so_far += trip_len(&list, t.trip).unwrap_or(alone[o].2);
+                            rp2 = rp2.with_robot(dims, t.robot, &list);
+                            new[t.robot] = list;
+                        }
+                        _ => {
+                            ok = false;
+                            break;
+                        }
+                    }
+                }
+                if !ok || plan_key(&new) >= old_key {
+                    continue;
+                }
+                if macc_world::validate(start, goal, &macc_world::Plan::new(new.clone())).is_ok() {
+                    robots = new;
+                    stats.kept += 1;
+                    continue 'restart;
+                }
+            }
+        }
+        return finish(robots, stats, &search);
+    }
+}
+
+/// A trip with one block action, for [`group_pass`].
+struct GroupTrip {
+    robot: usize,
+    /// Its ordinal among the robot's trips.
+    trip: usize,
+    enter: usize,
+    exit: usize,
+    act: usize,
+    /// Its length over [`trip_lower_bound`].
+    excess: Time,
+}
+
+impl GroupTrip {
+    fn len(&self) -> Time {
+        (self.exit - self.enter + 1) as Time
+    }
+
+    /// `(robot, enter, exit)`, as [`Reserve`] takes trips.
+    fn span(&self) -> (usize, usize, usize) {
+        (self.robot, self.enter, self.exit)
+    }
+}
+
+/// Every trip with one block action of the plan (a merged trip is left as it is).
+fn single_action_trips(dims: macc_world::Dims, robots: &[Vec<Action>]) -> Vec<GroupTrip> {
+    let mut out = Vec::new();
+    for (robot, acts) in robots.iter().enumerate() {
+        let Some(trips) = trips_of(acts) else {
+            continue;
+        };
+        for (trip, t) in trips.iter().enumerate() {
+            if t.acts.len() == 1 {
+                let len = (t.exit - t.enter + 1) as Time;
+                out.push(GroupTrip {
+                    robot,
+                    trip,
+                    enter: t.enter,
+                    exit: t.exit,
+                    act: t.act,
+                    excess: len.saturating_sub(trip_lower_bound(dims, &t.action.block())),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// The length of trip `k` of an action list.
+fn trip_len(actions: &[Action], k: usize) -> Option<Time> {
+    trips_of(actions)?
+        .get(k)
+        .map(|t| (t.exit - t.enter + 1) as Time)
+}
+
+/// Every order of `0..n`, in lexicographic order.
+fn permutations(n: usize) -> Vec<Vec<usize>> {
+    fn extend(prefix: &mut Vec<usize>, n: usize, out: &mut Vec<Vec<usize>>) {
+        if prefix.len() == n {
+            out.push(prefix.clone());
+            return;
+        }
+        for i in 0..n {
+            if !prefix.contains(&i) {
+                prefix.push(i);
+                extend(prefix, n, out);
+                prefix.pop();
+            }
+        }
+    }
+    let mut out = Vec::new();
+    extend(&mut Vec::with_capacity(n), n, &mut out);
+    out
 }
 
 /// Merges pairs of trips into one (a robot that has just placed a block walks on to pick up a

@@ -113,6 +113,23 @@
 //! trips' times (not a strict bound: the plans are far above it, mostly from robots and
 //! changing worlds in each other's way, not from the dependencies).
 //!
+//! Last, on the plan to be returned only, *groups of trips* are re-planned together
+//! ([`LowLevelOptions::trip_groups`]): a trip longer than any trip to its block can be, and the
+//! trips of up to two robots that come near it in the same steps, re-planned one after another
+//! in every order (each around everything but the group's trips not yet re-planned; block
+//! actions at their steps), with a bound that passes over most groups after one search per
+//! trip. This finds what re-planning one trip at a time cannot: two trips in each other's way,
+//! neither shorter unless the other moves. A change is kept only if it validates with a lower
+//! (makespan, sum of costs).
+//!
+//! ## Figures (session 12: groups of trips)
+//!
+//! With the cached sequences of the 200 random structures (`ll_suite`): the sums of costs
+//! 42 605 -> 42 280 (lower on 94, the same on 106, the makespans unchanged), low-level median
+//! 0.035 -> 0.039 s. On the 36 published-anchored structures 28 no worse than the published
+//! planner on both (27 before; random n31 (38, 242) -> (38, 241)). Details in
+//! `docs/benchmarks.md`.
+//!
 //! ## Figures (session 8: plain-loop legality tests, larger per-thread caches)
 //!
 //! The same plans as session 7 on all 200 (`auto` and `--robots 4`). Session 7's final build
@@ -268,6 +285,12 @@ pub struct LowLevelOptions {
     /// two get it (as [`LowLevelOptions::post_optimised_plans`] = 2): long plans are the slow
     /// structures anyway (mostly in the high level), so the median time hardly changes.
     pub large_makespan: usize,
+    /// Last, on the plan returned: at most this many groups of trips re-planned together (a
+    /// trip that others keep from being short, and the trips of up to two robots near it; see
+    /// `improve.rs`). 0: none. 50 gave 94 of the 200 random structures a lower sum of costs
+    /// (the makespans unchanged; the sums of costs 42 605 -> 42 280) for about 4 ms more
+    /// median low-level time (session 12).
+    pub trip_groups: usize,
 }
 
 impl Default for LowLevelOptions {
@@ -284,6 +307,7 @@ impl Default for LowLevelOptions {
             trip_boosts: true,
             boost_makespan: 50,
             large_makespan: 50,
+            trip_groups: 50,
         }
     }
 }
@@ -298,6 +322,7 @@ impl LowLevelOptions {
             boost_makespan: 0,
             post_optimise_rounds: NonZeroUsize::new(5).expect("5 > 0"),
             post_optimised_plans: NonZeroUsize::new(3).expect("3 > 0"),
+            trip_groups: 200,
             ..LowLevelOptions::default()
         }
     }
@@ -406,6 +431,11 @@ pub struct LowLevelStats {
     /// Set when the first plan failed the validator and the whole graph was re-planned
     /// sequentially (the safety net); holds the violation. Should never happen.
     pub invalid_first_plan: Option<String>,
+    /// The last step, groups of trips re-planned together: groups looked at, orders of them
+    /// re-planned, groups kept.
+    pub trip_groups: u64,
+    pub trip_group_orders: u64,
+    pub trip_groups_kept: u64,
 }
 
 /// Conflicts split on, by kind (paper Defs. 21–23, then robot-robot).
@@ -571,11 +601,56 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     match two_threads::run(&work, options, threads) {
         two_threads::Ended::Solved { mut best, cut } => {
             best.stats.time_limit_reached |= cut;
+            let best = replan_groups(start, &goal, best, options.trip_groups, deadlines.hard);
             LowLevelOutcome::Solved(best)
         }
         two_threads::Ended::NoFirstPlan => out_of_budget("the first plan"),
         two_threads::Ended::InvalidFirstPlan(violation) => safety_net(violation),
     }
+}
+
+/// The last step of the post-optimisation, on the plan to be returned: up to `max_groups`
+/// groups of trips re-planned together (see `improve::group_pass`). The plan is returned
+/// changed only if the pass kept a change (each of which it validated).
+fn replan_groups(
+    start: &World,
+    goal: &[macc_world::Block],
+    mut done: LowLevelPlan,
+    max_groups: usize,
+    hard: Instant,
+) -> LowLevelPlan {
+    if max_groups == 0 || Instant::now() >= hard {
+        return done;
+    }
+    let _span = tracing::info_span!("trip_groups", makespan = done.makespan).entered();
+    // Room for one more validation like this plan's (the driver validates the result again).
+    let began = Instant::now();
+    let valid = macc_world::validate(start, goal, &done.plan).is_ok();
+    let validation = began.elapsed();
+    if !valid {
+        return done;
+    }
+    let budget = improve::Budget {
+        deadline: hard.checked_sub(validation).unwrap_or(hard),
+        validation,
+        cancel: None,
+    };
+    let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
+    let (robots, s) = improve::group_pass(start, goal, robots, budget, max_groups);
+    done.stats.trip_groups = s.groups;
+    done.stats.trip_group_orders = s.orders;
+    done.stats.trip_groups_kept = s.kept;
+    done.stats.improve_expansions += s.expansions;
+    done.stats.time_limit_reached |= Instant::now() >= budget.deadline;
+    if s.kept > 0 {
+        let plan = Plan::new(robots);
+        if done.stats.before_improve.is_none() {
+            done.stats.before_improve = Some(done.key());
+        }
+        (done.makespan, done.sum_of_costs) = (plan.makespan(), plan.sum_of_costs());
+        done.plan = plan;
+    }
+    done
 }
 
 /// The critical chain of the graph in steps: each task's block action no earlier than its ADG

@@ -150,3 +150,56 @@ fn trip_boosts_are_no_worse_and_help() {
     assert!(planned > 0, "the high level solved none of them quickly");
     assert!(helped > 0, "boosts improved none of the {planned} plans");
 }
+
+/// Re-planning groups of trips together never makes a plan worse, and on these structures
+/// (where it was seen to help) at least one plan gets a lower sum of costs from it.
+#[test]
+fn trip_groups_are_no_worse_and_help() {
+    let dir = suite_dir();
+    let dims = Dims::new(10, 10, 5).expect("dims");
+    let mut helped = 0;
+    let mut planned = 0;
+    for name in [
+        "random_10x10x4_15block_n54",
+        "random_10x10x4_15block_n56",
+        "random_10x10x4_15block_n113",
+    ] {
+        let path = dir.join(format!("{name}.npy"));
+        let scenario = Scenario::load(&path, Some(dims))
+            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
+        let mut hl = macc_highlevel::SearchOptions::default();
+        hl.budget.time_limit = Duration::from_secs(3);
+        let (outcome, _) = macc_highlevel::plan(dims, &scenario.goal, &hl);
+        let macc_highlevel::Outcome::Solved(actions) = outcome else {
+            continue;
+        };
+        planned += 1;
+        let on = options(Fleet::Auto);
+        assert!(on.trip_groups > 0, "groups are on by default");
+        let off = macc_lowlevel::LowLevelOptions {
+            trip_groups: 0,
+            ..options(Fleet::Auto)
+        };
+        let (_, with) = plan_and_validate(dims, &actions, &on);
+        let (_, without) = plan_and_validate(dims, &actions, &off);
+        let (a, b) = (
+            (with.makespan, with.sum_of_costs),
+            (without.makespan, without.sum_of_costs),
+        );
+        println!(
+            "{name}: with groups {a:?} ({} looked at, {} kept), without {b:?}",
+            with.stats.trip_groups, with.stats.trip_groups_kept
+        );
+        assert!(a <= b, "{name}: groups gave {a:?}, worse than {b:?}");
+        assert_eq!(without.stats.trip_groups, 0, "{name}: groups ran while off");
+        if a < b {
+            helped += 1;
+            assert!(
+                with.stats.trip_groups_kept > 0,
+                "{name}: better, yet no group kept"
+            );
+        }
+    }
+    assert!(planned > 0, "the high level solved none of them quickly");
+    assert!(helped > 0, "groups improved none of the {planned} plans");
+}

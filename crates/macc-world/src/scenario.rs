@@ -66,11 +66,38 @@ pub enum ScenarioErrorKind {
     #[error("block {index} (centre {centre}): {rule}")]
     Block {
         index: usize,
-        centre: Cell,
+        centre: FileCell,
         rule: BlockRule,
     },
     #[error("the structure has no blocks")]
     Empty,
+    #[error("`robots: Some(0)` is a fleet of no robots: give at least 1, or leave the field out")]
+    NoRobots,
+}
+
+/// Coordinates as the file gives them. A block far outside the world is reported with its real
+/// coordinates, which need not fit the `i32` of a [`Cell`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FileCell {
+    pub x: i64,
+    pub y: i64,
+    pub z: i64,
+}
+
+impl From<Cell> for FileCell {
+    fn from(c: Cell) -> Self {
+        FileCell {
+            x: c.x.into(),
+            y: c.y.into(),
+            z: c.z.into(),
+        }
+    }
+}
+
+impl fmt::Display for FileCell {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "({}, {}, {})", self.x, self.y, self.z)
+    }
 }
 
 /// The rule a goal block breaks.
@@ -78,7 +105,7 @@ pub enum ScenarioErrorKind {
 pub enum BlockRule {
     Length(i64),
     Rotation(i64),
-    OutsideWorld { cell: Cell, dims: Dims },
+    OutsideWorld { cell: FileCell, dims: Dims },
     Overlap { cell: Cell, other: usize },
     Unsupported,
 }
@@ -166,6 +193,10 @@ impl Scenario {
         let dims = Dims::new(x, y, z)?;
         if let Some(given) = world.filter(|&g| g != dims) {
             return Err(ScenarioErrorKind::WorldMismatch { file: dims, given });
+        }
+        // RULES.md §5's default fleet: like `--robots`, it has at least one robot.
+        if raw.robots == Some(0) {
+            return Err(ScenarioErrorKind::NoRobots);
         }
         let goal = checked_structure(dims, &raw.blocks)?;
         Ok(Scenario {
@@ -348,10 +379,10 @@ fn checked_structure(dims: Dims, raw: &[RawBlock]) -> Result<Vec<Block>, Scenari
     let mut owner: Vec<Option<usize>> = vec![None; dims.cell_count()];
     let mut blocks = Vec::with_capacity(raw.len());
     for (index, r) in raw.iter().enumerate() {
-        let centre = Cell::new(clamp(r.at.0), clamp(r.at.1), clamp(r.at.2));
+        let (x, y, z) = r.at;
         let fail = |rule| ScenarioErrorKind::Block {
             index,
-            centre,
+            centre: FileCell { x, y, z },
             rule,
         };
         let length = BlockLength::new(r.length).ok_or_else(|| fail(BlockRule::Length(r.length)))?;
@@ -359,10 +390,17 @@ fn checked_structure(dims: Dims, raw: &[RawBlock]) -> Result<Vec<Block>, Scenari
             .ok()
             .and_then(Rotation::from_code)
             .ok_or_else(|| fail(BlockRule::Rotation(r.rotation)))?;
+        // The centre is checked in the file's i64 first: a centre inside the world fits a `Cell`
+        // exactly (and its ends cannot overflow), one outside is reported with its real value.
+        let outside = |cell: FileCell| fail(BlockRule::OutsideWorld { cell, dims });
+        if !contains(dims, FileCell { x, y, z }) {
+            return Err(outside(FileCell { x, y, z }));
+        }
+        let centre = Cell::new(x as i32, y as i32, z as i32);
         let block = Block::new(length, rotation, centre);
         for cell in block.cells() {
             let Some(i) = dims.index(cell) else {
-                return Err(fail(BlockRule::OutsideWorld { cell, dims }));
+                return Err(outside(cell.into()));
             };
             if let Some(other) = owner[i] {
                 return Err(fail(BlockRule::Overlap { cell, other }));
@@ -378,17 +416,18 @@ fn checked_structure(dims: Dims, raw: &[RawBlock]) -> Result<Vec<Block>, Scenari
     if let Some(index) = blocks.iter().position(|b| !is_supported(&occ, b)) {
         return Err(ScenarioErrorKind::Block {
             index,
-            centre: blocks[index].centre,
+            centre: blocks[index].centre.into(),
             rule: BlockRule::Unsupported,
         });
     }
     Ok(blocks)
 }
 
-/// Coordinates far outside any world are clamped so they still print and still fail the bounds
-/// check (never wrap).
-fn clamp(v: i64) -> i32 {
-    v.clamp(i32::MIN as i64 / 2, i32::MAX as i64 / 2) as i32
+/// Whether file coordinates name a cell of the world.
+fn contains(dims: Dims, c: FileCell) -> bool {
+    (0..i64::from(dims.x())).contains(&c.x)
+        && (0..i64::from(dims.y())).contains(&c.y)
+        && (0..i64::from(dims.z())).contains(&c.z)
 }
 
 /// The rows of an `N × 6` int64 `.npy` array (C or Fortran order).
@@ -404,13 +443,25 @@ fn npy_rows(bytes: &[u8]) -> Result<Vec<[i64; 6]>, ScenarioErrorKind> {
         return Err(ScenarioErrorKind::NpyDtype(descr));
     }
     // The header's shape is untrusted: a huge row count must not overflow or allocate before
-    // the data is read, so it is checked against the bytes actually present.
+    // the data is read, so it is checked against the bytes actually present. More data than the
+    // shape says is rejected too: the file is then not the N x 6 structure it claims to be
+    // (a truncated header or a wrong shape), and its extra rows would be silently ignored.
     let n = usize::try_from(shape[0]).unwrap_or(usize::MAX);
-    if n.checked_mul(6 * 8).is_none_or(|need| need > bytes.len()) {
-        return Err(ScenarioErrorKind::Npy(format!(
-            "shape {shape:?} needs more data than the {} bytes of the file",
-            bytes.len()
-        )));
+    let have = npy_data_start(bytes).map_or(0, |start| bytes.len().saturating_sub(start));
+    match n.checked_mul(6 * 8) {
+        Some(need) if need == have => {}
+        Some(need) if need < have => {
+            let extra = have - need;
+            let unit = if extra == 1 { "byte" } else { "bytes" };
+            return Err(ScenarioErrorKind::Npy(format!(
+                "the file has {extra} {unit} of data after the {n} x 6 array of its header's shape"
+            )));
+        }
+        _ => {
+            return Err(ScenarioErrorKind::Npy(format!(
+                "shape {shape:?} needs more data than the {have} bytes after the header"
+            )));
+        }
     }
     let fortran = npy.order() == npyz::Order::Fortran;
     let data: Vec<i64> = npy
@@ -435,19 +486,33 @@ fn npy_rows(bytes: &[u8]) -> Result<Vec<[i64; 6]>, ScenarioErrorKind> {
         .collect())
 }
 
+/// Where the header dict of a `.npy` file starts and how long it is (with its padding), from the
+/// preamble: magic, version, then a u16 (version 1) or u32 (versions 2 and 3) little-endian
+/// length. `None` when the file is too short to have a preamble or has no magic.
+fn npy_header_span(bytes: &[u8]) -> Option<(usize, usize)> {
+    if bytes.len() < 12 || !bytes.starts_with(b"\x93NUMPY") {
+        return None;
+    }
+    Some(match bytes[6] {
+        1 => (10, u16::from_le_bytes([bytes[8], bytes[9]]) as usize),
+        _ => (
+            12,
+            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
+        ),
+    })
+}
+
+/// Where the array data of a `.npy` file starts: right after the header.
+fn npy_data_start(bytes: &[u8]) -> Option<usize> {
+    npy_header_span(bytes).and_then(|(start, len)| start.checked_add(len))
+}
+
 /// Rejects a header whose shape's element count overflows before handing the file to `npyz`,
 /// which multiplies the dimensions unchecked (a panic in debug builds). Headers this check cannot
 /// find its way through are left for `npyz` to report.
 fn npy_shape_is_sane(bytes: &[u8]) -> Result<(), ScenarioErrorKind> {
-    if bytes.len() < 12 || !bytes.starts_with(b"\x93NUMPY") {
+    let Some((start, len)) = npy_header_span(bytes) else {
         return Ok(());
-    }
-    let (len, start): (usize, usize) = match bytes[6] {
-        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
-        _ => (
-            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
-            12,
-        ),
     };
     let Some(header) = bytes.get(start..start.saturating_add(len)) else {
         return Ok(());

@@ -164,7 +164,85 @@ fn bad_blocks_are_named_by_index_and_centre() {
     }
 }
 
+#[test]
+fn a_default_fleet_of_no_robots_is_rejected() {
+    let fleet = |robots: &str| {
+        ron_with("(length: 1, rotation: 0, at: (1, 1, 0))")
+            .replace("blocks", &format!("robots: {robots}, blocks"))
+    };
+    let e = load_err("no_robots.ron", fleet("Some(0)").as_bytes(), None);
+    assert!(e.contains("robots: Some(0)"), "{e}");
+    let s = Scenario::load(&file("one_robot.ron", fleet("Some(1)").as_bytes()), None).unwrap();
+    assert_eq!(s.robots, Some(1));
+    let s = Scenario::load(&file("no_fleet.ron", fleet("None").as_bytes()), None).unwrap();
+    assert_eq!(s.robots, None);
+}
+
+#[test]
+fn coordinates_far_outside_the_world_are_reported_as_given() {
+    // 2^40 and -2^40 do not fit an i32: the message has the file's values, not clamped ones.
+    let e = load_err(
+        "far_x.ron",
+        ron_with("(length: 1, rotation: 0, at: (1099511627776, 2, 0))").as_bytes(),
+        None,
+    );
+    assert!(
+        e.contains("block 0 (centre (1099511627776, 2, 0)): cell (1099511627776, 2, 0) is outside the 5x5x3 world"),
+        "{e}"
+    );
+    let w = Some(dims(5, 5, 3));
+    let rows = [[1, 1, 0, 2, 2, 0], [1, 3, 1, 2, -1099511627776, 0]];
+    let e = load_err("far_y.npy", &npy("<i8", "(2, 6)", &i64s(&rows)), w);
+    assert!(
+        e.contains(
+            "block 1 (centre (2, -1099511627776, 0)): cell (2, -1099511627776, 0) is outside"
+        ),
+        "{e}"
+    );
+    let rows = [[1, 5, 0, 2, 2, i64::MIN]];
+    let e = load_err("far_z.npy", &npy("<i8", "(1, 6)", &i64s(&rows)), w);
+    assert!(
+        e.contains(&format!("cell (2, 2, {}) is outside", i64::MIN)),
+        "{e}"
+    );
+    // Other rules broken far away report the real centre too.
+    let rows = [[1, 2, 0, 4294967296, 0, 0]];
+    let e = load_err("far_len.npy", &npy("<i8", "(1, 6)", &i64s(&rows)), w);
+    assert!(
+        e.contains("block 0 (centre (4294967296, 0, 0)): length 2"),
+        "{e}"
+    );
+}
+
 // ---- npy ----
+
+#[test]
+fn npy_data_must_match_the_header_shape() {
+    let w = Some(dims(5, 5, 3));
+    let rows = [[1, 1, 0, 2, 2, 0], [1, 1, 0, 3, 3, 0]];
+    // The header says one row; the file holds two.
+    let e = load_err("extra.npy", &npy("<i8", "(1, 6)", &i64s(&rows)), w);
+    assert!(
+        e.contains("not a valid .npy") && e.contains("48 bytes of data after the 1 x 6 array"),
+        "{e}"
+    );
+    let mut data = i64s(&rows[..1]);
+    data.push(0);
+    let e = load_err("one_byte_more.npy", &npy("<i8", "(1, 6)", &data), w);
+    assert!(e.contains("1 byte of data after the 1 x 6 array"), "{e}");
+    // Too little data is still an error, by a whole row or by one byte.
+    let e = load_err("short_row.npy", &npy("<i8", "(2, 6)", &i64s(&rows[..1])), w);
+    assert!(
+        e.contains("not a valid .npy") && e.contains("needs more data than the 48 bytes"),
+        "{e}"
+    );
+    let data = i64s(&rows);
+    let e = load_err("short_byte.npy", &npy("<i8", "(2, 6)", &data[..95]), w);
+    assert!(e.contains("needs more data than the 95 bytes"), "{e}");
+    // The exact size loads.
+    let s = Scenario::load(&file("exact.npy", &npy("<i8", "(2, 6)", &data)), w).unwrap();
+    assert_eq!(s.goal.len(), 2);
+}
 
 #[test]
 fn a_good_npy_structure_loads_in_c_and_fortran_order() {

@@ -7,6 +7,7 @@ use macc_highlevel::{HeuristicKind, SearchMode};
 use macc_tree::TreeMethod;
 use macc_world::plan::Plan;
 use macc_world::{Dims, Profile, Scenario};
+use std::num::NonZeroUsize;
 use std::path::Path;
 use std::time::Duration;
 
@@ -38,15 +39,15 @@ pub fn plan(path: &Path) -> Result<Plan, CliError> {
 #[derive(Args, Debug, Clone)]
 pub struct PlannerArgs {
     /// Fleet: a number of robots, or `auto` (one robot per task if useful). 1 runs the one-robot
-    /// planner.
-    #[arg(long, value_name = "N|auto", default_value = "auto")]
-    pub robots: Robots,
+    /// planner. Default: the scenario's own fleet (the `robots` field of a .ron file), else auto.
+    #[arg(long, value_name = "N|auto")]
+    pub robots: Option<Robots>,
     /// Total time budget in seconds: the high level gets nine tenths of it, the low level what
     /// remains but a twentieth, kept for the final validation.
     #[arg(long, value_name = "S", default_value_t = 60.0, value_parser = parse_seconds)]
     pub time_limit: f64,
     /// Memory budget of the high level, in MiB.
-    #[arg(long, value_name = "MiB", default_value_t = 2048)]
+    #[arg(long, value_name = "MiB", default_value_t = 2048, value_parser = parse_mib)]
     pub memory_limit: usize,
     /// Which high level makes the abstract ADD/REMOVE sequence.
     #[arg(long, value_enum, default_value_t = HighLevelArg::Astar)]
@@ -143,6 +144,16 @@ fn parse_seconds(text: &str) -> Result<f64, String> {
     }
 }
 
+/// A budget of 0 MiB cannot be meant (small searches used to run regardless, as if it were
+/// unlimited): it is a usage error.
+fn parse_mib(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(0) => Err("the memory budget must be at least 1 MiB".to_string()),
+        Ok(m) => Ok(m),
+        Err(_) => Err(format!("`{text}` is not a number of MiB")),
+    }
+}
+
 fn parse_weight(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(w) if w.is_finite() && w >= 1.0 => Ok(w),
@@ -174,6 +185,25 @@ impl PlannerArgs {
         Ok(())
     }
 
+    /// The fleet: `--robots` when given, else the scenario's default fleet (RULES.md §5), else
+    /// auto.
+    pub fn fleet(&self, scenario_fleet: Option<u32>) -> Robots {
+        let from_file = scenario_fleet
+            .and_then(|n| usize::try_from(n).ok())
+            .and_then(NonZeroUsize::new)
+            .map(Robots::Limited);
+        self.robots.or(from_file).unwrap_or(Robots::Auto)
+    }
+
+    /// The planner options for one scenario, with its fleet (see [`PlannerArgs::fleet`]).
+    pub fn options_for(&self, scenario: &Scenario) -> SolveOptions {
+        SolveOptions {
+            robots: self.fleet(scenario.robots),
+            ..self.options()
+        }
+    }
+
+    /// The planner options, with the fleet of `--robots` (auto when it is not given).
     pub fn options(&self) -> SolveOptions {
         let defaults = SolveOptions::default();
         let high_level = match self.high_level {
@@ -199,7 +229,7 @@ impl PlannerArgs {
             }
         };
         SolveOptions {
-            robots: self.robots,
+            robots: self.fleet(None),
             time_limit: Duration::from_secs_f64(self.time_limit),
             memory_limit_bytes: self.memory_limit.saturating_mul(1 << 20),
             high_level,
@@ -223,6 +253,22 @@ pub fn check_profile(path: &Path, scenario: &Scenario, rules: Profile) -> Result
                 scenario.goal[i]
             ))
         })
+}
+
+/// Bad input unless the goal suits the chosen high level: the tree planner takes only heightmap
+/// goals (stacked cubes, no gaps). The driver would find out too, but report it as a failed plan
+/// (exit 1); it is a property of the input, known before planning.
+pub fn check_high_level(
+    path: &Path,
+    scenario: &Scenario,
+    planner: &PlannerArgs,
+) -> Result<(), CliError> {
+    if planner.high_level == HighLevelArg::Tree {
+        macc_driver::tree::heightmap_of(scenario).map_err(|reason| {
+            CliError::BadInput(anyhow::anyhow!("{}: {reason}", path.display()))
+        })?;
+    }
+    Ok(())
 }
 
 /// Loads a scenario for planning: named after its file (RULES.md §7 `scenario`).

@@ -35,13 +35,16 @@ pub fn run(args: AdgArgs) -> Result<(), CliError> {
         )));
     }
     let scenario = load::named_scenario(&args.scenario, args.world)?;
-    let (actions, _) = macc_driver::abstract_plan(&scenario, &args.planner.options());
+    load::check_high_level(&args.scenario, &scenario, &args.planner)?;
+    let options = args.planner.options_for(&scenario);
+    // Failures name the scenario first, like those of `solve`.
+    let name = &scenario.name;
+    let (actions, _) = macc_driver::abstract_plan(&scenario, &options);
     let actions = actions.map_err(|(status, reason)| {
-        CliError::Negative(format!("high level: {}: {reason}", status.name()))
+        CliError::Negative(format!("{name}: high level: {}: {reason}", status.name()))
     })?;
-    let options = args.planner.options();
     let graph = macc_driver::action_graph(&World::empty(scenario.dims), &actions, options.robots)
-        .map_err(|e| CliError::Negative(format!("interface: {e}")))?;
+        .map_err(|e| CliError::Negative(format!("{name}: interface: {e}")))?;
     if args.dot {
         print!("{}", graph.to_dot());
     } else if args.json {

@@ -5,9 +5,12 @@ use crate::error::CliError;
 use crate::load::{PlannerArgs, WorldArg};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use macc_driver::batch::{self, BatchOptions, Shard, Summary};
+use macc_driver::batch::{self, BatchOptions, Prepared, Shard, Summary};
+use macc_driver::{Robots, SolveReport, Stage};
+use macc_world::Dims;
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
 pub struct BatchArgs {
@@ -43,7 +46,7 @@ pub struct BatchArgs {
 
 pub fn run(args: BatchArgs) -> Result<(), CliError> {
     args.planner.check()?;
-    let options = BatchOptions {
+    let mut options = BatchOptions {
         paths: args.paths,
         world: args.world.world,
         solve: args.planner.options(),
@@ -54,6 +57,9 @@ pub fn run(args: BatchArgs) -> Result<(), CliError> {
         shard: args.shard,
         plans_dir: args.plans_dir,
     };
+    if let (true, Some(out)) = (options.resume, &options.out) {
+        drop_unreadable_lines(out)?;
+    }
     let prepared = batch::prepare(&options)?;
     let bar = if std::io::stderr().is_terminal() {
         let bar = ProgressBar::new(prepared.pending.len() as u64);
@@ -66,11 +72,142 @@ pub fn run(args: BatchArgs) -> Result<(), CliError> {
     } else {
         ProgressBar::hidden()
     };
-    let reports = batch::execute(&options, prepared, &|r| {
+    let on_done = |r: &SolveReport| {
+        // A structure that cannot be read is an `error` line of the --out file and a count in
+        // the summary; one line on stderr says which file and why. The batch goes on, and its
+        // exit code does not change (RULES.md §7: 0 once it ran through the suite).
+        if r.stage == Some(Stage::Load) {
+            let reason = r.reason.as_deref().unwrap_or("cannot be read");
+            // The loader's reasons start with the file's path; a caught panic's does not.
+            let line = if reason.contains(r.scenario.as_str()) {
+                reason.to_string()
+            } else {
+                format!("{}: {reason}", r.scenario)
+            };
+            bar.suspend(|| eprintln!("macc: {line}"));
+        }
         bar.set_message(format!("{} {}", r.scenario, r.status.name()));
         bar.inc(1);
-    })?;
+    };
+    let resume = options.resume;
+    let mut previous = prepared.previous;
+    let mut reports = Vec::new();
+    for (i, (robots, pending)) in fleet_groups(&args.planner, options.world, prepared.pending)
+        .into_iter()
+        .enumerate()
+    {
+        options.solve.robots = robots;
+        // The driver's batch solves everything with one fleet, so each fleet gets a run of its
+        // own; after the first run the output files hold its lines, and later runs append.
+        options.resume = resume || i > 0;
+        let prepared = Prepared {
+            pending,
+            previous: std::mem::take(&mut previous),
+        };
+        reports.extend(batch::execute(&options, prepared, &on_done)?);
+    }
     bar.finish_and_clear();
     print!("{}", Summary::of(&reports));
+    Ok(())
+}
+
+/// The pending structures grouped by fleet, each group in list order, the groups in the order of
+/// their first structure: `--robots` for all when given; else each scenario's own fleet
+/// (RULES.md §5), or auto. Only `.ron` files can give a fleet, so only they are read here (the
+/// driver reads them again to solve them; one that cannot be read is left to its report).
+/// Never empty, so that a run with nothing left to do still writes its (empty) outputs.
+fn fleet_groups(
+    planner: &PlannerArgs,
+    world: Option<Dims>,
+    pending: Vec<PathBuf>,
+) -> Vec<(Robots, Vec<PathBuf>)> {
+    let mut groups: Vec<(Robots, Vec<PathBuf>)> = Vec::new();
+    for path in pending {
+        let is_ron = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("ron"));
+        let fleet = if planner.robots.is_none() && is_ron {
+            // Like the driver's own load, a panic here must not stop the batch.
+            catch_unwind(AssertUnwindSafe(|| batch::load_structure(&path, world)))
+                .ok()
+                .and_then(Result::ok)
+                .and_then(|s| s.robots)
+        } else {
+            None
+        };
+        let robots = planner.fleet(fleet);
+        match groups.iter_mut().find(|(r, _)| *r == robots) {
+            Some((_, paths)) => paths.push(path),
+            None => groups.push((robots, vec![path])),
+        }
+    }
+    if groups.is_empty() {
+        groups.push((planner.fleet(None), Vec::new()));
+    }
+    groups
+}
+
+/// Most dropped lines listed by number in the warning.
+const LISTED_LINES: usize = 10;
+
+/// `--resume` keeps only the lines of the --out file that are reports: the driver leaves the
+/// others out (a line cut short by an interrupted run, say) and solves their structures again.
+/// This says which lines go and why, in one warning line on stderr. Lines that are not UTF-8,
+/// which the driver cannot read at all, are removed from the file here, so that they are dropped
+/// like the rest instead of stopping the batch. A file that cannot be read is left to the driver
+/// to report.
+fn drop_unreadable_lines(out: &Path) -> Result<(), CliError> {
+    let Ok(bytes) = std::fs::read(out) else {
+        return Ok(());
+    };
+    let mut kept: Vec<&[u8]> = Vec::new();
+    let mut dropped: Vec<String> = Vec::new();
+    let mut not_utf8 = false;
+    for (i, line) in bytes.split(|&b| b == b'\n').enumerate() {
+        let line = line.strip_suffix(b"\r").unwrap_or(line);
+        let why = match std::str::from_utf8(line) {
+            Err(_) => {
+                not_utf8 = true;
+                "not UTF-8 text".to_string()
+            }
+            // Blank lines hold nothing to lose.
+            Ok(text) if text.trim().is_empty() => continue,
+            Ok(text) => match serde_json::from_str::<SolveReport>(text) {
+                Ok(_) => {
+                    kept.push(line);
+                    continue;
+                }
+                Err(e) => format!("not a report: {e}"),
+            },
+        };
+        dropped.push(format!("{} ({why})", i + 1));
+    }
+    if dropped.is_empty() {
+        return Ok(());
+    }
+    let count = dropped.len();
+    let more = count.saturating_sub(LISTED_LINES);
+    dropped.truncate(LISTED_LINES);
+    let mut listed = dropped.join(", ");
+    if more > 0 {
+        listed.push_str(&format!(" and {more} more"));
+    }
+    let (lines, their) = if count == 1 {
+        ("line", "its structure is")
+    } else {
+        ("lines", "their structures are")
+    };
+    eprintln!(
+        "macc: warning: {}: dropping {lines} {listed}; {their} solved again",
+        out.display()
+    );
+    if not_utf8 {
+        let text: Vec<u8> = kept
+            .iter()
+            .flat_map(|l| l.iter().chain(b"\n"))
+            .copied()
+            .collect();
+        std::fs::write(out, text).map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
+    }
     Ok(())
 }

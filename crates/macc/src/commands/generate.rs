@@ -29,6 +29,22 @@ fn parse_world(text: &str) -> Result<Dims, String> {
 }
 
 pub fn run(args: GenerateArgs) -> Result<(), CliError> {
+    // Zero structures would "succeed" by writing nothing.
+    if args.count == 0 {
+        return Err(CliError::BadInput(anyhow::anyhow!(
+            "--count must be at least 1"
+        )));
+    }
+    // Blocks are disjoint, so no more than the world's cells fit; a larger count is a typo that
+    // would otherwise make the generator allocate for it (or search for room that is not there).
+    let cells = args.world.cell_count();
+    if args.blocks > cells {
+        return Err(CliError::BadInput(anyhow::anyhow!(
+            "--blocks {} is more than the {cells} cells of the {} world",
+            args.blocks,
+            args.world
+        )));
+    }
     let paths = macc_driver::generate::write_suite(
         &args.out,
         args.world,

@@ -36,6 +36,12 @@ pub enum ObjectiveArg {
 }
 
 pub fn run(args: MapfArgs) -> Result<(), CliError> {
+    // Zero agents is a trivially "solved" empty problem, which is never what was meant.
+    if args.agents == 0 {
+        return Err(CliError::BadInput(anyhow::anyhow!(
+            "--agents must be at least 1"
+        )));
+    }
     if !(0.0..1e9).contains(&args.time_limit) {
         return Err(CliError::BadInput(anyhow::anyhow!(
             "--time-limit {} is not a number of seconds",

@@ -36,7 +36,8 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     args.planner.check()?;
     let scenario = load::named_scenario(&args.scenario, args.world)?;
     load::check_profile(&args.scenario, &scenario, args.planner.rules.rules)?;
-    let report = solve(&scenario, &args.planner.options());
+    load::check_high_level(&args.scenario, &scenario, &args.planner)?;
+    let report = solve(&scenario, &args.planner.options_for(&scenario));
     if args.json {
         println!("{}", report.to_json_line());
     } else {

@@ -18,9 +18,17 @@ pub struct TreeArgs {
 }
 
 pub fn run(args: TreeArgs) -> Result<(), CliError> {
+    let path = args.heightmap.display();
     let goal = Heightmap::from_file(&args.heightmap)?;
+    // An all-ground heightmap has nothing to build: bad input, as for `show` and `solve`, whose
+    // loader rejects it with the same words.
+    if goal.total_blocks() == 0 {
+        return Err(CliError::BadInput(anyhow::anyhow!(
+            "{path}: the structure has no blocks"
+        )));
+    }
     let summary = summarize(&goal, args.method, &SearchOptions::default())
-        .map_err(|e| CliError::Negative(e.to_string()))?;
+        .map_err(|e| CliError::Negative(format!("{path}: {e}")))?;
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
@@ -32,8 +40,8 @@ pub fn run(args: TreeArgs) -> Result<(), CliError> {
     if summary.valid {
         Ok(())
     } else {
-        Err(CliError::Negative(
-            "the checker rejected the tree plan".to_string(),
-        ))
+        Err(CliError::Negative(format!(
+            "{path}: the checker rejected the tree plan"
+        )))
     }
 }

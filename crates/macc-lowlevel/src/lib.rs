@@ -816,7 +816,11 @@ impl<'g> Run<'g> {
     ) -> Self {
         let robots = match options.fleet {
             Fleet::Auto => Vec::new(),
-            Fleet::Limited(n) => vec![Robot::default(); n.get()],
+            // More robots than tasks are never all used: at any round, the robots not used
+            // yet outnumber the tasks left, and unused robots are all alike (at the depot from
+            // t = 0). So the fleet is cut to the number of tasks, which keeps a fleet of
+            // billions from being allocated and walked through in every round.
+            Fleet::Limited(n) => vec![Robot::default(); n.get().min(graph.len().max(1))],
         };
         Run {
             graph,

@@ -135,6 +135,22 @@ fn one_robot_fleet_gives_a_single_robot_plan() {
     assert!(p.makespan <= sequential_makespan(&graph));
 }
 
+/// A fleet far larger than the tasks (here the largest number there is) plans like a fleet of
+/// one robot per task: it is neither allocated nor walked through robot by robot.
+#[test]
+fn huge_fleet_plans_like_one_robot_per_task() {
+    let actions = [
+        BlockAction::Add(block(1, 0, 1, 1, 0)),
+        BlockAction::Add(block(1, 0, 5, 5, 0)),
+        BlockAction::Add(block(3, 1, 3, 3, 0)),
+    ];
+    let huge = Fleet::Limited(std::num::NonZeroUsize::MAX);
+    let (_, p) = plan_and_validate(dims(7, 7, 3), &actions, &options(huge));
+    let (_, q) = plan_and_validate(dims(7, 7, 3), &actions, &options(limited(actions.len())));
+    assert_eq!(p.plan, q.plan);
+    assert!(p.plan.robots.len() <= actions.len());
+}
+
 #[test]
 fn two_robot_fleet_splits_a_four_task_round() {
     let actions = [

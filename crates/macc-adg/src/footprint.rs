@@ -30,6 +30,15 @@ impl CellSet {
         }
     }
 
+    /// Whether the cell of dense index `i` is in the set.
+    pub(crate) fn contains_index(&self, i: usize) -> bool {
+        self.words
+            .get(i >> 6)
+            .is_some_and(|w| w >> (i & 63) & 1 == 1)
+    }
+
+    /// Whether the two sets share a cell (the conflict test's definition, for its test).
+    #[cfg(test)]
     pub(crate) fn intersects(&self, other: &CellSet) -> bool {
         self.words.iter().zip(&other.words).any(|(a, b)| a & b != 0)
     }
@@ -56,14 +65,22 @@ pub(crate) struct Footprint {
     pub(crate) changed: CellSet,
     /// Every in-world cell whose state the trip and the block action read.
     pub(crate) depends: CellSet,
+    /// The dense indices of `changed` (a block's few cells): the conflict test looks these up
+    /// instead of intersecting whole sets, which is what makes the graph of a sequence of
+    /// thousands of actions quick to assemble (every pair is tested).
+    changed_indices: Vec<usize>,
 }
 
 impl Footprint {
     /// Two actions conflict when one changes a cell the other reads, or both change one cell.
     pub(crate) fn conflicts_with(&self, other: &Footprint) -> bool {
-        self.changed.intersects(&other.depends)
-            || other.changed.intersects(&self.depends)
-            || self.changed.intersects(&other.changed)
+        self.changed_indices
+            .iter()
+            .any(|&i| other.depends.contains_index(i) || other.changed.contains_index(i))
+            || other
+                .changed_indices
+                .iter()
+                .any(|&i| self.depends.contains_index(i))
     }
 }
 
@@ -93,7 +110,12 @@ pub(crate) fn block_footprint(dims: Dims, action: &macc_world::BlockAction) -> F
     depends.extend(block.cells());
     depends.extend(block.cells().map(Cell::above));
     depends.extend(support_cells(&block));
-    Footprint { changed, depends }
+    let changed_indices = block.cells().filter_map(|c| dims.index(c)).collect();
+    Footprint {
+        changed,
+        depends,
+        changed_indices,
+    }
 }
 
 /// Computes `C_k` and `D_k` for a trip, replaying its primitive actions geometrically.
@@ -105,6 +127,7 @@ pub(crate) fn footprint(dims: Dims, trip: &Trip) -> Footprint {
     let Footprint {
         changed,
         mut depends,
+        changed_indices,
     } = block_footprint(dims, &trip.action);
 
     let mut state: Option<(Pose, Option<macc_world::BlockLength>)> = None;
@@ -139,5 +162,56 @@ pub(crate) fn footprint(dims: Dims, trip: &Trip) -> Footprint {
             }
         }
     }
-    Footprint { changed, depends }
+    Footprint {
+        changed,
+        depends,
+        changed_indices,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use macc_world::{BlockAction, BlockLength, Rotation};
+
+    /// The conflict test by the changed cells' indices agrees with its definition by whole
+    /// sets, on pairs of blocks of every length and rotation near each other.
+    #[test]
+    fn conflict_test_matches_set_intersections() {
+        let dims = Dims::new(7, 7, 3).expect("dims");
+        let mut footprints = Vec::new();
+        for length in [BlockLength::ONE, BlockLength::THREE, BlockLength::FIVE] {
+            for rotation in Rotation::BOTH {
+                for (x, y, z) in [
+                    (1, 1, 0),
+                    (2, 1, 0),
+                    (3, 3, 0),
+                    (3, 2, 1),
+                    (3, 3, 1),
+                    (6, 6, 2),
+                ] {
+                    let block = Block::new(length, rotation, Cell::new(x, y, z));
+                    footprints.push(block_footprint(dims, &BlockAction::Add(block)));
+                }
+            }
+        }
+        let (mut some, mut none) = (0, 0);
+        for a in &footprints {
+            for b in &footprints {
+                let by_sets = a.changed.intersects(&b.depends)
+                    || b.changed.intersects(&a.depends)
+                    || a.changed.intersects(&b.changed);
+                assert_eq!(a.conflicts_with(b), by_sets);
+                if by_sets {
+                    some += 1;
+                } else {
+                    none += 1;
+                }
+            }
+        }
+        assert!(
+            some > 0 && none > 0,
+            "both outcomes occur: {some} and {none}"
+        );
+    }
 }

@@ -121,15 +121,22 @@ pub fn validate_with(
 
     // Per in-world cell, the robot whose cells (of one set of step 5) hold it.
     let mut owner: Vec<Option<usize>> = vec![None; start.dims().cell_count()];
+    let dims = start.dims();
+    // Buffers reused from step to step: long plans have many steps and robots.
+    let mut actions: Vec<Action> = Vec::with_capacity(robots);
+    let mut ends: Vec<RobotState> = Vec::with_capacity(robots);
+    let mut cells: Vec<Cell> = Vec::new();
+    let mut touched: Vec<usize> = Vec::new();
     for t in 0..steps {
-        let actions: Vec<Action> = plan
-            .robots
-            .iter()
-            .map(|r| r.actions.get(t).copied().unwrap_or(Action::Wait))
-            .collect();
+        actions.clear();
+        actions.extend(
+            plan.robots
+                .iter()
+                .map(|r| r.actions.get(t).copied().unwrap_or(Action::Wait)),
+        );
 
         // 1. Each action against W_t.
-        let mut ends = Vec::with_capacity(robots);
+        ends.clear();
         for (i, action) in actions.iter().enumerate() {
             let has = |b: &Block| world.contains(&profile.canonical(*b));
             let end = profile
@@ -138,28 +145,42 @@ pub fn validate_with(
             ends.push(end);
         }
 
-        // 2. W_{t+1}: every block action of the step, in robot order.
-        let mut next = world.clone();
-        for (i, action) in actions.iter().enumerate() {
-            let result = match action {
-                Action::Place(b) => next.add(profile.canonical(*b)),
-                Action::Pickup(b) => next.remove(&profile.canonical(*b)),
-                _ => Ok(()),
-            };
-            if let Err(e) = result {
-                return Err(violation(
-                    t,
-                    Some(i),
-                    Some(*action),
-                    Rule::SimultaneousBlockConflict,
-                    e.to_string(),
-                ));
+        // 2. W_{t+1}: every block action of the step, in robot order. A step without one
+        // leaves the world as it is (most steps of a long plan): then W_{t+1} = W_t, and
+        // support, unchanged, needs no new check.
+        let changes = actions
+            .iter()
+            .any(|a| matches!(a, Action::Place(_) | Action::Pickup(_)));
+        let next = if changes {
+            let mut next = world.clone();
+            for (i, action) in actions.iter().enumerate() {
+                let result = match action {
+                    Action::Place(b) => next.add(profile.canonical(*b)),
+                    Action::Pickup(b) => next.remove(&profile.canonical(*b)),
+                    _ => Ok(()),
+                };
+                if let Err(e) = result {
+                    return Err(violation(
+                        t,
+                        Some(i),
+                        Some(*action),
+                        Rule::SimultaneousBlockConflict,
+                        e.to_string(),
+                    ));
+                }
             }
-        }
+            Some(next)
+        } else {
+            None
+        };
+        let worlds: &[&World] = match &next {
+            Some(next) => &[&world, next],
+            None => &[&world],
+        };
 
         // 3. End states and turning squares against W_t and W_{t+1}.
         for (i, action) in actions.iter().enumerate() {
-            for w in [&world, &next] {
+            for w in worlds {
                 if let RobotState::InWorld { pose, carry } = ends[i] {
                     legality(w.occupancy(), pose, carry).map_err(|rule| {
                         violation(
@@ -186,7 +207,7 @@ pub fn validate_with(
         }
 
         // 4. Support after the step.
-        if let Some(b) = next.unsupported_blocks().next() {
+        if let Some(b) = next.as_ref().and_then(|n| n.unsupported_blocks().next()) {
             let robot = actions
                 .iter()
                 .position(|a| matches!(a, Action::Pickup(_) | Action::Place(_)));
@@ -199,24 +220,22 @@ pub fn validate_with(
             ));
         }
 
-        // 5. Robot-robot: occupancy at t+1 and swept cells of step t.
-        let dims = world.dims();
-        let in_world = |cells: Vec<Cell>| -> Vec<Cell> {
-            let mut cells: Vec<Cell> = cells.into_iter().filter(|&c| dims.contains(c)).collect();
-            cells.sort_unstable();
-            cells.dedup();
-            cells
-        };
-        let occupied: Vec<Vec<Cell>> = ends.iter().map(|s| in_world(s.cells())).collect();
-        let swept: Vec<Vec<Cell>> = (0..robots)
-            .map(|i| in_world(swept_cells(&states[i], &actions[i], &ends[i])))
-            .collect();
-        for (sets, rule) in [
-            (&occupied, Rule::RobotCollision),
-            (&swept, Rule::SweptCollision),
-        ] {
-            for (i, cells) in sets.iter().enumerate() {
-                for &c in cells {
+        // 5. Robot-robot: occupancy at t+1, then the swept cells of step t. A robot that stays
+        // at the depot has neither.
+        for rule in [Rule::RobotCollision, Rule::SweptCollision] {
+            for i in 0..robots {
+                if states[i] == RobotState::Depot && ends[i] == RobotState::Depot {
+                    continue;
+                }
+                cells.clear();
+                match rule {
+                    Rule::RobotCollision => cells.extend(ends[i].cells()),
+                    _ => cells.extend(swept_cells(&states[i], &actions[i], &ends[i])),
+                }
+                cells.retain(|&c| dims.contains(c));
+                cells.sort_unstable();
+                cells.dedup();
+                for &c in &cells {
                     let k = dims.index_unchecked(c);
                     if let Some(j) = owner[k] {
                         return Err(Violation {
@@ -229,16 +248,20 @@ pub fn validate_with(
                         });
                     }
                     owner[k] = Some(i);
+                    touched.push(k);
                 }
             }
             // Back to all-`None` for the next set, touching only what was set.
-            for &c in sets.iter().flatten() {
-                owner[dims.index_unchecked(c)] = None;
+            for &k in &touched {
+                owner[k] = None;
             }
+            touched.clear();
         }
 
-        world = next;
-        states = ends;
+        if let Some(next) = next {
+            world = next;
+        }
+        std::mem::swap(&mut states, &mut ends);
     }
 
     if let Some(i) = states.iter().position(|s| *s != RobotState::Depot) {

@@ -352,8 +352,16 @@ fn run_stages(
         info_span!("high_level", seconds = tracing::field::Empty),
         || match &options.high_level {
             HighLevel::Tree(method) => {
-                let tree_world =
-                    crate::tree::plan_enlarging(scenario, *method).map_err(Failure::error)?;
+                let deadline = started + high_level_time(options.time_limit);
+                let tree_world = crate::tree::plan_enlarging(scenario, *method, deadline).map_err(
+                    |f| match f {
+                        crate::tree::TreeFailure::TimeLimit => Failure {
+                            status: Status::Timeout,
+                            reason: f.to_string(),
+                        },
+                        crate::tree::TreeFailure::Failed(reason) => Failure::error(reason),
+                    },
+                )?;
                 let actions = tree_world.actions.clone();
                 if tree_world.enlarged() {
                     enlarged = Some(tree_world);
@@ -384,6 +392,17 @@ fn run_stages(
     let start_world = World::empty(scenario.dims);
     report.abstract_actions = Some(actions.len());
     report.scaffold_blocks = Some(scaffold_adds(&actions, &scenario.goal));
+    // The interface cannot be stopped half-way (it takes a fraction of a second even for
+    // thousands of actions): it is not started once the time limit has passed.
+    if started.elapsed() >= options.time_limit {
+        return Err((
+            Stage::Interface,
+            Failure {
+                status: Status::Timeout,
+                reason: "the time limit passed before the interface".to_string(),
+            },
+        ));
+    }
 
     let (graph, secs) = timed(
         info_span!(

@@ -19,6 +19,7 @@ use macc_world::{
     shortest_trip,
 };
 use std::collections::HashMap;
+use std::time::Instant;
 
 /// A world of cubes seen only through its occupancy: a cube of either rotation is "present" when
 /// its cell is filled.
@@ -145,21 +146,46 @@ pub fn abstract_actions(
             ws.origin_y + ws.cols as i64,
         ));
     }
-    convert(&plan.operations, dims, [0, 0])
+    convert(&plan.operations, dims, [0, 0], far_future()).map_err(|f| f.to_string())
+}
+
+/// Why [`plan_enlarging`] gave no plan.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum TreeFailure {
+    /// The deadline passed before every operation's trip was checked.
+    #[error(
+        "the time limit passed while checking that one robot can do the tree plan's operations"
+    )]
+    TimeLimit,
+    /// The goal is no heightmap, or the plan cannot be done in the world; why.
+    #[error("{0}")]
+    Failed(String),
+}
+
+/// A deadline that does not come (a day away).
+fn far_future() -> Instant {
+    Instant::now() + std::time::Duration::from_secs(86_400)
 }
 
 /// Plans the scenario with the tree planner; when the plan does not fit the scenario's world as it
 /// is, enlarges the world (see [`TreeWorld`]) and converts the plan there. The plan is made once.
-pub fn plan_enlarging(scenario: &Scenario, method: TreeMethod) -> Result<TreeWorld, String> {
-    let goal = heightmap_of(scenario)?;
+///
+/// The check that one robot can do each operation in turn (a shortest trip per operation) is
+/// most of the time on large heightmaps; it stops at `deadline` with [`TreeFailure::TimeLimit`].
+pub fn plan_enlarging(
+    scenario: &Scenario,
+    method: TreeMethod,
+    deadline: Instant,
+) -> Result<TreeWorld, TreeFailure> {
+    let goal = heightmap_of(scenario).map_err(TreeFailure::Failed)?;
     let plan = macc_tree::plan(&goal, method, &SearchOptions::default())
-        .map_err(|e| format!("the tree planner failed: {e}"))?;
+        .map_err(|e| TreeFailure::Failed(format!("the tree planner failed: {e}")))?;
     let dims = scenario.dims;
     let ops = &plan.operations;
     // The world as it is, when every operation is inside it and one robot can do them there.
     let inside = ops.iter().all(|op| dims.contains(op_cell(op, [0, 0])));
     let first_try = if inside {
-        match convert(ops, dims, [0, 0]) {
+        match convert(ops, dims, [0, 0], deadline) {
             Ok(actions) => {
                 return Ok(TreeWorld {
                     scenario: scenario.clone(),
@@ -168,7 +194,8 @@ pub fn plan_enlarging(scenario: &Scenario, method: TreeMethod) -> Result<TreeWor
                     actions,
                 });
             }
-            Err(reason) => Some(reason),
+            Err(TreeFailure::Failed(reason)) => Some(reason),
+            Err(TreeFailure::TimeLimit) => return Err(TreeFailure::TimeLimit),
         }
     } else {
         None
@@ -183,18 +210,24 @@ pub fn plan_enlarging(scenario: &Scenario, method: TreeMethod) -> Result<TreeWor
         lo_y = lo_y.min(y - 1);
         hi_y = hi_y.max(y + 1);
     }
+    let too_large = |_| TreeFailure::Failed("the enlarged world is too large".to_string());
     let shift = [
-        i32::try_from(-lo_x).map_err(|_| "the enlarged world is too large".to_string())?,
-        i32::try_from(-lo_y).map_err(|_| "the enlarged world is too large".to_string())?,
+        i32::try_from(-lo_x).map_err(too_large)?,
+        i32::try_from(-lo_y).map_err(too_large)?,
     ];
     let enlarged = Dims::new(hi_x - lo_x + 1, hi_y - lo_y + 1, i64::from(dims.z()))
-        .map_err(|e| format!("the enlarged world is not a world: {e}"))?;
+        .map_err(|e| TreeFailure::Failed(format!("the enlarged world is not a world: {e}")))?;
     if enlarged == dims {
         // Nothing to enlarge: the plan does not fit for another reason.
-        return Err(first_try.unwrap_or_else(|| "the tree plan does not fit the world".to_string()));
+        return Err(TreeFailure::Failed(first_try.unwrap_or_else(|| {
+            "the tree plan does not fit the world".to_string()
+        })));
     }
-    let actions = convert(ops, enlarged, shift).map_err(|reason| {
-        format!("in the world enlarged to {enlarged} for the tree plan's ramps: {reason}")
+    let actions = convert(ops, enlarged, shift, deadline).map_err(|f| match f {
+        TreeFailure::Failed(reason) => TreeFailure::Failed(format!(
+            "in the world enlarged to {enlarged} for the tree plan's ramps: {reason}"
+        )),
+        TreeFailure::TimeLimit => TreeFailure::TimeLimit,
     })?;
     let goal_blocks = scenario
         .goal
@@ -228,13 +261,24 @@ fn convert(
     operations: &[Operation],
     dims: Dims,
     shift: [i32; 2],
-) -> Result<Vec<BlockAction>, String> {
+    deadline: Instant,
+) -> Result<Vec<BlockAction>, TreeFailure> {
+    convert_checked(operations, dims, shift, deadline)?.map_err(TreeFailure::Failed)
+}
+
+/// [`convert`]: `Err` when the deadline passed, else the actions or why there are none.
+fn convert_checked(
+    operations: &[Operation],
+    dims: Dims,
+    shift: [i32; 2],
+    deadline: Instant,
+) -> Result<Result<Vec<BlockAction>, String>, TreeFailure> {
     let cell = |i: usize| op_cell(&operations[i], shift);
     if let Some(i) = (0..operations.len()).find(|&i| !dims.contains(cell(i))) {
-        return Err(format!(
+        return Ok(Err(format!(
             "tree plan operation {i} ({}) lies outside the {dims} world",
             operations[i]
-        ));
+        )));
     }
 
     // Pair every REMOVE with the ADD of its cube (and check the sequence is consistent).
@@ -246,18 +290,18 @@ fn convert(
         match op.kind {
             OpKind::Add => {
                 if occ.is_filled(c) {
-                    return Err(format!(
+                    return Ok(Err(format!(
                         "tree plan operation {i} ({op}) adds to a filled cell"
-                    ));
+                    )));
                 }
                 occ.set(c, true);
                 added_by.insert(c, i);
             }
             OpKind::Remove => {
                 let Some(add) = added_by.remove(&c) else {
-                    return Err(format!(
+                    return Ok(Err(format!(
                         "tree plan operation {i} ({op}) removes from an empty cell"
-                    ));
+                    )));
                 };
                 occ.set(c, false);
                 removal_of.insert(add, i);
@@ -269,7 +313,7 @@ fn convert(
     // cubes whose ADD or REMOVE rotation 0 cannot do.
     let mut feasible = vec![[false; 2]; operations.len()];
     let all = vec![true; operations.len()];
-    let with_0 = trips_exist(operations, dims, &cell, Rotation::BOTH[0], &all);
+    let with_0 = trips_exist(operations, dims, &cell, Rotation::BOTH[0], &all, deadline)?;
     let mut retry = vec![false; operations.len()];
     for (i, op) in operations.iter().enumerate() {
         feasible[i][0] = with_0[i];
@@ -284,7 +328,7 @@ fn convert(
         }
     }
     if retry.contains(&true) {
-        let with_1 = trips_exist(operations, dims, &cell, Rotation::BOTH[1], &retry);
+        let with_1 = trips_exist(operations, dims, &cell, Rotation::BOTH[1], &retry, deadline)?;
         for (f, ok) in feasible.iter_mut().zip(with_1) {
             f[1] = ok;
         }
@@ -304,10 +348,10 @@ fn convert(
                         Some(j) => format!("operations {i} ({op}) and {j} ({})", operations[j]),
                         None => format!("operation {i} ({op})"),
                     };
-                    return Err(format!(
+                    return Ok(Err(format!(
                         "no cube rotation lets one robot do tree plan {what} under RULES.md \
                          (access from the sides along the driving axis only)"
-                    ));
+                    )));
                 };
                 let r = Rotation::BOTH[r];
                 current.insert(c, r);
@@ -319,7 +363,7 @@ fn convert(
             }
         }
     }
-    Ok(actions)
+    Ok(Ok(actions))
 }
 
 /// Replays the operations' occupancy and tells, for each operation `i` with `which[i]`, whether
@@ -330,7 +374,8 @@ fn trips_exist(
     cell: &impl Fn(usize) -> Cell,
     rotation: Rotation,
     which: &[bool],
-) -> Vec<bool> {
+    deadline: Instant,
+) -> Result<Vec<bool>, TreeFailure> {
     let mut world = Cubes(Occupancy::empty(dims));
     let mut ok = vec![false; operations.len()];
     for (i, op) in operations.iter().enumerate() {
@@ -341,11 +386,14 @@ fn trips_exist(
             OpKind::Remove => BlockAction::Remove(b),
         };
         if which[i] {
+            if Instant::now() >= deadline {
+                return Err(TreeFailure::TimeLimit);
+            }
             ok[i] = shortest_trip(&world, action).is_ok();
         }
         world.0.set(c, op.kind == OpKind::Add);
     }
-    ok
+    Ok(ok)
 }
 
 #[cfg(test)]
@@ -364,6 +412,17 @@ mod tests {
         assert_eq!(h.get(1, 2), Some(2));
         assert_eq!(h.get(1, 1), Some(1));
         assert_eq!(h.total_blocks(), 3);
+    }
+
+    /// A deadline that has passed stops the trip checks with a time-limit failure, not an error
+    /// or a plan; a far one gives the plan.
+    #[test]
+    fn trip_checks_stop_at_the_deadline() {
+        let s = scenario("0 0 0 0\n0 1 2 0\n0 0 0 0\n", None);
+        let past = Instant::now();
+        let got = plan_enlarging(&s, TreeMethod::Rmst, past);
+        assert_eq!(got.err(), Some(TreeFailure::TimeLimit));
+        assert!(plan_enlarging(&s, TreeMethod::Rmst, far_future()).is_ok());
     }
 
     #[test]
@@ -407,7 +466,7 @@ mod tests {
             "0 0 0 0 0\n0 0 0 0 0\n0 0 2 0 0\n0 0 0 0 0\n0 0 0 0 0\n",
             None,
         );
-        let fitted = plan_enlarging(&s, TreeMethod::Rmst).unwrap();
+        let fitted = plan_enlarging(&s, TreeMethod::Rmst, far_future()).unwrap();
         assert!(!fitted.enlarged());
         assert_eq!(fitted.shift, [0, 0]);
         assert_eq!(fitted.scenario, s);
@@ -423,7 +482,7 @@ mod tests {
         // Towers of height 3 in two corners of a 3x4 world: ramps on every side would leave it.
         let s = scenario("3 0 0 1\n0 0 0 0\n1 0 0 3\n", None);
         for method in TreeMethod::ALL {
-            let fitted = plan_enlarging(&s, method).unwrap();
+            let fitted = plan_enlarging(&s, method, far_future()).unwrap();
             assert!(fitted.enlarged(), "{method}");
             let dims = fitted.scenario.dims;
             assert_eq!(dims.z(), s.dims.z(), "{method}");
@@ -469,7 +528,7 @@ mod tests {
             let world = replay(dims, &fitted.actions);
             assert!(world.same_structure(&fitted.scenario.goal), "{method}");
             // The same scenario is now solved in place (nothing left to enlarge).
-            let again = plan_enlarging(&fitted.scenario, method).unwrap();
+            let again = plan_enlarging(&fitted.scenario, method, far_future()).unwrap();
             assert!(!again.enlarged(), "{method}");
             // The whole pipeline on the enlarged world gives a validated multi-robot plan.
             let report = crate::pipeline::solve(
@@ -504,7 +563,7 @@ mod tests {
         // Buildings flush with two sides of the world: the RMST plan's ramps leave it there.
         let s = heightmap_file("blocks_30x30x8");
         assert_eq!(s.dims, Dims::new(30, 30, 9).unwrap());
-        let fitted = plan_enlarging(&s, TreeMethod::Rmst).unwrap();
+        let fitted = plan_enlarging(&s, TreeMethod::Rmst, far_future()).unwrap();
         assert!(fitted.enlarged());
         assert_eq!(fitted.scenario.dims, Dims::new(32, 32, 9).unwrap());
         assert_eq!(fitted.shift, [2, 1]);
@@ -533,7 +592,7 @@ mod tests {
             .and_then(|m| m.parse().ok())
             .unwrap_or(TreeMethod::Rmst);
         let t0 = std::time::Instant::now();
-        let fitted = plan_enlarging(&s, method).unwrap();
+        let fitted = plan_enlarging(&s, method, far_future()).unwrap();
         println!(
             "{method}: {} actions, {:?}, conversion {:.2} s",
             fitted.actions.len(),

@@ -225,7 +225,7 @@ fn main() {
                 }
                 let s = &p.stats;
                 println!(
-                    "{:<44} {:>9} {:>5} {:>6} {:>6} {:>4} {:>5} {:>8.3} {:>8.3} {:>8.3} {:>8.3}  chain={} solo={} cbs={} prio={} seq={} nodes={} before={:?} trips={} changes={} exp={} alt={:?}{}",
+                    "{:<44} {:>9} {:>5} {:>6} {:>6} {:>4} {:>5} {:>8.3} {:>8.3} {:>8.3} {:>8.3}  chain={} solo={} cbs={} prio={} seq={} nodes={} before={:?} trips={} changes={} exp={} groups={}/{}/{}/{:.4} alt={:?}{}",
                     scenario.name,
                     if valid { "solved" } else { "INVALID" },
                     actions.len(),
@@ -247,6 +247,10 @@ fn main() {
                     s.improve_trips,
                     s.improve_changes,
                     s.improve_expansions,
+                    s.trip_groups,
+                    s.trip_group_orders,
+                    s.trip_groups_kept,
+                    s.trip_group_seconds,
                     s.alternative,
                     if s.invalid_first_plan.is_some() {
                         " SAFETY-NET"

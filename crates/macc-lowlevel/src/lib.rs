@@ -287,9 +287,9 @@ pub struct LowLevelOptions {
     pub large_makespan: usize,
     /// Last, on the plan returned: at most this many groups of trips re-planned together (a
     /// trip that others keep from being short, and the trips of up to two robots near it; see
-    /// `improve.rs`). 0: none. 50 gave 94 of the 200 random structures a lower sum of costs
-    /// (the makespans unchanged; the sums of costs 42 605 -> 42 280) for about 4 ms more
-    /// median low-level time (session 12).
+    /// `improve.rs`). 0: none. 20 gave 94 of the 200 random structures a lower sum of costs
+    /// (the makespans unchanged; the sums of costs 42 605 -> 42 282; 50: 42 281) for about
+    /// 10 ms more median low-level time (session 12).
     pub trip_groups: usize,
 }
 
@@ -307,7 +307,7 @@ impl Default for LowLevelOptions {
             trip_boosts: true,
             boost_makespan: 50,
             large_makespan: 50,
-            trip_groups: 50,
+            trip_groups: 20,
         }
     }
 }
@@ -436,6 +436,8 @@ pub struct LowLevelStats {
     pub trip_groups: u64,
     pub trip_group_orders: u64,
     pub trip_groups_kept: u64,
+    /// Seconds of that step.
+    pub trip_group_seconds: f64,
 }
 
 /// Conflicts split on, by kind (paper Defs. 21–23, then robot-robot).
@@ -601,7 +603,14 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     match two_threads::run(&work, options, threads) {
         two_threads::Ended::Solved { mut best, cut } => {
             best.stats.time_limit_reached |= cut;
-            let best = replan_groups(start, &goal, best, options.trip_groups, deadlines.hard);
+            let best = replan_groups(
+                start,
+                &goal,
+                best,
+                options.trip_groups,
+                deadlines.hard,
+                threads,
+            );
             LowLevelOutcome::Solved(best)
         }
         two_threads::Ended::NoFirstPlan => out_of_budget("the first plan"),
@@ -618,6 +627,7 @@ fn replan_groups(
     mut done: LowLevelPlan,
     max_groups: usize,
     hard: Instant,
+    threads: usize,
 ) -> LowLevelPlan {
     if max_groups == 0 || Instant::now() >= hard {
         return done;
@@ -636,7 +646,17 @@ fn replan_groups(
         cancel: None,
     };
     let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
-    let (robots, s) = improve::group_pass(start, goal, robots, budget, max_groups);
+    // The plans are made: the other thread's core, if there is one, is free.
+    let free = std::sync::atomic::AtomicBool::new(threads > 1);
+    let (robots, s) = improve::group_pass(
+        start,
+        goal,
+        robots,
+        budget,
+        max_groups,
+        SpareCore(Some(&free)),
+    );
+    done.stats.trip_group_seconds = began.elapsed().as_secs_f64();
     done.stats.trip_groups = s.groups;
     done.stats.trip_group_orders = s.orders;
     done.stats.trip_groups_kept = s.kept;

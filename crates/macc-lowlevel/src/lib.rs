@@ -124,11 +124,11 @@
 //!
 //! ## Figures (session 12: groups of trips)
 //!
-//! With the cached sequences of the 200 random structures (`ll_suite`): the sums of costs
-//! 42 605 -> 42 280 (lower on 94, the same on 106, the makespans unchanged), low-level median
-//! 0.035 -> 0.039 s. On the 36 published-anchored structures 28 no worse than the published
-//! planner on both (27 before; random n31 (38, 242) -> (38, 241)). Details in
-//! `docs/benchmarks.md`.
+//! `macc batch` over the 200 random structures (`--jobs 1`), session 11's build right after
+//! this one: (makespan, sum of costs) lower on 94, the same on 106; the sums of costs 42 605 ->
+//! 42 282, the makespans unchanged; low-level median 0.036 -> 0.052 s, total median 0.062 ->
+//! 0.079 s. On the 36 published-anchored structures 28 no worse than the published planner on
+//! both (27 before; random n31 (38, 242) -> (38, 241)). Details in `docs/benchmarks.md`.
 //!
 //! ## Figures (session 8: plain-loop legality tests, larger per-thread caches)
 //!
@@ -289,7 +289,7 @@ pub struct LowLevelOptions {
     /// trip that others keep from being short, and the trips of up to two robots near it; see
     /// `improve.rs`). 0: none. 20 gave 94 of the 200 random structures a lower sum of costs
     /// (the makespans unchanged; the sums of costs 42 605 -> 42 282; 50: 42 281) for about
-    /// 10 ms more median low-level time (session 12).
+    /// 16 ms more median low-level time (session 12).
     pub trip_groups: usize,
 }
 

@@ -1,22 +1,9 @@
 //! The `macc` binary end to end: exit codes 0 / 1 / 2, one-line reasons on stderr, and output.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
 mod common;
-use common::{expect, stdout};
-
-fn macc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_macc"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("the macc binary runs")
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use common::{expect, macc, root, stdout};
 
 fn scratch(name: &str, text: &[u8]) -> String {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("macc-cli");

@@ -2,31 +2,14 @@
 //! codes 0 / 1 / 2, one-line reasons, outputs that other subcommands accept.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 
 mod common;
-use common::{expect, stdout};
+use common::{expect, macc, root, scratch_dir, stdout};
 
-fn macc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_macc"))
-        .args(args)
-        .current_dir(root())
-        .env_remove("RUST_LOG")
-        .output()
-        .expect("the macc binary runs")
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
+/// A fresh, empty directory for one test.
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("pipeline-cli")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    scratch_dir("pipeline-cli", name)
 }
 
 fn s(p: &std::path::Path) -> String {

@@ -3,32 +3,14 @@
 //! something used to happen silently.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 mod common;
-use common::{expect, stdout};
-
-fn macc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_macc"))
-        .args(args)
-        .current_dir(root())
-        .env_remove("RUST_LOG")
-        .output()
-        .expect("the macc binary runs")
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use common::{expect, macc, scratch_dir, stdout};
 
 /// A fresh, empty directory for one test.
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("robustness-cli")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    scratch_dir("robustness-cli", name)
 }
 
 fn write(path: &Path, bytes: impl AsRef<[u8]>) -> String {

@@ -4,7 +4,7 @@
 mod common;
 use common::*;
 use macc_lowlevel::Fleet;
-use macc_world::{Dims, Scenario, World};
+use macc_world::{BlockAction, Dims, Scenario, World};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -36,6 +36,19 @@ fn suite_dir() -> PathBuf {
     dir
 }
 
+/// The high level's sequence for structure `name` of the suite, within 3 s (`None` if not).
+fn sequence(dir: &std::path::Path, dims: Dims, name: &str) -> Option<Vec<BlockAction>> {
+    let path = dir.join(format!("{name}.npy"));
+    let scenario = Scenario::load(&path, Some(dims))
+        .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
+    let mut hl = macc_highlevel::SearchOptions::default();
+    hl.budget.time_limit = Duration::from_secs(3);
+    match macc_highlevel::plan(dims, &scenario.goal, &hl).0 {
+        macc_highlevel::Outcome::Solved(actions) => Some(actions),
+        _ => None,
+    }
+}
+
 #[test]
 fn published_structures_get_valid_plans() {
     let dir = suite_dir();
@@ -44,13 +57,7 @@ fn published_structures_get_valid_plans() {
     let mut world_conflicts = 0;
     let mut skipped = Vec::new();
     for name in STRUCTURES {
-        let path = dir.join(format!("{name}.npy"));
-        let scenario = Scenario::load(&path, Some(dims))
-            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
-        let mut hl = macc_highlevel::SearchOptions::default();
-        hl.budget.time_limit = Duration::from_secs(3);
-        let (outcome, _) = macc_highlevel::plan(dims, &scenario.goal, &hl);
-        let macc_highlevel::Outcome::Solved(actions) = outcome else {
+        let Some(actions) = sequence(&dir, dims, name) else {
             skipped.push(*name);
             continue;
         };
@@ -116,13 +123,7 @@ fn trip_boosts_are_no_worse_and_help() {
         "random_10x10x4_15block_n4",
         "struct_10x10x4_n0",
     ] {
-        let path = dir.join(format!("{name}.npy"));
-        let scenario = Scenario::load(&path, Some(dims))
-            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
-        let mut hl = macc_highlevel::SearchOptions::default();
-        hl.budget.time_limit = Duration::from_secs(3);
-        let (outcome, _) = macc_highlevel::plan(dims, &scenario.goal, &hl);
-        let macc_highlevel::Outcome::Solved(actions) = outcome else {
+        let Some(actions) = sequence(&dir, dims, name) else {
             continue;
         };
         planned += 1;
@@ -164,13 +165,7 @@ fn trip_groups_are_no_worse_and_help() {
         "random_10x10x4_15block_n56",
         "random_10x10x4_15block_n113",
     ] {
-        let path = dir.join(format!("{name}.npy"));
-        let scenario = Scenario::load(&path, Some(dims))
-            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
-        let mut hl = macc_highlevel::SearchOptions::default();
-        hl.budget.time_limit = Duration::from_secs(3);
-        let (outcome, _) = macc_highlevel::plan(dims, &scenario.goal, &hl);
-        let macc_highlevel::Outcome::Solved(actions) = outcome else {
+        let Some(actions) = sequence(&dir, dims, name) else {
             continue;
         };
         planned += 1;

@@ -3,7 +3,7 @@
 use crate::footprint::{Footprint, block_footprint, footprint};
 use crate::search::{MobilityCache, cuboid_trip};
 use macc_world::{
-    BlockAction, Cell, Dims, Occupancy, Profile, TripError, World, WorldError,
+    Block, BlockAction, BlockLength, Cell, Dims, Occupancy, Profile, TripError, World, WorldError,
     shortest_trip_avoiding, shortest_trip_in,
 };
 use macc_world::{Rotation, Trip};
@@ -128,6 +128,7 @@ pub fn build_reordered(
     // of a candidate order were already made for an earlier one.
     let mut searches = TripSearches::remembered(profile);
     let mut trips = plan_trips(&mut searches, start, &seq)?;
+    (seq, trips) = turn_for_shorter_trips(&mut searches, start, seq, trips);
     let mut builds = 1;
     'descent: loop {
         let (score, critical) = chain_score(trips.best());
@@ -151,6 +152,93 @@ pub fn build_reordered(
     }
     let (set, end) = trips.into_best();
     Ok(assemble(start, end, &seq, set))
+}
+
+/// At most this many rotations [`build_reordered`] tries for its length-1 blocks.
+pub const ROTATION_TRIES: usize = 16;
+
+/// The sequence with length-1 blocks handled with the other rotation where that gives shorter
+/// trips and no worse a graph (see [`crate::shorter_handling`] for why the rotation is free).
+/// Each lifetime of a length-1 block (its ADD and the REMOVE that takes it away, if any) whose
+/// shortest trips in sequence add up to less with the other rotation is tried, in sequence
+/// order, up to [`ROTATION_TRIES`]: the change is kept when the graph's (estimated makespan,
+/// rounds, actions on a longest chain; see `chain_score`) is no worse and the sum of its trips'
+/// costs lower. Judged by the graph, not the trips alone: a shorter trip that walks over the
+/// cells of later actions would tie them to it (more rounds, a longer makespan).
+fn turn_for_shorter_trips(
+    searches: &mut TripSearches,
+    start: &World,
+    mut seq: Vec<BlockAction>,
+    mut trips: PlannedTrips,
+) -> (Vec<BlockAction>, PlannedTrips) {
+    let key = |t: &PlannedTrips| {
+        let set = t.best();
+        let cost: u64 = set.trips.iter().map(Trip::cost).sum();
+        (chain_score(set).0, cost)
+    };
+    // The world before each action.
+    let mut before = Vec::with_capacity(seq.len());
+    let mut world = start.clone();
+    for action in &seq {
+        before.push(world.clone());
+        if world.apply(action).is_err() {
+            return (seq, trips);
+        }
+    }
+    let mut tries = 0;
+    for i in 0..seq.len() {
+        let BlockAction::Add(block) = seq[i] else {
+            continue;
+        };
+        if block.length != BlockLength::ONE || tries >= ROTATION_TRIES {
+            continue;
+        }
+        let removal = (i + 1..seq.len()).find(|&j| {
+            matches!(seq[j], BlockAction::Remove(b) if b.centre == block.centre && b.length == BlockLength::ONE)
+        });
+        let turned = Block {
+            rotation: block.rotation.flipped(),
+            ..block
+        };
+        let Ok(add) = searches.shortest(&before[i], BlockAction::Add(turned)) else {
+            continue;
+        };
+        let mut new_cost = add.cost();
+        let mut old_cost = trips.shortest.trips[i].cost();
+        if let Some(j) = removal {
+            let mut w = before[j].clone();
+            if w.remove(&block).is_err() || w.add(turned).is_err() {
+                continue;
+            }
+            let Ok(remove) = searches.shortest(&w, BlockAction::Remove(turned)) else {
+                continue;
+            };
+            new_cost += remove.cost();
+            old_cost += trips.shortest.trips[j].cost();
+        }
+        if new_cost >= old_cost {
+            continue;
+        }
+        tries += 1;
+        let mut candidate = seq.clone();
+        candidate[i] = BlockAction::Add(turned);
+        if let Some(j) = removal {
+            candidate[j] = BlockAction::Remove(turned);
+        }
+        if let Ok(t) = plan_trips_after(searches, start, &candidate, Some((&trips, i)))
+            && key(&t) < key(&trips)
+        {
+            seq = candidate;
+            trips = t;
+            // The worlds before later actions hold the block turned now.
+            let last = removal.unwrap_or(seq.len() - 1);
+            for w in &mut before[i + 1..=last] {
+                let _ = w.remove(&block);
+                let _ = w.add(turned);
+            }
+        }
+    }
+    (seq, trips)
 }
 
 /// (estimated makespan, rounds, actions on a chain of that many rounds), and the critical edges

@@ -63,9 +63,21 @@
 //! structures of `dars24-random-200` (auto fleet) this cut the rounds from 562 to 507 in total
 //! and made the low level's (makespan, sum of costs) lower on 32 structures and higher on 10.
 //!
+//! ## Rotations of length-1 blocks
+//!
+//! A cube fills one cell whatever its rotation, and the goal does not fix it (RULES.md §4.4),
+//! but the rotation decides from which two sides it is placed or picked up. [`build_reordered`]
+//! first tries, for each cube's ADD (with the REMOVE that takes it away, which must handle the
+//! same block), the other rotation where its shortest trips add up to less, and keeps it when
+//! the graph's estimate (below) is no worse and its trips' sum lower; [`shorter_handling`]
+//! makes the trips-only choice for one robot. Occupancy is unchanged, so every other action and
+//! the soundness argument below are untouched. On the 200 random structures (with the low
+//! level's turned placements, session 13) this lowered (makespan, sum of costs) on 128 and
+//! raised it on 48 before the high level took either rotation too.
+//!
 //! ## Reordering
 //!
-//! [`build_reordered`] also tries other orders of the same actions: for each edge `i → j` of a
+//! [`build_reordered`] then tries other orders of the same actions: for each edge `i → j` of a
 //! longest chain, `S[i]` moved to just after `S[j]`; an order that is executable and has a lower
 //! (estimated makespan, rounds, actions on longest chains) replaces the sequence — the estimate
 //! puts every action as early as its trip's approach and its predecessors allow — at most 24
@@ -123,12 +135,14 @@
 
 mod footprint;
 mod graph;
+mod rotations;
 mod search;
 
 pub use graph::{
     ActionGraph, AdgError, AdgSummary, PARALLEL_TRIPS_MAX_ACTIONS, REORDER_BUILDS,
     REORDER_MAX_ACTIONS, TripChoice, build, build_in, build_reordered, build_with,
 };
+pub use rotations::shorter_handling;
 
 #[doc(no_inline)]
 pub use macc_world::{BlockAction, Trip, World};

@@ -9,7 +9,8 @@ mod support;
 
 use macc_adg::{ActionGraph, build, build_reordered};
 use macc_world::{
-    BlockAction, Cell, Dims, Profile, RobotState, Trip, World, apply_action, swept_cells,
+    Block, BlockAction, BlockLength, Cell, Dims, Profile, RobotState, Trip, World, apply_action,
+    swept_cells,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -191,18 +192,41 @@ fn check_orders(g: &ActionGraph, samples: usize, seed: u64) {
     }
 }
 
-/// `build_reordered` of `seq`: a permutation of it whose graph meets the same guarantees.
-/// Returns whether it has fewer rounds than `plain` (it ranks orders by an estimated makespan
-/// first, so it may also have more).
+/// `build_reordered` of `seq`: a permutation of it (up to the rotations of length-1 blocks)
+/// whose graph meets the same guarantees. Returns whether it has fewer rounds than `plain` (it
+/// ranks orders by an estimated makespan first, so it may also have more).
 fn check_reordered(dims: &Dims, seq: &[BlockAction], plain: &ActionGraph, seed: u64) -> bool {
     let g = build_reordered(Profile::Cuboid, &World::empty(*dims), seq).unwrap();
-    let key = |a: &BlockAction| format!("{a:?}");
+    // A length-1 block's rotation is free: compare ADD/REMOVE, length and centre, and the
+    // rotation of longer blocks.
+    let key = |a: &BlockAction| {
+        let b = a.block();
+        let kind = matches!(a, BlockAction::Add(_));
+        let r = (b.length != BlockLength::ONE).then_some(b.rotation.code());
+        format!("{kind} {} {:?} {r:?}", b.length, b.centre)
+    };
     let mut ours: Vec<String> = g.actions().iter().map(key).collect();
     let mut theirs: Vec<String> = seq.iter().map(key).collect();
     ours.sort();
     theirs.sort();
     assert_eq!(ours, theirs, "not a permutation");
-    assert_eq!(g.final_world(), plain.final_world());
+    // A scaffold's ADD and REMOVE keep handling one block.
+    for (i, a) in g.actions().iter().enumerate() {
+        if let BlockAction::Remove(b) = a {
+            let added = g.actions()[..i]
+                .iter()
+                .rev()
+                .find(|x| x.block().centre == b.centre)
+                .expect("a removed block was added before");
+            assert_eq!(
+                added,
+                &BlockAction::Add(*b),
+                "REMOVE {i} handles another block"
+            );
+        }
+    }
+    let plain_blocks: Vec<Block> = plain.final_world().blocks().copied().collect();
+    assert!(g.final_world().same_structure(&plain_blocks));
     check_graph(&g, 4, seed);
     g.round_count() < plain.round_count()
 }

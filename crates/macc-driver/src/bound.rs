@@ -25,10 +25,12 @@ pub fn soc_lower_bound(dims: Dims, goal: &[Block]) -> u64 {
 }
 
 /// The block's depth (see [`soc_lower_bound`]), or `None` without an in-world access location.
+/// A length-1 block may be placed with either rotation (RULES.md §4.4), so its access locations
+/// are those of both.
 pub fn depth(dims: Dims, block: &Block) -> Option<u32> {
     block
-        .access_locations()
-        .into_iter()
+        .goal_alternatives()
+        .flat_map(|b| b.access_locations())
         .filter(|a| dims.contains(a.cell))
         .map(|a| cell_depth(dims, a.cell))
         .min()
@@ -60,6 +62,12 @@ mod tests {
         assert_eq!(depth(dims, &cube(0, 0, 0, Rotation::AlongX)), Some(0));
         // Rotation 1 with the block at x = 0: access (-1, 0, 0) outside, (1, 0, 0) on the boundary.
         assert_eq!(depth(dims, &cube(0, 0, 0, Rotation::AlongY)), Some(0));
+        // A cube is placed with either rotation: at (1, 2, 0) rotation 0 reads (1, 1, 0) and
+        // (1, 3, 0), one cell in, but rotation 1 has (0, 2, 0) on the boundary.
+        assert_eq!(depth(dims, &cube(1, 2, 0, Rotation::AlongX)), Some(0));
+        // A long block keeps its rotation: access (2, 1, 0) and (2, 3, 0).
+        let long = Block::new(BlockLength::THREE, Rotation::AlongX, Cell::new(2, 2, 0));
+        assert_eq!(depth(dims, &long), Some(1));
         let dims1 = Dims::new(1, 1, 2).unwrap();
         assert_eq!(depth(dims1, &cube(0, 0, 0, Rotation::AlongX)), None);
     }

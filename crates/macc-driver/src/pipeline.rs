@@ -583,15 +583,19 @@ pub fn low_level_time(remaining: Duration) -> Duration {
 pub type HighLevelResult = Result<Vec<BlockAction>, (Status, String)>;
 
 /// The interface stage of the cuboid pipeline: the action dependency graph the low level gets.
-/// One robot does the sequence in order ([`macc_adg::build`]); a fleet gets
-/// [`macc_adg::build_reordered`], an order of the same actions with more parallelism.
+/// One robot does the sequence in order ([`macc_adg::build`]), each cube turned where that
+/// shortens its trips ([`macc_adg::shorter_handling`]); a fleet gets
+/// [`macc_adg::build_reordered`], an order of the same actions (cubes turned where that helps)
+/// with more parallelism.
 pub fn action_graph(
     start: &World,
     actions: &[BlockAction],
     robots: Robots,
 ) -> Result<macc_adg::ActionGraph, macc_adg::AdgError> {
     if robots == Robots::ONE {
-        macc_adg::build(start, actions)
+        // One robot does every trip: each shorter trip is a shorter plan.
+        let actions = macc_adg::shorter_handling(Profile::Cuboid, start, actions);
+        macc_adg::build(start, &actions)
     } else {
         macc_adg::build_reordered(Profile::Cuboid, start, actions)
     }

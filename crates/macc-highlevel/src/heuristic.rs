@@ -248,8 +248,7 @@ impl StaircaseEstimator {
             let needs: Vec<(u32, usize)> = high
                 .iter()
                 .map(|b| {
-                    b.access_locations()
-                        .iter()
+                    (b.goal_alternatives().flat_map(|b| b.access_locations()))
                         .filter(|a| dims.contains(a.cell))
                         .map(|a| {
                             let i = spot(a.cell.x, a.cell.y, a.cell.z);
@@ -502,9 +501,7 @@ fn pose_climb_counted(
             .iter()
             .filter(|b| b.centre.z > 0 && b.length == length)
         {
-            let cheapest = b
-                .access_locations()
-                .iter()
+            let cheapest = (b.goal_alternatives().flat_map(|b| b.access_locations()))
                 .filter(|a| dims.contains(a.cell) && a.cell.z < levels)
                 .map(|a| {
                     let i = pose(a.cell.x, a.cell.y, a.cell.z, a.rotation);
@@ -603,13 +600,13 @@ mod tests {
     #[test]
     fn a_walled_in_block_is_a_dead_end() {
         let dims = Dims::new(5, 5, 2).unwrap();
-        // A floor cube surrounded on every side by placed level-0 goal cubes and a roof of
-        // goal cubes at level 1 over its access locations: nothing can reach it.
+        // A floor cube surrounded on every side by placed goal towers of two cubes over the
+        // access locations of both its rotations: nothing can reach it.
         let mut current = Occupancy::empty(dims);
         let mut goal_occ = Occupancy::empty(dims);
         let target = cube(2, 2, 0);
         goal_occ.set_block(&target, true);
-        for (x, y) in [(2, 1), (2, 3)] {
+        for (x, y) in [(2, 1), (2, 3), (1, 2), (3, 2)] {
             for z in 0..2 {
                 current.set_block(&cube(x, y, z), true);
                 goal_occ.set_block(&cube(x, y, z), true);

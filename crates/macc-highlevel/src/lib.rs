@@ -12,7 +12,9 @@
 //! **Guarantees.**
 //! - Abstract actions: ADD of a goal block; ADD of a length-1 scaffold in the cone of cells below
 //!   the goal ([`Problem::scaffold_cells`]); REMOVE of a placed scaffold. Goal blocks are never
-//!   removed. Every action in a returned sequence is executable (paper Def. 14 under RULES.md):
+//!   removed. A length-1 goal block is added with whichever rotation reaches it (its given one
+//!   first): the goal does not fix a cube's rotation (RULES.md §4.4), which decides only the
+//!   sides it is handled from. Every action in a returned sequence is executable (paper Def. 14 under RULES.md):
 //!   target cells empty, supported, nothing directly above, and some access location reachable
 //!   from the depot before and back to it after, carrying the right thing.
 //! - The state is the occupancy. The two rotations of a scaffold fill the same cell, so they

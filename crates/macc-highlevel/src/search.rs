@@ -1099,7 +1099,8 @@ impl Search<'_> {
                     }
                     let carry = Some(b.length);
                     let forest = ReachForest::from_scratch(occ, carry);
-                    let reachable = b.access_locations().iter().any(|&a| forest.contains(a));
+                    let reachable = (b.goal_alternatives().flat_map(|b| b.access_locations()))
+                        .any(|a| forest.contains(a));
                     if !reachable {
                         levels.push(b.centre.z);
                     }
@@ -1350,13 +1351,17 @@ impl Search<'_> {
             let mut after = occ.clone();
             after.set_block(block, true);
             let changed: Vec<Cell> = block.cells().collect();
-            let ok = block.access_locations().iter().any(|&a| {
-                carried.contains(a) && empty.reachable_after(&after, &changed, a, &mut self.scratch)
+            // A length-1 block may be placed with either rotation (the goal does not fix it).
+            let handled = block.goal_alternatives().find(|b| {
+                b.access_locations().iter().any(|&a| {
+                    carried.contains(a)
+                        && empty.reachable_after(&after, &changed, a, &mut self.scratch)
+                })
             });
-            if ok {
+            if let Some(b) = handled {
                 let mut child = key.to_vec();
                 Layout::set(&mut child, self.layout.goal_bit(gi), true);
-                children.push((child, BlockAction::Add(*block)));
+                children.push((child, BlockAction::Add(b)));
             }
         }
 
@@ -1460,9 +1465,10 @@ pub(crate) fn goal_blocks_forbid(placed_goal: &Occupancy, block: &Block) -> bool
     if block.cells().any(|c| placed_goal.is_filled(c.above())) {
         return true;
     }
-    block.access_locations().iter().all(|a| {
+    let mut access = block.goal_alternatives().flat_map(|b| b.access_locations());
+    access.all(|a| {
         !placed_goal.dims().contains(a.cell)
-            || macc_world::robot_cells(*a, Some(block.length)).any(|c| placed_goal.is_filled(c))
+            || macc_world::robot_cells(a, Some(block.length)).any(|c| placed_goal.is_filled(c))
     })
 }
 

@@ -739,9 +739,10 @@ mod tests {
     #[test]
     fn a_part_that_would_block_another_is_built_later() {
         let dims = Dims::new(6, 6, 3).unwrap();
-        // A cube handled from the x sides between two cubes on its access locations: once both
-        // of those are placed it cannot be, so it goes before the second of them.
-        let a = Block::new(BlockLength::ONE, Rotation::AlongY, Cell::new(2, 2, 0));
+        // A block along y handled from the x sides, between two cubes on its access
+        // locations: once both of those are placed it cannot be, so it goes before the second
+        // of them. (A cube would not do: it can be handled from the y sides too.)
+        let a = Block::new(BlockLength::THREE, Rotation::AlongY, Cell::new(2, 2, 0));
         let goal = [cube(1, 2, 0), cube(3, 2, 0), a];
         let order = build_order(&goal, dims, Split::Resting);
         assert_eq!(order, vec![vec![0], vec![2], vec![1]]);

@@ -1,7 +1,7 @@
 //! The high level's sequences are executable and build the goal; budgets end searches.
 
 use macc_highlevel::{Budget, Limit, Outcome, SearchOptions, plan, single_robot_plan};
-use macc_world::{BlockAction, Dims, Scenario, World, validate};
+use macc_world::{Block, BlockAction, Dims, Rotation, Scenario, World, validate};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -122,12 +122,30 @@ fn budgets_end_the_search_with_an_explicit_outcome() {
 
 #[test]
 fn an_unreachable_goal_is_infeasible() {
-    // A cube whose only access locations lie outside the world: a 1x1x1 world.
+    // A cube whose access locations (of either rotation) all lie outside the world: a 1x1x1
+    // world. (In a 3x1x1 world rotation 1 would reach it from (0, 0, 0).)
     let s = Scenario::from_ron(
-        "Scenario(name: \"boxed\", world: (3, 1, 1), blocks: [(length: 1, rotation: 0, at: (1, 0, 0))])",
+        "Scenario(name: \"boxed\", world: (1, 1, 1), blocks: [(length: 1, rotation: 0, at: (0, 0, 0))])",
         None,
     )
     .unwrap();
     let (outcome, _) = plan(s.dims, &s.goal, &SearchOptions::default());
     assert_eq!(outcome, Outcome::Infeasible);
+}
+
+#[test]
+fn a_cube_is_placed_with_the_rotation_that_reaches_it() {
+    // Along x the cube at (1, 0, 0) is handled from (1, -1, 0) or (1, 1, 0), outside a 3x1x1
+    // world; along y from (0, 0, 0) or (2, 0, 0). The goal does not fix a cube's rotation.
+    let s = Scenario::from_ron(
+        "Scenario(name: \"corridor\", world: (3, 1, 1), blocks: [(length: 1, rotation: 0, at: (1, 0, 0))])",
+        None,
+    )
+    .unwrap();
+    let (outcome, _) = plan(s.dims, &s.goal, &SearchOptions::default());
+    let turned = Block {
+        rotation: Rotation::AlongY,
+        ..s.goal[0]
+    };
+    assert_eq!(outcome, Outcome::Solved(vec![BlockAction::Add(turned)]));
 }

@@ -10,7 +10,9 @@
 //! whether the other robots' paths still hold in the changed timeline is checked by the
 //! validator, and if not the trip is re-planned with its block action at its old step (then the
 //! world timeline is unchanged and the other robots cannot be affected). A change is kept only
-//! when the plan's (makespan, sum of costs) strictly improves, so this only ever helps.
+//! when the plan's (makespan, sum of costs) strictly improves, so this only ever helps. A trip
+//! that places a cube no robot picks up again is also re-planned with the cube turned (the
+//! goal does not fix a cube's rotation, which decides only the sides it is placed from).
 //!
 //! *Trip boosts* ([`boost_trip`]) take on trips that other robots keep from doing better: the
 //! trip is first re-planned as if no other robot were there; the trips of other robots whose
@@ -301,34 +303,65 @@ fn try_trip(
     budget: Budget,
     stats: &mut ImproveStats,
 ) -> Outcome {
-    let robots = &snap.robots;
-    for flexible in [true, false] {
-        let new_list = match replan_trip(
-            start,
-            robots,
-            &snap.rp,
-            (r, k),
-            Mode::plain(flexible, early),
-            stats,
-        ) {
-            Replanned::Better(list) => list,
-            Replanned::NotBetter => break,
-            Replanned::TryFixed => continue,
-        };
-        if !flexible {
-            return Outcome::Changed(new_list);
-        }
-        if budget.no_room_to_validate() {
-            return Outcome::Stop;
-        }
-        // In the flexible mode the other robots may be affected: ask the validator.
-        let mut new = robots.clone();
-        new[r] = new_list;
-        if macc_world::validate(start, goal, &macc_world::Plan::new(new.clone())).is_ok() {
-            return Outcome::Changed(new.swap_remove(r));
+    // Then, for a cube placed for good, with the other rotation (other access locations).
+    let turned = turned_placement(&snap.robots, (r, k));
+    for robots in std::iter::once(&snap.robots).chain(turned.as_ref()) {
+        for flexible in [true, false] {
+            let new_list = match replan_trip(
+                start,
+                robots,
+                &snap.rp,
+                (r, k),
+                Mode::plain(flexible, early),
+                stats,
+            ) {
+                Replanned::Better(list) => list,
+                Replanned::NotBetter => break,
+                Replanned::TryFixed => continue,
+            };
+            if !flexible {
+                return Outcome::Changed(new_list);
+            }
+            if budget.no_room_to_validate() {
+                return Outcome::Stop;
+            }
+            // In the flexible mode the other robots may be affected: ask the validator.
+            let mut new = robots.clone();
+            new[r] = new_list;
+            if macc_world::validate(start, goal, &macc_world::Plan::new(new.clone())).is_ok() {
+                return Outcome::Changed(new.swap_remove(r));
+            }
         }
     }
     Outcome::Same
+}
+
+/// The plan with trip `k` of robot `r` placing its length-1 block with the other rotation, if
+/// its only block action places a length-1 block that no robot picks up afterwards (its
+/// rotation is then free: it decides only the sides it is placed from, RULES.md §3–4). The
+/// trip's own moves are left as they are (so that robot's list is not valid as it stands): the
+/// caller re-plans the trip. The world's cells, and so every other robot, are unaffected.
+fn turned_placement(robots: &[Vec<Action>], (r, k): TripRef) -> Option<Vec<Vec<Action>>> {
+    let trip = trips_of(&robots[r])?.into_iter().nth(k)?;
+    let (at, BlockAction::Add(block)) = *trip.acts.as_slice().first()? else {
+        return None;
+    };
+    if trip.acts.len() != 1 || block.length != macc_world::BlockLength::ONE {
+        return None;
+    }
+    let picked_up = robots
+        .iter()
+        .flatten()
+        .any(|a| matches!(a, Action::Pickup(b) if b.centre == block.centre));
+    if picked_up {
+        return None;
+    }
+    let mut turned = robots.to_vec();
+    turned[r][at] = Action::Place(Block {
+        rotation: block.rotation.flipped(),
+        ..block
+    });
+    Some(turned)
 }
 
 /// The passes of [`improve`] over the replayed plan `snap`, with a helper thread made by
@@ -2328,6 +2361,79 @@ mod tests {
         );
         assert_eq!(again, robots);
         assert_eq!(stats.improvements, 0);
+    }
+
+    /// A cube placed for good may be placed with the other rotation: from the boundary cell
+    /// beside it (enter, place, exit) instead of from a cell one step in on the other axis.
+    /// A cube that is picked up again keeps its rotation.
+    #[test]
+    fn a_cube_placed_for_good_is_turned_for_a_shorter_trip() {
+        let dims = Dims::new(5, 5, 1).expect("dims");
+        let start = World::empty(dims);
+        // Rotation 0: access (1, 1, 0) and (1, 3, 0); rotation 1 has (0, 2, 0) on the boundary.
+        let block = Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(1, 2, 0));
+        let along_y = |x, y| Action::Move {
+            to: Cell::new(x, y, 0),
+        };
+        let long_way = vec![
+            Action::Enter {
+                at: Cell::new(1, 0, 0),
+                rotation: Rotation::AlongX,
+                carry: Some(BlockLength::ONE),
+            },
+            along_y(1, 1),
+            Action::Place(block),
+            along_y(1, 0),
+            Action::Exit,
+        ];
+        let goal = [block];
+        assert!(macc_world::validate(&start, &goal, &Plan::new(vec![long_way.clone()])).is_ok());
+        let budget = Budget {
+            deadline: Instant::now() + std::time::Duration::from_secs(10),
+            validation: std::time::Duration::ZERO,
+            cancel: None,
+        };
+        let (robots, _) = improve(
+            &start,
+            &goal,
+            vec![long_way.clone()],
+            budget,
+            4,
+            false,
+            SpareCore(None),
+        );
+        let after = Plan::new(robots.clone());
+        assert!(macc_world::validate(&start, &goal, &after).is_ok());
+        assert_eq!(after.sum_of_costs(), 3, "{robots:?}");
+        let turned = Block {
+            rotation: Rotation::AlongY,
+            ..block
+        };
+        assert!(robots[0].contains(&Action::Place(turned)), "{robots:?}");
+
+        // The same cube picked up again by a second trip: its rotation must stay.
+        let pickup = vec![
+            Action::Wait,
+            Action::Wait,
+            Action::Wait,
+            Action::Wait,
+            Action::Wait,
+            Action::Enter {
+                at: Cell::new(1, 4, 0),
+                rotation: Rotation::AlongX,
+                carry: None,
+            },
+            along_y(1, 3),
+            Action::Pickup(block),
+            along_y(1, 4),
+            Action::Exit,
+        ];
+        let plan = vec![long_way, pickup];
+        assert!(macc_world::validate(&start, &[], &Plan::new(plan.clone())).is_ok());
+        assert!(turned_placement(&plan, (0, 0)).is_none());
+        let (robots, _) = improve(&start, &[], plan, budget, 4, false, SpareCore(None));
+        assert!(macc_world::validate(&start, &[], &Plan::new(robots.clone())).is_ok());
+        assert!(!robots.iter().flatten().any(|a| *a == Action::Place(turned)));
     }
 
     /// A robot that places a block next to one that another robot picks up a few steps later

@@ -161,9 +161,9 @@ fn trip_groups_are_no_worse_and_help() {
     let mut helped = 0;
     let mut planned = 0;
     for name in [
-        "random_10x10x4_15block_n54",
-        "random_10x10x4_15block_n56",
-        "random_10x10x4_15block_n113",
+        "random_10x10x4_15block_n58",
+        "random_10x10x4_15block_n62",
+        "random_10x10x4_15block_n92",
     ] {
         let Some(actions) = sequence(&dir, dims, name) else {
             continue;

@@ -381,6 +381,16 @@ impl Block {
             && self.centre == other.centre
             && (self.rotation == other.rotation || self.length == BlockLength::ONE)
     }
+
+    /// The blocks that are [`Block::same_goal_block`] as this one: itself, then for `L = 1` the
+    /// block turned (the same cell, handled from the other two sides).
+    pub fn goal_alternatives(self) -> impl Iterator<Item = Block> {
+        let turned = (self.length == BlockLength::ONE).then(|| Block {
+            rotation: self.rotation.flipped(),
+            ..self
+        });
+        std::iter::once(self).chain(turned)
+    }
 }
 
 impl fmt::Display for Block {

@@ -431,3 +431,22 @@ fn the_thorough_low_level_is_no_worse() {
         assert!(key(&r) <= key(&plain), "{}", s.name);
     }
 }
+
+/// The goal does not fix a cube's rotation (RULES.md §4.4): a cube one cell in from the edge,
+/// given a rotation that is handled from the cells one step further in, is placed from the
+/// boundary cell beside it instead (enter, place, exit), by one robot and by a fleet, and the
+/// independent validator accepts the plan. The sum-of-costs bound takes the near side too.
+#[test]
+fn a_cube_is_placed_from_its_near_side_whatever_its_given_rotation() {
+    let s = Scenario::from_ron(
+        "Scenario(name: \"near-side\", world: (5, 5, 2), blocks: [(length: 1, rotation: 0, at: (1, 2, 0))])",
+        None,
+    )
+    .unwrap();
+    for robots in [Robots::ONE, Robots::Auto] {
+        let r = solve(&s, &options(robots));
+        check_solved(&s, &r);
+        assert_eq!(r.sum_of_costs, Some(3), "with {robots}");
+        assert_eq!(r.soc_lower_bound, Some(3));
+    }
+}

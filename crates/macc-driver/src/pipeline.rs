@@ -426,7 +426,6 @@ fn run_stages(
         || {
             low_level(
                 &start_world,
-                &actions,
                 &graph,
                 options.robots,
                 remaining,
@@ -679,9 +678,11 @@ pub fn abstract_plan(
     }
 }
 
+/// The plan of `graph`'s sequence (`graph.actions()`, which the interface may have reordered
+/// or whose cubes it may have turned): one robot does its trips in order, a fleet gets the low
+/// level.
 pub(crate) fn low_level(
     start: &World,
-    actions: &[BlockAction],
     graph: &macc_adg::ActionGraph,
     robots: Robots,
     remaining: Duration,
@@ -689,7 +690,7 @@ pub(crate) fn low_level(
     methods: &mut Option<[usize; 3]>,
 ) -> Result<Plan, Failure> {
     if robots == Robots::ONE {
-        return macc_highlevel::single_robot_plan(start, actions).map_err(|(i, e)| {
+        return macc_highlevel::single_robot_plan(start, graph.actions()).map_err(|(i, e)| {
             Failure::error(format!("the one-robot planner failed at action {i}: {e}"))
         });
     }

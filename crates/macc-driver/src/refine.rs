@@ -124,27 +124,24 @@ pub(crate) fn refine(
     let effort = Effort::chosen(options.thorough_low_level);
     let screening = options.robots != Robots::ONE;
     let mut seen: HashMap<Vec<BlockAction>, Seen> = HashMap::new();
-    let quick = |seen: &mut HashMap<Vec<BlockAction>, Seen>,
-                 actions: &[BlockAction],
-                 graph: &ActionGraph,
-                 spent: &mut Spent| {
-        let entry = seen.entry(graph.actions().to_vec()).or_default();
-        *entry.quick.get_or_insert_with(|| {
-            let t = Instant::now();
-            let left = options.time_limit.saturating_sub(started.elapsed());
-            let plan = low_level(
-                start,
-                actions,
-                graph,
-                options.robots,
-                low_level_time(left),
-                Effort::Quick,
-                &mut None,
-            );
-            spent.low_level += t.elapsed();
-            plan.ok().map(|p| key(&p))
-        })
-    };
+    let quick =
+        |seen: &mut HashMap<Vec<BlockAction>, Seen>, graph: &ActionGraph, spent: &mut Spent| {
+            let entry = seen.entry(graph.actions().to_vec()).or_default();
+            *entry.quick.get_or_insert_with(|| {
+                let t = Instant::now();
+                let left = options.time_limit.saturating_sub(started.elapsed());
+                let plan = low_level(
+                    start,
+                    graph,
+                    options.robots,
+                    low_level_time(left),
+                    Effort::Quick,
+                    &mut None,
+                );
+                spent.low_level += t.elapsed();
+                plan.ok().map(|p| key(&p))
+            })
+        };
     // The best plan so far, in the objective's order, and the moves that led to it.
     let mut best = (first, Vec::new());
     let mut order = Order::MakespanFirst;
@@ -156,7 +153,7 @@ pub(crate) fn refine(
         // The current sequence's quick plan, which a candidate's must rank below to be
         // planned in full (`None`: no screening).
         let mut screen = if screening {
-            quick(&mut seen, &current.0.actions, &current.0.graph, &mut spent)
+            quick(&mut seen, &current.0.graph, &mut spent)
         } else {
             None
         };
@@ -194,7 +191,7 @@ pub(crate) fn refine(
                 // A sequence planned in full in an earlier climb is judged by that plan.
                 let known = seen.get(&order_of).is_some_and(|e| e.full.is_some());
                 if let (false, Some(bar)) = (known, screen) {
-                    let quick_key = quick(&mut seen, &actions, &graph, &mut spent);
+                    let quick_key = quick(&mut seen, &graph, &mut spent);
                     let beats = quick_key.is_some_and(|q| order.rank(q) < order.rank(bar));
                     if !beats {
                         report.screened_out += 1;
@@ -208,7 +205,6 @@ pub(crate) fn refine(
                     let mut methods = None;
                     let planned = low_level(
                         start,
-                        &actions,
                         &graph,
                         options.robots,
                         low_level_time(left),
@@ -255,12 +251,7 @@ pub(crate) fn refine(
                 }
                 if better_in_climb {
                     if screening {
-                        screen = quick(
-                            &mut seen,
-                            &candidate.0.actions,
-                            &candidate.0.graph,
-                            &mut spent,
-                        );
+                        screen = quick(&mut seen, &candidate.0.graph, &mut spent);
                     }
                     better = Some(candidate);
                     break;

@@ -303,7 +303,8 @@ fn try_trip(
     budget: Budget,
     stats: &mut ImproveStats,
 ) -> Outcome {
-    // Then, for a cube placed for good, with the other rotation (other access locations).
+    // The trip as it is; then, if it places a cube for good, with the cube turned (other
+    // access locations).
     let turned = turned_placement(&snap.robots, (r, k));
     for robots in std::iter::once(&snap.robots).chain(turned.as_ref()) {
         for flexible in [true, false] {

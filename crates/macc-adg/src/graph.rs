@@ -1,9 +1,10 @@
 //! Building the action dependency graph and what is computed on it.
 
 use crate::footprint::{Footprint, block_footprint, footprint};
+use crate::rotations::{cube_lifetimes, replace, worlds_before};
 use crate::search::{MobilityCache, cuboid_trip};
 use macc_world::{
-    Block, BlockAction, BlockLength, Cell, Dims, Occupancy, Profile, TripError, World, WorldError,
+    BlockAction, Cell, Dims, Occupancy, Profile, TripError, World, WorldError,
     shortest_trip_avoiding, shortest_trip_in,
 };
 use macc_world::{Rotation, Trip};
@@ -176,65 +177,35 @@ fn turn_for_shorter_trips(
         let cost: u64 = set.trips.iter().map(Trip::cost).sum();
         (chain_score(set).0, cost)
     };
-    // The world before each action.
-    let mut before = Vec::with_capacity(seq.len());
-    let mut world = start.clone();
-    for action in &seq {
-        before.push(world.clone());
-        if world.apply(action).is_err() {
-            return (seq, trips);
-        }
-    }
+    let Some(mut before) = worlds_before(start, &seq) else {
+        return (seq, trips);
+    };
     let mut tries = 0;
-    for i in 0..seq.len() {
-        let BlockAction::Add(block) = seq[i] else {
-            continue;
-        };
-        if block.length != BlockLength::ONE || tries >= ROTATION_TRIES {
-            continue;
+    for life in cube_lifetimes(&seq) {
+        if tries >= ROTATION_TRIES {
+            break;
         }
-        let removal = (i + 1..seq.len()).find(|&j| {
-            matches!(seq[j], BlockAction::Remove(b) if b.centre == block.centre && b.length == BlockLength::ONE)
-        });
-        let turned = Block {
-            rotation: block.rotation.flipped(),
-            ..block
-        };
-        let Ok(add) = searches.shortest(&before[i], BlockAction::Add(turned)) else {
+        let turned = life.block.turned();
+        let mut trip = |w: &World, a: BlockAction| searches.shortest(w, a).ok().map(|t| t.cost());
+        let Some(new_cost) = life.cost(turned, &before, &mut trip) else {
             continue;
         };
-        let mut new_cost = add.cost();
-        let mut old_cost = trips.shortest.trips[i].cost();
-        if let Some(j) = removal {
-            let mut w = before[j].clone();
-            if w.remove(&block).is_err() || w.add(turned).is_err() {
-                continue;
-            }
-            let Ok(remove) = searches.shortest(&w, BlockAction::Remove(turned)) else {
-                continue;
-            };
-            new_cost += remove.cost();
-            old_cost += trips.shortest.trips[j].cost();
-        }
+        let old_cost = trips.shortest.trips[life.add].cost()
+            + life.remove.map_or(0, |j| trips.shortest.trips[j].cost());
         if new_cost >= old_cost {
             continue;
         }
         tries += 1;
         let mut candidate = seq.clone();
-        candidate[i] = BlockAction::Add(turned);
-        if let Some(j) = removal {
-            candidate[j] = BlockAction::Remove(turned);
-        }
-        if let Ok(t) = plan_trips_after(searches, start, &candidate, Some((&trips, i)))
+        life.turn(&mut candidate, turned);
+        if let Ok(t) = plan_trips_after(searches, start, &candidate, Some((&trips, life.add)))
             && key(&t) < key(&trips)
         {
             seq = candidate;
             trips = t;
-            // The worlds before later actions hold the block turned now.
-            let last = removal.unwrap_or(seq.len() - 1);
-            for w in &mut before[i + 1..=last] {
-                let _ = w.remove(&block);
-                let _ = w.add(turned);
+            // The worlds before the later actions that see the cube hold it turned now.
+            for w in &mut before[life.add + 1..=life.last_seen(seq.len())] {
+                replace(w, &life.block, turned);
             }
         }
     }

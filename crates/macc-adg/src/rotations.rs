@@ -6,15 +6,14 @@
 //! rotation its reachability test met first (the given one, for a goal block), so a block may
 //! be handled from the far side of a wall when the near side would do.
 
-use macc_world::{Block, BlockAction, BlockLength, Profile, Rotation, World, shortest_trip_in};
+use macc_world::{Block, BlockAction, BlockLength, Profile, World, shortest_trip_in};
 
 /// `actions` with each length-1 block's rotation chosen so that the trips handling it are as
-/// short as they can be in sequence: for every *lifetime* of a length-1 block (its ADD and the
-/// REMOVE that takes it away, if any, which must handle the same block) the rotation with the
-/// lower sum of [`shortest_trip_in`] costs, in the world after the actions before each, ties to
-/// the rotation given. Nothing else changes: rotation does not change which cells are filled,
-/// so every other action's trip, and whether it is executable, stays the same. An action that
-/// is not executable in sequence is left as it is (the caller's graph reports it). Sequences
+/// short as they can be in sequence: for every [`CubeLifetime`] the rotation with the lower sum
+/// of [`shortest_trip_in`] costs, in the world after the actions before each, ties to the
+/// rotation given. Nothing else changes: rotation does not change which cells are filled, so
+/// every other action's trip, and whether it is executable, stays the same. An action that is
+/// not executable in sequence is left as it is (the caller's graph reports it). Sequences
 /// longer than [`crate::REORDER_MAX_ACTIONS`] are returned unchanged (the extra searches would
 /// cost seconds on a tree plan's thousands of cubes). [`crate::build_reordered`] makes this
 /// choice itself, judged by the graph too.
@@ -27,80 +26,109 @@ pub fn shorter_handling(
     if actions.len() > crate::REORDER_MAX_ACTIONS {
         return out;
     }
-    // Trip cost of each length-1 action under each rotation (None: not executable so).
-    let mut cost: Vec<[Option<u64>; 2]> = vec![[None; 2]; actions.len()];
-    let mut world = start.clone();
-    for (k, action) in actions.iter().enumerate() {
-        let block = action.block();
-        if block.length == BlockLength::ONE {
-            for (i, r) in Rotation::BOTH.into_iter().enumerate() {
-                let turned = Block {
-                    rotation: r,
-                    ..block
-                };
-                cost[k][i] = match action {
-                    BlockAction::Add(_) => {
-                        shortest_trip_in(profile, &world, BlockAction::Add(turned)).ok()
-                    }
-                    BlockAction::Remove(_) => {
-                        let mut w = world.clone();
-                        if w.remove(&block).is_err() || w.add(turned).is_err() {
-                            None
-                        } else {
-                            shortest_trip_in(profile, &w, BlockAction::Remove(turned)).ok()
-                        }
-                    }
-                }
-                .map(|t| t.cost());
-            }
-        }
-        if world.apply(action).is_err() {
-            return out;
-        }
-    }
-    for (i, action) in actions.iter().enumerate() {
-        let BlockAction::Add(block) = *action else {
-            continue;
-        };
-        if block.length != BlockLength::ONE {
-            continue;
-        }
-        let removal = actions[i + 1..]
-            .iter()
-            .position(|a| matches!(a, BlockAction::Remove(b) if b.centre == block.centre && b.length == BlockLength::ONE))
-            .map(|p| i + 1 + p);
-        let total = |r: usize| -> Option<u64> {
-            let add = cost[i][r]?;
-            match removal {
-                Some(j) => Some(add + cost[j][r]?),
-                None => Some(add),
-            }
-        };
-        let given = Rotation::BOTH
-            .iter()
-            .position(|&r| r == block.rotation)
-            .expect("two rotations");
-        let other = 1 - given;
-        if let (Some(o), Some(g)) = (total(other), total(given))
-            && o < g
+    let Some(before) = worlds_before(start, actions) else {
+        return out;
+    };
+    let mut trip =
+        |w: &World, a: BlockAction| shortest_trip_in(profile, w, a).ok().map(|t| t.cost());
+    // Lifetimes are independent: turning one changes no other action's trip.
+    for life in cube_lifetimes(actions) {
+        let turned = life.block.turned();
+        if let (Some(new), Some(old)) = (
+            life.cost(turned, &before, &mut trip),
+            life.cost(life.block, &before, &mut trip),
+        ) && new < old
         {
-            let turned = Block {
-                rotation: Rotation::BOTH[other],
-                ..block
-            };
-            out[i] = BlockAction::Add(turned);
-            if let Some(j) = removal {
-                out[j] = BlockAction::Remove(turned);
-            }
+            life.turn(&mut out, turned);
         }
     }
     out
 }
 
+/// A length-1 block's stay in a sequence: its ADD, and the REMOVE that takes it away, if any
+/// (which must handle the same block, so both get one rotation).
+pub(crate) struct CubeLifetime {
+    pub(crate) add: usize,
+    pub(crate) remove: Option<usize>,
+    /// The block as the sequence has it.
+    pub(crate) block: Block,
+}
+
+impl CubeLifetime {
+    /// The index of the last action that sees the block in the world before it (the REMOVE,
+    /// or the sequence's last action).
+    pub(crate) fn last_seen(&self, len: usize) -> usize {
+        self.remove.unwrap_or(len - 1)
+    }
+
+    /// The sum of `trip`'s costs of the lifetime's actions handling `block` (the same cube,
+    /// perhaps turned), each in the world before it (`before`, holding `self.block`); `None`
+    /// if one is not executable so.
+    pub(crate) fn cost(
+        &self,
+        block: Block,
+        before: &[World],
+        trip: &mut impl FnMut(&World, BlockAction) -> Option<u64>,
+    ) -> Option<u64> {
+        let mut cost = trip(&before[self.add], BlockAction::Add(block))?;
+        if let Some(j) = self.remove {
+            let mut w = before[j].clone();
+            replace(&mut w, &self.block, block)?;
+            cost += trip(&w, BlockAction::Remove(block))?;
+        }
+        Some(cost)
+    }
+
+    /// Rewrites the lifetime's actions in `seq` to handle `block`.
+    pub(crate) fn turn(&self, seq: &mut [BlockAction], block: Block) {
+        seq[self.add] = BlockAction::Add(block);
+        if let Some(j) = self.remove {
+            seq[j] = BlockAction::Remove(block);
+        }
+    }
+}
+
+/// The lifetimes of the length-1 blocks added in `actions`, in ADD order.
+pub(crate) fn cube_lifetimes(actions: &[BlockAction]) -> Vec<CubeLifetime> {
+    let is_cube_at = |a: &BlockAction, b: &Block| {
+        a.block().length == BlockLength::ONE && a.block().centre == b.centre
+    };
+    (0..actions.len())
+        .filter_map(|add| match actions[add] {
+            BlockAction::Add(block) if block.length == BlockLength::ONE => Some(CubeLifetime {
+                add,
+                remove: (add + 1..actions.len()).find(|&j| {
+                    matches!(actions[j], BlockAction::Remove(_)) && is_cube_at(&actions[j], &block)
+                }),
+                block,
+            }),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The world before each action of `actions` done in sequence from `start`; `None` if the
+/// world refuses one of them.
+pub(crate) fn worlds_before(start: &World, actions: &[BlockAction]) -> Option<Vec<World>> {
+    let mut out = Vec::with_capacity(actions.len());
+    let mut world = start.clone();
+    for action in actions {
+        out.push(world.clone());
+        world.apply(action).ok()?;
+    }
+    Some(out)
+}
+
+/// `world` with block `old` replaced by `new` (the same cells); `None` if `old` is not there.
+pub(crate) fn replace(world: &mut World, old: &Block, new: Block) -> Option<()> {
+    world.remove(old).ok()?;
+    world.add(new).ok()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use macc_world::{Cell, Dims};
+    use macc_world::{Cell, Dims, Rotation};
 
     fn cube(x: i32, y: i32, r: Rotation) -> Block {
         Block::new(BlockLength::ONE, r, Cell::new(x, y, 0))

@@ -293,7 +293,8 @@ enum Outcome {
     Stop,
 }
 
-/// Re-plans one trip, its block action within its window first, else at its step.
+/// Re-plans one trip, its block action within its window first, else at its step; then, if it
+/// places a cube for good, with the cube turned.
 fn try_trip(
     start: &World,
     goal: &[Block],
@@ -303,38 +304,69 @@ fn try_trip(
     budget: Budget,
     stats: &mut ImproveStats,
 ) -> Outcome {
-    // The trip as it is; then, if it places a cube for good, with the cube turned (other
-    // access locations).
-    let turned = turned_placement(&snap.robots, (r, k));
-    for robots in std::iter::once(&snap.robots).chain(turned.as_ref()) {
-        for flexible in [true, false] {
-            let new_list = match replan_trip(
-                start,
-                robots,
-                &snap.rp,
-                (r, k),
-                Mode::plain(flexible, early),
-                stats,
-            ) {
-                Replanned::Better(list) => list,
-                Replanned::NotBetter => break,
-                Replanned::TryFixed => continue,
-            };
-            if !flexible {
-                return Outcome::Changed(new_list);
-            }
-            if budget.no_room_to_validate() {
-                return Outcome::Stop;
-            }
-            // In the flexible mode the other robots may be affected: ask the validator.
-            let mut new = robots.clone();
-            new[r] = new_list;
-            if macc_world::validate(start, goal, &macc_world::Plan::new(new.clone())).is_ok() {
-                return Outcome::Changed(new.swap_remove(r));
-            }
-        }
+    if let Some(outcome) = replan_one(
+        start,
+        goal,
+        &snap.robots,
+        &snap.rp,
+        (r, k),
+        early,
+        budget,
+        stats,
+    ) {
+        return outcome;
+    }
+    // A cube placed for good, turned (other access locations); the copy of the plan is made
+    // only when the trip as it is gives nothing.
+    if let Some(turned) = turned_placement(&snap.robots, (r, k))
+        && let Some(outcome) =
+            replan_one(start, goal, &turned, &snap.rp, (r, k), early, budget, stats)
+    {
+        return outcome;
     }
     Outcome::Same
+}
+
+/// [`try_trip`] on the plan `robots` (the snapshot's, or it with one cube turned): `None`
+/// when nothing better is found.
+#[allow(clippy::too_many_arguments)]
+fn replan_one(
+    start: &World,
+    goal: &[Block],
+    robots: &[Vec<Action>],
+    rp: &Replay,
+    (r, k): TripRef,
+    early: bool,
+    budget: Budget,
+    stats: &mut ImproveStats,
+) -> Option<Outcome> {
+    for flexible in [true, false] {
+        let new_list = match replan_trip(
+            start,
+            robots,
+            rp,
+            (r, k),
+            Mode::plain(flexible, early),
+            stats,
+        ) {
+            Replanned::Better(list) => list,
+            Replanned::NotBetter => break,
+            Replanned::TryFixed => continue,
+        };
+        if !flexible {
+            return Some(Outcome::Changed(new_list));
+        }
+        if budget.no_room_to_validate() {
+            return Some(Outcome::Stop);
+        }
+        // In the flexible mode the other robots may be affected: ask the validator.
+        let mut new = robots.to_vec();
+        new[r] = new_list;
+        if macc_world::validate(start, goal, &macc_world::Plan::new(new.clone())).is_ok() {
+            return Some(Outcome::Changed(new.swap_remove(r)));
+        }
+    }
+    None
 }
 
 /// The plan with trip `k` of robot `r` placing its length-1 block with the other rotation, if
@@ -358,10 +390,7 @@ fn turned_placement(robots: &[Vec<Action>], (r, k): TripRef) -> Option<Vec<Vec<A
         return None;
     }
     let mut turned = robots.to_vec();
-    turned[r][at] = Action::Place(Block {
-        rotation: block.rotation.flipped(),
-        ..block
-    });
+    turned[r][at] = Action::Place(block.turned());
     Some(turned)
 }
 

@@ -385,11 +385,16 @@ impl Block {
     /// The blocks that are [`Block::same_goal_block`] as this one: itself, then for `L = 1` the
     /// block turned (the same cell, handled from the other two sides).
     pub fn goal_alternatives(self) -> impl Iterator<Item = Block> {
-        let turned = (self.length == BlockLength::ONE).then(|| Block {
+        let turned = (self.length == BlockLength::ONE).then(|| self.turned());
+        std::iter::once(self).chain(turned)
+    }
+
+    /// The block with the other rotation (the same centre and length).
+    pub fn turned(self) -> Block {
+        Block {
             rotation: self.rotation.flipped(),
             ..self
-        });
-        std::iter::once(self).chain(turned)
+        }
     }
 }
 

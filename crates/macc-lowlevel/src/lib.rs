@@ -127,8 +127,9 @@
 //! A trip that places a cube no robot picks up again is also re-planned with the cube turned;
 //! together with the high level's and the interface's choice of rotations (same session), over
 //! the 200 random structures (`--jobs 1`) against session 12: (makespan, sum of costs) lower on
-//! 144, higher on 47; sums of costs 42 282 -> 36 167, makespans 8 510 -> 7 747; low-level median
-//! 0.052 -> 0.030 s (shorter sequences), total median 0.079 -> 0.038 s. The low level's part
+//! 144, higher on 47; sums of costs 42 282 -> 36 167, makespans 8 510 -> 7 747; with session
+//! 12's build in the same hour, low-level median 0.059 -> 0.049 s (shorter sequences), total
+//! median 0.092 -> 0.065 s. The low level's part
 //! alone, on session 12's sequences with the interface's choice: lower on 64, higher on 29,
 //! sums of costs 40 290 -> 39 992. On the 36 published-anchored structures 30 no worse than the
 //! published planner on both (28 before). Details in `docs/benchmarks.md`.

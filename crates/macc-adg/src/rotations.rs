@@ -2,9 +2,9 @@
 //!
 //! A length-1 block fills one cell whatever its rotation, and the goal does not fix it
 //! (RULES.md §4, rule 4), but the rotation decides from which two sides a robot can place or
-//! pick it up (the access locations, RULES.md §3). The high level takes the goal file's
-//! rotation its reachability test met first (the given one, for a goal block), so a block may
-//! be handled from the far side of a wall when the near side would do.
+//! pick it up (the access locations, RULES.md §3). The high level records the first rotation
+//! its reachability test accepts (for a goal cube the goal file's, when that one reaches it),
+//! so a cube may be handled from the far side of a wall when the near side would do.
 
 use macc_world::{Block, BlockAction, BlockLength, Profile, World, shortest_trip_in};
 

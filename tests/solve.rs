@@ -342,7 +342,12 @@ fn more_heuristics_report_the_best_validated_candidate() {
 #[test]
 fn refinement_keeps_only_better_validated_plans() {
     // The project's hand-built scenarios (no move helps them within this budget) and a
-    // generated structure on which one action moved lowers the sum of costs.
+    // generated structure on which one action moved lowers the sum of costs (without the
+    // interface's climb, which finds that structure's better sequence itself).
+    let base = || SolveOptions {
+        climb: 0,
+        ..options(Robots::Auto)
+    };
     let mut scenarios = project_scenarios();
     let improvable =
         root().join("scenarios/generated/random-8x8x4-10/random_8x8x4_10block_s2_n3.ron");
@@ -351,14 +356,14 @@ fn refinement_keeps_only_better_validated_plans() {
     let mut improved = 0;
     let mut screened = 0;
     for s in &scenarios {
-        let plain = solve(s, &options(Robots::Auto));
+        let plain = solve(s, &base());
         check_solved(s, &plain);
         assert_eq!(plain.refinement, None);
         let r = solve(
             s,
             &SolveOptions {
                 refine: budget,
-                ..options(Robots::Auto)
+                ..base()
             },
         );
         check_solved(s, &r);
@@ -407,12 +412,41 @@ fn refinement_keeps_only_better_validated_plans() {
             last,
             &SolveOptions {
                 refine: budget,
-                ..options(Robots::Auto)
+                ..base()
             },
         )
         .plan
     };
     assert_eq!(again(0), again(1));
+}
+
+#[test]
+fn the_interface_climb_gives_fewer_rounds_and_a_valid_plan() {
+    // Generated structures whose high-level sequences have a same-length neighbour with fewer
+    // rounds within the default budget of the climb.
+    for name in [
+        "random-10x10x5-15/random_10x10x5_15block_s1_n3.ron",
+        "random-8x8x4-10/random_8x8x4_10block_s2_n4.ron",
+    ] {
+        let s = Scenario::load(&root().join("scenarios/generated").join(name), None).unwrap();
+        let plain = solve(
+            &s,
+            &SolveOptions {
+                climb: 0,
+                ..options(Robots::Auto)
+            },
+        );
+        check_solved(&s, &plain);
+        assert_eq!(plain.climb, None);
+        let climbed = solve(&s, &options(Robots::Auto));
+        check_solved(&s, &climbed);
+        let stats = climbed.climb.expect("the climb is reported");
+        assert!(stats.kept >= 1 && stats.builds <= macc_adg::CLIMB_BUILDS);
+        assert!(climbed.rounds.unwrap() < plain.rounds.unwrap(), "{name}");
+        // One robot does every trip in order: no climb.
+        let one = solve(&s, &options(Robots::ONE));
+        assert_eq!(one.climb, None);
+    }
 }
 
 #[test]

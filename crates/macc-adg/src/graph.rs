@@ -123,25 +123,47 @@ pub fn build_reordered(
     if actions.len() > REORDER_MAX_ACTIONS {
         return build_in(profile, start, actions);
     }
-    let mut seq = actions.to_vec();
     // Orders that differ in a few actions see the same worlds elsewhere (the world before an
     // action depends on the set of actions before it, not on their order), so most searches
     // of a candidate order were already made for an earlier one.
     let mut searches = TripSearches::remembered(profile);
-    let mut trips = plan_trips(&mut searches, start, &seq)?;
-    (seq, trips) = turn_for_shorter_trips(&mut searches, start, seq, trips);
-    let mut builds = 1;
+    let (seq, trips) = reordered(&mut searches, start, actions)?;
+    let (set, end) = trips.into_best();
+    Ok(assemble(start, end, &seq, set))
+}
+
+/// [`build_reordered`]'s order and trips, before the graph is assembled.
+fn reordered(
+    searches: &mut TripSearches,
+    start: &World,
+    actions: &[BlockAction],
+) -> Result<(Vec<BlockAction>, PlannedTrips), AdgError> {
+    let trips = plan_trips(searches, start, actions)?;
+    let (seq, trips) = turn_for_shorter_trips(searches, start, actions.to_vec(), trips);
+    Ok(descend(searches, start, seq, trips, REORDER_BUILDS - 1))
+}
+
+/// The reordering descent of [`build_reordered`] from `seq` (whose trips are `trips`), with at
+/// most `budget` more builds.
+fn descend(
+    searches: &mut TripSearches,
+    start: &World,
+    mut seq: Vec<BlockAction>,
+    mut trips: PlannedTrips,
+    budget: usize,
+) -> (Vec<BlockAction>, PlannedTrips) {
+    let mut builds = 0;
     'descent: loop {
         let (score, critical) = chain_score(trips.best());
         for &(i, j) in &critical {
-            if builds >= REORDER_BUILDS {
+            if builds >= budget {
                 break 'descent;
             }
             builds += 1;
             let mut candidate = seq.clone();
             let moved = candidate.remove(i);
             candidate.insert(j, moved);
-            if let Ok(t) = plan_trips_after(&mut searches, start, &candidate, Some((&trips, i)))
+            if let Ok(t) = plan_trips_after(searches, start, &candidate, Some((&trips, i)))
                 && chain_score(t.best()).0 < score
             {
                 seq = candidate;
@@ -151,8 +173,105 @@ pub fn build_reordered(
         }
         break;
     }
+    (seq, trips)
+}
+
+/// Most candidate sequences [`climb`] builds by default (see `macc_driver`'s interface stage).
+pub const CLIMB_BUILDS: usize = 50;
+
+/// Most reorderings [`climb`] tries after each candidate (fewer than [`build_reordered`]'s
+/// [`REORDER_BUILDS`]: the candidate starts from an order the descent has seen).
+pub const CLIMB_DESCENT_BUILDS: usize = 4;
+
+/// What [`climb`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub struct ClimbStats {
+    /// Candidate sequences built (executable or not).
+    pub builds: usize,
+    /// Candidates that replaced the current sequence.
+    pub kept: usize,
+}
+
+/// The climb's estimate of a graph: rounds, then the estimated makespan (every action as early
+/// as its trip's approach and its predecessors allow), then the sum of the trips' costs.
+fn climb_key(trips: &PlannedTrips) -> (usize, u64, u64) {
+    let set = trips.best();
+    let ((estimate, rounds, _), _) = chain_score(set);
+    (rounds, estimate, set.trips.iter().map(Trip::cost).sum())
+}
+
+/// A hill climb over sequences of the same actions' kind, judged by the graph alone: from
+/// `actions`, each candidate of `moves(current)` (in its order) is built as by
+/// [`build_reordered`], and the first whose graph has fewer rounds, or as many and a lower
+/// estimated makespan, or both the same and a lower sum of trip costs, becomes the current
+/// sequence; the climb ends when no candidate is better or after `budget` builds. Returns the
+/// graph of the last current sequence (for `budget = 0`, [`build_reordered`]'s) and what it did.
+///
+/// `moves` proposes sequences; any that is not executable is skipped (it costs its build up to
+/// the first failing action), as is one whose reordered order was built already. All builds
+/// share their trip searches, so a candidate that differs from earlier ones in a few places
+/// costs few searches. Deterministic for deterministic `moves`.
+///
+/// Why: the high level returns one of many sequences of its length, chosen by its search's
+/// tie-breaking, and their graphs' parallelism differs widely. Sequences longer than
+/// [`REORDER_MAX_ACTIONS`] are not climbed ([`build_in`]'s graph).
+pub fn climb<I>(
+    profile: Profile,
+    start: &World,
+    actions: &[BlockAction],
+    budget: usize,
+    mut moves: impl FnMut(&[BlockAction]) -> I,
+) -> Result<(ActionGraph, ClimbStats), AdgError>
+where
+    I: IntoIterator<Item = Vec<BlockAction>>,
+{
+    let mut stats = ClimbStats::default();
+    if actions.len() > REORDER_MAX_ACTIONS {
+        return Ok((build_in(profile, start, actions)?, stats));
+    }
+    let mut searches = TripSearches::remembered(profile);
+    let (mut seq, mut trips) = reordered(&mut searches, start, actions)?;
+    let mut score = climb_key(&trips);
+    let mut built: std::collections::HashSet<Vec<BlockAction>> = std::collections::HashSet::new();
+    built.insert(seq.clone());
+    'climb: loop {
+        for candidate in moves(&seq) {
+            if stats.builds >= budget {
+                break 'climb;
+            }
+            stats.builds += 1;
+            // The trips of the prefix the candidate shares with the current sequence stay.
+            let same = seq
+                .iter()
+                .zip(&candidate)
+                .take_while(|(a, b)| a == b)
+                .count();
+            let Ok(t) = plan_trips_after(&mut searches, start, &candidate, Some((&trips, same)))
+            else {
+                continue;
+            };
+            let (order, t) = descend(&mut searches, start, candidate, t, CLIMB_DESCENT_BUILDS);
+            if !built.insert(order.clone()) {
+                continue;
+            }
+            let k = climb_key(&t);
+            if k < score {
+                (seq, trips, score) = (order, t, k);
+                stats.kept += 1;
+                continue 'climb;
+            }
+        }
+        break;
+    }
+    if stats.kept > 0 {
+        // Scaffolds the moves put elsewhere may be handled better turned.
+        let (turned, t) = turn_for_shorter_trips(&mut searches, start, seq.clone(), trips.clone());
+        if climb_key(&t) < score {
+            (seq, trips) = (turned, t);
+        }
+    }
     let (set, end) = trips.into_best();
-    Ok(assemble(start, end, &seq, set))
+    Ok((assemble(start, end, &seq, set), stats))
 }
 
 /// At most this many rotations [`build_reordered`] tries for its length-1 blocks.
@@ -287,6 +406,7 @@ pub fn build_with(
 }
 
 /// One trip per action, their footprints and their rounds (source layers).
+#[derive(Clone)]
 struct TripSet {
     trips: Vec<Trip>,
     footprints: Vec<Footprint>,
@@ -322,6 +442,7 @@ impl TripSet {
 }
 
 /// Both trip choices, computed in one pass (the worlds along the sequence are the same).
+#[derive(Clone)]
 struct PlannedTrips {
     shortest: TripSet,
     parallel: TripSet,

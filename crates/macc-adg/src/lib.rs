@@ -92,6 +92,18 @@
 //! (`random_10x10x4_15block_n144`: 89 → 59 million instructions under callgrind; the interface
 //! median over the 200 random structures 16 → 12 ms on a loaded machine).
 //!
+//! ## Climbing over sequences
+//!
+//! [`climb`] goes further than reordering: from a sequence, it builds the graphs of the
+//! sequences a caller's closure proposes (the driver passes the high level's
+//! `sequence_moves`: actions shifted a few places, a scaffold or the staircase moved), each as
+//! [`build_reordered`] does but with at most [`CLIMB_DESCENT_BUILDS`] reorderings, and takes the
+//! first with fewer rounds, or as many and a lower estimated makespan, or both the same and a
+//! lower sum of trip costs, until none is better or its budget of builds is spent. All builds
+//! share their remembered trip searches, and a candidate reuses the trips of the prefix it
+//! shares with the current sequence. The climbed graph never has more rounds than
+//! [`build_reordered`]'s, and meets the same guarantee (the tests check both).
+//!
 //! Under RULES.md's profile the searches themselves are the crate's own (`search.rs`): the
 //! library's breadth-first search, state for state in the same order (a test compares every
 //! distance and path with [`macc_world::DistanceField`]'s), but reading each pose's legality,
@@ -139,8 +151,9 @@ mod rotations;
 mod search;
 
 pub use graph::{
-    ActionGraph, AdgError, AdgSummary, PARALLEL_TRIPS_MAX_ACTIONS, REORDER_BUILDS,
-    REORDER_MAX_ACTIONS, TripChoice, build, build_in, build_reordered, build_with,
+    ActionGraph, AdgError, AdgSummary, CLIMB_BUILDS, ClimbStats, PARALLEL_TRIPS_MAX_ACTIONS,
+    REORDER_BUILDS, REORDER_MAX_ACTIONS, TripChoice, build, build_in, build_reordered, build_with,
+    climb,
 };
 pub use rotations::shorter_handling;
 

@@ -7,7 +7,7 @@
 
 mod support;
 
-use macc_adg::{ActionGraph, build, build_reordered};
+use macc_adg::{ActionGraph, build, build_reordered, climb};
 use macc_world::{
     Block, BlockAction, BlockLength, Cell, Dims, Profile, RobotState, Trip, World, apply_action,
     swept_cells,
@@ -316,6 +316,56 @@ fn random_add_remove_sequences() {
         check_reordered(&dims, &seq, &g, case);
     }
     assert!(removes > 0);
+}
+
+/// Moves of a sequence for the climb: every action one, two or three places later (most of
+/// them not executable, which the climb must skip).
+fn later_shifts(seq: &[BlockAction]) -> Vec<Vec<BlockAction>> {
+    let mut out = Vec::new();
+    for d in 1..=3 {
+        for i in 0..seq.len().saturating_sub(d) {
+            let mut s = seq.to_vec();
+            let a = s.remove(i);
+            s.insert(i + d, a);
+            out.push(s);
+        }
+    }
+    out
+}
+
+/// `climb`'s graph meets the same guarantees, builds the same structure, never has more rounds
+/// than `build_reordered`'s, and with no budget is `build_reordered`'s.
+#[test]
+fn climbed_graphs_meet_the_guarantee() {
+    use rand::Rng;
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    let (mut kept, mut fewer) = (0, 0);
+    for case in 0..30 {
+        let dims = Dims::new(
+            rng.random_range(5..=8),
+            rng.random_range(5..=8),
+            rng.random_range(2..=4),
+        )
+        .unwrap();
+        let len = rng.random_range(5..=30);
+        let seq = support::random_sequence(dims, len, &mut rng)
+            .unwrap_or_else(|| panic!("case {case}: no random sequence in {dims}"));
+        let start = World::empty(dims);
+        let reordered = build_reordered(Profile::Cuboid, &start, &seq).unwrap();
+        let (none, stats) = climb(Profile::Cuboid, &start, &seq, 0, later_shifts).unwrap();
+        assert_eq!(none.actions(), reordered.actions(), "case {case}");
+        assert_eq!(stats.builds, 0);
+        let (g, stats) = climb(Profile::Cuboid, &start, &seq, 200, later_shifts).unwrap();
+        assert!(stats.builds <= 200 && stats.kept <= stats.builds);
+        let blocks: Vec<Block> = reordered.final_world().blocks().copied().collect();
+        assert!(g.final_world().same_structure(&blocks), "case {case}");
+        assert!(g.round_count() <= reordered.round_count(), "case {case}");
+        check_graph(&g, 4, case);
+        kept += usize::from(stats.kept > 0);
+        fewer += usize::from(g.round_count() < reordered.round_count());
+    }
+    eprintln!("climb: a move kept on {kept} of 30 sequences, fewer rounds on {fewer}");
+    assert!(kept > 0, "the climb never kept a move");
 }
 
 #[test]

@@ -12,7 +12,9 @@
 //! [`Candidate`]), a refinement budget ([`SolveOptions::refine`]: hill climbs over same-length
 //! variations of the sequence, by makespan first and by sum of costs first in turns, each
 //! screened by the low level's quick plan and judged by its validated full plan;
-//! [`Refinement`]) and the low level's thoroughness ([`SolveOptions::thorough_low_level`]).
+//! [`Refinement`]), the interface's climb budget ([`SolveOptions::climb`]: with a fleet, a hill
+//! climb over the same moves judged by the action dependency graph alone, [`interface_graph`])
+//! and the low level's thoroughness ([`SolveOptions::thorough_low_level`]).
 //!
 //! **What it returns.** [`solve`] gives a [`SolveReport`]: status (`solved`, `infeasible`,
 //! `timeout`, `out_of_memory`, `error`), the failing stage, the reason, the figures of RULES.md
@@ -49,6 +51,7 @@ pub mod tree;
 pub use bound::soc_lower_bound;
 pub use lowlevel::LOW_LEVEL_AVAILABLE;
 pub use pipeline::{
-    HighLevel, HighLevelResult, Robots, SolveOptions, abstract_plan, action_graph, solve,
+    HighLevel, HighLevelResult, Robots, SolveOptions, abstract_plan, action_graph, interface_graph,
+    solve,
 };
 pub use report::{Candidate, Refinement, RefinementStop, SolveReport, Stage, StageTimes, Status};

@@ -121,6 +121,10 @@ pub struct SolveOptions {
     /// an order planned already, costs only its graph; one whose quick plan, without
     /// post-optimisation, does not beat the current sequence's costs only that). 0: off.
     pub refine: usize,
+    /// With a fleet, the interface climbs from the high level's sequence to one of the same
+    /// actions' kind whose graph promises more parallelism ([`interface_graph`]), building
+    /// this many candidate graphs at most; 0: the high level's sequence, reordered.
+    pub climb: usize,
 }
 
 impl Default for SolveOptions {
@@ -134,6 +138,7 @@ impl Default for SolveOptions {
             also_heuristics: Vec::new(),
             thorough_low_level: false,
             refine: 0,
+            climb: macc_adg::CLIMB_BUILDS,
         }
     }
 }
@@ -411,12 +416,19 @@ fn run_stages(
             seconds = tracing::field::Empty
         ),
         || {
-            action_graph(&start_world, &actions, options.robots)
-                .map_err(|e| Failure::error(e.to_string()))
+            interface_graph(
+                &start_world,
+                &scenario.goal,
+                &actions,
+                options.robots,
+                options.climb,
+            )
+            .map_err(|e| Failure::error(e.to_string()))
         },
     );
     report.time_s.interface = Some(secs);
-    let graph = graph.map_err(|f| (Stage::Interface, f))?;
+    let (graph, climb) = graph.map_err(|f| (Stage::Interface, f))?;
+    report.climb = climb;
     record_graph(report, &graph);
 
     let remaining = low_level_time(options.time_limit.saturating_sub(started.elapsed()));
@@ -437,7 +449,7 @@ fn run_stages(
     report.time_s.low_level = Some(secs);
     let plan = plan.map_err(|f| (Stage::LowLevel, f))?;
     let mut planned = Planned {
-        actions,
+        actions: graph.actions().to_vec(),
         graph,
         plan,
         methods,
@@ -598,6 +610,35 @@ pub fn action_graph(
     } else {
         macc_adg::build_reordered(Profile::Cuboid, start, actions)
     }
+}
+
+/// The interface stage of `macc solve`: [`action_graph`] for one robot; for a fleet, the graph
+/// of [`macc_adg::climb`] from the high level's sequence over
+/// [`macc_highlevel::sequence_moves`] (at most `climb` candidate graphs): a sequence of the
+/// same length whose graph has fewer rounds, or as many and a lower estimated makespan, or a
+/// lower sum of trip costs. With `climb = 0`, [`action_graph`]'s.
+///
+/// Why: the high level's tie-breaking picks one of many sequences of its length, and the
+/// low level's makespan follows the graph's rounds (docs/benchmarks.md, session 14).
+pub fn interface_graph(
+    start: &World,
+    goal: &[Block],
+    actions: &[BlockAction],
+    robots: Robots,
+    climb: usize,
+) -> Result<(macc_adg::ActionGraph, Option<macc_adg::ClimbStats>), macc_adg::AdgError> {
+    if robots == Robots::ONE || climb == 0 {
+        return action_graph(start, actions, robots).map(|g| (g, None));
+    }
+    let dims = start.dims();
+    let moves = |seq: &[BlockAction]| {
+        macc_highlevel::sequence_moves(dims, goal, seq)
+            .into_iter()
+            .map(|m| m.apply(goal, seq))
+            .collect::<Vec<_>>()
+    };
+    let (graph, stats) = macc_adg::climb(Profile::Cuboid, start, actions, climb, moves)?;
+    Ok((graph, Some(stats)))
 }
 
 /// Runs the high level alone: the abstract ADD/REMOVE sequence, or the status and reason of its

@@ -238,6 +238,9 @@ pub struct SolveReport {
     /// ... and every candidate's outcome, in the order they ran.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub candidates: Option<Vec<Candidate>>,
+    /// With a fleet and `--climb N > 0` (the default): what the interface's climb did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub climb: Option<macc_adg::ClimbStats>,
     /// With `--refine N`: what the refinement of the sequence did.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refinement: Option<Refinement>,
@@ -281,6 +284,7 @@ impl SolveReport {
             note: None,
             heuristic: None,
             candidates: None,
+            climb: None,
             refinement: None,
             plan: None,
             solved_scenario: None,

@@ -72,6 +72,12 @@ pub struct PlannerArgs {
     /// order planned already, cost no run. 0 is off.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub refine: usize,
+    /// With a fleet, the interface climbs from the high level's sequence to one of the same
+    /// length whose action dependency graph has fewer rounds (or as many and a lower estimated
+    /// makespan, or a lower sum of trip costs), over the same moves as --refine, judged by the
+    /// graph alone; N is the most candidate graphs it builds. 0 is off.
+    #[arg(long, value_name = "N", default_value_t = macc_adg::CLIMB_BUILDS)]
+    pub climb: usize,
     /// The low level's post-optimisation at its most thorough (trip boosts on every plan, up to
     /// five rounds, three plans): better plans for about 1.7 times the low level's time.
     #[arg(long)]
@@ -237,6 +243,7 @@ impl PlannerArgs {
             also_heuristics: self.also_heuristic.iter().map(|h| h.kind()).collect(),
             thorough_low_level: self.thorough,
             refine: self.refine,
+            climb: self.climb,
         }
     }
 }

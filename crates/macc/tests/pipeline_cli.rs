@@ -506,8 +506,11 @@ fn also_heuristic_reports_its_candidates_and_needs_the_astar() {
 
 #[test]
 fn refine_reports_what_it_did_and_needs_the_cuboid_low_level() {
+    // Without the interface's climb, which finds this structure's better sequence itself.
     let improvable = "scenarios/generated/random-8x8x4-10/random_8x8x4_10block_s2_n3.ron";
-    let o = macc(&["solve", improvable, "--refine", "30", "--json"]);
+    let o = macc(&[
+        "solve", improvable, "--climb", "0", "--refine", "30", "--json",
+    ]);
     expect(&o, 0);
     let v = json(&o);
     assert_eq!(v["status"], "solved");
@@ -528,7 +531,7 @@ fn refine_reports_what_it_did_and_needs_the_cuboid_low_level() {
         "{v}"
     );
     // The first plan is the plain run's.
-    let plain = json(&macc(&["solve", improvable, "--json"]));
+    let plain = json(&macc(&["solve", improvable, "--climb", "0", "--json"]));
     assert!(plain.get("refinement").is_none());
     assert_eq!(
         key(&plain["makespan"], &plain["sum_of_costs"]),
@@ -538,6 +541,8 @@ fn refine_reports_what_it_did_and_needs_the_cuboid_low_level() {
     let out = stdout(&macc(&[
         "solve",
         improvable,
+        "--climb",
+        "0",
         "--refine",
         "30",
         "--thorough",

@@ -43,8 +43,15 @@ pub fn run(args: AdgArgs) -> Result<(), CliError> {
     let actions = actions.map_err(|(status, reason)| {
         CliError::Negative(format!("{name}: high level: {}: {reason}", status.name()))
     })?;
-    let graph = macc_driver::action_graph(&World::empty(scenario.dims), &actions, options.robots)
-        .map_err(|e| CliError::Negative(format!("{name}: interface: {e}")))?;
+    // The graph `solve` plans: the interface's climb included.
+    let (graph, _) = macc_driver::interface_graph(
+        &World::empty(scenario.dims),
+        &scenario.goal,
+        &actions,
+        options.robots,
+        options.climb,
+    )
+    .map_err(|e| CliError::Negative(format!("{name}: interface: {e}")))?;
     if args.dot {
         print!("{}", graph.to_dot());
     } else if args.json {

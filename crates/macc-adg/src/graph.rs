@@ -4,7 +4,7 @@ use crate::footprint::{Footprint, block_footprint, footprint};
 use crate::rotations::{cube_lifetimes, replace, worlds_before};
 use crate::search::{MobilityCache, cuboid_trip};
 use macc_world::{
-    BlockAction, Cell, Dims, Occupancy, Profile, TripError, World, WorldError,
+    BlockAction, Cell, Dims, Occupancy, Profile, TripError, World, WorldError, action_is_possible,
     shortest_trip_avoiding, shortest_trip_in,
 };
 use macc_world::{Rotation, Trip};
@@ -176,6 +176,14 @@ fn descend(
     (seq, trips)
 }
 
+/// Whether every action of `seq` passes the rules' checks that need no search
+/// ([`action_is_possible`]) in the world after the actions before it.
+fn rules_allow(profile: Profile, start: &World, seq: &[BlockAction]) -> bool {
+    let mut world = start.clone();
+    seq.iter()
+        .all(|a| action_is_possible(profile, &world, *a).is_ok() && world.apply(a).is_ok())
+}
+
 /// Most candidate sequences [`climb`] builds by default (see `macc_driver`'s interface stage).
 pub const CLIMB_BUILDS: usize = 50;
 
@@ -240,6 +248,11 @@ where
                 break 'climb;
             }
             stats.builds += 1;
+            // Most moves break a rule (support, a block above, a cell taken) somewhere: found by
+            // replaying the worlds, before any of the candidate's searches.
+            if !rules_allow(profile, start, &candidate) {
+                continue;
+            }
             // The trips of the prefix the candidate shares with the current sequence stay.
             let same = seq
                 .iter()

@@ -485,6 +485,9 @@ pub struct Summary {
     /// With `--refine N`, over the solved structures: how many were refined, on how many a move
     /// was kept, and the sums of (makespan, sum of costs) before and after.
     pub refinement: Option<RefinementSummary>,
+    /// With a fleet and the interface's climb on, over the solved structures: (climbed, on how
+    /// many a move was kept, candidate graphs built in all).
+    pub climb: Option<(usize, usize, usize)>,
 }
 
 /// The refinement over a batch's solved structures (see [`Summary::refinement`]).
@@ -555,6 +558,13 @@ impl Summary {
             sum.sum_of_costs_before += f.sum_of_costs_before;
             sum.sum_of_costs_after += soc;
         }
+        let mut climb: Option<(usize, usize, usize)> = None;
+        for c in solved.iter().filter_map(|r| r.climb) {
+            let (climbed, kept, builds) = climb.get_or_insert((0, 0, 0));
+            *climbed += 1;
+            *kept += usize::from(c.kept > 0);
+            *builds += c.builds;
+        }
         Summary {
             structures: reports.len(),
             by_status,
@@ -562,6 +572,7 @@ impl Summary {
             rows,
             reported_heuristics,
             refinement,
+            climb,
         }
     }
 
@@ -622,6 +633,12 @@ impl fmt::Display for Summary {
                 r.makespan_after,
                 r.sum_of_costs_before,
                 r.sum_of_costs_after
+            )?;
+        }
+        if let Some((climbed, kept, builds)) = self.climb {
+            writeln!(
+                f,
+                "interface climb: a move kept on {kept} of {climbed} climbed ({builds} candidate graphs)"
             )?;
         }
         writeln!(f, "over the {} solved:", self.solved())?;
@@ -731,6 +748,32 @@ mod tests {
         assert!(
             summary.to_string().contains(
                 "refinement: a move kept on 1 of 2 refined; sum of makespans 60 -> 58, of sums of costs 290 -> 292\n"
+            ),
+            "{summary}"
+        );
+    }
+
+    #[test]
+    fn summary_counts_the_interface_climb() {
+        let report = |status: Status, kept: usize| {
+            let mut r = SolveReport::new("s", "auto".to_string(), "astar".to_string());
+            r.status = status;
+            r.climb = Some(macc_adg::ClimbStats { builds: 50, kept });
+            r
+        };
+        let plain = Summary::of(&[SolveReport::new("s", "auto".into(), "astar".into())]);
+        assert_eq!(plain.climb, None);
+        assert!(!plain.to_string().contains("climb"));
+        let summary = Summary::of(&[
+            report(Status::Solved, 2),
+            report(Status::Solved, 0),
+            // Not solved: not counted.
+            report(Status::Timeout, 1),
+        ]);
+        assert_eq!(summary.climb, Some((2, 1, 100)));
+        assert!(
+            summary.to_string().contains(
+                "interface climb: a move kept on 1 of 2 climbed (100 candidate graphs)\n"
             ),
             "{summary}"
         );

@@ -212,7 +212,8 @@ fn climb_key(trips: &PlannedTrips) -> (usize, u64, u64) {
 /// `actions`, each candidate of `moves(current)` (in its order) is built as by
 /// [`build_reordered`], and the first whose graph has fewer rounds, or as many and a lower
 /// estimated makespan, or both the same and a lower sum of trip costs, becomes the current
-/// sequence; the climb ends when no candidate is better or after `budget` builds. Returns the
+/// sequence; the climb ends when no candidate is better, after `budget` builds, or once
+/// `deadline` has passed (checked before each candidate; the one being built is finished). Returns the
 /// graph of the last current sequence (for `budget = 0`, [`build_reordered`]'s) and what it did.
 ///
 /// `moves` proposes sequences; any that is not executable is skipped (it costs its build up to
@@ -228,6 +229,7 @@ pub fn climb<I>(
     start: &World,
     actions: &[BlockAction],
     budget: usize,
+    deadline: Option<std::time::Instant>,
     mut moves: impl FnMut(&[BlockAction]) -> I,
 ) -> Result<(ActionGraph, ClimbStats), AdgError>
 where
@@ -244,7 +246,7 @@ where
     built.insert(seq.clone());
     'climb: loop {
         for candidate in moves(&seq) {
-            if stats.builds >= budget {
+            if stats.builds >= budget || deadline.is_some_and(|d| std::time::Instant::now() >= d) {
                 break 'climb;
             }
             stats.builds += 1;

@@ -352,15 +352,21 @@ fn climbed_graphs_meet_the_guarantee() {
             .unwrap_or_else(|| panic!("case {case}: no random sequence in {dims}"));
         let start = World::empty(dims);
         let reordered = build_reordered(Profile::Cuboid, &start, &seq).unwrap();
-        let (none, stats) = climb(Profile::Cuboid, &start, &seq, 0, later_shifts).unwrap();
+        let (none, stats) = climb(Profile::Cuboid, &start, &seq, 0, None, later_shifts).unwrap();
         assert_eq!(none.actions(), reordered.actions(), "case {case}");
         assert_eq!(stats.builds, 0);
-        let (g, stats) = climb(Profile::Cuboid, &start, &seq, 200, later_shifts).unwrap();
+        let (g, stats) = climb(Profile::Cuboid, &start, &seq, 200, None, later_shifts).unwrap();
         assert!(stats.builds <= 200 && stats.kept <= stats.builds);
         let blocks: Vec<Block> = reordered.final_world().blocks().copied().collect();
         assert!(g.final_world().same_structure(&blocks), "case {case}");
         assert!(g.round_count() <= reordered.round_count(), "case {case}");
         check_graph(&g, 4, case);
+        // A deadline that has passed stops the climb before its first candidate.
+        let past = Some(std::time::Instant::now());
+        let (late, stats_late) =
+            climb(Profile::Cuboid, &start, &seq, 200, past, later_shifts).unwrap();
+        assert_eq!(late.actions(), reordered.actions(), "case {case}");
+        assert_eq!(stats_late.builds, 0);
         kept += usize::from(stats.kept > 0);
         fewer += usize::from(g.round_count() < reordered.round_count());
     }

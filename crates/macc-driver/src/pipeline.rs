@@ -422,6 +422,9 @@ fn run_stages(
                 &actions,
                 options.robots,
                 options.climb,
+                // The climb only improves the graph: a tenth of the time left at most, so that
+                // the low level keeps nearly all of it.
+                Some(options.time_limit.saturating_sub(started.elapsed()) / 10),
             )
             .map_err(|e| Failure::error(e.to_string()))
         },
@@ -616,7 +619,8 @@ pub fn action_graph(
 /// of [`macc_adg::climb`] from the high level's sequence over
 /// [`macc_highlevel::sequence_moves`] (at most `climb` candidate graphs): a sequence of the
 /// same length whose graph has fewer rounds, or as many and a lower estimated makespan, or a
-/// lower sum of trip costs. With `climb = 0`, [`action_graph`]'s.
+/// lower sum of trip costs, climbing for at most `deadline` from now. With `climb = 0`,
+/// [`action_graph`]'s.
 ///
 /// Why: the high level's tie-breaking picks one of many sequences of its length, and the
 /// low level's makespan follows the graph's rounds (docs/benchmarks.md, session 14).
@@ -626,6 +630,7 @@ pub fn interface_graph(
     actions: &[BlockAction],
     robots: Robots,
     climb: usize,
+    deadline: Option<Duration>,
 ) -> Result<(macc_adg::ActionGraph, Option<macc_adg::ClimbStats>), macc_adg::AdgError> {
     if robots == Robots::ONE || climb == 0 {
         return action_graph(start, actions, robots).map(|g| (g, None));
@@ -637,7 +642,8 @@ pub fn interface_graph(
             .map(|m| m.apply(goal, seq))
             .collect::<Vec<_>>()
     };
-    let (graph, stats) = macc_adg::climb(Profile::Cuboid, start, actions, climb, moves)?;
+    let deadline = deadline.map(|d| Instant::now() + d);
+    let (graph, stats) = macc_adg::climb(Profile::Cuboid, start, actions, climb, deadline, moves)?;
     Ok((graph, Some(stats)))
 }
 

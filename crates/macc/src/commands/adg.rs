@@ -50,6 +50,7 @@ pub fn run(args: AdgArgs) -> Result<(), CliError> {
         &actions,
         options.robots,
         options.climb,
+        Some(options.time_limit / 10),
     )
     .map_err(|e| CliError::Negative(format!("{name}: interface: {e}")))?;
     if args.dot {

@@ -10,9 +10,10 @@ use macc_world::{
 use macc_world::{Rotation, Trip};
 use petgraph::graph::{DiGraph, NodeIndex};
 use serde::Serialize;
-use std::collections::HashMap;
 use std::collections::hash_map::Entry;
+use std::collections::{HashMap, HashSet};
 use std::fmt::Write as _;
+use std::time::Instant;
 
 /// Why a sequence has no action dependency graph: an action is not executable after the
 /// actions before it, done in sequence from the start world.
@@ -194,7 +195,7 @@ pub const CLIMB_DESCENT_BUILDS: usize = 4;
 /// What [`climb`] did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub struct ClimbStats {
-    /// Candidate sequences built (executable or not).
+    /// Candidate sequences taken from `moves` (executable or not).
     pub builds: usize,
     /// Candidates that replaced the current sequence.
     pub kept: usize,
@@ -208,18 +209,22 @@ fn climb_key(trips: &PlannedTrips) -> (usize, u64, u64) {
     (rounds, estimate, set.trips.iter().map(Trip::cost).sum())
 }
 
-/// A hill climb over sequences of the same actions' kind, judged by the graph alone: from
-/// `actions`, each candidate of `moves(current)` (in its order) is built as by
-/// [`build_reordered`], and the first whose graph has fewer rounds, or as many and a lower
-/// estimated makespan, or both the same and a lower sum of trip costs, becomes the current
-/// sequence; the climb ends when no candidate is better, after `budget` builds, or once
-/// `deadline` has passed (checked before each candidate; the one being built is finished). Returns the
-/// graph of the last current sequence (for `budget = 0`, [`build_reordered`]'s) and what it did.
+/// A hill climb over sequences, judged by the graph alone: from [`build_reordered`]'s order of
+/// `actions`, each candidate of `moves(current)` (in its order) gets its trips (those of the
+/// prefix it shares with the current sequence reused) and at most [`CLIMB_DESCENT_BUILDS`]
+/// steps of the reordering descent, and the first whose graph has fewer rounds, or as many and
+/// a lower estimated makespan, or both the same and a lower sum of trip costs, becomes the
+/// current sequence. The climb ends when no candidate is better, after `budget` candidates, or
+/// once `deadline` has passed (checked before each candidate). Then the cubes' rotations are
+/// tried once more (a moved scaffold may be handled better turned). Returns the graph of the
+/// last current sequence (for `budget = 0`, [`build_reordered`]'s) and what the climb did.
 ///
-/// `moves` proposes sequences; any that is not executable is skipped (it costs its build up to
-/// the first failing action), as is one whose reordered order was built already. All builds
-/// share their trip searches, so a candidate that differs from earlier ones in a few places
-/// costs few searches. Deterministic for deterministic `moves`.
+/// `moves` proposes sequences, unchecked: one that breaks a rule somewhere is rejected by
+/// replaying its worlds, one that is not executable costs its trips up to the failing action,
+/// and one whose reordered order was built already is skipped. All candidates share their trip
+/// searches, so one that differs from earlier ones in a few places costs few searches. The
+/// climbed graph never has more rounds than [`build_reordered`]'s. Deterministic for
+/// deterministic `moves` (the deadline aside).
 ///
 /// Why: the high level returns one of many sequences of its length, chosen by its search's
 /// tie-breaking, and their graphs' parallelism differs widely. Sequences longer than
@@ -229,7 +234,7 @@ pub fn climb<I>(
     start: &World,
     actions: &[BlockAction],
     budget: usize,
-    deadline: Option<std::time::Instant>,
+    deadline: Option<Instant>,
     mut moves: impl FnMut(&[BlockAction]) -> I,
 ) -> Result<(ActionGraph, ClimbStats), AdgError>
 where
@@ -242,11 +247,11 @@ where
     let mut searches = TripSearches::remembered(profile);
     let (mut seq, mut trips) = reordered(&mut searches, start, actions)?;
     let mut score = climb_key(&trips);
-    let mut built: std::collections::HashSet<Vec<BlockAction>> = std::collections::HashSet::new();
+    let mut built: HashSet<Vec<BlockAction>> = HashSet::new();
     built.insert(seq.clone());
     'climb: loop {
         for candidate in moves(&seq) {
-            if stats.builds >= budget || deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            if stats.builds >= budget || deadline.is_some_and(|d| Instant::now() >= d) {
                 break 'climb;
             }
             stats.builds += 1;

@@ -292,21 +292,33 @@ fn custom_greedy_sequences() {
     assert_eq!(complete.len() + stuck.len(), 5);
 }
 
+/// A random world (5 to `most.0` cells across, 2 to `most.1` high) and a random executable
+/// sequence of 5 to `longest` actions in it.
+fn random_case(
+    rng: &mut ChaCha8Rng,
+    most: (i64, i64),
+    longest: usize,
+    case: u64,
+) -> (Dims, Vec<BlockAction>) {
+    use rand::Rng;
+    let dims = Dims::new(
+        rng.random_range(5..=most.0),
+        rng.random_range(5..=most.0),
+        rng.random_range(2..=most.1),
+    )
+    .unwrap();
+    let len = rng.random_range(5..=longest);
+    let seq = support::random_sequence(dims, len, rng)
+        .unwrap_or_else(|| panic!("case {case}: no random sequence in {dims}"));
+    (dims, seq)
+}
+
 #[test]
 fn random_add_remove_sequences() {
-    use rand::Rng;
     let mut rng = ChaCha8Rng::seed_from_u64(2024);
     let mut removes = 0;
     for case in 0..40 {
-        let dims = Dims::new(
-            rng.random_range(5..=10),
-            rng.random_range(5..=10),
-            rng.random_range(2..=5),
-        )
-        .unwrap();
-        let len = rng.random_range(5..=60);
-        let seq = support::random_sequence(dims, len, &mut rng)
-            .unwrap_or_else(|| panic!("case {case}: no random sequence in {dims}"));
+        let (dims, seq) = random_case(&mut rng, (10, 5), 60, case);
         removes += seq
             .iter()
             .filter(|a| matches!(a, BlockAction::Remove(_)))
@@ -337,19 +349,10 @@ fn later_shifts(seq: &[BlockAction]) -> Vec<Vec<BlockAction>> {
 /// than `build_reordered`'s, and with no budget is `build_reordered`'s.
 #[test]
 fn climbed_graphs_meet_the_guarantee() {
-    use rand::Rng;
     let mut rng = ChaCha8Rng::seed_from_u64(14);
     let (mut kept, mut fewer) = (0, 0);
     for case in 0..30 {
-        let dims = Dims::new(
-            rng.random_range(5..=8),
-            rng.random_range(5..=8),
-            rng.random_range(2..=4),
-        )
-        .unwrap();
-        let len = rng.random_range(5..=30);
-        let seq = support::random_sequence(dims, len, &mut rng)
-            .unwrap_or_else(|| panic!("case {case}: no random sequence in {dims}"));
+        let (dims, seq) = random_case(&mut rng, (8, 4), 30, case);
         let start = World::empty(dims);
         let reordered = build_reordered(Profile::Cuboid, &start, &seq).unwrap();
         let (none, stats) = climb(Profile::Cuboid, &start, &seq, 0, None, later_shifts).unwrap();

@@ -122,8 +122,8 @@ pub struct SolveOptions {
     /// post-optimisation, does not beat the current sequence's costs only that). 0: off.
     pub refine: usize,
     /// With a fleet, the interface climbs from the high level's sequence to one of the same
-    /// actions' kind whose graph promises more parallelism ([`interface_graph`]), building
-    /// this many candidate graphs at most; 0: the high level's sequence, reordered.
+    /// length whose graph promises more parallelism ([`interface_graph`]), building this many
+    /// candidate graphs at most; 0: the high level's sequence, reordered.
     pub climb: usize,
 }
 

@@ -485,9 +485,17 @@ pub struct Summary {
     /// With `--refine N`, over the solved structures: how many were refined, on how many a move
     /// was kept, and the sums of (makespan, sum of costs) before and after.
     pub refinement: Option<RefinementSummary>,
-    /// With a fleet and the interface's climb on, over the solved structures: (climbed, on how
-    /// many a move was kept, candidate graphs built in all).
-    pub climb: Option<(usize, usize, usize)>,
+    /// With a fleet and the interface's climb on, over the solved structures: how many were
+    /// climbed, on how many a move was kept, and the candidate graphs built in all.
+    pub climb: Option<ClimbSummary>,
+}
+
+/// The interface's climb over a batch's solved structures (see [`Summary::climb`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ClimbSummary {
+    pub climbed: usize,
+    pub improved: usize,
+    pub builds: usize,
 }
 
 /// The refinement over a batch's solved structures (see [`Summary::refinement`]).
@@ -558,12 +566,12 @@ impl Summary {
             sum.sum_of_costs_before += f.sum_of_costs_before;
             sum.sum_of_costs_after += soc;
         }
-        let mut climb: Option<(usize, usize, usize)> = None;
+        let mut climb: Option<ClimbSummary> = None;
         for c in solved.iter().filter_map(|r| r.climb) {
-            let (climbed, kept, builds) = climb.get_or_insert((0, 0, 0));
-            *climbed += 1;
-            *kept += usize::from(c.kept > 0);
-            *builds += c.builds;
+            let sum = climb.get_or_insert_with(ClimbSummary::default);
+            sum.climbed += 1;
+            sum.improved += usize::from(c.kept > 0);
+            sum.builds += c.builds;
         }
         Summary {
             structures: reports.len(),
@@ -635,10 +643,11 @@ impl fmt::Display for Summary {
                 r.sum_of_costs_after
             )?;
         }
-        if let Some((climbed, kept, builds)) = self.climb {
+        if let Some(c) = &self.climb {
             writeln!(
                 f,
-                "interface climb: a move kept on {kept} of {climbed} climbed ({builds} candidate graphs)"
+                "interface climb: a move kept on {} of {} climbed ({} candidate graphs)",
+                c.improved, c.climbed, c.builds
             )?;
         }
         writeln!(f, "over the {} solved:", self.solved())?;
@@ -770,7 +779,14 @@ mod tests {
             // Not solved: not counted.
             report(Status::Timeout, 1),
         ]);
-        assert_eq!(summary.climb, Some((2, 1, 100)));
+        assert_eq!(
+            summary.climb,
+            Some(ClimbSummary {
+                climbed: 2,
+                improved: 1,
+                builds: 100
+            })
+        );
         assert!(
             summary.to_string().contains(
                 "interface climb: a move kept on 1 of 2 climbed (100 candidate graphs)\n"

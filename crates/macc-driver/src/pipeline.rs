@@ -636,11 +636,12 @@ pub fn interface_graph(
         return action_graph(start, actions, robots).map(|g| (g, None));
     }
     let dims = start.dims();
+    // Moves are applied as the climb takes them: it usually stops long before the last.
     let moves = |seq: &[BlockAction]| {
+        let from = seq.to_vec();
         macc_highlevel::sequence_moves(dims, goal, seq)
             .into_iter()
-            .map(|m| m.apply(goal, seq))
-            .collect::<Vec<_>>()
+            .map(move |m| m.apply(goal, &from))
     };
     let deadline = deadline.map(|d| Instant::now() + d);
     let (graph, stats) = macc_adg::climb(Profile::Cuboid, start, actions, climb, deadline, moves)?;

@@ -30,6 +30,13 @@ impl CellSet {
         }
     }
 
+    /// Adds the set's cells to `bits` (dense-index bits of the same world).
+    pub(crate) fn add_to(&self, bits: &mut [u64]) {
+        for (b, w) in bits.iter_mut().zip(&self.words) {
+            *b |= w;
+        }
+    }
+
     /// Whether the cell of dense index `i` is in the set.
     pub(crate) fn contains_index(&self, i: usize) -> bool {
         self.words

@@ -3,6 +3,8 @@
 use crate::footprint::{Footprint, block_footprint, footprint};
 use crate::rotations::{cube_lifetimes, replace, worlds_before};
 use crate::search::{MobilityCache, cuboid_trip};
+use hashbrown::hash_map::Entry;
+use hashbrown::{HashMap, HashSet};
 use macc_world::{
     BlockAction, Cell, Dims, Occupancy, Profile, TripError, World, WorldError, action_is_possible,
     shortest_trip_avoiding, shortest_trip_in,
@@ -10,8 +12,6 @@ use macc_world::{
 use macc_world::{Rotation, Trip};
 use petgraph::graph::{DiGraph, NodeIndex};
 use serde::Serialize;
-use std::collections::hash_map::Entry;
-use std::collections::{HashMap, HashSet};
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -431,26 +431,18 @@ struct TripSet {
     trips: Vec<Trip>,
     footprints: Vec<Footprint>,
     rounds: Vec<usize>,
-    /// Per dense cell index, the latest round of an action of the set that changed the cell.
-    changed_in: Vec<Option<usize>>,
 }
 
 impl TripSet {
-    fn new(dims: Dims, n: usize) -> Self {
+    fn new(n: usize) -> Self {
         TripSet {
             trips: Vec::with_capacity(n),
             footprints: Vec::with_capacity(n),
             rounds: Vec::with_capacity(n),
-            changed_in: vec![None; dims.cell_count()],
         }
     }
 
-    fn push(&mut self, dims: Dims, trip: Trip, fp: Footprint, round: usize) {
-        for c in trip.action.block().cells() {
-            if let Some(i) = dims.index(c) {
-                self.changed_in[i] = Some(self.changed_in[i].map_or(round, |r| r.max(round)));
-            }
-        }
+    fn push(&mut self, trip: Trip, fp: Footprint, round: usize) {
         self.trips.push(trip);
         self.footprints.push(fp);
         self.rounds.push(round);
@@ -609,8 +601,8 @@ fn plan_trips_after(
 ) -> Result<PlannedTrips, AdgError> {
     let dims = start.dims();
     let mut world = start.clone();
-    let mut plain = TripSet::new(dims, actions.len());
-    let mut parallel = TripSet::new(dims, actions.len());
+    let mut plain = TripSet::new(actions.len());
+    let mut parallel = TripSet::new(actions.len());
     let reused = earlier.map_or(0, |(_, k)| k);
     // Long sequences (a tree plan's thousands of actions in a large world) keep the shortest
     // trips: the choice's extra searches and round computations would cost seconds there.
@@ -622,7 +614,6 @@ fn plan_trips_after(
                 (&mut parallel, &earlier.parallel),
             ] {
                 set.push(
-                    dims,
                     from.trips[i].clone(),
                     from.footprints[i].clone(),
                     from.rounds[i],
@@ -654,6 +645,8 @@ fn plan_trips_after(
         let plain_context = TripContext {
             set: &plain,
             last_change: &last_change,
+            actions,
+            dims,
             index,
         };
         let fp = footprint(dims, &shortest);
@@ -667,16 +660,18 @@ fn plan_trips_after(
         let context = TripContext {
             set: &parallel,
             last_change: &last_change,
+            actions,
+            dims,
             index,
         };
         if choose {
             let (trip, trip_fp, trip_round) =
                 choose_trip(searches, &world, (&shortest, &fp), &context);
-            parallel.push(dims, trip, trip_fp, trip_round);
+            parallel.push(trip, trip_fp, trip_round);
         } else {
-            parallel.push(dims, shortest.clone(), fp.clone(), round);
+            parallel.push(shortest.clone(), fp.clone(), round);
         }
-        plain.push(dims, shortest, fp, round);
+        plain.push(shortest, fp, round);
         world
             .apply(&action)
             .map_err(|reason| AdgError::NotApplicable {
@@ -762,6 +757,9 @@ struct TripContext<'a> {
     set: &'a TripSet,
     /// Per dense cell index, the last action of the whole sequence that changes the cell.
     last_change: &'a [Option<usize>],
+    /// The whole sequence.
+    actions: &'a [BlockAction],
+    dims: Dims,
     /// This action's index in the sequence.
     index: usize,
 }
@@ -782,11 +780,17 @@ impl TripContext<'_> {
     /// The in-world cells changed in round `round` or later, and with `later` also those that
     /// a later action changes, as dense-index bits.
     fn avoid_bits(&self, round: usize, later: bool) -> Vec<u64> {
-        let cells = self.last_change.len();
-        let mut bits = vec![0u64; cells.div_ceil(64)];
-        for i in 0..cells {
-            if self.set.changed_in[i].is_some_and(|r| r >= round)
-                || later && self.last_change[i].is_some_and(|k| k > self.index)
+        let mut bits = vec![0u64; self.last_change.len().div_ceil(64)];
+        for (fp, _) in
+            (self.set.footprints.iter().zip(&self.set.rounds)).filter(|(_, r)| **r >= round)
+        {
+            fp.changed.add_to(&mut bits);
+        }
+        if later {
+            for i in self.actions[self.index + 1..]
+                .iter()
+                .flat_map(|a| a.block().cells())
+                .filter_map(|c| self.dims.index(c))
             {
                 bits[i / 64] |= 1 << (i % 64);
             }

@@ -12,7 +12,6 @@ use macc_world::{
     Action, BlockAction, Carry, Cell, Dims, Occupancy, Pose, Profile, Trip, TripError, World,
     action_is_possible, best_access, robot_cells, turn_square,
 };
-use std::collections::VecDeque;
 
 const UNREACHED: u32 = u32::MAX;
 /// No pose or cell (outside the world).
@@ -102,41 +101,65 @@ fn bit(bits: &[u64], c: u32) -> bool {
 }
 
 /// Which poses a robot carrying `carry` may stand in, and turn from, in one occupancy: the part
-/// of a search that does not depend on the cells to avoid.
+/// of a search that does not depend on the cells to avoid. Filled in as the searches meet the
+/// poses (a search that stops at its targets meets a fraction of them).
 struct Mobility {
     occupancy: Occupancy,
     carry: Carry,
-    /// Per pose index: [`is_legal`](macc_world::is_legal) (the robot can stand there and its
-    /// robot cells are empty; cells outside the world read as empty).
-    legal: Vec<bool>,
-    /// Per pose index: legal and [`turn_is_clear`](macc_world::turn_is_clear) (the turned pose
-    /// may still be illegal).
-    turn_clear: Vec<bool>,
+    /// Per pose index, bits: [`LEGAL_KNOWN`], [`LEGAL`], [`TURN_KNOWN`], [`TURN_CLEAR`].
+    state: Vec<u8>,
 }
+
+/// [`Mobility::state`]: whether `LEGAL` was computed.
+const LEGAL_KNOWN: u8 = 1;
+/// [`is_legal`](macc_world::is_legal): the robot can stand there and its robot cells are empty
+/// (cells outside the world read as empty).
+const LEGAL: u8 = 2;
+/// [`Mobility::state`]: whether `TURN_CLEAR` was computed.
+const TURN_KNOWN: u8 = 4;
+/// Legal and [`turn_is_clear`](macc_world::turn_is_clear) (the turned pose may still be
+/// illegal).
+const TURN_CLEAR: u8 = 8;
 
 impl Mobility {
     fn new(geometry: &Geometry, occupancy: &Occupancy) -> Self {
-        let filled = |c: u32| bit(occupancy.words(), c);
-        let poses = geometry.moves.len();
-        let mut legal = Vec::with_capacity(poses);
-        let mut turn_clear = Vec::with_capacity(poses);
-        for p in 0..poses {
-            let below = geometry.below[p];
-            let ok = (below == NONE || filled(below))
-                && !geometry.robot_cells(p).iter().any(|&c| filled(c));
-            legal.push(ok);
-            turn_clear.push(ok && !geometry.turn_square(p).iter().any(|&c| filled(c)));
-        }
         Mobility {
             occupancy: occupancy.clone(),
             carry: geometry.carry,
-            legal,
-            turn_clear,
+            state: vec![0; geometry.moves.len()],
         }
+    }
+
+    fn legal(&mut self, geometry: &Geometry, p: usize) -> bool {
+        let s = self.state[p];
+        if s & LEGAL_KNOWN != 0 {
+            return s & LEGAL != 0;
+        }
+        let words = self.occupancy.words();
+        let below = geometry.below[p];
+        let ok = (below == NONE || bit(words, below))
+            && !geometry.robot_cells(p).iter().any(|&c| bit(words, c));
+        self.state[p] = s | LEGAL_KNOWN | if ok { LEGAL } else { 0 };
+        ok
+    }
+
+    fn turn_clear(&mut self, geometry: &Geometry, p: usize) -> bool {
+        let s = self.state[p];
+        if s & TURN_KNOWN != 0 {
+            return s & TURN_CLEAR != 0;
+        }
+        let ok = self.legal(geometry, p)
+            && !geometry
+                .turn_square(p)
+                .iter()
+                .any(|&c| bit(self.occupancy.words(), c));
+        self.state[p] |= TURN_KNOWN | if ok { TURN_CLEAR } else { 0 };
+        ok
     }
 }
 
-/// Breadth-first distances from the depot, as [`macc_world::DistanceField`] computes them.
+/// Breadth-first distances from the depot, as [`macc_world::DistanceField`] computes them, of
+/// every pose or (with targets) of the poses met until the last target was reached.
 struct Field {
     dims: Dims,
     carry: Carry,
@@ -148,8 +171,18 @@ struct Field {
 impl Field {
     /// [`macc_world::DistanceField::from_depot_avoiding`] (or `from_depot_in` without `avoid`):
     /// entry poses in the library's order, then per pose its moves in the library's order,
-    /// then its turn; a state or turn that reads an avoided cell is not taken.
-    fn search(dims: Dims, geometry: &Geometry, mobility: &Mobility, avoid: Option<&[u64]>) -> Self {
+    /// then its turn; a state or turn that reads an avoided cell is not taken. With `targets`
+    /// (in-world pose indices), the search stops once each is reached: a pose's distance and
+    /// parent are final when it is first reached, so those of every pose reached are the full
+    /// search's.
+    fn search(
+        &mut self,
+        geometry: &Geometry,
+        mobility: &mut Mobility,
+        avoid: Option<&[u64]>,
+        targets: Option<&[u32]>,
+        queue: &mut Vec<u32>,
+    ) {
         let state_ok = |p: usize| match avoid {
             None => true,
             Some(bits) => {
@@ -157,45 +190,68 @@ impl Field {
                     && (geometry.below[p] == NONE || !bit(bits, geometry.below[p]))
             }
         };
-        let n = geometry.moves.len();
-        let mut dist = vec![UNREACHED; n];
-        let mut parent = vec![UNREACHED; n];
-        let mut queue = VecDeque::with_capacity(n);
+        self.dist.fill(UNREACHED);
+        queue.clear();
+        // A pose that cannot be stood in is never reached: only the others are waited for.
+        let targets: Option<Vec<u32>> = targets.map(|t| {
+            t.iter()
+                .copied()
+                .filter(|&p| mobility.legal(geometry, p as usize) && state_ok(p as usize))
+                .collect()
+        });
+        let targets = targets.as_deref();
+        let mut left = targets.map_or(usize::MAX, <[u32]>::len);
+        if left == 0 {
+            return;
+        }
+        // Marks `q` reached; true once every target is.
+        let mut reach = |dist: &mut [u32], queue: &mut Vec<u32>, q: usize, d: u32, from: u32| {
+            dist[q] = d;
+            self.parent[q] = from;
+            queue.push(q as u32);
+            if targets.is_some_and(|t| t.contains(&(q as u32))) {
+                left -= 1;
+            }
+            left == 0
+        };
+        let dist = &mut self.dist;
         for &p in &geometry.entries {
             let p = p as usize;
-            if mobility.legal[p] && state_ok(p) {
-                dist[p] = 1;
-                queue.push_back(p);
+            if dist[p] == UNREACHED
+                && mobility.legal(geometry, p)
+                && state_ok(p)
+                && reach(dist, queue, p, 1, UNREACHED)
+            {
+                return;
             }
         }
-        while let Some(p) = queue.pop_front() {
+        let mut head = 0;
+        while let Some(&p) = queue.get(head) {
+            head += 1;
+            let p = p as usize;
             let next = dist[p] + 1;
             for q in geometry.moves[p] {
                 let q = q as usize;
-                if q != NONE as usize && dist[q] == UNREACHED && mobility.legal[q] && state_ok(q) {
-                    dist[q] = next;
-                    parent[q] = p as u32;
-                    queue.push_back(q);
+                if q != NONE as usize
+                    && dist[q] == UNREACHED
+                    && mobility.legal(geometry, q)
+                    && state_ok(q)
+                    && reach(dist, queue, q, next, p as u32)
+                {
+                    return;
                 }
             }
             // Rotation codes are 0 and 1, so the turned pose is the other index of the cell.
             let q = p ^ 1;
-            if mobility.turn_clear[p]
-                && dist[q] == UNREACHED
-                && mobility.legal[q]
+            if dist[q] == UNREACHED
+                && mobility.turn_clear(geometry, p)
+                && mobility.legal(geometry, q)
                 && avoid.is_none_or(|bits| !geometry.turn_square(p).iter().any(|&c| bit(bits, c)))
                 && state_ok(q)
+                && reach(dist, queue, q, next, p as u32)
             {
-                dist[q] = next;
-                parent[q] = p as u32;
-                queue.push_back(q);
+                return;
             }
-        }
-        Field {
-            dims,
-            carry: geometry.carry,
-            dist,
-            parent,
         }
     }
 
@@ -230,18 +286,21 @@ fn step_between(from: Pose, to: Pose) -> Action {
 
 /// The geometry of each carried length, and the mobility tables of the latest occupancies
 /// searched, so that the searches of one action (and an action's way back and the next one's
-/// way there, when they carry alike) share them.
+/// way there, when they carry alike) share them; and the buffers of finished searches, so that
+/// a search allocates nothing.
 #[derive(Default)]
 pub(crate) struct MobilityCache {
     geometries: Vec<Geometry>,
     recent: Vec<Mobility>,
+    spare: Vec<Field>,
+    queue: Vec<u32>,
 }
 
 /// How many mobility tables the cache keeps: one action's two, and the next action's.
 const RECENT_MOBILITIES: usize = 3;
 
 impl MobilityCache {
-    fn get(&mut self, occupancy: &Occupancy, carry: Carry) -> (&Geometry, &Mobility) {
+    fn get(&mut self, occupancy: &Occupancy, carry: Carry) -> (&Geometry, &mut Mobility) {
         let g = match self.geometries.iter().position(|g| g.carry == carry) {
             Some(g) => g,
             None => {
@@ -264,12 +323,40 @@ impl MobilityCache {
                 self.recent.len() - 1
             }
         };
-        (&self.geometries[g], &self.recent[m])
+        (&self.geometries[g], &mut self.recent[m])
     }
 
-    fn field(&mut self, occupancy: &Occupancy, carry: Carry, avoid: Option<&[u64]>) -> Field {
+    /// The distance field of `carry` in `occupancy`, of every pose or only until each of
+    /// `targets` (poses) is reached. Hand it back with [`MobilityCache::recycle`].
+    fn field(
+        &mut self,
+        occupancy: &Occupancy,
+        carry: Carry,
+        avoid: Option<&[u64]>,
+        targets: Option<&[Pose]>,
+    ) -> Field {
+        let dims = occupancy.dims();
+        let mut field = self.spare.pop().unwrap_or_else(|| Field {
+            dims,
+            carry,
+            dist: vec![UNREACHED; 2 * dims.cell_count()],
+            parent: vec![UNREACHED; 2 * dims.cell_count()],
+        });
+        field.carry = carry;
+        let mut queue = std::mem::take(&mut self.queue);
+        let targets: Option<Vec<u32>> = targets.map(|t| {
+            t.iter()
+                .filter_map(|p| p.index(dims).map(|i| i as u32))
+                .collect()
+        });
         let (geometry, mobility) = self.get(occupancy, carry);
-        Field::search(occupancy.dims(), geometry, mobility, avoid)
+        field.search(geometry, mobility, avoid, targets.as_deref(), &mut queue);
+        self.queue = queue;
+        field
+    }
+
+    fn recycle(&mut self, field: Field) {
+        self.spare.push(field);
     }
 }
 
@@ -288,10 +375,14 @@ pub(crate) fn cuboid_trip(
     let block = action.block();
     let mut after = occ.clone();
     action.apply_to(&mut after);
-    let to = cache.field(occ, action.carry_before(), avoid);
-    let back = cache.field(&after, action.carry_after(), avoid);
+    // Only the access locations' distances are read, so the searches stop there.
+    let access = profile.access_locations(&block);
+    let to = cache.field(occ, action.carry_before(), avoid, Some(&access));
+    let back = cache.field(&after, action.carry_after(), avoid, Some(&access));
     let Some(access) = best_access(profile, &block, |a| to.distance(a), |a| back.distance(a))
     else {
+        cache.recycle(to);
+        cache.recycle(back);
         return Err(TripError::Unreachable { action });
     };
     let there = to.chain(access);
@@ -305,6 +396,8 @@ pub(crate) fn cuboid_trip(
     let home = back.chain(access);
     actions.extend(home.windows(2).rev().map(|w| step_between(w[1], w[0])));
     actions.push(Action::Exit);
+    cache.recycle(to);
+    cache.recycle(back);
     Ok(Trip {
         action,
         access,
@@ -323,7 +416,7 @@ mod tests {
     /// Every pose's distance and path from the depot are the library's.
     fn same_fields(cache: &mut MobilityCache, occ: &Occupancy, carry: Carry, bits: Option<&[u64]>) {
         let dims = occ.dims();
-        let ours = cache.field(occ, carry, bits);
+        let ours = cache.field(occ, carry, bits, None);
         let theirs = match bits {
             None => DistanceField::from_depot_in(Profile::Cuboid, occ, carry),
             Some(bits) => {

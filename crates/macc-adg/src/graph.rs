@@ -1,10 +1,9 @@
 //! Building the action dependency graph and what is computed on it.
 
-use crate::footprint::{Footprint, block_footprint, footprint};
+use crate::footprint::{CellSet, Footprint, block_footprint, footprint};
 use crate::rotations::{cube_lifetimes, replace, worlds_before};
 use crate::search::{MobilityCache, cuboid_trip};
-use hashbrown::hash_map::Entry;
-use hashbrown::{HashMap, HashSet};
+use hashbrown::{DefaultHashBuilder, HashMap, HashSet, HashTable};
 use macc_world::{
     BlockAction, Cell, Dims, Occupancy, Profile, TripError, World, WorldError, action_is_possible,
     shortest_trip_avoiding, shortest_trip_in,
@@ -13,6 +12,8 @@ use macc_world::{Rotation, Trip};
 use petgraph::graph::{DiGraph, NodeIndex};
 use serde::Serialize;
 use std::fmt::Write as _;
+use std::hash::BuildHasher;
+use std::rc::Rc;
 use std::time::Instant;
 
 /// Why a sequence has no action dependency graph: an action is not executable after the
@@ -206,7 +207,7 @@ pub struct ClimbStats {
 fn climb_key(trips: &PlannedTrips) -> (usize, u64, u64) {
     let set = trips.best();
     let ((estimate, rounds, _), _) = chain_score(set);
-    (rounds, estimate, set.trips.iter().map(Trip::cost).sum())
+    (rounds, estimate, set.trips.iter().map(|t| t.cost()).sum())
 }
 
 /// A hill climb over sequences, judged by the graph alone: from [`build_reordered`]'s order of
@@ -313,7 +314,7 @@ fn turn_for_shorter_trips(
 ) -> (Vec<BlockAction>, PlannedTrips) {
     let key = |t: &PlannedTrips| {
         let set = t.best();
-        let cost: u64 = set.trips.iter().map(Trip::cost).sum();
+        let cost: u64 = set.trips.iter().map(|t| t.cost()).sum();
         (chain_score(set).0, cost)
     };
     let Some(mut before) = worlds_before(start, &seq) else {
@@ -325,7 +326,8 @@ fn turn_for_shorter_trips(
             break;
         }
         let turned = life.block.turned();
-        let mut trip = |w: &World, a: BlockAction| searches.shortest(w, a).ok().map(|t| t.cost());
+        let mut trip =
+            |w: &World, a: BlockAction| searches.shortest(w, a).ok().map(|(t, _)| t.cost());
         let Some(new_cost) = life.cost(turned, &before, &mut trip) else {
             continue;
         };
@@ -425,11 +427,12 @@ pub fn build_with(
     Ok(assemble(start, trips.end, actions, chosen))
 }
 
-/// One trip per action, their footprints and their rounds (source layers).
+/// One trip per action, their footprints and their rounds (source layers). Trips and footprints
+/// are shared: the sets of a climb's candidates hold the same ones many times over.
 #[derive(Clone)]
 struct TripSet {
-    trips: Vec<Trip>,
-    footprints: Vec<Footprint>,
+    trips: Vec<Rc<Trip>>,
+    footprints: Vec<Rc<Footprint>>,
     rounds: Vec<usize>,
 }
 
@@ -442,7 +445,7 @@ impl TripSet {
         }
     }
 
-    fn push(&mut self, trip: Trip, fp: Footprint, round: usize) {
+    fn push(&mut self, trip: Rc<Trip>, fp: Rc<Footprint>, round: usize) {
         self.trips.push(trip);
         self.footprints.push(fp);
         self.rounds.push(round);
@@ -490,12 +493,25 @@ impl PlannedTrips {
 struct TripSearches {
     profile: Profile,
     /// `None`: searches are not remembered.
-    known: Option<HashMap<TripQuery, Result<Trip, TripError>>>,
+    known: Option<KnownTrips>,
     mobility: MobilityCache,
+    /// Every action's [`block_footprint`], as the trip choice reads it for each candidate.
+    block_footprints: HashMap<BlockAction, Footprint>,
+}
+
+/// A search's answer: the trip and its footprint, shared by every set that holds them.
+type Searched = Result<(Rc<Trip>, Rc<Footprint>), TripError>;
+
+/// Remembered searches. A search is a function of what its [`TripQuery`] holds; a query is
+/// looked up from borrowed parts, so a repeated search copies nothing.
+#[derive(Default)]
+struct KnownTrips {
+    table: HashTable<(TripQuery, Searched)>,
+    hasher: DefaultHashBuilder,
 }
 
 /// Everything a trip search reads.
-#[derive(PartialEq, Eq, Hash)]
+#[derive(PartialEq, Eq)]
 struct TripQuery {
     occupancy: Occupancy,
     action: BlockAction,
@@ -512,6 +528,7 @@ impl TripSearches {
             profile,
             known: None,
             mobility: MobilityCache::default(),
+            block_footprints: HashMap::new(),
         }
     }
 
@@ -519,66 +536,83 @@ impl TripSearches {
     fn remembered(profile: Profile) -> Self {
         TripSearches {
             profile,
-            known: Some(HashMap::new()),
+            known: Some(KnownTrips::default()),
             mobility: MobilityCache::default(),
+            block_footprints: HashMap::new(),
         }
     }
 
     /// The remembered answer, or a new search's, remembered: [`shortest_trip_in`] the
     /// searches' profile, or [`shortest_trip_avoiding`] the in-world cells whose dense-index
-    /// bits are set in `avoid`.
-    fn search(
-        &mut self,
-        world: &World,
-        action: BlockAction,
-        avoid: Option<Vec<u64>>,
-    ) -> Result<Trip, TripError> {
+    /// bits are set in `avoid`; with the trip's footprint.
+    fn search(&mut self, world: &World, action: BlockAction, avoid: Option<Vec<u64>>) -> Searched {
         let mobility = &mut self.mobility;
         let profile = self.profile;
-        let mut search = |avoid: Option<&[u64]>| match (profile, avoid) {
-            (Profile::Cuboid, _) => cuboid_trip(mobility, world, action, avoid),
-            (_, None) => shortest_trip_in(profile, world, action),
-            (_, Some(bits)) => {
-                let dims = world.dims();
-                let filter = |c: Cell| {
-                    dims.index(c)
-                        .is_some_and(|i| bits[i / 64] >> (i % 64) & 1 == 1)
-                };
-                shortest_trip_avoiding(profile, world, action, &filter)
-            }
+        let dims = world.dims();
+        let mut search = |avoid: Option<&[u64]>| -> Searched {
+            let trip = match (profile, avoid) {
+                (Profile::Cuboid, _) => cuboid_trip(mobility, world, action, avoid),
+                (_, None) => shortest_trip_in(profile, world, action),
+                (_, Some(bits)) => {
+                    let filter = |c: Cell| {
+                        dims.index(c)
+                            .is_some_and(|i| bits[i / 64] >> (i % 64) & 1 == 1)
+                    };
+                    shortest_trip_avoiding(profile, world, action, &filter)
+                }
+            }?;
+            let fp = footprint(dims, &trip);
+            Ok((Rc::new(trip), Rc::new(fp)))
         };
         let Some(known) = &mut self.known else {
             return search(avoid.as_deref());
         };
+        let occupancy = world.occupancy();
+        let block_present = world.contains(&action.block());
+        let hash = known
+            .hasher
+            .hash_one((occupancy, action, block_present, avoid.as_deref()));
+        let same = |(q, _): &(TripQuery, Searched)| {
+            q.action == action
+                && q.block_present == block_present
+                && q.avoid.as_deref() == avoid.as_deref()
+                && q.occupancy == *occupancy
+        };
+        if let Some((_, found)) = known.table.find(hash, same) {
+            return found.clone();
+        }
+        let found = search(avoid.as_deref());
         let query = TripQuery {
-            occupancy: world.occupancy().clone(),
+            occupancy: occupancy.clone(),
             action,
-            block_present: world.contains(&action.block()),
+            block_present,
             avoid,
         };
-        match known.entry(query) {
-            Entry::Occupied(e) => e.get().clone(),
-            Entry::Vacant(e) => {
-                let trip = search(e.key().avoid.as_deref());
-                e.insert(trip).clone()
-            }
-        }
+        let hasher = &known.hasher;
+        known
+            .table
+            .insert_unique(hash, (query, found.clone()), |(q, _)| {
+                hasher.hash_one((&q.occupancy, q.action, q.block_present, q.avoid.as_deref()))
+            });
+        found
     }
 
     /// [`shortest_trip_in`] the searches' profile.
-    fn shortest(&mut self, world: &World, action: BlockAction) -> Result<Trip, TripError> {
+    fn shortest(&mut self, world: &World, action: BlockAction) -> Searched {
         self.search(world, action, None)
     }
 
     /// [`shortest_trip_avoiding`] the searches' profile, avoiding the in-world cells whose
     /// dense-index bits are set in `avoid`.
-    fn avoiding(
-        &mut self,
-        world: &World,
-        action: BlockAction,
-        avoid: Vec<u64>,
-    ) -> Result<Trip, TripError> {
+    fn avoiding(&mut self, world: &World, action: BlockAction, avoid: Vec<u64>) -> Searched {
         self.search(world, action, Some(avoid))
+    }
+
+    /// [`block_footprint`] of `action`, remembered.
+    fn block_footprint(&mut self, dims: Dims, action: BlockAction) -> &Footprint {
+        self.block_footprints
+            .entry(action)
+            .or_insert_with(|| block_footprint(dims, &action))
     }
 }
 
@@ -624,17 +658,8 @@ fn plan_trips_after(
                 .expect("the reused prefix was applied before");
         }
     }
-    // The last action of the sequence that changes each cell.
-    let mut last_change: Vec<Option<usize>> = vec![None; dims.cell_count()];
-    for (k, a) in actions.iter().enumerate() {
-        for c in a.block().cells() {
-            if let Some(i) = dims.index(c) {
-                last_change[i] = Some(k);
-            }
-        }
-    }
     for (index, &action) in actions.iter().enumerate().skip(reused) {
-        let shortest =
+        let (shortest, fp) =
             searches
                 .shortest(&world, action)
                 .map_err(|reason| AdgError::NotExecutable {
@@ -644,12 +669,10 @@ fn plan_trips_after(
                 })?;
         let plain_context = TripContext {
             set: &plain,
-            last_change: &last_change,
             actions,
             dims,
             index,
         };
-        let fp = footprint(dims, &shortest);
         // Without the choice the rounds of the sets are never read (both sets are the same,
         // and `assemble` computes the graph's own rounds), so their `O(n²)` is saved.
         let round = if choose {
@@ -659,7 +682,6 @@ fn plan_trips_after(
         };
         let context = TripContext {
             set: &parallel,
-            last_change: &last_change,
             actions,
             dims,
             index,
@@ -669,7 +691,7 @@ fn plan_trips_after(
                 choose_trip(searches, &world, (&shortest, &fp), &context);
             parallel.push(trip, trip_fp, trip_round);
         } else {
-            parallel.push(shortest.clone(), fp.clone(), round);
+            parallel.push(Rc::clone(&shortest), Rc::clone(&fp), round);
         }
         plain.push(shortest, fp, round);
         world
@@ -689,9 +711,12 @@ fn plan_trips_after(
 
 /// The graph of a sequence whose trips are chosen: conflicts, reduction, rounds, longest paths.
 fn assemble(start: &World, end: World, actions: &[BlockAction], set: TripSet) -> ActionGraph {
-    let TripSet {
-        trips, footprints, ..
-    } = set;
+    let trips: Vec<Trip> = set.trips.into_iter().map(Rc::unwrap_or_clone).collect();
+    let footprints: Vec<Footprint> = set
+        .footprints
+        .into_iter()
+        .map(Rc::unwrap_or_clone)
+        .collect();
     let n = actions.len();
     let mut conflict_preds = vec![Vec::new(); n];
     let mut conflict_succs = vec![Vec::new(); n];
@@ -755,8 +780,6 @@ const LATER_CELLS_SLACK: u64 = 2;
 struct TripContext<'a> {
     /// The trips of the actions before this one.
     set: &'a TripSet,
-    /// Per dense cell index, the last action of the whole sequence that changes the cell.
-    last_change: &'a [Option<usize>],
     /// The whole sequence.
     actions: &'a [BlockAction],
     dims: Dims,
@@ -780,7 +803,7 @@ impl TripContext<'_> {
     /// The in-world cells changed in round `round` or later, and with `later` also those that
     /// a later action changes, as dense-index bits.
     fn avoid_bits(&self, round: usize, later: bool) -> Vec<u64> {
-        let mut bits = vec![0u64; self.last_change.len().div_ceil(64)];
+        let mut bits = vec![0u64; self.dims.cell_count().div_ceil(64)];
         for (fp, _) in
             (self.set.footprints.iter().zip(&self.set.rounds)).filter(|(_, r)| **r >= round)
         {
@@ -798,10 +821,13 @@ impl TripContext<'_> {
         bits
     }
 
-    fn changed_later(&self, dims: Dims, c: Cell) -> bool {
-        dims.index(c)
-            .and_then(|i| self.last_change[i])
-            .is_some_and(|k| k > self.index)
+    /// Whether an action after this one changes one of `cells`.
+    fn changed_later(&self, cells: &CellSet) -> bool {
+        self.actions[self.index + 1..]
+            .iter()
+            .flat_map(|a| a.block().cells())
+            .filter_map(|c| self.dims.index(c))
+            .any(|i| cells.contains_index(i))
     }
 }
 
@@ -821,22 +847,20 @@ impl TripContext<'_> {
 fn choose_trip(
     searches: &mut TripSearches,
     world: &World,
-    (shortest, shortest_fp): (&Trip, &Footprint),
+    (shortest, shortest_fp): (&Rc<Trip>, &Rc<Footprint>),
     context: &TripContext,
-) -> (Trip, Footprint, usize) {
-    let dims = world.dims();
+) -> (Rc<Trip>, Rc<Footprint>, usize) {
     let shortest_round = context.round_of(shortest_fp);
-    let forced = context.round_of(&block_footprint(dims, &shortest.action));
-    let mut chosen = (shortest.clone(), shortest_fp.clone(), shortest_round);
+    let forced = context.round_of(&searches.block_footprint(world.dims(), shortest.action));
+    let mut chosen = (Rc::clone(shortest), Rc::clone(shortest_fp), shortest_round);
     // A few rounds from the forced one are tried: each try is two searches, and long
     // sequences (a tree plan's thousands of actions) have hundreds of rounds.
     for limit in (forced..shortest_round).take(EARLIER_ROUND_TRIES) {
         let avoid = context.avoid_bits(limit, false);
-        let Ok(trip) = searches.avoiding(world, chosen.0.action, avoid) else {
+        let Ok((trip, fp)) = searches.avoiding(world, chosen.0.action, avoid) else {
             continue;
         };
         if trip.cost() <= chosen.0.cost() + EARLIER_ROUND_SLACK {
-            let fp = footprint(dims, &trip);
             let round = context.round_of(&fp);
             debug_assert!(
                 round <= limit,
@@ -848,17 +872,11 @@ fn choose_trip(
     }
 
     let (trip, fp, round) = &chosen;
-    if fp
-        .depends
-        .cells()
-        .into_iter()
-        .any(|c| context.changed_later(dims, c))
-    {
+    if context.changed_later(&fp.depends) {
         let avoid = context.avoid_bits(*round, true);
-        if let Ok(off) = searches.avoiding(world, trip.action, avoid)
+        if let Ok((off, fp)) = searches.avoiding(world, trip.action, avoid)
             && off.cost() <= trip.cost() + LATER_CELLS_SLACK
         {
-            let fp = footprint(dims, &off);
             let round = context.round_of(&fp);
             return (off, fp, round);
         }

@@ -142,21 +142,22 @@ fn reordered(
 ) -> Result<(Vec<BlockAction>, PlannedTrips), AdgError> {
     let trips = plan_trips(searches, start, actions)?;
     let (seq, trips) = turn_for_shorter_trips(searches, start, actions.to_vec(), trips);
-    Ok(descend(searches, start, seq, trips, REORDER_BUILDS - 1))
+    let (seq, trips, _) = descend(searches, start, seq, trips, REORDER_BUILDS - 1);
+    Ok((seq, trips))
 }
 
 /// The reordering descent of [`build_reordered`] from `seq` (whose trips are `trips`), with at
-/// most `budget` more builds.
+/// most `budget` more builds; with the result's `chain_score`.
 fn descend(
     searches: &mut TripSearches,
     start: &World,
     mut seq: Vec<BlockAction>,
     mut trips: PlannedTrips,
     budget: usize,
-) -> (Vec<BlockAction>, PlannedTrips) {
+) -> (Vec<BlockAction>, PlannedTrips, ChainScore) {
     let mut builds = 0;
+    let (mut score, mut critical) = chain_score(trips.best());
     'descent: loop {
-        let (score, critical) = chain_score(trips.best());
         for &(i, j) in &critical {
             if builds >= budget {
                 break 'descent;
@@ -165,17 +166,17 @@ fn descend(
             let mut candidate = seq.clone();
             let moved = candidate.remove(i);
             candidate.insert(j, moved);
-            if let Ok(t) = plan_trips_after(searches, start, &candidate, Some((&trips, i)))
-                && chain_score(t.best()).0 < score
-            {
-                seq = candidate;
-                trips = t;
-                continue 'descent;
+            if let Ok(t) = plan_trips_after(searches, start, &candidate, Some((&trips, i))) {
+                let (s, c) = chain_score(t.best());
+                if s < score {
+                    (seq, trips, score, critical) = (candidate, t, s, c);
+                    continue 'descent;
+                }
             }
         }
         break;
     }
-    (seq, trips)
+    (seq, trips, score)
 }
 
 /// Whether every action of `seq` passes the rules' checks that need no search
@@ -205,9 +206,13 @@ pub struct ClimbStats {
 /// The climb's estimate of a graph: rounds, then the estimated makespan (every action as early
 /// as its trip's approach and its predecessors allow), then the sum of the trips' costs.
 fn climb_key(trips: &PlannedTrips) -> (usize, u64, u64) {
-    let set = trips.best();
-    let ((estimate, rounds, _), _) = chain_score(set);
-    (rounds, estimate, set.trips.iter().map(|t| t.cost()).sum())
+    climb_key_of(trips, chain_score(trips.best()).0)
+}
+
+/// [`climb_key`] of trips whose `chain_score` is known.
+fn climb_key_of(trips: &PlannedTrips, (estimate, rounds, _): ChainScore) -> (usize, u64, u64) {
+    let cost = trips.best().trips.iter().map(|t| t.cost()).sum();
+    (rounds, estimate, cost)
 }
 
 /// A hill climb over sequences, judged by the graph alone: from [`build_reordered`]'s order of
@@ -271,11 +276,12 @@ where
             else {
                 continue;
             };
-            let (order, t) = descend(&mut searches, start, candidate, t, CLIMB_DESCENT_BUILDS);
+            let (order, t, chain) =
+                descend(&mut searches, start, candidate, t, CLIMB_DESCENT_BUILDS);
             if !built.insert(order.clone()) {
                 continue;
             }
-            let k = climb_key(&t);
+            let k = climb_key_of(&t, chain);
             if k < score {
                 (seq, trips, score) = (order, t, k);
                 stats.kept += 1;
@@ -357,25 +363,28 @@ fn turn_for_shorter_trips(
 /// `i → j` (both on such a chain, `j` one round after `i`), in order of `i`, then `j`. The
 /// estimate ignores the robots' interference: every action as early as its trip's approach and
 /// its predecessors allow, then its trip's way back.
-fn chain_score(set: &TripSet) -> ((u64, usize, usize), Vec<(usize, usize)>) {
+fn chain_score(set: &TripSet) -> (ChainScore, Vec<(usize, usize)>) {
     let n = set.trips.len();
     let rounds = set.round_count();
+    // Conflicts, as ascending successor and predecessor lists.
+    let mut succs: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for i in 0..n {
+        for j in i + 1..n {
+            if set.footprints[i].conflicts_with(&set.footprints[j]) {
+                succs[i].push(j);
+                preds[j].push(i);
+            }
+        }
+    }
     // Longest chain of conflicts after each action, counted in actions after it.
     let mut after = vec![0usize; n];
-    let succs: Vec<Vec<usize>> = (0..n)
-        .map(|i| {
-            (i + 1..n)
-                .filter(|&j| set.footprints[i].conflicts_with(&set.footprints[j]))
-                .collect()
-        })
-        .collect();
     for i in (0..n).rev() {
         after[i] = succs[i].iter().map(|&j| after[j] + 1).max().unwrap_or(0);
     }
     let on_chain = |i: usize| set.rounds[i] + after[i] + 1 == rounds;
     let mut critical = Vec::new();
     for i in (0..n).filter(|&i| on_chain(i)) {
-        // Successor lists are ascending.
         critical.extend(
             succs[i]
                 .iter()
@@ -390,16 +399,15 @@ fn chain_score(set: &TripSet) -> ((u64, usize, usize), Vec<(usize, usize)>) {
     let mut estimate = 0;
     for j in 0..n {
         let approach = set.trips[j].action_step() as u64;
-        let after_preds = (0..j)
-            .filter(|&i| succs[i].binary_search(&j).is_ok())
-            .map(|i| done_at[i] + 1)
-            .max()
-            .unwrap_or(0);
+        let after_preds = preds[j].iter().map(|&i| done_at[i] + 1).max().unwrap_or(0);
         done_at[j] = approach.max(after_preds);
         estimate = estimate.max(done_at[j] + set.trips[j].cost() - approach);
     }
     ((estimate, rounds, count), critical)
 }
+
+/// (estimated makespan, rounds, actions on a chain of that many rounds): see `chain_score`.
+type ChainScore = (u64, usize, usize);
 
 /// How [`build_with`] picks each action's trip.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -166,6 +166,9 @@ struct Field {
     dist: Vec<u32>,
     /// The pose index each pose was first reached from, or `UNREACHED` for entry poses.
     parent: Vec<u32>,
+    /// The poses reached, in order (the search's queue): the only ones the next search of
+    /// these buffers has to reset.
+    reached: Vec<u32>,
 }
 
 impl Field {
@@ -181,7 +184,6 @@ impl Field {
         mobility: &mut Mobility,
         avoid: Option<&[u64]>,
         targets: Option<&[u32]>,
-        queue: &mut Vec<u32>,
     ) {
         let state_ok = |p: usize| match avoid {
             None => true,
@@ -190,7 +192,10 @@ impl Field {
                     && (geometry.below[p] == NONE || !bit(bits, geometry.below[p]))
             }
         };
-        self.dist.fill(UNREACHED);
+        for &p in &self.reached {
+            self.dist[p as usize] = UNREACHED;
+        }
+        let queue = &mut self.reached;
         queue.clear();
         // A pose that cannot be stood in is never reached: only the others are waited for.
         let targets: Option<Vec<u32>> = targets.map(|t| {
@@ -293,7 +298,6 @@ pub(crate) struct MobilityCache {
     geometries: Vec<Geometry>,
     recent: Vec<Mobility>,
     spare: Vec<Field>,
-    queue: Vec<u32>,
 }
 
 /// How many mobility tables the cache keeps: one action's two, and the next action's.
@@ -341,17 +345,16 @@ impl MobilityCache {
             carry,
             dist: vec![UNREACHED; 2 * dims.cell_count()],
             parent: vec![UNREACHED; 2 * dims.cell_count()],
+            reached: Vec::new(),
         });
         field.carry = carry;
-        let mut queue = std::mem::take(&mut self.queue);
         let targets: Option<Vec<u32>> = targets.map(|t| {
             t.iter()
                 .filter_map(|p| p.index(dims).map(|i| i as u32))
                 .collect()
         });
         let (geometry, mobility) = self.get(occupancy, carry);
-        field.search(geometry, mobility, avoid, targets.as_deref(), &mut queue);
-        self.queue = queue;
+        field.search(geometry, mobility, avoid, targets.as_deref());
         field
     }
 

@@ -187,8 +187,10 @@ fn rules_allow(profile: Profile, start: &World, seq: &[BlockAction]) -> bool {
         .all(|a| action_is_possible(profile, &world, *a).is_ok() && world.apply(a).is_ok())
 }
 
-/// Most candidate sequences [`climb`] builds by default (see `macc_driver`'s interface stage).
-pub const CLIMB_BUILDS: usize = 50;
+/// Most candidate sequences [`climb`] builds by default (see `macc_driver`'s interface stage):
+/// enough for nearly every climb over the paper's 200 structures to end at a sequence that no
+/// move improves (docs/benchmarks.md, session 15).
+pub const CLIMB_BUILDS: usize = 1000;
 
 /// Most reorderings [`climb`] tries after each candidate (fewer than [`build_reordered`]'s
 /// [`REORDER_BUILDS`]: the candidate starts from an order the descent has seen).

@@ -102,8 +102,8 @@
 //! version of this (speculation only by the second thread, one plan at a time) took the low
 //! level's median from about 0.12 to 0.08–0.10 s on the 200 random structures.
 //!
-//! Then come *trip boosts* ([`LowLevelOptions::trip_boosts`], on by default for every plan;
-//! [`LowLevelOptions::boost_makespan`] can keep them to long ones): a trip that
+//! Then come *trip boosts* ([`LowLevelOptions::trip_boosts`], on by default for plans of
+//! makespan at least [`LowLevelOptions::boost_makespan`]): a trip that
 //! other robots' paths keep from acting earlier (every trip, block actions earliest first) or
 //! from ending earlier or cheaper (the trips that end last) is re-planned as if the robots in
 //! its way were not there, and those robots' trips after it around it, their block actions at
@@ -194,10 +194,8 @@
 //! rounds (struct n13: 4 vs 3), and [`chain_estimate`] is far below our makespans (n16: 26 vs
 //! 66): robots and changing worlds in each other's way, not the dependencies, set them.
 //! With boosts on every plan the median total time rose by 10–29 % (0.099 s at load 1, at the
-//! 0.1 s target; over it under load), so from session 4 to 14 they ran only on plans of
-//! makespan ≥ 50. Since session 15 the interface's climb leaves the low level graphs with
-//! fewer rounds, the whole pipeline is faster, and boosts run on every plan again
-//! ([`LowLevelOptions::boost_makespan`] = 0).
+//! 0.1 s target; over it under load), so by default they run only on plans of makespan ≥ 50
+//! ([`LowLevelOptions::boost_makespan`]; 0 turns them on for every plan).
 //!
 //! ## Figures (session 3, `macc batch ../shared/suites/dars24-random-200 --world 10x10x5
 //! --robots auto --jobs 1`, 2 shared cores, this crate against the session-2 one with the same
@@ -293,9 +291,7 @@ pub struct LowLevelOptions {
     /// than the published planner on both (22 without) and 73 of the 199 random structures a
     /// lower (makespan, sum of costs), for 10–29 % more median total time (0.090 -> 0.099 s at
     /// load 1, 0.104 -> 0.134 s at load 3–5): too close to the 0.1 s target. From 50 on: 23 of
-    /// 36, 26 of 199 lower, the median unchanged (0.087 s at load 1). Session 15, after the
-    /// interface's climb (default 0 against 50): 50 of the 200 lower, 1 higher, 35 of the 36
-    /// anchored dominated (34), for 14 % more median total time.
+    /// 36, 26 of 199 lower, the median unchanged (0.087 s at load 1).
     pub boost_makespan: usize,
     /// When the best plan before the post-optimisation has at least this makespan, the best
     /// two get it (as [`LowLevelOptions::post_optimised_plans`] = 2): long plans are the slow
@@ -321,7 +317,7 @@ impl Default for LowLevelOptions {
             post_optimised_plans: NonZeroUsize::MIN,
             post_optimise_rounds: NonZeroUsize::MIN,
             trip_boosts: true,
-            boost_makespan: 0,
+            boost_makespan: 50,
             large_makespan: 50,
             trip_groups: 20,
         }
@@ -329,13 +325,13 @@ impl Default for LowLevelOptions {
 }
 
 impl LowLevelOptions {
-    /// The post-optimisation at its most thorough: trip boosts on every plan (the default too
-    /// since session 15), up to five rounds, the best three plans post-optimised. On the 36
-    /// published-anchored structures it made the low level's median time 0.037 -> 0.062 s and
-    /// gave 28 of them a plan no worse than the published planner's on both makespan and sum of
-    /// costs (the defaults then: 27).
+    /// The post-optimisation at its most thorough: trip boosts on every plan, up to five
+    /// rounds, the best three plans post-optimised. On the 36 published-anchored structures it
+    /// made the low level's median time 0.037 -> 0.062 s and gave 28 of them a plan no worse
+    /// than the published planner's on both makespan and sum of costs (the defaults: 27).
     pub fn thorough() -> Self {
         LowLevelOptions {
+            boost_makespan: 0,
             post_optimise_rounds: NonZeroUsize::new(5).expect("5 > 0"),
             post_optimised_plans: NonZeroUsize::new(3).expect("3 > 0"),
             trip_groups: 200,

@@ -291,7 +291,10 @@ pub struct LowLevelOptions {
     /// than the published planner on both (22 without) and 73 of the 199 random structures a
     /// lower (makespan, sum of costs), for 10–29 % more median total time (0.090 -> 0.099 s at
     /// load 1, 0.104 -> 0.134 s at load 3–5): too close to the 0.1 s target. From 50 on: 23 of
-    /// 36, 26 of 199 lower, the median unchanged (0.087 s at load 1).
+    /// 36, 26 of 199 lower, the median unchanged (0.087 s at load 1). Session 15, after the
+    /// interface's climb, run structure by structure beside 50 in the same hour: 0 gave 50 of
+    /// the 200 lower and 1 higher, 35 of the 36 anchored dominated (34), but a median total of
+    /// 0.108 s against 0.089 s (30: 0.101 s), over the target again.
     pub boost_makespan: usize,
     /// When the best plan before the post-optimisation has at least this makespan, the best
     /// two get it (as [`LowLevelOptions::post_optimised_plans`] = 2): long plans are the slow

@@ -14,6 +14,9 @@ use macc_world::{
 };
 
 const UNREACHED: u32 = u32::MAX;
+/// Most target poses a search stops at (an action's access locations); with more it runs to
+/// the end.
+const MAX_TARGETS: usize = 4;
 /// No pose or cell (outside the world).
 const NONE: u32 = u32::MAX;
 
@@ -198,23 +201,26 @@ impl Field {
         let queue = &mut self.reached;
         queue.clear();
         // A pose that cannot be stood in is never reached: only the others are waited for.
-        let targets: Option<Vec<u32>> = targets.map(|t| {
-            t.iter()
-                .copied()
-                .filter(|&p| mobility.legal(geometry, p as usize) && state_ok(p as usize))
-                .collect()
-        });
-        let targets = targets.as_deref();
-        let mut left = targets.map_or(usize::MAX, <[u32]>::len);
-        if left == 0 {
-            return;
+        let mut wanted = [NONE; MAX_TARGETS];
+        let mut left = usize::MAX;
+        if let Some(t) = targets.filter(|t| t.len() <= MAX_TARGETS) {
+            left = 0;
+            for &p in t {
+                if mobility.legal(geometry, p as usize) && state_ok(p as usize) {
+                    wanted[left] = p;
+                    left += 1;
+                }
+            }
+            if left == 0 {
+                return;
+            }
         }
         // Marks `q` reached; true once every target is.
         let mut reach = |dist: &mut [u32], queue: &mut Vec<u32>, q: usize, d: u32, from: u32| {
             dist[q] = d;
             self.parent[q] = from;
             queue.push(q as u32);
-            if targets.is_some_and(|t| t.contains(&(q as u32))) {
+            if left != usize::MAX && wanted.contains(&(q as u32)) {
                 left -= 1;
             }
             left == 0
@@ -348,13 +354,17 @@ impl MobilityCache {
             reached: Vec::new(),
         });
         field.carry = carry;
-        let targets: Option<Vec<u32>> = targets.map(|t| {
-            t.iter()
-                .filter_map(|p| p.index(dims).map(|i| i as u32))
-                .collect()
+        let mut wanted = [NONE; MAX_TARGETS];
+        let mut count = 0;
+        let targets = targets.filter(|t| t.len() <= MAX_TARGETS).map(|t| {
+            for i in t.iter().filter_map(|p| p.index(dims)) {
+                wanted[count] = i as u32;
+                count += 1;
+            }
+            &wanted[..count]
         });
         let (geometry, mobility) = self.get(occupancy, carry);
-        field.search(geometry, mobility, avoid, targets.as_deref());
+        field.search(geometry, mobility, avoid, targets);
         field
     }
 
@@ -379,7 +389,7 @@ pub(crate) fn cuboid_trip(
     let mut after = occ.clone();
     action.apply_to(&mut after);
     // Only the access locations' distances are read, so the searches stop there.
-    let access = profile.access_locations(&block);
+    let access = block.access_locations();
     let to = cache.field(occ, action.carry_before(), avoid, Some(&access));
     let back = cache.field(&after, action.carry_after(), avoid, Some(&access));
     let Some(access) = best_access(profile, &block, |a| to.distance(a), |a| back.distance(a))

@@ -113,6 +113,15 @@
 //! instructions in [`build_reordered`] (`random_10x10x4_15block_n144`: 59 → 20 million,
 //! `random_10x10x4_15block_n1`: 156 → 49 million). `macc2020` keeps the library's searches.
 //!
+//! For the climb's thousands of builds (session 15) the searches do less still, with the same
+//! trips: a search stops once the action's access locations are reached (a pose's distance and
+//! parent are final when first reached), legality is computed only for the poses a search
+//! meets, search buffers are reused, and a remembered search keeps its trip's footprint and is
+//! looked up without copying its query. The trip sets of candidates share their trips and
+//! footprints (reference-counted). Together about 2.5x less interface time for a climb over
+//! eight structures, with 1.7x fewer instructions (callgrind, `random_10x10x4_15block_n21`,
+//! 945 candidates: 357 → 207 million): most of the gain is allocation and memory traffic.
+//!
 //! ## Why it is sound
 //!
 //! Describe a world cell-wise: each cell is empty or occupied by one particular block. An

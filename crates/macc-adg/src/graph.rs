@@ -371,9 +371,9 @@ fn chain_score(set: &TripSet) -> (ChainScore, Vec<(usize, usize)>) {
     // Conflicts, as ascending successor and predecessor lists.
     let mut succs: Vec<Vec<usize>> = vec![Vec::new(); n];
     let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for i in 0..n {
-        for j in i + 1..n {
-            if set.footprints[i].conflicts_with(&set.footprints[j]) {
+    for (i, a) in set.footprints.iter().enumerate() {
+        for (j, b) in set.footprints.iter().enumerate().skip(i + 1) {
+            if a.conflicts_with(b) {
                 succs[i].push(j);
                 preds[j].push(i);
             }
@@ -861,7 +861,7 @@ fn choose_trip(
     context: &TripContext,
 ) -> (Rc<Trip>, Rc<Footprint>, usize) {
     let shortest_round = context.round_of(shortest_fp);
-    let forced = context.round_of(&searches.block_footprint(world.dims(), shortest.action));
+    let forced = context.round_of(searches.block_footprint(world.dims(), shortest.action));
     let mut chosen = (Rc::clone(shortest), Rc::clone(shortest_fp), shortest_round);
     // A few rounds from the forced one are tried: each try is two searches, and long
     // sequences (a tree plan's thousands of actions) have hundreds of rounds.

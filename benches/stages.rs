@@ -1,5 +1,6 @@
-//! Each stage of the pipeline on fixed structures: the high level, the ADG (interface), the low
-//! level (auto fleet), the one-robot planner and the independent validation.
+//! Each stage of the pipeline on fixed structures: the high level, the ADG (interface: the plain
+//! build and the fleet's climb), the low level (auto fleet), the one-robot planner and the
+//! independent validation.
 //!
 //! Run with `cargo bench -p macc-suite --bench stages`. The structures are the project's
 //! scenarios and a few published random structures that solve quickly (read from `../shared`,
@@ -112,6 +113,23 @@ fn high_level(name: &str) -> Outcome {
 fn interface(name: &str) -> ActionGraph {
     let f = fixture(name);
     macc_adg::build(&World::empty(f.scenario.dims), &f.actions).expect("ADG")
+}
+
+/// The interface as `macc solve` runs it for a fleet: the climb over sequences judged by their
+/// graphs, with its default budget ([`macc_adg::CLIMB_BUILDS`] candidate graphs).
+#[divan::bench(args = names(), sample_count = 10)]
+fn interface_climb(name: &str) -> ActionGraph {
+    let f = fixture(name);
+    let (graph, _) = macc_driver::interface_graph(
+        &World::empty(f.scenario.dims),
+        &f.scenario.goal,
+        &f.actions,
+        macc_driver::Robots::Auto,
+        macc_adg::CLIMB_BUILDS,
+        None,
+    )
+    .expect("climbed ADG");
+    graph
 }
 
 #[divan::bench(args = names(), sample_count = 10)]

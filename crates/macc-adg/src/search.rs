@@ -388,10 +388,23 @@ pub(crate) fn cuboid_trip(
     let block = action.block();
     let mut after = occ.clone();
     action.apply_to(&mut after);
-    // Only the access locations' distances are read, so the searches stop there.
+    // Only the access locations' distances are read, so the searches stop there; the way back
+    // is searched only to the locations the way there reaches.
     let access = block.access_locations();
     let to = cache.field(occ, action.carry_before(), avoid, Some(&access));
-    let back = cache.field(&after, action.carry_after(), avoid, Some(&access));
+    let mut open = access;
+    let mut count = 0;
+    for a in access {
+        if to.distance(a).is_some() {
+            open[count] = a;
+            count += 1;
+        }
+    }
+    if count == 0 {
+        cache.recycle(to);
+        return Err(TripError::Unreachable { action });
+    }
+    let back = cache.field(&after, action.carry_after(), avoid, Some(&open[..count]));
     let Some(access) = best_access(profile, &block, |a| to.distance(a), |a| back.distance(a))
     else {
         cache.recycle(to);

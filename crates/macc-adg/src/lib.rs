@@ -115,9 +115,9 @@
 //!
 //! For the climb's thousands of builds (session 15) the searches do less still, with the same
 //! trips: a search stops once the action's access locations are reached (a pose's distance and
-//! parent are final when first reached), legality is computed only for the poses a search
-//! meets, search buffers are reused, and a remembered search keeps its trip's footprint and is
-//! looked up without copying its query. The trip sets of candidates share their trips and
+//! parent are final when first reached; the way back only at those the way there reached),
+//! legality is computed only for the poses a search meets, search buffers are reused, and a
+//! remembered search keeps its trip's footprint and is looked up without copying its query. The trip sets of candidates share their trips and
 //! footprints (reference-counted). Together about 2.5x less interface time for a climb over
 //! eight structures, with 1.7x fewer instructions (callgrind, `random_10x10x4_15block_n21`,
 //! 945 candidates: 357 → 207 million): most of the gain is allocation and memory traffic.

@@ -820,11 +820,7 @@ impl TripContext<'_> {
             fp.changed.add_to(&mut bits);
         }
         if later {
-            for i in self.actions[self.index + 1..]
-                .iter()
-                .flat_map(|a| a.block().cells())
-                .filter_map(|c| self.dims.index(c))
-            {
+            for i in self.changed_later_indices() {
                 bits[i / 64] |= 1 << (i % 64);
             }
         }
@@ -833,11 +829,17 @@ impl TripContext<'_> {
 
     /// Whether an action after this one changes one of `cells`.
     fn changed_later(&self, cells: &CellSet) -> bool {
+        self.changed_later_indices()
+            .any(|i| cells.contains_index(i))
+    }
+
+    /// The dense indices of the in-world cells the actions after this one change (a cell
+    /// several change comes as often).
+    fn changed_later_indices(&self) -> impl Iterator<Item = usize> + '_ {
         self.actions[self.index + 1..]
             .iter()
             .flat_map(|a| a.block().cells())
             .filter_map(|c| self.dims.index(c))
-            .any(|i| cells.contains_index(i))
     }
 }
 

@@ -520,6 +520,18 @@ struct KnownTrips {
     hasher: DefaultHashBuilder,
 }
 
+/// The hash of a query's parts: one function for lookups and for rehashing stored queries,
+/// so that the two cannot disagree.
+fn query_hash(
+    hasher: &DefaultHashBuilder,
+    occupancy: &Occupancy,
+    action: BlockAction,
+    block_present: bool,
+    avoid: Option<&[u64]>,
+) -> u64 {
+    hasher.hash_one((occupancy, action, block_present, avoid))
+}
+
 /// Everything a trip search reads.
 #[derive(PartialEq, Eq)]
 struct TripQuery {
@@ -579,9 +591,13 @@ impl TripSearches {
         };
         let occupancy = world.occupancy();
         let block_present = world.contains(&action.block());
-        let hash = known
-            .hasher
-            .hash_one((occupancy, action, block_present, avoid.as_deref()));
+        let hash = query_hash(
+            &known.hasher,
+            occupancy,
+            action,
+            block_present,
+            avoid.as_deref(),
+        );
         let same = |(q, _): &(TripQuery, Searched)| {
             q.action == action
                 && q.block_present == block_present
@@ -598,12 +614,16 @@ impl TripSearches {
             block_present,
             avoid,
         };
-        let hasher = &known.hasher;
-        known
-            .table
-            .insert_unique(hash, (query, found.clone()), |(q, _)| {
-                hasher.hash_one((&q.occupancy, q.action, q.block_present, q.avoid.as_deref()))
-            });
+        let KnownTrips { table, hasher } = known;
+        table.insert_unique(hash, (query, found.clone()), |(q, _)| {
+            query_hash(
+                hasher,
+                &q.occupancy,
+                q.action,
+                q.block_present,
+                q.avoid.as_deref(),
+            )
+        });
         found
     }
 

@@ -6,7 +6,8 @@
 //!     [--hl-time S] [--time-limit S] FILES...
 //! ```
 //! `WORLD` is `XxYxZ` (e.g. `10x10x5`) or `auto` (the last `_XxYxZ` of each file name).
-//! `--no-improve` turns the low level's post-optimisation off; `--no-boosts` its trip boosts, `--boost-makespan M` boosts from makespan M on;
+//! `--no-improve` turns the low level's post-optimisation off; `--no-boosts` its trip boosts, `--boost-makespan M` boosts every trip from makespan M on
+//! (the last trips' boosts stay on every plan);
 //! `--groups N` the groups of trips re-planned together at the end (0: none); `--plans N` and `--rounds N` set
 //! how many plans get it and how many rounds of it. `--cache DIR` keeps each structure's high-level sequence in `DIR/NAME.json` and reuses it on
 //! later runs (for iterating on the low level alone). `--heuristic staircase|paper|zero` picks the
@@ -47,7 +48,7 @@ fn main() {
     let mut improve = true;
     let mut heuristic = macc_highlevel::HeuristicKind::Staircase;
     let mut boosts = true;
-    let mut boost_makespan = LowLevelOptions::default().boost_makespan;
+    let mut boost_makespan = LowLevelOptions::default().early_boost_makespan;
     let defaults = LowLevelOptions::default();
     let mut plans = defaults.post_optimised_plans;
     let mut rounds = defaults.post_optimise_rounds;
@@ -210,7 +211,7 @@ fn main() {
             post_optimised_plans: plans,
             post_optimise_rounds: rounds,
             trip_boosts: boosts,
-            boost_makespan,
+            early_boost_makespan: boost_makespan,
             round_expansions_per_cell: round_expansions,
             trip_groups,
             ..LowLevelOptions::default()

@@ -102,10 +102,11 @@
 //! version of this (speculation only by the second thread, one plan at a time) took the low
 //! level's median from about 0.12 to 0.08–0.10 s on the 200 random structures.
 //!
-//! Then come *trip boosts* ([`LowLevelOptions::trip_boosts`], on by default for plans of
-//! makespan at least [`LowLevelOptions::boost_makespan`]): a trip that
-//! other robots' paths keep from acting earlier (every trip, block actions earliest first) or
-//! from ending earlier or cheaper (the trips that end last) is re-planned as if the robots in
+//! Then come *trip boosts* ([`LowLevelOptions::trip_boosts`], on by default): a trip that
+//! other robots' paths keep from acting earlier (every trip, block actions earliest first; by
+//! default only for plans of makespan at least [`LowLevelOptions::early_boost_makespan`]) or
+//! from ending earlier or cheaper (the trips that end last; by default on every plan,
+//! [`LowLevelOptions::late_boost_makespan`]) is re-planned as if the robots in
 //! its way were not there, and those robots' trips after it around it, their block actions at
 //! their steps. Only if a boost helped, one more round of the sequence above follows; the
 //! result is kept only if its (makespan, sum of costs) is lower, so boosts never make a plan
@@ -195,7 +196,8 @@
 //! 66): robots and changing worlds in each other's way, not the dependencies, set them.
 //! With boosts on every plan the median total time rose by 10–29 % (0.099 s at load 1, at the
 //! 0.1 s target; over it under load), so by default they run only on plans of makespan ≥ 50
-//! ([`LowLevelOptions::boost_makespan`]; 0 turns them on for every plan).
+//! ([`LowLevelOptions::early_boost_makespan`]; 0 turns them on for every plan; since session
+//! 16 the boosts of the last trips, the cheap kind, run on every plan).
 //!
 //! ## Figures (session 3, `macc batch ../shared/suites/dars24-random-200 --world 10x10x5
 //! --robots auto --jobs 1`, 2 shared cores, this crate against the session-2 one with the same
@@ -286,16 +288,28 @@ pub struct LowLevelOptions {
     /// its way were not there, then those around it; see `improve.rs`), and if one helped, one
     /// more round.
     pub trip_boosts: bool,
-    /// Trip boosts only for plans whose makespan after the post-optimisation rounds is at least
-    /// this (0: every plan). On every plan they gave 26 of the 36 anchored structures no worse
-    /// than the published planner on both (22 without) and 73 of the 199 random structures a
-    /// lower (makespan, sum of costs), for 10–29 % more median total time (0.090 -> 0.099 s at
-    /// load 1, 0.104 -> 0.134 s at load 3–5): too close to the 0.1 s target. From 50 on: 23 of
-    /// 36, 26 of 199 lower, the median unchanged (0.087 s at load 1). Session 15, after the
-    /// interface's climb, run structure by structure beside 50 in the same hour: 0 gave 50 of
-    /// the 200 lower and 1 higher, 35 of the 36 anchored dominated (34), but a median total of
-    /// 0.108 s against 0.089 s (30: 0.101 s), over the target again.
-    pub boost_makespan: usize,
+    /// Trip boosts of every trip (block actions earlier, earliest first) only for plans whose
+    /// makespan after the post-optimisation rounds is at least this (0: every plan). On every
+    /// plan they gave 26 of the 36 anchored structures no worse than the published planner on
+    /// both (22 without) and 73 of the 199 random structures a lower (makespan, sum of costs),
+    /// for 10–29 % more median total time (0.090 -> 0.099 s at load 1, 0.104 -> 0.134 s at
+    /// load 3–5): too close to the 0.1 s target. From 50 on: 23 of 36, 26 of 199 lower, the
+    /// median unchanged (0.087 s at load 1). Session 15, after the interface's climb, run
+    /// structure by structure beside 50 in the same hour: 0 (both kinds of boosts on every
+    /// plan) gave 50 of the 200 lower and 1 higher, 35 of the 36 anchored dominated (34), but a
+    /// median total of 0.108 s against 0.089 s (30: 0.101 s), over the target again. Session 16
+    /// measured why: over the 200, these boosts re-planned 5 061 trips for 149 improvements in
+    /// 1.76 s, the last trips' boosts ([`LowLevelOptions::late_boost_makespan`]) 498 trips for
+    /// 36 improvements in 0.45 s.
+    pub early_boost_makespan: usize,
+    /// Trip boosts of the trips that end last (for a lower (makespan, sum of costs)) only for
+    /// plans whose makespan after the post-optimisation rounds is at least this (0: every
+    /// plan, the default since session 16). Over the 200 random structures, on every plan
+    /// rather than from 50 on: 20 lower (makespan, sum of costs), none higher, 35 of the 36
+    /// anchored structures no worse than the published planner on both (34; random n29 (37,
+    /// 172) -> (34, 172) against its (34, 207)); run structure by structure beside 50 in the
+    /// same hour, a median total of 0.081 s against 0.077 s (low level 0.047 against 0.042 s).
+    pub late_boost_makespan: usize,
     /// When the best plan before the post-optimisation has at least this makespan, the best
     /// two get it (as [`LowLevelOptions::post_optimised_plans`] = 2): long plans are the slow
     /// structures anyway (mostly in the high level), so the median time hardly changes.
@@ -320,7 +334,8 @@ impl Default for LowLevelOptions {
             post_optimised_plans: NonZeroUsize::MIN,
             post_optimise_rounds: NonZeroUsize::MIN,
             trip_boosts: true,
-            boost_makespan: 50,
+            early_boost_makespan: 50,
+            late_boost_makespan: 0,
             large_makespan: 50,
             trip_groups: 20,
         }
@@ -334,7 +349,8 @@ impl LowLevelOptions {
     /// than the published planner's on both makespan and sum of costs (the defaults: 27).
     pub fn thorough() -> Self {
         LowLevelOptions {
-            boost_makespan: 0,
+            early_boost_makespan: 0,
+            late_boost_makespan: 0,
             post_optimise_rounds: NonZeroUsize::new(5).expect("5 > 0"),
             post_optimised_plans: NonZeroUsize::new(3).expect("3 > 0"),
             trip_groups: 200,
@@ -590,7 +606,10 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
         Some(alt)
     };
     let rounds = options.post_optimise_rounds.get();
-    let boosts = options.trip_boosts.then_some(options.boost_makespan);
+    let boosts = options.trip_boosts.then_some(BoostThresholds {
+        early: options.early_boost_makespan,
+        late: options.late_boost_makespan,
+    });
     // The post-optimisation must leave room for the final validation (one more like the
     // plan's first).
     let post =
@@ -734,22 +753,44 @@ fn post_optimise_rounds(
     mut done: LowLevelPlan,
     budget: improve::Budget,
     rounds: usize,
-    boosts: Option<usize>,
+    boosts: Option<BoostThresholds>,
     spare_core: SpareCore,
 ) -> LowLevelPlan {
     for _ in 0..rounds {
         let before = done.key();
-        done = post_optimise(start, goal, done, budget, false, spare_core);
+        done = post_optimise(start, goal, done, budget, None, spare_core);
         if done.key() == before {
             break;
         }
     }
     // Then trip boosts, and if one helped the usual passes again (kept only if better, so
     // never worse than without).
-    if boosts.is_some_and(|m| done.makespan >= m) {
-        done = post_optimise(start, goal, done, budget, true, spare_core);
+    if let Some(t) = boosts {
+        let passes = BoostPasses {
+            early: done.makespan >= t.early,
+            late: done.makespan >= t.late,
+        };
+        if passes.early || passes.late {
+            done = post_optimise(start, goal, done, budget, Some(passes), spare_core);
+        }
     }
     done
+}
+
+/// From which makespan on a plan gets each kind of trip boosts
+/// ([`LowLevelOptions::early_boost_makespan`], [`LowLevelOptions::late_boost_makespan`]).
+#[derive(Clone, Copy, Debug)]
+struct BoostThresholds {
+    early: usize,
+    late: usize,
+}
+
+/// Which trip-boost passes [`post_optimise`] runs: every trip for an earlier block action
+/// (`early`), the trips that end last for a lower (makespan, sum of costs) (`late`).
+#[derive(Clone, Copy, Debug)]
+struct BoostPasses {
+    early: bool,
+    late: bool,
 }
 
 /// Trip re-planning over a validated plan (see `improve.rs`): one pass that moves block
@@ -761,7 +802,7 @@ fn post_optimise(
     goal: &[macc_world::Block],
     mut done: LowLevelPlan,
     budget: improve::Budget,
-    boost: bool,
+    boosts: Option<BoostPasses>,
     spare_core: SpareCore,
 ) -> LowLevelPlan {
     let deadline = budget.deadline;
@@ -771,20 +812,26 @@ fn post_optimise(
     }
     let _span = tracing::info_span!(
         "post_optimise",
-        boost,
+        boosts = ?boosts,
         makespan = done.makespan,
         alternative = ?done.stats.alternative
     )
     .entered();
     let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
     let mut stats = Vec::new();
-    let robots = if boost {
+    let robots = if let Some(passes) = boosts {
         // Trip boosts alone (the plain passes gave all they could before): block actions
         // earlier, then the trips that end last; the usual passes follow only if one helped.
-        let (robots, s1) = improve::boost_pass(start, goal, robots, budget, true, spare_core);
-        let (robots, s2) = improve::boost_pass(start, goal, robots, budget, false, spare_core);
-        let helped = s1.improvements + s2.improvements > 0;
-        stats.extend([s1, s2]);
+        let mut robots = robots;
+        let mut helped = false;
+        for (early, on) in [(true, passes.early), (false, passes.late)] {
+            if on {
+                let (r, s) = improve::boost_pass(start, goal, robots, budget, early, spare_core);
+                robots = r;
+                helped |= s.improvements > 0;
+                stats.push(s);
+            }
+        }
         if !helped {
             return done;
         }

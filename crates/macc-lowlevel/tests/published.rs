@@ -128,7 +128,8 @@ fn trip_boosts_are_no_worse_and_help() {
         };
         planned += 1;
         let on = macc_lowlevel::LowLevelOptions {
-            boost_makespan: 0,
+            early_boost_makespan: 0,
+            late_boost_makespan: 0,
             ..options(Fleet::Auto)
         };
         let off = macc_lowlevel::LowLevelOptions {

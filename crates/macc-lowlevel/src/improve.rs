@@ -913,6 +913,43 @@ impl Replay {
     }
 }
 
+/// The steps `lo..=hi` to which a block action on `block` at `step` may move (within `bounds`,
+/// always including `step`): no other block action on the block's cells or the cells above or
+/// below lies between (`own(step, robot)` names the changes that move with it, not counted). So
+/// the rest of the world's timeline stays consistent; whether the other robots' paths still
+/// hold is for the validator. `(step, step)` when another such action is at `step` itself.
+fn action_window(
+    dims: macc_world::Dims,
+    rp: &Replay,
+    block: &Block,
+    step: Time,
+    (mut lo, mut hi): (Time, Time),
+    own: impl Fn(usize, usize) -> bool,
+) -> (Time, Time) {
+    let mut near = Occupancy::empty(dims);
+    for c in block.cells() {
+        for x in [c, c.above(), c.below()] {
+            if dims.contains(x) {
+                near.set(x, true);
+            }
+        }
+    }
+    for &(s, rr, b) in &rp.changes {
+        if own(s, rr) || !b.block().cells().any(|c| near.is_filled(c)) {
+            continue;
+        }
+        let s = s as Time;
+        if s < step {
+            lo = lo.max(s + 1);
+        } else if s > step {
+            hi = hi.min(s - 1);
+        } else {
+            return (step, step);
+        }
+    }
+    (lo.min(step), hi.max(step))
+}
+
 /// A search state: the time, then 0 at the depot or pose index + 1, and whether the block action
 /// is done.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -1062,41 +1099,16 @@ fn replan_trip(
     }
 
     // The window of the block action's step.
-    let (mut lo, mut hi) = (big_t, big_t);
-    if flexible {
-        let mut near = Occupancy::empty(dims);
-        for c in own_block.cells() {
-            for x in [c, c.above(), c.below()] {
-                if dims.contains(x) {
-                    near.set(x, true);
-                }
-            }
-        }
-        lo = a + 1;
-        hi = tmax;
-        for &(s, rr, b) in &rp.changes {
-            if rr == r && s == trip.act {
-                continue;
-            }
-            if !b.block().cells().any(|c| near.is_filled(c)) {
-                continue;
-            }
-            let s = s as Time;
-            if s < big_t {
-                lo = lo.max(s + 1);
-            } else if s > big_t {
-                hi = hi.min(s - 1);
-            } else {
-                (lo, hi) = (big_t, big_t);
-                break;
-            }
-        }
-        lo = lo.min(big_t);
-        hi = hi.max(big_t);
-        if (lo, hi) == (big_t, big_t) {
+    let (lo, hi) = if flexible {
+        let own = |s: usize, rr: usize| rr == r && s == trip.act;
+        let w = action_window(dims, rp, &own_block, big_t, (a + 1, tmax), own);
+        if w == (big_t, big_t) {
             return Replanned::TryFixed;
         }
-    }
+        w
+    } else {
+        (big_t, big_t)
+    };
 
     // Worlds: occupancy at time t given whether the own action is done by then.
     let last = rp.worlds.len() - 1;
@@ -1860,17 +1872,22 @@ fn permutations(n: usize) -> Vec<Vec<usize>> {
 }
 
 /// Merges pairs of trips into one (a robot that has just placed a block walks on to pick up a
-/// block, or carries the block it picked up on to where a block of that length is placed),
-/// with every block action at its old step, so the world's timeline does not change. Each
-/// merge is kept only if the plan's (makespan, sum of costs) strictly improves and it
-/// validates. Returns whether anything changed.
+/// block, or carries the block it picked up on to where a block of that length is placed).
+/// Each block action of the two trips may move within its [`action_window`] (in the merged
+/// trip's free time), so the rest of the world's timeline stays consistent: a scaffold can be
+/// taken away as soon as the robot that placed the last block on it is there, not when the
+/// robot of its own trip would have come. Each merge is kept only if the plan's (makespan, sum
+/// of costs) strictly improves and it validates (which checks the other robots against the
+/// moved actions). Returns whether anything changed.
 pub(crate) fn merge_trips(
     start: &World,
     goal: &[Block],
     robots: &mut Vec<Vec<Action>>,
     budget: Budget,
+    steps: MergeSteps,
     stats: &mut ImproveStats,
 ) -> bool {
+    let dims = start.dims();
     let mut changed = false;
     // Candidate pairs that failed, so that they are not tried again: (robot, first act step).
     let mut failed: Vec<((usize, usize), (usize, usize))> = Vec::new();
@@ -1879,6 +1896,9 @@ pub(crate) fn merge_trips(
             return changed;
         }
         let trips: Vec<Option<Vec<Trip>>> = robots.iter().map(|a| trips_of(a)).collect();
+        let Some(rp) = replay(start, robots, budget.deadline) else {
+            return changed;
+        };
         // (gain estimate, X = (robot, trip), Y = (robot, trip)).
         let mut cands: Vec<(usize, TripRef, TripRef)> = Vec::new();
         for (r1, t1) in trips.iter().enumerate() {
@@ -1899,21 +1919,41 @@ pub(crate) fn merge_trips(
                         if r1 != r2 && t1.get(i + 1).is_some_and(|n| n.enter <= ty + 1) {
                             continue;
                         }
-                        let gap = ty - tx - 1;
                         let saved = (x.exit - tx) + (ty - y.enter);
-                        if gap >= saved || failed.contains(&((r1, x.act), (r2, y.act))) {
+                        if failed.contains(&((r1, x.act), (r2, y.act))) {
                             continue;
                         }
-                        cands.push((saved - gap, (r1, i), (r2, j)));
+                        let gap = match steps {
+                            // Exact: the robot is in the world between the two steps.
+                            MergeSteps::Fixed => {
+                                let gap = ty - tx - 1;
+                                if gap >= saved {
+                                    continue;
+                                }
+                                gap
+                            }
+                            // An estimate for the order only: the merged trip is planned anew
+                            // from the depot, so it may gain elsewhere too.
+                            MergeSteps::Movable => {
+                                let own = |s: usize, rr: usize| {
+                                    (rr, s) == (r1, tx) || (rr, s) == (r2, ty)
+                                };
+                                let all = (0, Time::MAX);
+                                let (bx, by) = (ax.block(), ay.block());
+                                let (_, hi_x) = action_window(dims, &rp, &bx, tx as Time, all, own);
+                                let (lo_y, _) = action_window(dims, &rp, &by, ty as Time, all, own);
+                                lo_y.saturating_sub(hi_x.saturating_add(1))
+                                    .max(access_distance(&bx, &by))
+                                    as usize
+                            }
+                        };
+                        cands.push((saved.saturating_sub(gap), (r1, i), (r2, j)));
                     }
                 }
             }
         }
         cands.sort_by_key(|&(g, x, y)| (Reverse(g), x, y));
         let mut merged = false;
-        let Some(rp) = replay(start, robots, budget.deadline) else {
-            return changed;
-        };
         let key = |rs: &[Vec<Action>]| {
             let p = macc_world::Plan::new(rs.to_vec());
             (p.makespan(), p.sum_of_costs())
@@ -1934,12 +1974,34 @@ pub(crate) fn merge_trips(
             } else {
                 t1.get(i + 1)
             };
-            let mut acts: Vec<(Time, BlockAction)> =
-                x.acts.iter().map(|&(t, b)| (t as Time, b)).collect();
-            acts.extend(y.acts.iter().map(|&(t, b)| (t as Time, b)));
-            let excluded = [(r1, x.enter, x.exit), (r2, y.enter, y.exit)];
             let tmax = next.map_or(old_key.0 as Time, |n| n.enter as Time);
-            let found = search_fixed(start.dims(), &rp, &acts, a as Time, tmax, &excluded, stats);
+            let own = |s: usize, rr: usize| {
+                (rr == r1 && x.acts.iter().any(|&(t, _)| t == s))
+                    || (rr == r2 && y.acts.iter().any(|&(t, _)| t == s))
+            };
+            let acts: Vec<MovableAction> = (x.acts.iter().chain(&y.acts))
+                .map(|&(t, action)| MovableAction {
+                    step: t as Time,
+                    window: match steps {
+                        MergeSteps::Fixed => (t as Time, t as Time),
+                        MergeSteps::Movable => action_window(
+                            dims,
+                            &rp,
+                            &action.block(),
+                            t as Time,
+                            (a as Time + 1, tmax),
+                            own,
+                        ),
+                    },
+                    action,
+                })
+                .collect();
+            let excluded = [(r1, x.enter, x.exit), (r2, y.enter, y.exit)];
+            // Only a merged trip cheaper than the two is looked for (a merge that would only
+            // shorten the makespan at a higher cost is passed over).
+            let max_cost = (x.exit - x.enter + y.exit - y.enter + 1) as Time;
+            let bounds = (a as Time, tmax, max_cost);
+            let found = search_merged(dims, &rp, &acts, bounds, &excluded, stats);
             let mut ok = false;
             if let Some(path) = found {
                 let mut new = robots.clone();
@@ -1987,8 +2049,31 @@ pub(crate) fn merge_trips(
     }
 }
 
+/// A lower bound on the moves between an access location of `a` and one of `b`: each move
+/// changes x or y by one and z by at most one.
+fn access_distance(a: &Block, b: &Block) -> Time {
+    let mut best = Time::MAX;
+    for p in a.access_locations() {
+        for q in b.access_locations() {
+            let (d, e) = (p.cell, q.cell);
+            let flat = d.x.abs_diff(e.x) + d.y.abs_diff(e.y);
+            best = best.min(Time::from(flat.max(d.z.abs_diff(e.z))));
+        }
+    }
+    best
+}
+
 /// (robot, trip ordinal).
 type TripRef = (usize, usize);
+
+/// Where [`merge_trips`] may put the block actions of the trips it merges.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum MergeSteps {
+    /// At their steps: the world's timeline does not change.
+    Fixed,
+    /// Anywhere in their [`action_window`]s.
+    Movable,
+}
 
 /// Candidate pairs tried per round of [`merge_trips`] (best estimated gain first).
 const MERGE_TRIES: usize = 24;
@@ -2102,22 +2187,53 @@ fn boundary_poses(dims: macc_world::Dims) -> Vec<Pose> {
         .collect()
 }
 
-/// The cheapest trip from the depot (from time `a`) back to the depot (by `tmax`) doing the
-/// block actions `acts` exactly at their steps, in the plan's unchanged world timeline, avoiding
-/// every robot's swept cells except those of the `excluded` trips `(robot, enter, exit)`.
-/// Returns its actions from time `a` (leading waits included).
-fn search_fixed(
+/// A block action of a merged trip ([`search_merged`]): its step in the plan, and the steps it
+/// may move to ([`action_window`]).
+#[derive(Clone, Copy, Debug)]
+struct MovableAction {
+    step: Time,
+    window: (Time, Time),
+    action: BlockAction,
+}
+
+/// The cheapest trip from the depot (from time `a`) back to the depot (by `tmax`), of at most
+/// `max_cost` actions, doing the block actions `acts` in order, each at a step of its window,
+/// avoiding every robot's swept cells except those of the `excluded` trips `(robot, enter,
+/// exit)`. The worlds are the plan's
+/// timeline with the trip's own block actions at the steps the search does them. Returns its
+/// actions from time `a` (leading waits included).
+fn search_merged(
     dims: macc_world::Dims,
     rp: &Replay,
-    acts: &[(Time, BlockAction)],
-    a: Time,
-    tmax: Time,
+    acts: &[MovableAction],
+    (a, tmax, max_cost): (Time, Time, Time),
     excluded: &[(usize, usize, usize)],
     stats: &mut ImproveStats,
 ) -> Option<Vec<Action>> {
     let n = acts.len();
     let last = rp.worlds.len() - 1;
-    let world = |t: Time| -> &Occupancy { &rp.worlds[(t as usize).min(last)] };
+    // The world at time `t` when the first `phase` block actions are done: the plan's, with
+    // each own action that is done and was not yet, or not and was, turned over.
+    let mut toggled: HashMap<(Time, u32), Rc<Occupancy>, BuildHasherDefault<NodeHasher>> =
+        HashMap::default();
+    let mut world = |t: Time, phase: usize| -> Rc<Occupancy> {
+        let mask = (0..n)
+            .filter(|&i| (i < phase) != (t > acts[i].step))
+            .fold(0u32, |m, i| m | 1 << i);
+        Rc::clone(toggled.entry((t, mask)).or_insert_with(|| {
+            let mut w = rp.worlds[(t as usize).min(last)].clone();
+            for (i, x) in acts.iter().enumerate() {
+                if mask >> i & 1 == 1 {
+                    // Done before its old step, or not yet after it.
+                    match x.action {
+                        BlockAction::Add(b) => w.set_block(&b, t <= x.step),
+                        BlockAction::Remove(b) => w.set_block(&b, t > x.step),
+                    }
+                }
+            }
+            Rc::new(w)
+        }))
+    };
     let reserved = |t: usize, c: usize| -> bool {
         rp.swept_by_any(t, c)
             && !excluded
@@ -2126,21 +2242,26 @@ fn search_fixed(
     };
     let carry = |phase: usize| -> macc_world::Carry {
         if phase < n {
-            acts[phase].1.carry_before()
+            acts[phase].action.carry_before()
         } else {
-            acts[n - 1].1.carry_after()
+            acts[n - 1].action.carry_after()
         }
     };
-    // Relaxed view over the times of the trip.
+    // Relaxed view over the times of the trip, the own blocks' cells either way where they
+    // may move.
     let (from, to) = (a as usize, tmax as usize + 1);
-    // `world(a)` is the first of them (`from == a`).
-    let view = relaxed_view(dims, (from..=to).map(|t| world(t as Time)));
+    let mut view = relaxed_view(dims, (from..=to).map(|t| &rp.worlds[t.min(last)]));
+    for x in acts.iter().filter(|x| x.window != (x.step, x.step)) {
+        let b = x.action.block();
+        view.sure.set_block(&b, false);
+        view.poss.set_block(&b, true);
+    }
     let boundary = boundary_poses(dims);
     let d_back = relaxed_field(dims, &view, carry(n), FieldFrom::Boundary(&boundary), false);
     let d_acc: Vec<Rc<Vec<u32>>> = (0..n)
         .map(|i| {
             let sources: Vec<usize> = acts[i]
-                .1
+                .action
                 .block()
                 .access_locations()
                 .iter()
@@ -2150,7 +2271,7 @@ fn search_fixed(
         })
         .collect();
     let min_back = acts[n - 1]
-        .1
+        .action
         .block()
         .access_locations()
         .iter()
@@ -2170,8 +2291,11 @@ fn search_fixed(
     if min_back == INF || d_acc_depot == INF {
         return None;
     }
-    let (t_first, t_last) = (acts[0].0, acts[n - 1].0);
     let back = min_back as Time;
+    let (lo_last, hi_first) = (acts[n - 1].window.0, acts[0].window.1);
+    // In the world a robot acts every step: from its next block action on to the last one, it
+    // pays every step.
+    let later_acts = |phase: usize| (n - 1 - phase) as Time;
     // (earliest end, cost-to-go), None = dead end.
     let estimate = |m: &PNode| -> Option<(Time, Time)> {
         let phase = m.phase as usize;
@@ -2186,19 +2310,23 @@ fn search_fixed(
                 (m.t + d as Time, d as Time)
             }
         } else if m.pose == 0 {
-            if phase > 0 || m.t + d_acc_depot as Time > t_first {
+            if phase > 0 || m.t + d_acc_depot as Time > hi_first {
                 return None;
             }
+            let first = m.t + d_acc_depot as Time;
+            let last_act = lo_last.max(first + later_acts(0));
+            let between = lo_last.saturating_sub(hi_first).max(later_acts(0));
             (
-                t_last + 1 + back,
-                d_acc_depot as Time + (t_last - t_first) + 1 + back,
+                last_act + 1 + back,
+                d_acc_depot as Time + between + 1 + back,
             )
         } else {
             let d = d_acc[phase][m.pose as usize - 1];
-            if d == INF || m.t + d as Time > acts[phase].0 {
+            if d == INF || m.t + d as Time > acts[phase].window.1 {
                 return None;
             }
-            (t_last + 1 + back, (t_last - m.t) + 1 + back)
+            let last_act = lo_last.max(m.t + d as Time + later_acts(phase));
+            (last_act + 1 + back, (last_act - m.t) + 1 + back)
         };
         (end <= tmax).then_some((end, hc))
     };
@@ -2208,13 +2336,16 @@ fn search_fixed(
         phase: 0,
     };
     let (_, h0) = estimate(&start_node)?;
+    if h0 > max_cost {
+        return None;
+    }
     let mut heap = BinaryHeap::new();
     let mut best: HashMap<PNode, Time, BuildHasherDefault<NodeHasher>> = HashMap::default();
     let mut parent: HashMap<PNode, (PNode, Action), BuildHasherDefault<NodeHasher>> =
         HashMap::default();
     best.insert(start_node, 0);
     heap.push(Reverse((h0, Reverse(a), 0, start_node)));
-    let has = |b: &Block| acts.iter().any(|(_, x)| x.block() == *b);
+    let has = |b: &Block| acts.iter().any(|x| x.action.block() == *b);
     let mut expansions = 0u64;
     let mut cand: Vec<Action> = Vec::new();
     let mut goal = None;
@@ -2246,10 +2377,14 @@ fn search_fixed(
                 push_depot_moves(&boundary, carry(0), &mut cand);
             }
             RobotState::InWorld { pose, .. } => {
-                if phase < n && acts[phase].0 == t {
-                    // The block action is due now.
-                    cand.push(acts[phase].1.primitive());
-                } else {
+                let window = acts.get(phase).map(|x| x.window);
+                if let Some((lo, hi)) = window
+                    && (lo..=hi).contains(&t)
+                {
+                    cand.push(acts[phase].action.primitive());
+                }
+                // At the end of its window the block action is due now.
+                if window.is_none_or(|(_, hi)| t < hi) {
                     push_motions(dims, pose, &mut cand);
                     if phase == n && dims.is_boundary(pose.cell) {
                         cand.push(Action::Exit);
@@ -2257,13 +2392,14 @@ fn search_fixed(
                 }
             }
         }
-        let (w0, w1) = (world(t), world(t + 1));
-        let same = w0 == w1;
+        let w0 = world(t, phase);
         for action in &cand {
-            let Ok(end) = apply_action(w0, has, state, action) else {
+            let Ok(end) = apply_action(&w0, has, state, action) else {
                 continue;
             };
             let next_phase = phase + usize::from(block_change(action).is_some());
+            let w1 = world(t + 1, next_phase);
+            let same = w0 == w1;
             let pose = match end {
                 RobotState::Depot => 0,
                 RobotState::InWorld { pose, .. } => pose.index(dims).expect("in world") as u32 + 1,
@@ -2277,10 +2413,10 @@ fn search_fixed(
             if best.get(&node).is_some_and(|&b| b <= g2) {
                 continue;
             }
-            let Some((_, h)) = estimate(&node) else {
+            let Some((_, h)) = estimate(&node).filter(|&(_, h)| g2 + h <= max_cost) else {
                 continue;
             };
-            if !step_fits(dims, w0, w1, same, &state, action, &end, |i| {
+            if !step_fits(dims, &w0, &w1, same, &state, action, &end, |i| {
                 reserved(t as usize, i)
             }) {
                 continue;
@@ -2518,6 +2654,7 @@ mod tests {
             &goal,
             &mut robots,
             deadline,
+            MergeSteps::Fixed,
             &mut stats
         ));
         let after = Plan::new(robots.clone());

@@ -320,6 +320,18 @@ pub struct LowLevelOptions {
     /// (the makespans unchanged; the sums of costs 42 605 -> 42 282; 50: 42 281) for about
     /// 16 ms more median low-level time (session 12).
     pub trip_groups: usize,
+    /// Very last, on the plan returned: trip merges (a robot that has placed a block walks on
+    /// to pick one up, or carries the block it picked up on to where one of that length is
+    /// placed) whose block actions may move, each within the steps in which no other block
+    /// action touches its cells or those above or below, then one plain pass of trip
+    /// re-planning; kept only if the plan validates with a lower (makespan, sum of costs).
+    /// The post-optimisation's own merges keep every block action at its step: done there,
+    /// the moved merges gave lower sums of costs but higher makespans (the plain passes and
+    /// boosts after them found less). Session 16, the 200 random structures: 143 lower
+    /// (makespan, sum of costs), none higher; sums of costs 35 570 -> 34 120, of makespans
+    /// 7 379 -> 7 366; all 36 anchored structures no worse than the published planner on
+    /// both (35; struct n5 (59, 201) -> (56, 186) against its (66, 192)).
+    pub moved_merges: bool,
 }
 
 impl Default for LowLevelOptions {
@@ -338,6 +350,7 @@ impl Default for LowLevelOptions {
             late_boost_makespan: 0,
             large_makespan: 50,
             trip_groups: 20,
+            moved_merges: true,
         }
     }
 }
@@ -469,6 +482,10 @@ pub struct LowLevelStats {
     pub trip_groups_kept: u64,
     /// Seconds of that step.
     pub trip_group_seconds: f64,
+    /// The very last step ([`LowLevelOptions::moved_merges`]): trip merges kept, and its
+    /// seconds.
+    pub moved_merges: u64,
+    pub moved_merge_seconds: f64,
 }
 
 /// Conflicts split on, by kind (paper Defs. 21–23, then robot-robot).
@@ -645,6 +662,11 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
                 deadlines.hard,
                 threads,
             );
+            let best = if options.moved_merges {
+                merge_with_moved_actions(start, &goal, best, deadlines.hard, threads)
+            } else {
+                best
+            };
             LowLevelOutcome::Solved(best)
         }
         two_threads::Ended::NoFirstPlan => out_of_budget("the first plan"),
@@ -704,6 +726,60 @@ fn replan_groups(
         (done.makespan, done.sum_of_costs) = (plan.makespan(), plan.sum_of_costs());
         done.plan = plan;
     }
+    done
+}
+
+/// The very last step, on the plan to be returned: trip merges whose block actions may move
+/// within their windows (`improve::merge_trips` with `MergeSteps::Movable`), then, if one was
+/// kept, one plain pass of trip re-planning. The plan is returned changed only if the result
+/// validates with a lower (makespan, sum of costs).
+fn merge_with_moved_actions(
+    start: &World,
+    goal: &[macc_world::Block],
+    mut done: LowLevelPlan,
+    hard: Instant,
+    threads: usize,
+) -> LowLevelPlan {
+    if Instant::now() >= hard {
+        return done;
+    }
+    let _span = tracing::info_span!("moved_merges", makespan = done.makespan).entered();
+    let began = Instant::now();
+    let valid = macc_world::validate(start, goal, &done.plan).is_ok();
+    let validation = began.elapsed();
+    if !valid {
+        return done;
+    }
+    let budget = improve::Budget {
+        deadline: hard.checked_sub(validation).unwrap_or(hard),
+        validation,
+        cancel: None,
+    };
+    let mut robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
+    let mut s = improve::ImproveStats::default();
+    let movable = improve::MergeSteps::Movable;
+    let merged = improve::merge_trips(start, goal, &mut robots, budget, movable, &mut s);
+    done.stats.moved_merges = s.improvements;
+    done.stats.improve_expansions += s.expansions;
+    if merged {
+        // The plans are made: the other thread's core, if there is one, is free.
+        let free = std::sync::atomic::AtomicBool::new(threads > 1);
+        let spare = SpareCore(Some(&free));
+        let (again, s2) = improve::improve(start, goal, robots, budget, 1, false, spare);
+        robots = again;
+        done.stats.improve_expansions += s2.expansions;
+        let plan = Plan::new(robots);
+        let key = (plan.makespan(), plan.sum_of_costs());
+        if key < done.key() && macc_world::validate(start, goal, &plan).is_ok() {
+            if done.stats.before_improve.is_none() {
+                done.stats.before_improve = Some(done.key());
+            }
+            (done.makespan, done.sum_of_costs) = key;
+            done.plan = plan;
+        }
+    }
+    done.stats.moved_merge_seconds = began.elapsed().as_secs_f64();
+    done.stats.time_limit_reached |= Instant::now() >= budget.deadline;
     done
 }
 
@@ -855,7 +931,8 @@ fn post_optimise(
         // Last: merge trips (place, then walk on to a pick-up, or carry a picked-up block on to
         // its next place), then one plain pass for the others.
         let mut s = improve::ImproveStats::default();
-        if improve::merge_trips(start, goal, &mut robots, budget, &mut s) {
+        let fixed = improve::MergeSteps::Fixed;
+        if improve::merge_trips(start, goal, &mut robots, budget, fixed, &mut s) {
             let (again, s2) = improve::improve(start, goal, robots, budget, 1, false, spare_core);
             robots = again;
             stats.push(s2);

@@ -775,6 +775,8 @@ fn merge_with_moved_actions(
                 done.stats.before_improve = Some(done.key());
             }
             (done.makespan, done.sum_of_costs) = key;
+            // A merge can leave a robot with nothing to do.
+            done.robots_used = plan.robots_used();
             done.plan = plan;
         }
     }
@@ -952,11 +954,7 @@ fn post_optimise(
             done.stats.before_improve = Some(done.key());
         }
         (done.makespan, done.sum_of_costs) = key;
-        done.robots_used = plan
-            .robots
-            .iter()
-            .filter(|r| r.actions.iter().any(|a| matches!(a, Action::Enter { .. })))
-            .count();
+        done.robots_used = plan.robots_used();
         done.plan = plan;
     }
     done
@@ -1104,11 +1102,7 @@ impl<'g> Run<'g> {
 
     fn finish(self) -> LowLevelPlan {
         let plan = Plan::new(self.robots.iter().map(|r| r.actions.clone()).collect());
-        let robots_used = self
-            .robots
-            .iter()
-            .filter(|r| r.actions.iter().any(|a| matches!(a, Action::Enter { .. })))
-            .count();
+        let robots_used = plan.robots_used();
         LowLevelPlan {
             makespan: plan.makespan(),
             sum_of_costs: plan.sum_of_costs(),

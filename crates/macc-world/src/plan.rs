@@ -198,6 +198,14 @@ impl Plan {
             .unwrap_or(0)
     }
 
+    /// Number of robots that enter the world at least once.
+    pub fn robots_used(&self) -> usize {
+        self.robots
+            .iter()
+            .filter(|r| r.actions.iter().any(|a| matches!(a, Action::Enter { .. })))
+            .count()
+    }
+
     /// Number of non-wait actions over all robots.
     pub fn sum_of_costs(&self) -> u64 {
         self.robots

@@ -290,10 +290,6 @@ pub fn validate_with(
     Ok(ValidationReport {
         makespan: plan.makespan(),
         sum_of_costs: profile.sum_of_costs(plan),
-        robots_used: plan
-            .robots
-            .iter()
-            .filter(|r| r.actions.iter().any(|a| matches!(a, Action::Enter { .. })))
-            .count(),
+        robots_used: plan.robots_used(),
     })
 }

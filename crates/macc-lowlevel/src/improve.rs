@@ -2293,9 +2293,25 @@ fn search_merged(
     }
     let back = min_back as Time;
     let (lo_last, hi_first) = (acts[n - 1].window.0, acts[0].window.1);
-    // In the world a robot acts every step: from its next block action on to the last one, it
-    // pays every step.
-    let later_acts = |phase: usize| (n - 1 - phase) as Time;
+    // From a block action to the last one, at least: each action's step and the walk to the
+    // next one's access location. (In the world a robot acts every step, so this is a cost too.)
+    let mut later_acts = vec![0 as Time; n];
+    for i in (0..n - 1).rev() {
+        let walk = acts[i]
+            .action
+            .block()
+            .access_locations()
+            .iter()
+            .filter_map(|p| p.index(dims))
+            .map(|k| d_acc[i + 1][k])
+            .min()
+            .unwrap_or(INF);
+        if walk == INF {
+            return None;
+        }
+        later_acts[i] = later_acts[i + 1] + 1 + walk as Time;
+    }
+    let later_acts = |phase: usize| later_acts[phase];
     // (earliest end, cost-to-go), None = dead end.
     let estimate = |m: &PNode| -> Option<(Time, Time)> {
         let phase = m.phase as usize;
@@ -2335,7 +2351,7 @@ fn search_merged(
         pose: 0,
         phase: 0,
     };
-    let (_, h0) = estimate(&start_node)?;
+    let (end0, h0) = estimate(&start_node)?;
     if h0 > max_cost {
         return None;
     }
@@ -2344,12 +2360,14 @@ fn search_merged(
     let mut parent: HashMap<PNode, (PNode, Action), BuildHasherDefault<NodeHasher>> =
         HashMap::default();
     best.insert(start_node, 0);
-    heap.push(Reverse((h0, Reverse(a), 0, start_node)));
+    // Cheapest first, then the earliest end (the trip may be the plan's last), then later
+    // states first.
+    heap.push(Reverse((h0, end0, Reverse(a), 0, start_node)));
     let has = |b: &Block| acts.iter().any(|x| x.action.block() == *b);
     let mut expansions = 0u64;
     let mut cand: Vec<Action> = Vec::new();
     let mut goal = None;
-    while let Some(Reverse((_, _, g, m))) = heap.pop() {
+    while let Some(Reverse((_, _, _, g, m))) = heap.pop() {
         if best.get(&m).is_some_and(|&b| b < g) {
             continue;
         }
@@ -2413,7 +2431,7 @@ fn search_merged(
             if best.get(&node).is_some_and(|&b| b <= g2) {
                 continue;
             }
-            let Some((_, h)) = estimate(&node).filter(|&(_, h)| g2 + h <= max_cost) else {
+            let Some((finish, h)) = estimate(&node).filter(|&(_, h)| g2 + h <= max_cost) else {
                 continue;
             };
             if !step_fits(dims, &w0, &w1, same, &state, action, &end, |i| {
@@ -2423,7 +2441,7 @@ fn search_merged(
             }
             best.insert(node, g2);
             parent.insert(node, (m, *action));
-            heap.push(Reverse((g2 + h, Reverse(node.t), g2, node)));
+            heap.push(Reverse((g2 + h, finish, Reverse(node.t), g2, node)));
         }
     }
     stats.expansions += expansions;
@@ -2604,6 +2622,80 @@ mod tests {
 
     /// A robot that places a block next to one that another robot picks up a few steps later
     /// walks over and does the pick-up itself: one trip instead of two, same steps.
+    /// A pick-up planned long after a nearby placement: merged with its step kept, the robot
+    /// would have to pace in the world until then (no gain, so no merge); with the pick-up
+    /// moved to just after the placement, one short trip does both.
+    #[test]
+    fn a_late_pickup_is_moved_to_merge() {
+        let dims = Dims::new(7, 7, 1).expect("dims");
+        let b1 = Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(1, 3, 0));
+        let b2 = Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(3, 3, 0));
+        let start = World::with_blocks(dims, [b2]).expect("world");
+        let c = |x, y| Cell::new(x, y, 0);
+        let mv = |x, y| Action::Move { to: c(x, y) };
+        let r0 = vec![
+            Action::Enter {
+                at: c(1, 0),
+                rotation: Rotation::AlongX,
+                carry: Some(BlockLength::ONE),
+            },
+            mv(1, 1),
+            mv(1, 2),
+            Action::Place(b1),
+            mv(1, 1),
+            mv(1, 0),
+            Action::Exit,
+        ];
+        let mut r1 = vec![Action::Wait; 20];
+        r1.extend([
+            Action::Enter {
+                at: c(3, 0),
+                rotation: Rotation::AlongX,
+                carry: None,
+            },
+            mv(3, 1),
+            mv(3, 2),
+            Action::Pickup(b2),
+            mv(3, 1),
+            mv(3, 0),
+            Action::Exit,
+        ]);
+        let goal = [b1];
+        let before = Plan::new(vec![r0.clone(), r1.clone()]);
+        assert!(macc_world::validate(&start, &goal, &before).is_ok());
+        let budget = Budget {
+            deadline: Instant::now() + std::time::Duration::from_secs(10),
+            validation: std::time::Duration::ZERO,
+            cancel: None,
+        };
+        let mut stats = ImproveStats::default();
+        let mut fixed = vec![r0.clone(), r1.clone()];
+        assert!(!merge_trips(
+            &start,
+            &goal,
+            &mut fixed,
+            budget,
+            MergeSteps::Fixed,
+            &mut stats
+        ));
+        let mut robots = vec![r0, r1];
+        assert!(merge_trips(
+            &start,
+            &goal,
+            &mut robots,
+            budget,
+            MergeSteps::Movable,
+            &mut stats
+        ));
+        let after = Plan::new(robots.clone());
+        assert!(macc_world::validate(&start, &goal, &after).is_ok());
+        assert!(after.sum_of_costs() < before.sum_of_costs(), "{robots:?}");
+        assert!(after.makespan() < before.makespan(), "{robots:?}");
+        assert!(robots[1].is_empty(), "{robots:?}");
+        let pickup = robots[0].iter().position(|a| *a == Action::Pickup(b2));
+        assert!(pickup.is_some_and(|t| t < 23), "{robots:?}");
+    }
+
     #[test]
     fn place_then_pickup_trips_merge() {
         let dims = Dims::new(7, 7, 1).expect("dims");

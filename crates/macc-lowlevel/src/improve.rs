@@ -2411,13 +2411,23 @@ fn search_merged(
             }
         }
         let w0 = world(t, phase);
+        // The next world after a motion, and after the block action (at most one of the
+        // candidates).
+        let after_motion = world(t + 1, phase);
+        let same_after_motion = w0 == after_motion;
         for action in &cand {
             let Ok(end) = apply_action(&w0, has, state, action) else {
                 continue;
             };
-            let next_phase = phase + usize::from(block_change(action).is_some());
-            let w1 = world(t + 1, next_phase);
-            let same = w0 == w1;
+            let acts_now = block_change(action).is_some();
+            let next_phase = phase + usize::from(acts_now);
+            let (w1, same) = if acts_now {
+                let w1 = world(t + 1, next_phase);
+                let same = w0 == w1;
+                (w1, same)
+            } else {
+                (Rc::clone(&after_motion), same_after_motion)
+            };
             let pose = match end {
                 RobotState::Depot => 0,
                 RobotState::InWorld { pose, .. } => pose.index(dims).expect("in world") as u32 + 1,

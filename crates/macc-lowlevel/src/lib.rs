@@ -123,6 +123,22 @@
 //! neither shorter unless the other moves. A change is kept only if it validates with a lower
 //! (makespan, sum of costs).
 //!
+//! Very last, *merges with moved block actions* ([`LowLevelOptions::moved_merges`]): the trip
+//! merges again, but each block action of the two trips may move within the steps in which no
+//! other block action touches its cells or those above or below (the search's worlds follow
+//! the robot's own actions), so that, for one, the scaffold under a robot that has just placed
+//! the last block on it can be taken away by that robot at once instead of by another robot
+//! that comes in later. Each merged trip is searched for only below the two trips' cost; the
+//! validator checks the other robots against the moved actions. Then one plain pass.
+//!
+//! ## Figures (session 16: the last trips' boosts on every plan, merges with moved actions)
+//!
+//! Over the 200 random structures against session 15's code: (makespan, sum of costs) lower on
+//! 158, the same on 42, higher on none; sums of makespans 7 397 -> 7 300, of sums of costs
+//! 35 622 -> 33 770. All 36 anchored structures no
+//! worse than the published planner on both (34 before). Time: see `docs/benchmarks.md`,
+//! "Merges with moved block actions (session 16)".
+//!
 //! ## Figures (session 13: cubes handled with either rotation)
 //!
 //! A trip that places a cube no robot picks up again is also re-planned with the cube turned;
@@ -327,10 +343,11 @@ pub struct LowLevelOptions {
     /// re-planning; kept only if the plan validates with a lower (makespan, sum of costs).
     /// The post-optimisation's own merges keep every block action at its step: done there,
     /// the moved merges gave lower sums of costs but higher makespans (the plain passes and
-    /// boosts after them found less). Session 16, the 200 random structures: 143 lower
-    /// (makespan, sum of costs), none higher; sums of costs 35 570 -> 34 120, of makespans
-    /// 7 379 -> 7 366; all 36 anchored structures no worse than the published planner on
-    /// both (35; struct n5 (59, 201) -> (56, 186) against its (66, 192)).
+    /// boosts after them found less). Session 16, the 200 random structures, against the same
+    /// code without them: 147 lower (makespan, sum of costs), none higher; sums of costs
+    /// 35 570 -> 33 770, of makespans 7 379 -> 7 300; all 36 anchored structures no worse
+    /// than the published planner on both (35 without; struct n5 (59, 201) -> (56, 186)
+    /// against its (66, 192)).
     pub moved_merges: bool,
 }
 

@@ -137,7 +137,7 @@
 //! 158, the same on 42, higher on none; sums of makespans 7 397 -> 7 300, of sums of costs
 //! 35 622 -> 33 770. All 36 anchored structures no
 //! worse than the published planner on both (34 before). Time: see `docs/benchmarks.md`,
-//! "Merges with moved block actions (session 16)".
+//! "Merges with moved block actions; the last trips' boosts on every plan (session 16)".
 //!
 //! ## Figures (session 13: cubes handled with either rotation)
 //!

@@ -2632,14 +2632,16 @@ mod tests {
 
     /// A robot that places a block next to one that another robot picks up a few steps later
     /// walks over and does the pick-up itself: one trip instead of two, same steps.
-    /// A pick-up planned long after a nearby placement: merged with its step kept, the robot
-    /// would have to pace in the world until then (no gain, so no merge); with the pick-up
-    /// moved to just after the placement, one short trip does both.
-    #[test]
-    fn a_late_pickup_is_moved_to_merge() {
+    /// The block that [`place_then_pickup`]'s second robot picks up.
+    const PICKED_UP: Block = Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(3, 3, 0));
+
+    /// A 7x7x1 world with one cube at (3, 3): one robot places a cube at (1, 3) from the
+    /// depot and back (steps 0–6), another, after `waits` steps at the depot, picks up the
+    /// cube at (3, 3) and goes back. Returns the start world, the goal and the two lists.
+    fn place_then_pickup(waits: usize) -> (World, [Block; 1], Vec<Action>, Vec<Action>) {
         let dims = Dims::new(7, 7, 1).expect("dims");
         let b1 = Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(1, 3, 0));
-        let b2 = Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(3, 3, 0));
+        let b2 = PICKED_UP;
         let start = World::with_blocks(dims, [b2]).expect("world");
         let c = |x, y| Cell::new(x, y, 0);
         let mv = |x, y| Action::Move { to: c(x, y) };
@@ -2656,7 +2658,7 @@ mod tests {
             mv(1, 0),
             Action::Exit,
         ];
-        let mut r1 = vec![Action::Wait; 20];
+        let mut r1 = vec![Action::Wait; waits];
         r1.extend([
             Action::Enter {
                 at: c(3, 0),
@@ -2670,7 +2672,16 @@ mod tests {
             mv(3, 0),
             Action::Exit,
         ]);
-        let goal = [b1];
+        (start, [b1], r0, r1)
+    }
+
+    /// A pick-up planned long after a nearby placement: merged with its step kept, the robot
+    /// would have to pace in the world until then (no gain, so no merge); with the pick-up
+    /// moved to just after the placement, one short trip does both.
+    #[test]
+    fn a_late_pickup_is_moved_to_merge() {
+        let (start, goal, r0, r1) = place_then_pickup(20);
+        let b2 = PICKED_UP;
         let before = Plan::new(vec![r0.clone(), r1.clone()]);
         assert!(macc_world::validate(&start, &goal, &before).is_ok());
         let budget = Budget {
@@ -2708,40 +2719,7 @@ mod tests {
 
     #[test]
     fn place_then_pickup_trips_merge() {
-        let dims = Dims::new(7, 7, 1).expect("dims");
-        let b1 = Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(1, 3, 0));
-        let b2 = Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(3, 3, 0));
-        let start = World::with_blocks(dims, [b2]).expect("world");
-        let c = |x, y| Cell::new(x, y, 0);
-        let mv = |x, y| Action::Move { to: c(x, y) };
-        let r0 = vec![
-            Action::Enter {
-                at: c(1, 0),
-                rotation: Rotation::AlongX,
-                carry: Some(BlockLength::ONE),
-            },
-            mv(1, 1),
-            mv(1, 2),
-            Action::Place(b1),
-            mv(1, 1),
-            mv(1, 0),
-            Action::Exit,
-        ];
-        let mut r1 = vec![Action::Wait; 5];
-        r1.extend([
-            Action::Enter {
-                at: c(3, 0),
-                rotation: Rotation::AlongX,
-                carry: None,
-            },
-            mv(3, 1),
-            mv(3, 2),
-            Action::Pickup(b2),
-            mv(3, 1),
-            mv(3, 0),
-            Action::Exit,
-        ]);
-        let goal = [b1];
+        let (start, goal, r0, r1) = place_then_pickup(5);
         let before = Plan::new(vec![r0.clone(), r1.clone()]);
         assert!(macc_world::validate(&start, &goal, &before).is_ok());
         let mut robots = vec![r0, r1];

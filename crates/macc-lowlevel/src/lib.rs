@@ -706,17 +706,9 @@ fn replan_groups(
         return done;
     }
     let _span = tracing::info_span!("trip_groups", makespan = done.makespan).entered();
-    // Room for one more validation like this plan's (the driver validates the result again).
     let began = Instant::now();
-    let valid = macc_world::validate(start, goal, &done.plan).is_ok();
-    let validation = began.elapsed();
-    if !valid {
+    let Some(budget) = last_step_budget(start, goal, &done.plan, hard) else {
         return done;
-    }
-    let budget = improve::Budget {
-        deadline: hard.checked_sub(validation).unwrap_or(hard),
-        validation,
-        cancel: None,
     };
     let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
     // The plans are made: the other thread's core, if there is one, is free.
@@ -746,6 +738,25 @@ fn replan_groups(
     done
 }
 
+/// The budget of a last step on the plan to be returned: up to `hard`, less room for one more
+/// validation like this plan's (timed here; the driver validates the result again). `None` if
+/// the plan does not validate.
+fn last_step_budget(
+    start: &World,
+    goal: &[macc_world::Block],
+    plan: &Plan,
+    hard: Instant,
+) -> Option<improve::Budget<'static>> {
+    let began = Instant::now();
+    let valid = macc_world::validate(start, goal, plan).is_ok();
+    let validation = began.elapsed();
+    valid.then(|| improve::Budget {
+        deadline: hard.checked_sub(validation).unwrap_or(hard),
+        validation,
+        cancel: None,
+    })
+}
+
 /// The very last step, on the plan to be returned: trip merges whose block actions may move
 /// within their windows (`improve::merge_trips` with `MergeSteps::Movable`), then, if one was
 /// kept, one plain pass of trip re-planning. The plan is returned changed only if the result
@@ -762,15 +773,8 @@ fn merge_with_moved_actions(
     }
     let _span = tracing::info_span!("moved_merges", makespan = done.makespan).entered();
     let began = Instant::now();
-    let valid = macc_world::validate(start, goal, &done.plan).is_ok();
-    let validation = began.elapsed();
-    if !valid {
+    let Some(budget) = last_step_budget(start, goal, &done.plan, hard) else {
         return done;
-    }
-    let budget = improve::Budget {
-        deadline: hard.checked_sub(validation).unwrap_or(hard),
-        validation,
-        cancel: None,
     };
     let mut robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
     let mut s = improve::ImproveStats::default();
@@ -785,17 +789,7 @@ fn merge_with_moved_actions(
         let (again, s2) = improve::improve(start, goal, robots, budget, 1, false, spare);
         robots = again;
         done.stats.improve_expansions += s2.expansions;
-        let plan = Plan::new(robots);
-        let key = (plan.makespan(), plan.sum_of_costs());
-        if key < done.key() && macc_world::validate(start, goal, &plan).is_ok() {
-            if done.stats.before_improve.is_none() {
-                done.stats.before_improve = Some(done.key());
-            }
-            (done.makespan, done.sum_of_costs) = key;
-            // A merge can leave a robot with nothing to do.
-            done.robots_used = plan.robots_used();
-            done.plan = plan;
-        }
+        keep_if_better(start, goal, &mut done, Plan::new(robots));
     }
     done.stats.moved_merge_seconds = began.elapsed().as_secs_f64();
     done.stats.time_limit_reached |= Instant::now() >= budget.deadline;
@@ -964,7 +958,14 @@ fn post_optimise(
         done.stats.improve_changes += s.improvements;
         done.stats.improve_expansions += s.expansions;
     }
-    let plan = Plan::new(robots);
+    keep_if_better(start, goal, &mut done, Plan::new(robots));
+    done
+}
+
+/// Makes `plan` the plan of `done` if it validates with a lower (makespan, sum of costs), with
+/// its figures (a merge can leave a robot with nothing to do) and the old key remembered as the
+/// one before the post-optimisation.
+fn keep_if_better(start: &World, goal: &[macc_world::Block], done: &mut LowLevelPlan, plan: Plan) {
     let key = (plan.makespan(), plan.sum_of_costs());
     if key < done.key() && macc_world::validate(start, goal, &plan).is_ok() {
         if done.stats.before_improve.is_none() {
@@ -974,7 +975,6 @@ fn post_optimise(
         done.robots_used = plan.robots_used();
         done.plan = plan;
     }
-    done
 }
 
 /// Passes of trip re-planning over the whole plan (a pass stops the loop if it changes nothing).

@@ -23,6 +23,11 @@
 //! no worse and the trip's block action earlier, else (the trips that end last) a lower
 //! (makespan, sum of costs).
 //!
+//! *Trip merges* ([`merge_trips`]) make one trip of two: a robot that has placed a block walks
+//! on to a pick-up, or carries a block it picked up on to where one of that length is placed.
+//! In the post-optimisation every block action stays at its step ([`MergeSteps::Fixed`]);
+//! last of all each may move within its [`action_window`] ([`MergeSteps::Movable`]).
+//!
 //! *Groups of trips* ([`group_pass`]) take on trips that are in each other's way: a trip
 //! longer than [`trip_lower_bound`] and the trips of up to [`GROUP_NEIGHBOURS`] robots near it
 //! are re-planned one after another in every order, each around everything but the group's

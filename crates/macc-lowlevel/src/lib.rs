@@ -671,19 +671,7 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     match two_threads::run(&work, options, threads) {
         two_threads::Ended::Solved { mut best, cut } => {
             best.stats.time_limit_reached |= cut;
-            let best = replan_groups(
-                start,
-                &goal,
-                best,
-                options.trip_groups,
-                deadlines.hard,
-                threads,
-            );
-            let best = if options.moved_merges {
-                merge_with_moved_actions(start, &goal, best, deadlines.hard, threads)
-            } else {
-                best
-            };
+            let best = last_steps(start, &goal, best, options, deadlines.hard, threads);
             LowLevelOutcome::Solved(best)
         }
         two_threads::Ended::NoFirstPlan => out_of_budget("the first plan"),
@@ -691,7 +679,7 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     }
 }
 
-/// The last step of the post-optimisation, on the plan to be returned: up to `max_groups`
+/// A last step ([`last_steps`]), on the plan to be returned: up to `max_groups`
 /// groups of trips re-planned together (see `improve::group_pass`). The plan is returned
 /// changed only if the pass kept a change (each of which it validated).
 fn replan_groups(
@@ -699,17 +687,11 @@ fn replan_groups(
     goal: &[macc_world::Block],
     mut done: LowLevelPlan,
     max_groups: usize,
-    hard: Instant,
+    budget: improve::Budget,
     threads: usize,
 ) -> LowLevelPlan {
-    if max_groups == 0 || Instant::now() >= hard {
-        return done;
-    }
     let _span = tracing::info_span!("trip_groups", makespan = done.makespan).entered();
     let began = Instant::now();
-    let Some(budget) = last_step_budget(start, goal, &done.plan, hard) else {
-        return done;
-    };
     let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
     // The plans are made: the other thread's core, if there is one, is free.
     let free = std::sync::atomic::AtomicBool::new(threads > 1);
@@ -738,23 +720,40 @@ fn replan_groups(
     done
 }
 
-/// The budget of a last step on the plan to be returned: up to `hard`, less room for one more
-/// validation like this plan's (timed here; the driver validates the result again). `None` if
-/// the plan does not validate.
-fn last_step_budget(
+/// The last steps on the plan to be returned, sharing one budget: up to `hard`, less room for
+/// one more validation like this plan's (timed here; the driver validates the result again):
+/// the groups of trips ([`LowLevelOptions::trip_groups`]), then the merges with moved block
+/// actions ([`LowLevelOptions::moved_merges`]). Nothing happens to a plan that does not
+/// validate.
+fn last_steps(
     start: &World,
     goal: &[macc_world::Block],
-    plan: &Plan,
+    mut done: LowLevelPlan,
+    options: &LowLevelOptions,
     hard: Instant,
-) -> Option<improve::Budget<'static>> {
+    threads: usize,
+) -> LowLevelPlan {
+    if (options.trip_groups == 0 && !options.moved_merges) || Instant::now() >= hard {
+        return done;
+    }
     let began = Instant::now();
-    let valid = macc_world::validate(start, goal, plan).is_ok();
+    let valid = macc_world::validate(start, goal, &done.plan).is_ok();
     let validation = began.elapsed();
-    valid.then(|| improve::Budget {
+    if !valid {
+        return done;
+    }
+    let budget = improve::Budget {
         deadline: hard.checked_sub(validation).unwrap_or(hard),
         validation,
         cancel: None,
-    })
+    };
+    if options.trip_groups > 0 {
+        done = replan_groups(start, goal, done, options.trip_groups, budget, threads);
+    }
+    if options.moved_merges && Instant::now() < budget.deadline {
+        done = merge_with_moved_actions(start, goal, done, budget, threads);
+    }
+    done
 }
 
 /// The very last step, on the plan to be returned: trip merges whose block actions may move
@@ -765,17 +764,11 @@ fn merge_with_moved_actions(
     start: &World,
     goal: &[macc_world::Block],
     mut done: LowLevelPlan,
-    hard: Instant,
+    budget: improve::Budget,
     threads: usize,
 ) -> LowLevelPlan {
-    if Instant::now() >= hard {
-        return done;
-    }
     let _span = tracing::info_span!("moved_merges", makespan = done.makespan).entered();
     let began = Instant::now();
-    let Some(budget) = last_step_budget(start, goal, &done.plan, hard) else {
-        return done;
-    };
     let mut robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
     let mut s = improve::ImproveStats::default();
     let movable = improve::MergeSteps::Movable;

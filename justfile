@@ -4,14 +4,19 @@
 build:
     cargo build --workspace --release
 
-# The test suite (what CI runs after fmt and clippy).
+# The default test tier (the README's test command): the repository's own data only.
 test:
     cargo test --workspace
 
-# Formatting and lints, as CI checks them.
+# Both test tiers: adds the tests over the published data (../shared or MACC_SHARED; docs/data.md).
+test-published:
+    cargo test --workspace --features published-data
+
+# Formatting, lints and docs, as CI checks them.
 lint:
     cargo fmt --all -- --check
     cargo clippy --workspace --all-targets -- -D warnings
+    RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 
 # Benchmarks of every stage (divan), in release.
 bench:
@@ -20,7 +25,7 @@ bench:
     cargo bench -p macc-alloc
     cargo bench -p macc-adg
 
-# Solve a whole suite in parallel, e.g. `just batch ../shared/suites/dars24-random-200 auto`.
+# Solve a whole suite in parallel, e.g. `just batch scenarios/suites/random-10x10x5-15 auto`.
 batch suite robots="auto" jobs="2":
     mkdir -p out
     cargo run --release -p macc -- batch {{suite}} --robots {{robots}} --jobs {{jobs}} --out out/$(basename {{suite}})-{{robots}}.jsonl --csv out/$(basename {{suite}})-{{robots}}.csv

@@ -15,6 +15,7 @@ use macc_world::{
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::{BTreeSet, HashSet};
+use std::path::PathBuf;
 
 /// `D_k` recomputed from the world crate's swept cells while replaying the trip with its rule
 /// functions in the world before it: every step's swept cells (robot and carried cells of both
@@ -238,13 +239,18 @@ fn check_graph(g: &ActionGraph, samples: usize, seed: u64) {
 }
 
 /// Checks the greedy sequence of every structure of a suite: complete ones, and for stuck ones
-/// the prefix greedy placed. Returns (complete, stuck) names.
-fn greedy_suite(suite: &str, samples: usize) -> (Vec<String>, Vec<String>) {
+/// the prefix greedy placed. Returns (complete, stuck) names and on how many graphs reordering
+/// cut the rounds.
+fn greedy_suite(
+    suite: &str,
+    files: &[PathBuf],
+    samples: usize,
+) -> (Vec<String>, Vec<String>, usize) {
     let mut complete = Vec::new();
     let mut stuck = Vec::new();
     let mut parallel = 0;
     let mut fewer_rounds = 0;
-    for (k, path) in support::suite_files(suite).iter().enumerate() {
+    for (k, path) in files.iter().enumerate() {
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
         if name.starts_with("manual-solution") {
             continue;
@@ -273,22 +279,36 @@ fn greedy_suite(suite: &str, samples: usize) -> (Vec<String>, Vec<String>) {
         stuck.len(),
         stuck
     );
-    if suite == "dars24-random-200" {
-        assert!(fewer_rounds > 0, "reordering never helped");
-    }
     assert!(parallel > 0, "{suite}: every graph is a chain");
-    (complete, stuck)
+    (complete, stuck, fewer_rounds)
 }
 
+#[test]
+fn project_greedy_sequences() {
+    let files: Vec<PathBuf> = ["", "suites/random-8x8x4-10", "suites/random-10x10x5-15"]
+        .into_iter()
+        .flat_map(support::project_files)
+        .collect();
+    let (complete, stuck, fewer_rounds) = greedy_suite("scenarios", &files, 6);
+    assert_eq!(complete.len() + stuck.len(), files.len());
+    assert!(!complete.is_empty(), "greedy completes no structure");
+    assert!(fewer_rounds > 0, "reordering never helped");
+}
+
+#[cfg(feature = "published-data")]
 #[test]
 fn random_200_greedy_sequences() {
-    let (complete, stuck) = greedy_suite("dars24-random-200", 6);
+    let files = support::suite_files("dars24-random-200");
+    let (complete, stuck, fewer_rounds) = greedy_suite("dars24-random-200", &files, 6);
     assert_eq!(complete.len() + stuck.len(), 200);
+    assert!(fewer_rounds > 0, "reordering never helped");
 }
 
+#[cfg(feature = "published-data")]
 #[test]
 fn custom_greedy_sequences() {
-    let (complete, stuck) = greedy_suite("dars24-custom", 30);
+    let files = support::suite_files("dars24-custom");
+    let (complete, stuck, _) = greedy_suite("dars24-custom", &files, 30);
     assert_eq!(complete.len() + stuck.len(), 5);
 }
 
@@ -377,6 +397,7 @@ fn climbed_graphs_meet_the_guarantee() {
     assert!(kept > 0, "the climb never kept a move");
 }
 
+#[cfg(feature = "published-data")]
 #[test]
 fn manual_brooklyn_bridge_sequence() {
     let (dims, seq) = support::manual_brooklyn();

@@ -1,4 +1,5 @@
 //! The random-32-32-20 MovingAI instances of `../shared/mapf` with the README's optimal costs.
+#![cfg(feature = "published-data")]
 
 mod common;
 

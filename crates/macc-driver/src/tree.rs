@@ -573,6 +573,9 @@ mod tests {
             &crate::pipeline::SolveOptions {
                 high_level: crate::pipeline::HighLevel::Tree(TreeMethod::Rmst),
                 robots: crate::pipeline::Robots::ONE,
+                // The check is about the plan, not the time: a budget no loaded test machine
+                // reaches.
+                time_limit: std::time::Duration::from_secs(3600),
                 ..Default::default()
             },
         );

@@ -1,7 +1,7 @@
 //! The high level's sequences are executable and build the goal; budgets end searches.
 
 use macc_highlevel::{Budget, Limit, Outcome, SearchOptions, plan, single_robot_plan};
-use macc_world::{Block, BlockAction, Dims, Rotation, Scenario, World, validate};
+use macc_world::{Block, BlockAction, Rotation, Scenario, World, validate};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -9,14 +9,27 @@ fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
+/// The published data (`published-data` tier): `MACC_SHARED`, else `shared/` beside the
+/// repository; a panic when they are absent.
+#[cfg(feature = "published-data")]
 fn shared() -> PathBuf {
-    let dir = repo().join("../shared");
+    let dir = std::env::var_os("MACC_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo().join("../shared"));
     assert!(
         dir.join("suites").is_dir(),
-        "../shared (the public benchmark data) is absent: expected {}",
+        "the published data are absent: expected {} (or MACC_SHARED; see docs/data.md)",
         dir.display()
     );
     dir
+}
+
+/// Structure `n` of the repository's generated 15-block suite in 10x10x5.
+fn generated(n: usize) -> Scenario {
+    let path = repo().join(format!(
+        "scenarios/suites/random-10x10x5-15/random_10x10x5_15block_s1_n{n}.ron"
+    ));
+    Scenario::load(&path, None).unwrap()
 }
 
 fn solve(s: &Scenario) -> Vec<BlockAction> {
@@ -59,8 +72,18 @@ fn project_scenarios_are_solved_with_scaffolding_where_needed() {
 }
 
 #[test]
+fn generated_structures_give_valid_sequences() {
+    for n in [0, 4, 7, 11] {
+        let s = generated(n);
+        let actions = solve(&s);
+        check(&s, &actions);
+    }
+}
+
+#[cfg(feature = "published-data")]
+#[test]
 fn published_structures_give_valid_sequences() {
-    let dims = Dims::new(10, 10, 5).unwrap();
+    let dims = macc_world::Dims::new(10, 10, 5).unwrap();
     let dir = shared().join("suites/dars24-random-200");
     for name in [
         "random_10x10x4_15block_n0",
@@ -76,26 +99,37 @@ fn published_structures_give_valid_sequences() {
 
 #[test]
 fn the_search_is_deterministic() {
-    let dims = Dims::new(10, 10, 5).unwrap();
-    let path = shared().join("suites/dars24-random-200/struct_10x10x4_n0.npy");
-    let s = Scenario::load(&path, Some(dims)).unwrap();
+    let s = generated(2);
     assert_eq!(solve(&s), solve(&s));
 }
 
 #[test]
 fn budgets_end_the_search_with_an_explicit_outcome() {
-    let dims = Dims::new(10, 10, 5).unwrap();
-    let path = shared().join("suites/dars24-random-200/random_10x10x4_15block_n3.npy");
-    let s = Scenario::load(&path, Some(dims)).unwrap();
+    // One plain A* pass (no portfolio to fall back on), on the first generated structure whose
+    // pass expands a few hundred states: the memory check runs every 64 expansions, so a search
+    // that ends sooner never meets a memory budget.
     let tiny = |budget: Budget| SearchOptions {
         budget,
+        passes: Vec::new(),
+        improvement_expansions: 0,
         ..SearchOptions::default()
     };
+    let s = (0..50)
+        .map(generated)
+        .find(|s| {
+            let probe = Budget {
+                max_nodes: 20_000,
+                ..Budget::default()
+            };
+            plan(s.dims, &s.goal, &tiny(probe)).1.expanded > 300
+        })
+        .expect("a generated structure whose search expands more than 300 states");
     let (outcome, _) = plan(
         s.dims,
         &s.goal,
+        // Fewer states than the goal has blocks: no sequence fits, whatever the search order.
         &tiny(Budget {
-            max_nodes: 50,
+            max_nodes: 5,
             ..Budget::default()
         }),
     );

@@ -1,5 +1,6 @@
 //! The full chain on published random structures: high level → ADG → low level, every plan
 //! checked by the independent validator, with `--robots auto` and `--robots 4`.
+#![cfg(feature = "published-data")]
 
 mod common;
 use common::*;

@@ -1,13 +1,18 @@
-//! Every published structure loads and validates as a goal; the RULES.md §6 example plan is valid.
+//! Every published structure loads and validates as a goal (the `published-data` tier).
+#![cfg(feature = "published-data")]
 
-use macc_world::{Block, BlockLength, Cell, Dims, Plan, Rotation, Scenario, World, validate};
+use macc_world::{Dims, Scenario};
 use std::path::PathBuf;
 
+/// The published data: `MACC_SHARED`, else `shared/` beside the repository; a panic when they
+/// are absent.
 fn shared() -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
+    let dir = std::env::var_os("MACC_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
     assert!(
         dir.join("suites").is_dir(),
-        "../shared (the public benchmark data) is absent: expected {}",
+        "the published data are absent: expected {} (or MACC_SHARED; see docs/data.md)",
         dir.display()
     );
     dir
@@ -64,40 +69,4 @@ fn npy_needs_a_world() {
         err.contains("bridge_7x7x4.npy") && err.contains("--world"),
         "{err}"
     );
-}
-
-#[test]
-fn the_rules_example_plan_is_valid() {
-    let json = r#"{ "format": "macc-plan/1",
-      "robots": [
-        { "actions": [
-            "wait",
-            { "enter": { "at": [2, 0, 0], "rotation": 0, "carry": 3 } },
-            { "move":  { "to": [2, 1, 0] } },
-            { "place": { "length": 3, "rotation": 0, "at": [2, 2, 0] } },
-            { "move":  { "to": [2, 0, 0] } },
-            "exit" ] },
-        { "actions": [
-            { "enter": { "at": [0, 4, 0], "rotation": 0, "carry": null } },
-            "turn",
-            { "move":  { "to": [1, 4, 0] } },
-            { "move":  { "to": [0, 4, 0] } },
-            "exit" ] } ] }"#;
-    let plan: Plan = serde_json::from_str(json).unwrap();
-    let dims = Dims::new(5, 5, 3).unwrap();
-    let goal = [Block::new(
-        BlockLength::THREE,
-        Rotation::AlongX,
-        Cell::new(2, 2, 0),
-    )];
-    let report = validate(&World::empty(dims), &goal, &plan).unwrap();
-    assert_eq!(
-        (report.makespan, report.sum_of_costs, report.robots_used),
-        (6, 10, 2)
-    );
-    // Round trip through JSON and RON.
-    let again: Plan = serde_json::from_str(&plan.to_json()).unwrap();
-    assert_eq!(again, plan);
-    let again: Plan = ron::from_str(&plan.to_ron()).unwrap();
-    assert_eq!(again, plan);
 }

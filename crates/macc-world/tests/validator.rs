@@ -382,3 +382,41 @@ fn the_violation_names_step_robot_action_and_rule() {
          enter must go to a boundary cell at z = 0"
     );
 }
+
+/// The plan format's example: in a 5x5x3 world, one robot brings a length-3 block in and places
+/// it, another enters, turns and leaves (makespan 6, sum of costs 10: the wait costs nothing).
+#[test]
+fn the_two_robot_example_plan_is_valid() {
+    let json = r#"{ "format": "macc-plan/1",
+      "robots": [
+        { "actions": [
+            "wait",
+            { "enter": { "at": [2, 0, 0], "rotation": 0, "carry": 3 } },
+            { "move":  { "to": [2, 1, 0] } },
+            { "place": { "length": 3, "rotation": 0, "at": [2, 2, 0] } },
+            { "move":  { "to": [2, 0, 0] } },
+            "exit" ] },
+        { "actions": [
+            { "enter": { "at": [0, 4, 0], "rotation": 0, "carry": null } },
+            "turn",
+            { "move":  { "to": [1, 4, 0] } },
+            { "move":  { "to": [0, 4, 0] } },
+            "exit" ] } ] }"#;
+    let plan: macc_world::Plan = serde_json::from_str(json).unwrap();
+    let dims = macc_world::Dims::new(5, 5, 3).unwrap();
+    let goal = [Block::new(
+        macc_world::BlockLength::THREE,
+        macc_world::Rotation::AlongX,
+        macc_world::Cell::new(2, 2, 0),
+    )];
+    let report = validate(&World::empty(dims), &goal, &plan).unwrap();
+    assert_eq!(
+        (report.makespan, report.sum_of_costs, report.robots_used),
+        (6, 10, 2)
+    );
+    // Round trip through JSON and RON.
+    let again: macc_world::Plan = serde_json::from_str(&plan.to_json()).unwrap();
+    assert_eq!(again, plan);
+    let again: macc_world::Plan = ron::from_str(&plan.to_ron()).unwrap();
+    assert_eq!(again, plan);
+}

@@ -321,12 +321,37 @@ fn tree_subcommand_and_tree_high_level() {
     expect(&macc(&["tree", "no/such.txt", "--method", "mst"]), 2);
 }
 
+/// The hand-checked corridor of `scenarios/mapf` (its README proves the optima 6 and 15).
 #[test]
-fn mapf_on_the_shared_grid() {
-    let shared = root().join("../shared/mapf");
+fn mapf_finds_the_proven_optima_of_the_pocket_corridor() {
+    let map = root().join("scenarios/mapf/pocket-7x3.map");
+    let scen = root().join("scenarios/mapf/pocket-7x3.scen");
+    for (agents, optimum) in [("1", 6), ("2", 15)] {
+        let o = macc(&["mapf", &s(&map), &s(&scen), "--agents", agents, "--json"]);
+        expect(&o, 0);
+        let v = json(&o);
+        assert_eq!(v["status"], "solved");
+        assert_eq!(v["sum_of_costs"], optimum, "{agents} agents");
+    }
+    let human = macc(&["mapf", &s(&map), &s(&scen), "--agents", "2"]);
+    expect(&human, 0);
+    assert!(stdout(&human).contains("sum of costs"));
+    // More agents than the scenario has, and files that are not MovingAI files: bad input.
+    expect(&macc(&["mapf", &s(&map), &s(&scen), "--agents", "3"]), 2);
+    expect(&macc(&["mapf", &s(&scen), &s(&map), "--agents", "1"]), 2);
+}
+
+#[cfg(feature = "published-data")]
+#[test]
+fn mapf_on_the_published_grid() {
+    let shared = std::env::var_os("MACC_SHARED")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| root().join("../shared"))
+        .join("mapf");
     assert!(
         shared.is_dir(),
-        "../shared/mapf (the public benchmark data) is absent beside the repository"
+        "the published data are absent: expected {} (or MACC_SHARED; see docs/data.md)",
+        shared.display()
     );
     let map = shared.join("random-32-32-20.map");
     let scen = shared.join("random-32-32-20-random-1.scen");
@@ -334,10 +359,7 @@ fn mapf_on_the_shared_grid() {
     expect(&o, 0);
     let v = json(&o);
     assert_eq!(v["status"], "solved");
-    assert!(v["sum_of_costs"].as_u64().unwrap() >= v["makespan"].as_u64().unwrap());
-    let human = macc(&["mapf", &s(&map), &s(&scen), "--agents", "5"]);
-    expect(&human, 0);
-    assert!(stdout(&human).contains("sum of costs"));
+    assert_eq!(v["sum_of_costs"], 132, "the published optimum of 5 agents");
     expect(
         &macc(&["mapf", &s(&map), &s(&scen), "--agents", "100000"]),
         2,
@@ -507,7 +529,7 @@ fn also_heuristic_reports_its_candidates_and_needs_the_astar() {
 #[test]
 fn refine_reports_what_it_did_and_needs_the_cuboid_low_level() {
     // Without the interface's climb, which finds this structure's better sequence itself.
-    let improvable = "scenarios/generated/random-8x8x4-10/random_8x8x4_10block_s2_n3.ron";
+    let improvable = "scenarios/suites/random-8x8x4-10/random_8x8x4_10block_s2_n3.ron";
     let o = macc(&[
         "solve", improvable, "--climb", "0", "--refine", "30", "--json",
     ]);

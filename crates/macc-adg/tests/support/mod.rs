@@ -11,32 +11,48 @@ use macc_world::{
 use rand::Rng;
 use std::path::{Path, PathBuf};
 
-/// `/work/shared` (the public benchmark data), or a panic saying it is absent.
+/// The published data (the `published-data` test tier): `MACC_SHARED`, else `shared/` beside the
+/// repository; a panic saying they are absent.
 pub fn shared() -> PathBuf {
-    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared"));
+    let dir = std::env::var_os("MACC_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared")));
     assert!(
         dir.join("suites").is_dir(),
-        "the shared benchmark data is absent: expected the directory {}/suites \
-         (shared/ lies beside the repository root)",
+        "the published data are absent: expected the directory {}/suites \
+         (beside the repository root, or MACC_SHARED; see docs/data.md)",
         dir.display()
     );
     dir
 }
 
-/// The `.npy` files of a suite, sorted by name; panics if the folder is missing or empty.
-pub fn suite_files(suite: &str) -> Vec<PathBuf> {
-    let dir = shared().join("suites").join(suite);
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+/// The files with extension `ext` of a folder, sorted by name; panics if the folder is missing
+/// or holds none.
+fn files_in(dir: &Path, ext: &str) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", dir.display()))
         .map(|e| e.expect("directory entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "npy"))
+        .filter(|p| p.extension().is_some_and(|e| e == ext))
         .collect();
     files.sort();
-    assert!(!files.is_empty(), "no .npy files in {}", dir.display());
+    assert!(!files.is_empty(), "no .{ext} files in {}", dir.display());
     files
 }
 
+/// The `.npy` files of a published suite, sorted by name.
+pub fn suite_files(suite: &str) -> Vec<PathBuf> {
+    files_in(&shared().join("suites").join(suite), "npy")
+}
+
+/// The `.ron` structures of a folder of the repository's `scenarios/` (`""` for the hand-made
+/// ones at its top), sorted by name.
+pub fn project_files(folder: &str) -> Vec<PathBuf> {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios")).join(folder);
+    files_in(&dir, "ron")
+}
+
 /// The world a published structure runs in: from its file name (`bridge_7x7x4`), else 10x10x5.
+/// A `.ron` file carries its own world.
 pub fn world_for(path: &Path) -> Dims {
     let name = path.file_stem().unwrap().to_string_lossy();
     let last = name.rsplit('_').next().unwrap_or("");
@@ -44,7 +60,8 @@ pub fn world_for(path: &Path) -> Dims {
 }
 
 pub fn load(path: &Path) -> Scenario {
-    Scenario::load(path, Some(world_for(path))).unwrap_or_else(|e| panic!("{e}"))
+    let world = (path.extension().is_some_and(|e| e == "npy")).then(|| world_for(path));
+    Scenario::load(path, world).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Greedy sequencer: repeatedly ADD the first goal block (file order) whose ADD is executable

@@ -23,9 +23,7 @@ fn suite(name: &str) -> PathBuf {
     macc_driver::generate::write_suite(&dir, Dims::new(6, 6, 3).unwrap(), 5, 11, 5).unwrap();
     for f in ["tower_5x5x4.ron", "bridge_7x5x3.ron"] {
         std::fs::copy(
-            Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("scenarios")
-                .join(f),
+            macc_suite::repo_root().join("scenarios").join(f),
             dir.join(f),
         )
         .unwrap();

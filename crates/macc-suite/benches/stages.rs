@@ -10,7 +10,6 @@ use macc_adg::ActionGraph;
 use macc_highlevel::{Outcome, SearchOptions};
 use macc_lowlevel::{LowLevelOptions, LowLevelOutcome};
 use macc_world::{BlockAction, Dims, Plan, Scenario, World, validate};
-use std::path::PathBuf;
 use std::sync::LazyLock;
 
 /// A structure with the output of every stage, computed once.
@@ -30,7 +29,7 @@ const PUBLISHED: [&str; 3] = [
 const PROJECT: [&str; 3] = ["bridge_7x5x3", "cantilever_9x7x4", "tower_5x5x4"];
 
 fn load_all() -> Vec<(String, Scenario)> {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let root = macc_suite::repo_root();
     let mut out: Vec<(String, Scenario)> = PROJECT
         .iter()
         .map(|n| {

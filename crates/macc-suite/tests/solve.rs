@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    macc_suite::repo_root()
 }
 
 fn project_scenarios() -> Vec<Scenario> {
@@ -349,8 +349,7 @@ fn refinement_keeps_only_better_validated_plans() {
         ..options(Robots::Auto)
     };
     let mut scenarios = project_scenarios();
-    let improvable =
-        root().join("scenarios/generated/random-8x8x4-10/random_8x8x4_10block_s2_n3.ron");
+    let improvable = root().join("scenarios/suites/random-8x8x4-10/random_8x8x4_10block_s2_n3.ron");
     scenarios.push(Scenario::load(&improvable, None).unwrap());
     let budget = 30;
     let mut improved = 0;
@@ -428,7 +427,7 @@ fn the_interface_climb_gives_fewer_rounds_and_a_valid_plan() {
         "random-10x10x5-15/random_10x10x5_15block_s1_n3.ron",
         "random-8x8x4-10/random_8x8x4_10block_s2_n4.ron",
     ] {
-        let s = Scenario::load(&root().join("scenarios/generated").join(name), None).unwrap();
+        let s = Scenario::load(&root().join("scenarios/suites").join(name), None).unwrap();
         let plain = solve(
             &s,
             &SolveOptions {

@@ -93,6 +93,40 @@ fn project_scenarios_solve_with_the_low_level() {
     }
 }
 
+/// Every stage on the repository's generated suites: each structure of the 8x8x4 suite and the
+/// first of the 10x10x5 one is solved with the whole pipeline, auto and with four robots, and
+/// the independent validator agrees with the report.
+#[test]
+fn generated_suites_solve_with_the_low_level() {
+    let suite = |dir: &str| -> Vec<Scenario> {
+        let mut paths: Vec<PathBuf> = std::fs::read_dir(root().join(dir))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        paths.sort();
+        paths
+            .iter()
+            .map(|p| Scenario::load(p, None).unwrap())
+            .collect()
+    };
+    let mut structures = suite("scenarios/suites/random-8x8x4-10");
+    assert_eq!(structures.len(), 10);
+    structures.extend(
+        suite("scenarios/suites/random-10x10x5-15")
+            .into_iter()
+            .take(5),
+    );
+    let mut parallel = 0;
+    for s in &structures {
+        for robots in [Robots::Auto, Robots::Limited(NonZeroUsize::new(4).unwrap())] {
+            let r = solve(s, &options(robots));
+            check_solved(s, &r);
+            parallel += usize::from(r.robots_used.unwrap() > 1);
+        }
+    }
+    assert!(parallel > 0, "no plan uses more than one robot");
+}
+
 const RULES_FIELDS: [&str; 17] = [
     "scenario",
     "status",

@@ -233,8 +233,8 @@
 //! task-by-task plans a quarter (on the second thread), the post-optimisation a quarter.
 
 mod domain;
-mod improve;
 mod timeline;
+mod trip_replanning;
 mod two_threads;
 
 /// A small deterministic random source for the unit tests (xorshift): `next(n)` in `0..n`.
@@ -250,7 +250,6 @@ fn test_rng(seed: u64) -> impl FnMut(u64) -> u64 {
 }
 
 use domain::{RoundDomain, TaskSpec};
-use improve::SpareCore;
 use macc_adg::ActionGraph;
 use macc_cbs::{CbsConfig, Limit, Limits, Objective, Outcome, Time};
 use macc_world::{Action, Plan, World};
@@ -259,6 +258,7 @@ use std::num::NonZeroUsize;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 use timeline::Committed;
+use trip_replanning::SpareCore;
 
 /// How many robots the low level may use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -648,7 +648,7 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
     // plan's first).
     let post =
         |plan: LowLevelPlan, validation: Duration, cancel: &AtomicBool, spare: SpareCore<'_>| {
-            let budget = improve::Budget {
+            let budget = trip_replanning::Budget {
                 deadline: deadlines
                     .hard
                     .checked_sub(validation)
@@ -680,14 +680,14 @@ pub fn plan(start: &World, graph: &ActionGraph, options: &LowLevelOptions) -> Lo
 }
 
 /// A last step ([`last_steps`]), on the plan to be returned: up to `max_groups`
-/// groups of trips re-planned together (see `improve::group_pass`). The plan is returned
+/// groups of trips re-planned together (see `trip_replanning::group_pass`). The plan is returned
 /// changed only if the pass kept a change (each of which it validated).
 fn replan_groups(
     start: &World,
     goal: &[macc_world::Block],
     mut done: LowLevelPlan,
     max_groups: usize,
-    budget: improve::Budget,
+    budget: trip_replanning::Budget,
     threads: usize,
 ) -> LowLevelPlan {
     let _span = tracing::info_span!("trip_groups", makespan = done.makespan).entered();
@@ -695,7 +695,7 @@ fn replan_groups(
     let robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
     // The plans are made: the other thread's core, if there is one, is free.
     let free = std::sync::atomic::AtomicBool::new(threads > 1);
-    let (robots, s) = improve::group_pass(
+    let (robots, s) = trip_replanning::group_pass(
         start,
         goal,
         robots,
@@ -742,7 +742,7 @@ fn last_steps(
     if !valid {
         return done;
     }
-    let budget = improve::Budget {
+    let budget = trip_replanning::Budget {
         deadline: hard.checked_sub(validation).unwrap_or(hard),
         validation,
         cancel: None,
@@ -757,29 +757,29 @@ fn last_steps(
 }
 
 /// The very last step, on the plan to be returned: trip merges whose block actions may move
-/// within their windows (`improve::merge_trips` with `MergeSteps::Movable`), then, if one was
+/// within their windows (`trip_replanning::merge_trips` with `MergeSteps::Movable`), then, if one was
 /// kept, one plain pass of trip re-planning. The plan is returned changed only if the result
 /// validates with a lower (makespan, sum of costs).
 fn merge_with_moved_actions(
     start: &World,
     goal: &[macc_world::Block],
     mut done: LowLevelPlan,
-    budget: improve::Budget,
+    budget: trip_replanning::Budget,
     threads: usize,
 ) -> LowLevelPlan {
     let _span = tracing::info_span!("moved_merges", makespan = done.makespan).entered();
     let began = Instant::now();
     let mut robots: Vec<Vec<Action>> = done.plan.robots.iter().map(|r| r.actions.clone()).collect();
-    let mut s = improve::ImproveStats::default();
-    let movable = improve::MergeSteps::Movable;
-    let merged = improve::merge_trips(start, goal, &mut robots, budget, movable, &mut s);
+    let mut s = trip_replanning::ImproveStats::default();
+    let movable = trip_replanning::MergeSteps::Movable;
+    let merged = trip_replanning::merge_trips(start, goal, &mut robots, budget, movable, &mut s);
     done.stats.moved_merges = s.improvements;
     done.stats.improve_expansions += s.expansions;
     if merged {
         // The plans are made: the other thread's core, if there is one, is free.
         let free = std::sync::atomic::AtomicBool::new(threads > 1);
         let spare = SpareCore(Some(&free));
-        let (again, s2) = improve::improve(start, goal, robots, budget, 1, false, spare);
+        let (again, s2) = trip_replanning::improve(start, goal, robots, budget, 1, false, spare);
         robots = again;
         done.stats.improve_expansions += s2.expansions;
         keep_if_better(start, goal, &mut done, Plan::new(robots));
@@ -833,7 +833,7 @@ fn post_optimise_rounds(
     start: &World,
     goal: &[macc_world::Block],
     mut done: LowLevelPlan,
-    budget: improve::Budget,
+    budget: trip_replanning::Budget,
     rounds: usize,
     boosts: Option<BoostThresholds>,
     spare_core: SpareCore,
@@ -883,7 +883,7 @@ fn post_optimise(
     start: &World,
     goal: &[macc_world::Block],
     mut done: LowLevelPlan,
-    budget: improve::Budget,
+    budget: trip_replanning::Budget,
     boosts: Option<BoostPasses>,
     spare_core: SpareCore,
 ) -> LowLevelPlan {
@@ -908,7 +908,8 @@ fn post_optimise(
         let mut helped = false;
         for (early, on) in [(true, passes.early), (false, passes.late)] {
             if on {
-                let (r, s) = improve::boost_pass(start, goal, robots, budget, early, spare_core);
+                let (r, s) =
+                    trip_replanning::boost_pass(start, goal, robots, budget, early, spare_core);
                 robots = r;
                 helped |= s.improvements > 0;
                 stats.push(s);
@@ -921,9 +922,9 @@ fn post_optimise(
     } else {
         robots
     };
-    let (robots, s) = improve::improve(start, goal, robots, budget, 1, true, spare_core);
+    let (robots, s) = trip_replanning::improve(start, goal, robots, budget, 1, true, spare_core);
     stats.push(s);
-    let (mut robots, s) = improve::improve(
+    let (mut robots, s) = trip_replanning::improve(
         start,
         goal,
         robots,
@@ -936,10 +937,11 @@ fn post_optimise(
     {
         // Last: merge trips (place, then walk on to a pick-up, or carry a picked-up block on to
         // its next place), then one plain pass for the others.
-        let mut s = improve::ImproveStats::default();
-        let fixed = improve::MergeSteps::Fixed;
-        if improve::merge_trips(start, goal, &mut robots, budget, fixed, &mut s) {
-            let (again, s2) = improve::improve(start, goal, robots, budget, 1, false, spare_core);
+        let mut s = trip_replanning::ImproveStats::default();
+        let fixed = trip_replanning::MergeSteps::Fixed;
+        if trip_replanning::merge_trips(start, goal, &mut robots, budget, fixed, &mut s) {
+            let (again, s2) =
+                trip_replanning::improve(start, goal, robots, budget, 1, false, spare_core);
             robots = again;
             stats.push(s2);
         }

@@ -11,7 +11,7 @@
 //! it is not chosen in the end); else the thread waits, and its core is the other one's (see
 //! [`SpareCore`]).
 
-use crate::improve::SpareCore;
+use crate::trip_replanning::SpareCore;
 use crate::{Key, LowLevelOptions, LowLevelPlan};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Condvar, Mutex, MutexGuard};

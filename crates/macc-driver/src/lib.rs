@@ -49,7 +49,6 @@ pub mod timeline;
 pub mod tree;
 
 pub use bound::soc_lower_bound;
-pub use lowlevel::LOW_LEVEL_AVAILABLE;
 pub use pipeline::{
     HighLevel, HighLevelResult, Robots, SolveOptions, abstract_plan, action_graph, interface_graph,
     solve,

@@ -1,13 +1,10 @@
 //! The multi-robot low level (`macc-lowlevel`) behind one small interface.
 
 use macc_adg::ActionGraph;
-use macc_lowlevel::{Fleet, LowLevelOptions, LowLevelOutcome, LowLevelPlan};
+use macc_lowlevel::{Fleet, LowLevelError, LowLevelOptions, LowLevelPlan, PostOptimisation};
 use macc_world::World;
 use std::num::NonZeroUsize;
 use std::time::Duration;
-
-/// Whether this build has the multi-robot low level (`--robots N` with N > 1, `--robots auto`).
-pub const LOW_LEVEL_AVAILABLE: bool = true;
 
 /// How a low-level run ended.
 #[derive(Debug)]
@@ -22,9 +19,9 @@ pub(crate) enum LowLevelResult {
 pub(crate) enum Effort {
     /// The first plan only, without post-optimisation: for screening candidates.
     Quick,
-    /// [`LowLevelOptions::default`].
+    /// [`PostOptimisation::default`].
     Default,
-    /// [`LowLevelOptions::thorough`].
+    /// [`PostOptimisation::thorough`].
     Thorough,
 }
 
@@ -49,21 +46,18 @@ pub(crate) fn run(
     time_limit: Duration,
     effort: Effort,
 ) -> LowLevelResult {
-    let base = match effort {
-        Effort::Quick => LowLevelOptions {
-            post_optimise: false,
-            ..LowLevelOptions::default()
-        },
-        Effort::Default => LowLevelOptions::default(),
-        Effort::Thorough => LowLevelOptions::thorough(),
-    };
-    let options = LowLevelOptions {
+    let mut options = LowLevelOptions {
         fleet: fleet.map_or(Fleet::Auto, Fleet::Limited),
-        time_limit,
-        ..base
+        post: match effort {
+            Effort::Quick => None,
+            Effort::Default => Some(PostOptimisation::default()),
+            Effort::Thorough => Some(PostOptimisation::thorough()),
+        },
+        ..LowLevelOptions::default()
     };
+    options.limits.time = time_limit;
     match macc_lowlevel::plan(start, graph, &options) {
-        LowLevelOutcome::Solved(plan) => {
+        Ok(plan) => {
             for (i, r) in plan.rounds.iter().enumerate() {
                 tracing::info!(
                     round = i,
@@ -79,7 +73,7 @@ pub(crate) fn run(
             }
             LowLevelResult::Solved(Box::new(plan))
         }
-        LowLevelOutcome::Infeasible { reason } => LowLevelResult::Infeasible(reason),
-        LowLevelOutcome::OutOfBudget { reason } => LowLevelResult::OutOfBudget(reason),
+        Err(e @ LowLevelError::OutOfTime { .. }) => LowLevelResult::OutOfBudget(e.to_string()),
+        Err(e) => LowLevelResult::Infeasible(e.to_string()),
     }
 }

@@ -109,7 +109,7 @@ pub struct SolveOptions {
     /// length can give plans of quite different makespan and sum of costs.
     pub also_heuristics: Vec<HeuristicKind>,
     /// The low level post-optimises at its most thorough
-    /// ([`macc_lowlevel::LowLevelOptions::thorough`]): better plans, about 1.7 times its time.
+    /// ([`macc_lowlevel::PostOptimisation::thorough`]): better plans, about 1.7 times its time.
     pub thorough_low_level: bool,
     /// After the first plan, up to this many sequences of the same length (a scaffold or the
     /// staircase moved, an action moved a few places; [`macc_highlevel::sequence_moves`]) go

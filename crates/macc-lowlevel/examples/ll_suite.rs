@@ -6,7 +6,8 @@
 //!     [--hl-time S] [--time-limit S] FILES...
 //! ```
 //! `WORLD` is `XxYxZ` (e.g. `10x10x5`) or `auto` (the last `_XxYxZ` of each file name).
-//! `--no-improve` turns the low level's post-optimisation off; `--no-boosts` its trip boosts, `--boost-makespan M` boosts every trip from makespan M on
+//! `--no-post-optimise` turns the low level's post-optimisation off; `--no-boosts` its trip
+//! boosts, `--boost-makespan M` boosts every trip from makespan M on
 //! (the last trips' boosts stay on every plan);
 //! `--groups N` the groups of trips re-planned together at the end (0: none); `--plans N` and `--rounds N` set
 //! how many plans get it and how many rounds of it. `--cache DIR` keeps each structure's high-level sequence in `DIR/NAME.json` and reuses it on
@@ -14,7 +15,9 @@
 //! high level's estimate. Each line also gives the graph's chain estimate (`chain=`) and the sum of
 //! its single-robot trips (`solo=`).
 
-use macc_lowlevel::{Fleet, LowLevelOptions, LowLevelOutcome, chain_estimate, plan};
+use macc_lowlevel::{
+    Fleet, LowLevelError, LowLevelOptions, PostOptimisation, TripBoosts, chain_estimate, plan,
+};
 use macc_world::{Dims, Scenario, World};
 use std::num::NonZeroUsize;
 use std::path::Path;
@@ -45,15 +48,17 @@ fn main() {
     let mut ll_time = 30.0f64;
     let mut files = Vec::new();
     let mut cache: Option<std::path::PathBuf> = None;
-    let mut improve = true;
+    let mut post_optimise = true;
     let mut heuristic = macc_highlevel::HeuristicKind::Staircase;
     let mut boosts = true;
-    let mut boost_makespan = LowLevelOptions::default().early_boost_makespan;
     let defaults = LowLevelOptions::default();
-    let mut plans = defaults.post_optimised_plans;
-    let mut rounds = defaults.post_optimise_rounds;
-    let mut round_expansions = defaults.round_expansions_per_cell;
-    let mut trip_groups = defaults.trip_groups;
+    let default_post = PostOptimisation::default();
+    let default_boosts = default_post.boosts.expect("boosts on by default");
+    let mut boost_makespan = default_boosts.early_from_makespan;
+    let mut plans = default_post.plans;
+    let mut rounds = default_post.rounds;
+    let mut round_expansions = defaults.limits.round_expansions_per_cell;
+    let mut trip_groups = default_post.last_steps.trip_groups;
     while let Some(a) = args.next() {
         let mut value = |name: &str| {
             args.next()
@@ -92,7 +97,7 @@ fn main() {
                     _ => usage("--heuristic takes staircase, paper or zero"),
                 }
             }
-            "--no-improve" => improve = false,
+            "--no-post-optimise" => post_optimise = false,
             "--no-boosts" => boosts = false,
             "--boost-makespan" => {
                 boost_makespan = value("--boost-makespan")
@@ -204,22 +209,29 @@ fn main() {
         };
         let t_adg = t1.elapsed().as_secs_f64();
         let t2 = Instant::now();
-        let options = LowLevelOptions {
+        let mut options = LowLevelOptions {
             fleet,
-            time_limit: Duration::from_secs_f64(ll_time),
-            post_optimise: improve,
-            post_optimised_plans: plans,
-            post_optimise_rounds: rounds,
-            trip_boosts: boosts,
-            early_boost_makespan: boost_makespan,
-            round_expansions_per_cell: round_expansions,
-            trip_groups,
             ..LowLevelOptions::default()
         };
+        options.limits.time = Duration::from_secs_f64(ll_time);
+        options.limits.round_expansions_per_cell = round_expansions;
+        options.post = post_optimise.then(|| {
+            let mut post = PostOptimisation {
+                plans,
+                rounds,
+                boosts: boosts.then_some(TripBoosts {
+                    early_from_makespan: boost_makespan,
+                    ..default_boosts
+                }),
+                ..PostOptimisation::default()
+            };
+            post.last_steps.trip_groups = trip_groups;
+            post
+        });
         let result = plan(&start, &graph, &options);
         let t_ll = t2.elapsed().as_secs_f64();
         match result {
-            LowLevelOutcome::Solved(p) => {
+            Ok(p) => {
                 let valid = macc_world::validate(&start, &scenario.goal, &p.plan).is_ok();
                 if valid {
                     solved += 1;
@@ -244,14 +256,14 @@ fn main() {
                     s.rounds_prioritized,
                     s.rounds_sequential,
                     s.cbs_nodes,
-                    s.before_improve,
-                    s.improve_trips,
-                    s.improve_changes,
-                    s.improve_expansions,
-                    s.trip_groups,
-                    s.trip_group_orders,
-                    s.trip_groups_kept,
-                    s.trip_group_seconds,
+                    s.post.before,
+                    s.post.trips_replanned,
+                    s.post.changes,
+                    s.post.expansions,
+                    s.post.trip_groups,
+                    s.post.trip_group_orders,
+                    s.post.trip_groups_kept,
+                    s.post.trip_group_seconds,
                     s.alternative,
                     if s.invalid_first_plan.is_some() {
                         " SAFETY-NET"
@@ -270,7 +282,7 @@ fn main() {
                             r.start_time,
                             r.end_time,
                             r.seconds,
-                            r.fallback_reason.as_deref().unwrap_or("")
+                            r.fallback_reason.map(|f| f.to_string()).unwrap_or_default()
                         );
                     }
                     println!("    conflicts {:?}", s.conflicts);
@@ -315,12 +327,10 @@ fn main() {
                     println!("    first plan invalid: {v}");
                 }
             }
-            LowLevelOutcome::Infeasible { reason } => {
-                println!("{:<44} infeasible {reason}", scenario.name)
+            Err(e @ LowLevelError::OutOfTime { .. }) => {
+                println!("{:<44} out_of_budget {e}", scenario.name)
             }
-            LowLevelOutcome::OutOfBudget { reason } => {
-                println!("{:<44} out_of_budget {reason}", scenario.name)
-            }
+            Err(e) => println!("{:<44} infeasible {e}", scenario.name),
         }
     }
     println!("solved {solved} of {total}");

@@ -127,15 +127,13 @@ fn trip_boosts_are_no_worse_and_help() {
             continue;
         };
         planned += 1;
-        let on = macc_lowlevel::LowLevelOptions {
-            early_boost_makespan: 0,
-            late_boost_makespan: 0,
-            ..options(Fleet::Auto)
-        };
-        let off = macc_lowlevel::LowLevelOptions {
-            trip_boosts: false,
-            ..options(Fleet::Auto)
-        };
+        let on = with_post(Fleet::Auto, |post| {
+            post.boosts = Some(macc_lowlevel::TripBoosts {
+                early_from_makespan: 0,
+                late_from_makespan: 0,
+            });
+        });
+        let off = with_post(Fleet::Auto, |post| post.boosts = None);
         let (graph, with) = plan_and_validate(dims, &actions, &on);
         let (_, without) = plan_and_validate(dims, &actions, &off);
         let (a, b) = (
@@ -171,11 +169,12 @@ fn trip_groups_are_no_worse_and_help() {
         };
         planned += 1;
         let on = options(Fleet::Auto);
-        assert!(on.trip_groups > 0, "groups are on by default");
-        let off = macc_lowlevel::LowLevelOptions {
-            trip_groups: 0,
-            ..options(Fleet::Auto)
-        };
+        let groups_on = on
+            .post
+            .as_ref()
+            .is_some_and(|p| p.last_steps.trip_groups > 0);
+        assert!(groups_on, "groups are on by default");
+        let off = with_post(Fleet::Auto, |post| post.last_steps.trip_groups = 0);
         let (_, with) = plan_and_validate(dims, &actions, &on);
         let (_, without) = plan_and_validate(dims, &actions, &off);
         let (a, b) = (
@@ -184,14 +183,17 @@ fn trip_groups_are_no_worse_and_help() {
         );
         println!(
             "{name}: with groups {a:?} ({} looked at, {} kept), without {b:?}",
-            with.stats.trip_groups, with.stats.trip_groups_kept
+            with.stats.post.trip_groups, with.stats.post.trip_groups_kept
         );
         assert!(a <= b, "{name}: groups gave {a:?}, worse than {b:?}");
-        assert_eq!(without.stats.trip_groups, 0, "{name}: groups ran while off");
+        assert_eq!(
+            without.stats.post.trip_groups, 0,
+            "{name}: groups ran while off"
+        );
         if a < b {
             helped += 1;
             assert!(
-                with.stats.trip_groups_kept > 0,
+                with.stats.post.trip_groups_kept > 0,
                 "{name}: better, yet no group kept"
             );
         }

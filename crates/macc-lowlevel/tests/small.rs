@@ -78,14 +78,9 @@ fn robots_sharing_a_corridor_are_separated() {
     assert_eq!(graph.rounds().len(), 1);
     // CBS needs more constraint-tree nodes here than the default cap (8), which otherwise
     // hands the round to prioritized planning.
-    let opts = macc_lowlevel::LowLevelOptions {
-        max_cbs_nodes: 64,
-        ..options(Fleet::Auto)
-    };
-    let result = macc_lowlevel::plan(&start, &graph, &opts);
-    let macc_lowlevel::LowLevelOutcome::Solved(p) = result else {
-        panic!("not solved: {result:?}");
-    };
+    let mut opts = options(Fleet::Auto);
+    opts.limits.cbs_nodes_per_round = 64;
+    let p = macc_lowlevel::plan(&start, &graph, &opts).unwrap_or_else(|e| panic!("{e}"));
     let goal: Vec<_> = graph.final_world().blocks().copied().collect();
     macc_world::validate(&start, &goal, &p.plan).expect("valid");
     assert_eq!(p.stats.invalid_first_plan, None);
@@ -202,15 +197,13 @@ fn zero_time_limit_is_out_of_budget() {
     ];
     let start = macc_world::World::empty(dims(7, 7, 3));
     let graph = macc_adg::build(&start, &actions).expect("executable sequence");
-    let opts = macc_lowlevel::LowLevelOptions {
-        time_limit: std::time::Duration::ZERO,
-        ..options(Fleet::Auto)
-    };
+    let mut opts = options(Fleet::Auto);
+    opts.limits.time = std::time::Duration::ZERO;
     let result = macc_lowlevel::plan(&start, &graph, &opts);
-    let macc_lowlevel::LowLevelOutcome::OutOfBudget { reason } = result else {
-        panic!("expected out of budget: {result:?}");
+    let Err(error @ macc_lowlevel::LowLevelError::OutOfTime { .. }) = result else {
+        panic!("expected out of time: {result:?}");
     };
-    assert!(reason.contains("time limit"), "{reason}");
+    assert!(error.to_string().contains("time limit"), "{error}");
     let (_, p) = plan_and_validate(dims(7, 7, 3), &actions, &options(Fleet::Auto));
     assert!(!p.stats.time_limit_reached);
 }
@@ -227,14 +220,12 @@ fn two_post_optimised_plans_are_no_worse() {
         BlockAction::Remove(block(1, 0, 3, 2, 0)),
     ];
     let one = options(Fleet::Auto);
-    let two = macc_lowlevel::LowLevelOptions {
-        post_optimised_plans: std::num::NonZeroUsize::new(2).expect("positive"),
-        ..options(Fleet::Auto)
-    };
-    let rounds = macc_lowlevel::LowLevelOptions {
-        post_optimise_rounds: std::num::NonZeroUsize::new(3).expect("positive"),
-        ..options(Fleet::Auto)
-    };
+    let two = with_post(Fleet::Auto, |post| {
+        post.plans = std::num::NonZeroUsize::new(2).expect("positive");
+    });
+    let rounds = with_post(Fleet::Auto, |post| {
+        post.rounds = std::num::NonZeroUsize::new(3).expect("positive");
+    });
     let (_, p1) = plan_and_validate(dims(7, 7, 3), &actions, &one);
     for opts in [two, rounds] {
         let (_, p2) = plan_and_validate(dims(7, 7, 3), &actions, &opts);

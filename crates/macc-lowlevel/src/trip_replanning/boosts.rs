@@ -9,18 +9,24 @@ pub(super) const MAX_BLOCKERS: usize = 3;
 /// Re-plans trip `k` of robot `r` as if the robots in its way were not there (those whose
 /// swept cells the best trip ignoring every other robot would cross), then each of those
 /// trips with its block action at its step around the new one. Returns the new plan if it is
-/// valid and its (makespan, sum of costs) is lower.
-#[allow(clippy::too_many_arguments)] // the pass's state, as `replan_trip` takes it
-pub(super) fn boost_trip(
-    start: &World,
-    goal: &[Block],
+/// valid and better: with [`Aim::EarlierActions`] the makespan no worse and the trip's block
+/// action earlier, with [`Aim::LowerKey`] a lower (makespan, sum of costs).
+fn boost_trip(
+    pass: &Pass,
     robots: &[Vec<Action>],
     rp: &Replay,
-    (r, k): (usize, usize),
-    early: bool,
-    budget: Budget,
-    stats: &mut ImproveStats,
+    trip: TripRef,
+    aim: Aim,
+    stats: &mut ReplanStats,
 ) -> Option<Vec<Vec<Action>>> {
+    let Pass {
+        start,
+        goal,
+        budget,
+        ..
+    } = *pass;
+    let TripRef { robot: r, trip: k } = trip;
+    let early = aim == Aim::EarlierActions;
     // The objective: (makespan, then in the early mode the trip's block action step, then the
     // sum of costs, outside the early mode).
     let key = |rs: &[Vec<Action>]| -> (usize, usize, u64) {
@@ -34,23 +40,23 @@ pub(super) fn boost_trip(
     };
     let old_key = key(robots);
     let dims = start.dims();
-    for flexible in [true, false] {
+    for steps in [ActionSteps::Movable, ActionSteps::Fixed] {
         if budget.over() {
             return None;
         }
         let ideal_mode = Mode {
-            flexible,
-            early,
+            steps,
+            aim,
             reserve: Reserve::Nobody,
-            improve: true,
+            accept: Accept::Better,
         };
-        let ideal = match replan_trip(start, robots, rp, (r, k), ideal_mode, stats) {
+        let ideal = match replan_trip(start, robots, rp, trip, ideal_mode, stats) {
             Replanned::Better(list) => list,
             Replanned::NotBetter => return None,
             Replanned::TryFixed => continue,
         };
         // The trips whose swept cells the ideal path crosses.
-        let mut blockers: Vec<(usize, usize, usize, usize)> = Vec::new();
+        let mut blockers: Vec<(TripRef, TripSpan)> = Vec::new();
         let mut state = RobotState::Depot;
         for (t, a) in ideal.iter().enumerate() {
             let next = next_state(state, a);
@@ -67,7 +73,17 @@ pub(super) fn boost_trip(
                     else {
                         continue;
                     };
-                    let b = (rr, kk, trips[kk].enter, trips[kk].exit);
+                    let b = (
+                        TripRef {
+                            robot: rr,
+                            trip: kk,
+                        },
+                        TripSpan {
+                            robot: rr,
+                            enter: trips[kk].enter,
+                            exit: trips[kk].exit,
+                        },
+                    );
                     if !blockers.contains(&b) {
                         blockers.push(b);
                     }
@@ -78,32 +94,31 @@ pub(super) fn boost_trip(
         if blockers.is_empty() || blockers.len() > MAX_BLOCKERS {
             continue;
         }
-        let except: Vec<(usize, usize, usize)> =
-            blockers.iter().map(|&(rr, _, e, x)| (rr, e, x)).collect();
+        let except: Vec<TripSpan> = blockers.iter().map(|&(_, span)| span).collect();
         let first = Mode {
-            flexible,
-            early,
+            steps,
+            aim,
             reserve: Reserve::Except(&except),
-            improve: true,
+            accept: Accept::Better,
         };
-        let Replanned::Better(list) = replan_trip(start, robots, rp, (r, k), first, stats) else {
+        let Replanned::Better(list) = replan_trip(start, robots, rp, trip, first, stats) else {
             continue;
         };
         let mut new = robots.to_vec();
         new[r] = list;
         // The blockers, earliest first, each around everything else.
-        blockers.sort_by_key(|&(rr, kk, e, _)| (e, rr, kk));
+        blockers.sort_by_key(|&(blocker, span)| (span.enter, blocker));
         let mut ok = true;
-        for &(rr, kk, _, _) in &blockers {
+        for &(blocker, _) in &blockers {
             let rp2 = replay(start, &new, budget.deadline)?;
             let around = Mode {
-                flexible: false,
-                early: false,
+                steps: ActionSteps::Fixed,
+                aim: Aim::LowerKey,
                 reserve: Reserve::Exact,
-                improve: false,
+                accept: Accept::AnyFit,
             };
-            match replan_trip(start, &new, &rp2, (rr, kk), around, stats) {
-                Replanned::Better(list) => new[rr] = list,
+            match replan_trip(start, &new, &rp2, blocker, around, stats) {
+                Replanned::Better(list) => new[blocker.robot] = list,
                 _ => {
                     ok = false;
                     break;
@@ -113,41 +128,49 @@ pub(super) fn boost_trip(
         if !ok || key(&new) >= old_key || budget.no_room_to_validate() {
             continue;
         }
-        if macc_world::validate(start, goal, &macc_world::Plan::new(new.clone())).is_ok() {
+        if macc_world::validate(start, goal, &Plan::new(new.clone())).is_ok() {
             return Some(new);
         }
     }
     None
 }
 
-/// One pass of trip boosts ([`boost_trip`]): in the early mode on every trip, earliest block
-/// action first, else on the trips that end last, latest first. The next
-/// candidate is boosted on a second thread at the same time when `spare` says a core is free, on
-/// the same plan; its result is used only if the first one changed nothing (so the outcome is
-/// the same as one at a time).
-pub(crate) fn boost_pass(
-    start: &World,
-    goal: &[Block],
-    robots: Vec<Vec<Action>>,
-    budget: Budget,
-    early: bool,
-    spare: SpareCore,
-) -> (Vec<Vec<Action>>, ImproveStats) {
+/// One pass of trip boosts ([`boost_trip`]): for [`Aim::EarlierActions`] on every trip,
+/// earliest block action first, for [`Aim::LowerKey`] on the trips that end last, latest
+/// first. The next candidate is boosted on a second thread at the same time when `pass.spare`
+/// says a core is free, on the same plan; its result is used only if the first one changed
+/// nothing (so the outcome is the same as one at a time).
+pub(crate) fn boost_pass(pass: &Pass, plan: Plan, aim: Aim) -> (Plan, ReplanStats) {
+    let (robots, stats) = boost_lists(pass, action_lists(plan), aim);
+    (Plan::new(robots), stats)
+}
+
+/// [`boost_pass`] on the action lists `robots`.
+fn boost_lists(pass: &Pass, robots: Vec<Vec<Action>>, aim: Aim) -> (Vec<Vec<Action>>, ReplanStats) {
+    let Pass {
+        start,
+        budget,
+        spare,
+        ..
+    } = *pass;
+    let early = aim == Aim::EarlierActions;
     let mut robots = robots;
-    let mut stats = ImproveStats::default();
+    let mut stats = ReplanStats::default();
     let Some(mut rp) = replay(start, &robots, budget.deadline) else {
         return (robots, stats);
     };
-    let mut order: Vec<(usize, usize, usize)> = Vec::new();
+    // (sort key, trip).
+    let mut order: Vec<(usize, TripRef)> = Vec::new();
     for (r, acts) in robots.iter().enumerate() {
         if let Some(trips) = trips_of(acts) {
             for (k, t) in trips.iter().enumerate() {
-                order.push((if early { usize::MAX - t.act } else { t.exit }, r, k));
+                let key = if early { usize::MAX - t.act } else { t.exit };
+                order.push((key, TripRef { robot: r, trip: k }));
             }
         }
     }
-    order.sort_by_key(|&(key, r, k)| (Reverse(key), r, k));
-    let eligible = |robots: &[Vec<Action>], (r, k): TripRef| -> bool {
+    order.sort_by_key(|&(key, trip)| (Reverse(key), trip));
+    let eligible = |robots: &[Vec<Action>], TripRef { robot: r, trip: k }: TripRef| -> bool {
         early || trips_of(&robots[r]).is_some_and(|t| t[k].exit + 1 >= makespan_of(robots))
     };
     let mut i = 0;
@@ -155,31 +178,31 @@ pub(crate) fn boost_pass(
         if budget.no_room_to_validate() {
             break;
         }
-        let a = (order[i].1, order[i].2);
+        let a = order[i].1;
         if !eligible(&robots, a) {
             i += 1;
             continue;
         }
-        let next = (i + 1..order.len()).find(|&j| eligible(&robots, (order[j].1, order[j].2)));
-        let boost = |t: TripRef, stats: &mut ImproveStats| {
+        let next = (i + 1..order.len()).find(|&j| eligible(&robots, order[j].1));
+        let boost = |t: TripRef, stats: &mut ReplanStats| {
             stats.trips_replanned += 1;
-            boost_trip(start, goal, &robots, &rp, t, early, budget, stats)
+            boost_trip(pass, &robots, &rp, t, aim, stats)
         };
         let (first, second) = match next {
             Some(j) if spare.free() => std::thread::scope(|scope| {
-                let b = (order[j].1, order[j].2);
+                let b = order[j].1;
                 let other = scope.spawn(move || {
-                    let mut s = ImproveStats::default();
+                    let mut s = ReplanStats::default();
                     (boost(b, &mut s), s)
                 });
-                let mut s = ImproveStats::default();
+                let mut s = ReplanStats::default();
                 let first = boost(a, &mut s);
                 let second = other.join().ok();
                 stats.absorb(&s);
                 (first, second)
             }),
             _ => {
-                let mut s = ImproveStats::default();
+                let mut s = ReplanStats::default();
                 let first = boost(a, &mut s);
                 stats.absorb(&s);
                 (first, None)

@@ -39,18 +39,27 @@ pub(crate) struct GroupStats {
 /// groups are looked at (a group is looked at once). With a spare core (`spare`) the next group
 /// is tried at the same time on the same plan, and its result is used only if the first one
 /// changed nothing: the plan and the counts are those of one group after the other.
-pub(crate) fn group_pass(
-    start: &World,
-    goal: &[Block],
+pub(crate) fn group_pass(pass: &Pass, plan: Plan, max_groups: usize) -> (Plan, GroupStats) {
+    let (robots, stats) = group_lists(pass, action_lists(plan), max_groups);
+    (Plan::new(robots), stats)
+}
+
+/// [`group_pass`] on the action lists `robots`.
+fn group_lists(
+    pass: &Pass,
     robots: Vec<Vec<Action>>,
-    budget: Budget,
     max_groups: usize,
-    spare: SpareCore,
 ) -> (Vec<Vec<Action>>, GroupStats) {
+    let Pass {
+        start,
+        budget,
+        spare,
+        ..
+    } = *pass;
     let dims = start.dims();
     let mut robots = robots;
     let mut stats = GroupStats::default();
-    let mut seen: std::collections::BTreeSet<Vec<(usize, usize)>> = Default::default();
+    let mut seen: std::collections::BTreeSet<GroupId> = Default::default();
     'restart: loop {
         if budget.over() {
             return (robots, stats);
@@ -70,7 +79,7 @@ pub(crate) fn group_pass(
             let ahead = groups
                 .get(i + 1)
                 .filter(|_| stats.groups + 1 < max_groups as u64 && spare.free());
-            let try_one = |g: &[usize]| try_group(start, goal, &robots, &rp, &trips, g, budget);
+            let try_one = |g: &[usize]| try_group(pass, &robots, &rp, &trips, g);
             let (first, second) = match ahead {
                 Some(next) => std::thread::scope(|scope| {
                     let other = scope.spawn(|| try_one(next));
@@ -104,7 +113,7 @@ pub(super) fn trip_groups(
     dims: macc_world::Dims,
     rp: &Replay,
     trips: &[GroupTrip],
-    seen: &std::collections::BTreeSet<Vec<(usize, usize)>>,
+    seen: &std::collections::BTreeSet<GroupId>,
 ) -> Vec<Vec<usize>> {
     let mut seeds: Vec<usize> = (0..trips.len()).filter(|&i| trips[i].excess > 0).collect();
     seeds.sort_by_key(|&i| (Reverse(trips[i].excess), trips[i].act, trips[i].robot));
@@ -118,7 +127,7 @@ pub(super) fn trip_groups(
         })
     };
     let mut groups: Vec<Vec<usize>> = Vec::new();
-    let mut ids: std::collections::BTreeSet<Vec<(usize, usize)>> = Default::default();
+    let mut ids: std::collections::BTreeSet<GroupId> = Default::default();
     for &si in &seeds {
         let seed = &trips[si];
         // Other robots' trips, by the number of steps they come near the seed.
@@ -155,9 +164,12 @@ pub(super) fn trip_groups(
     groups
 }
 
+/// A group, known by its trips' (robot, block action step), sorted.
+type GroupId = Vec<(usize, usize)>;
+
 /// A group is known by its trips' (robot, block action step), sorted.
-pub(super) fn group_id(trips: &[GroupTrip], group: &[usize]) -> Vec<(usize, usize)> {
-    let mut id: Vec<(usize, usize)> = group
+pub(super) fn group_id(trips: &[GroupTrip], group: &[usize]) -> GroupId {
+    let mut id: GroupId = group
         .iter()
         .map(|&g| (trips[g].robot, trips[g].act))
         .collect();
@@ -176,18 +188,22 @@ pub(super) struct GroupTry {
 }
 
 /// Tries one group of [`group_pass`] on the plan `robots` (replayed in `rp`).
-pub(super) fn try_group(
-    start: &World,
-    goal: &[Block],
+fn try_group(
+    pass: &Pass,
     robots: &[Vec<Action>],
     rp: &Replay,
     trips: &[GroupTrip],
     group: &[usize],
-    budget: Budget,
 ) -> GroupTry {
+    let Pass {
+        start,
+        goal,
+        budget,
+        ..
+    } = *pass;
     let dims = start.dims();
     let old_key = plan_key(robots);
-    let mut search = ImproveStats::default();
+    let mut search = ReplanStats::default();
     let mut out = GroupTry {
         kept: None,
         orders: 0,
@@ -204,20 +220,20 @@ pub(super) fn try_group(
             alone.push((robots[t.robot].clone(), t.len(), t.len()));
             continue;
         }
-        let others: Vec<(usize, usize, usize)> = group
+        let others: Vec<TripSpan> = group
             .iter()
             .filter(|&&h| h != g)
             .map(|&h| trips[h].span())
             .collect();
         let mode = Mode {
-            flexible: false,
-            early: false,
+            steps: ActionSteps::Fixed,
+            aim: Aim::LowerKey,
             reserve: Reserve::ExactExcept(&others),
-            improve: false,
+            accept: Accept::AnyFit,
         };
         let now = t.len();
         alone.push(
-            match replan_trip(start, robots, rp, (t.robot, t.trip), mode, &mut search) {
+            match replan_trip(start, robots, rp, t.trip_ref(), mode, &mut search) {
                 Replanned::Better(list) => {
                     let len = trip_len(&list, t.trip).unwrap_or(now);
                     (list, len, now)
@@ -253,17 +269,17 @@ pub(super) fn try_group(
                     break;
                 }
                 let t = &trips[group[o]];
-                let rest: Vec<(usize, usize, usize)> = order[i + 1..]
+                let rest: Vec<TripSpan> = order[i + 1..]
                     .iter()
                     .map(|&q| trips[group[q]].span())
                     .collect();
                 let mode = Mode {
-                    flexible: false,
-                    early: false,
+                    steps: ActionSteps::Fixed,
+                    aim: Aim::LowerKey,
                     reserve: Reserve::ExactExcept(&rest),
-                    improve: false,
+                    accept: Accept::AnyFit,
                 };
-                match replan_trip(start, &new, &rp2, (t.robot, t.trip), mode, &mut search) {
+                match replan_trip(start, &new, &rp2, t.trip_ref(), mode, &mut search) {
                     Replanned::Better(list) => {
                         so_far += trip_len(&list, t.trip).unwrap_or(alone[o].2);
                         rp2 = rp2.with_robot(dims, t.robot, &list);
@@ -277,7 +293,7 @@ pub(super) fn try_group(
             }
             if ok
                 && plan_key(&new) < old_key
-                && macc_world::validate(start, goal, &macc_world::Plan::new(new.clone())).is_ok()
+                && macc_world::validate(start, goal, &Plan::new(new.clone())).is_ok()
             {
                 out.kept = Some(new);
                 break;
@@ -305,9 +321,20 @@ impl GroupTrip {
         (self.exit - self.enter + 1) as Time
     }
 
-    /// `(robot, enter, exit)`, as [`Reserve`] takes trips.
-    fn span(&self) -> (usize, usize, usize) {
-        (self.robot, self.enter, self.exit)
+    /// Its steps, as [`Reserve`] takes trips.
+    fn span(&self) -> TripSpan {
+        TripSpan {
+            robot: self.robot,
+            enter: self.enter,
+            exit: self.exit,
+        }
+    }
+
+    fn trip_ref(&self) -> TripRef {
+        TripRef {
+            robot: self.robot,
+            trip: self.trip,
+        }
     }
 }
 

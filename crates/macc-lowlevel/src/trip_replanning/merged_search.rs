@@ -21,8 +21,8 @@ pub(super) struct MovableAction {
 
 /// The cheapest trip from the depot (from time `a`) back to the depot (by `tmax`), of at most
 /// `max_cost` actions, doing the block actions `acts` in order, each at a step of its window,
-/// avoiding every robot's swept cells except those of the `excluded` trips `(robot, enter,
-/// exit)`. The worlds are the plan's
+/// avoiding every robot's swept cells except those of the `excluded` trips. The worlds are the
+/// plan's
 /// timeline with the trip's own block actions at the steps the search does them. Returns its
 /// actions from time `a` (leading waits included).
 pub(super) fn search_merged(
@@ -30,8 +30,8 @@ pub(super) fn search_merged(
     rp: &Replay,
     acts: &[MovableAction],
     (a, tmax, max_cost): (Time, Time, Time),
-    excluded: &[(usize, usize, usize)],
-    stats: &mut ImproveStats,
+    excluded: &[TripSpan],
+    stats: &mut ReplanStats,
 ) -> Option<Vec<Action>> {
     let n = acts.len();
     let last = rp.worlds.len() - 1;
@@ -61,7 +61,7 @@ pub(super) fn search_merged(
         rp.swept_by_any(t, c)
             && !excluded
                 .iter()
-                .any(|&(r, e, x)| (e..=x).contains(&t) && rp.swept[r][t].contains(&c))
+                .any(|s| s.covers(t) && rp.swept[s.robot][t].contains(&c))
     };
     let carry = |phase: usize| -> macc_world::Carry {
         if phase < n {
@@ -267,9 +267,17 @@ pub(super) fn search_merged(
             let Some((finish, h)) = estimate(&node).filter(|&(_, h)| g2 + h <= max_cost) else {
                 continue;
             };
-            if !step_fits(dims, &w0, &w1, same, &state, action, &end, |i| {
-                reserved(t as usize, i)
-            }) {
+            let worlds = StepWorlds {
+                before: &w0,
+                after: &w1,
+                same,
+            };
+            let step = Step {
+                state: &state,
+                action,
+                end: &end,
+            };
+            if !step_fits(dims, worlds, step, |i| reserved(t as usize, i)) {
                 continue;
             }
             best.insert(node, g2);

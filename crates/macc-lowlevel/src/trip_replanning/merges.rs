@@ -10,18 +10,34 @@ use super::*;
 /// taken away as soon as the robot that placed the last block on it is there, not when the
 /// robot of its own trip would have come. Each merge is kept only if the plan's (makespan, sum
 /// of costs) strictly improves and it validates (which checks the other robots against the
-/// moved actions). Returns whether anything changed.
-pub(crate) fn merge_trips(
+/// moved actions). With [`ActionSteps::Fixed`] every block action stays at its step. Returns
+/// the plan and what was done (`improvements`: the merges kept).
+pub(crate) fn merge_trips(pass: &Pass, plan: Plan, steps: ActionSteps) -> (Plan, ReplanStats) {
+    let mut robots = action_lists(plan);
+    let mut stats = ReplanStats::default();
+    let Pass {
+        start,
+        goal,
+        budget,
+        ..
+    } = *pass;
+    merge_pairs(start, goal, &mut robots, budget, steps, &mut stats);
+    (Plan::new(robots), stats)
+}
+
+/// [`merge_trips`] on the action lists `robots`; returns whether anything changed.
+fn merge_pairs(
     start: &World,
     goal: &[Block],
     robots: &mut Vec<Vec<Action>>,
     budget: Budget,
-    steps: MergeSteps,
-    stats: &mut ImproveStats,
+    steps: ActionSteps,
+    stats: &mut ReplanStats,
 ) -> bool {
     let dims = start.dims();
     let mut changed = false;
-    // Candidate pairs that failed, so that they are not tried again: (robot, first act step).
+    // Candidate pairs that failed, so that they are not tried again: each trip by (robot, step
+    // of its first block action).
     let mut failed: Vec<((usize, usize), (usize, usize))> = Vec::new();
     loop {
         if budget.over() {
@@ -57,7 +73,7 @@ pub(crate) fn merge_trips(
                         }
                         let gap = match steps {
                             // Exact: the robot is in the world between the two steps.
-                            MergeSteps::Fixed => {
+                            ActionSteps::Fixed => {
                                 let gap = ty - tx - 1;
                                 if gap >= saved {
                                     continue;
@@ -66,7 +82,7 @@ pub(crate) fn merge_trips(
                             }
                             // An estimate for the order only: the merged trip is planned anew
                             // from the depot, so it may gain elsewhere too.
-                            MergeSteps::Movable => {
+                            ActionSteps::Movable => {
                                 let own = |s: usize, rr: usize| {
                                     (rr, s) == (r1, tx) || (rr, s) == (r2, ty)
                                 };
@@ -79,7 +95,9 @@ pub(crate) fn merge_trips(
                                     as usize
                             }
                         };
-                        cands.push((saved.saturating_sub(gap), (r1, i), (r2, j)));
+                        let x = TripRef { robot: r1, trip: i };
+                        let y = TripRef { robot: r2, trip: j };
+                        cands.push((saved.saturating_sub(gap), x, y));
                     }
                 }
             }
@@ -91,7 +109,8 @@ pub(crate) fn merge_trips(
             (p.makespan(), p.sum_of_costs())
         };
         let old_key = key(robots);
-        for &(_, (r1, i), (r2, j)) in cands.iter().take(MERGE_TRIES) {
+        for &(_, x, y) in cands.iter().take(MERGE_TRIES) {
+            let (TripRef { robot: r1, trip: i }, TripRef { robot: r2, trip: j }) = (x, y);
             if budget.over() {
                 return changed;
             }
@@ -115,8 +134,8 @@ pub(crate) fn merge_trips(
                 .map(|&(t, action)| MovableAction {
                     step: t as Time,
                     window: match steps {
-                        MergeSteps::Fixed => (t as Time, t as Time),
-                        MergeSteps::Movable => action_window(
+                        ActionSteps::Fixed => (t as Time, t as Time),
+                        ActionSteps::Movable => action_window(
                             dims,
                             &rp,
                             &action.block(),
@@ -128,7 +147,18 @@ pub(crate) fn merge_trips(
                     action,
                 })
                 .collect();
-            let excluded = [(r1, x.enter, x.exit), (r2, y.enter, y.exit)];
+            let excluded = [
+                TripSpan {
+                    robot: r1,
+                    enter: x.enter,
+                    exit: x.exit,
+                },
+                TripSpan {
+                    robot: r2,
+                    enter: y.enter,
+                    exit: y.exit,
+                },
+            ];
             // Only a merged trip cheaper than the two is looked for (a merge that would only
             // shorten the makespan at a higher cost is passed over).
             let max_cost = (x.exit - x.enter + y.exit - y.enter + 1) as Time;
@@ -193,15 +223,6 @@ pub(super) fn access_distance(a: &Block, b: &Block) -> Time {
         }
     }
     best
-}
-
-/// Where [`merge_trips`] may put the block actions of the trips it merges.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum MergeSteps {
-    /// At their steps: the world's timeline does not change.
-    Fixed,
-    /// Anywhere in their [`action_window`]s.
-    Movable,
 }
 
 /// Candidate pairs tried per round of [`merge_trips`] (best estimated gain first).

@@ -25,8 +25,8 @@
 //!
 //! *Trip merges* ([`merge_trips`]) make one trip of two: a robot that has placed a block walks
 //! on to a pick-up, or carries a block it picked up on to where one of that length is placed.
-//! In the post-optimisation every block action stays at its step ([`MergeSteps::Fixed`]);
-//! last of all each may move within its [`action_window`] ([`MergeSteps::Movable`]).
+//! In the post-optimisation every block action stays at its step ([`ActionSteps::Fixed`]);
+//! last of all each may move within its [`action_window`] ([`ActionSteps::Movable`]).
 //!
 //! *Groups of trips* ([`group_pass`]) take on trips that are in each other's way: a trip
 //! longer than [`trip_lower_bound`] and the trips of up to [`GROUP_NEIGHBOURS`] robots near it
@@ -49,9 +49,9 @@ mod tests;
 pub(crate) use boosts::boost_pass;
 pub(crate) use groups::group_pass;
 use merged_search::*;
-pub(crate) use merges::{MergeSteps, merge_trips};
+pub(crate) use merges::merge_trips;
 use moves::*;
-pub(crate) use passes::improve;
+pub(crate) use passes::replan_passes;
 use replay::*;
 use search::*;
 use speculative::*;
@@ -59,7 +59,7 @@ use speculative::*;
 use crate::domain::{FieldFrom, INF, View, relaxed_field};
 use crate::timeline::next_state;
 use macc_world::{
-    Action, Block, BlockAction, Occupancy, Pose, RobotState, Rotation, World, apply_action,
+    Action, Block, BlockAction, Occupancy, Plan, Pose, RobotState, Rotation, World, apply_action,
     apply_action_with, legality, robot_cells, swept_cell_iter, turn_is_clear, turn_square,
 };
 use std::cmp::Reverse;
@@ -136,7 +136,7 @@ impl SpareCore<'_> {
 
 /// What the pass did.
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct ImproveStats {
+pub(crate) struct ReplanStats {
     pub(crate) trips_replanned: u64,
     pub(crate) improvements: u64,
     pub(crate) expansions: u64,
@@ -144,8 +144,8 @@ pub(crate) struct ImproveStats {
     pub(crate) boosts: u64,
 }
 
-impl ImproveStats {
-    fn absorb(&mut self, o: &ImproveStats) {
+impl ReplanStats {
+    fn absorb(&mut self, o: &ReplanStats) {
         self.trips_replanned += o.trips_replanned;
         self.improvements += o.improvements;
         self.expansions += o.expansions;
@@ -235,5 +235,59 @@ fn trip_lower_bound(dims: macc_world::Dims, block: &Block) -> Time {
         .unwrap_or(0)
 }
 
-/// (robot, trip ordinal).
-type TripRef = (usize, usize);
+/// A trip of a plan: its robot and its ordinal among that robot's trips.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub(crate) struct TripRef {
+    pub(crate) robot: usize,
+    pub(crate) trip: usize,
+}
+
+/// The steps of a trip of a plan: its robot, and the steps of its `enter` and its `exit`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct TripSpan {
+    pub(crate) robot: usize,
+    pub(crate) enter: usize,
+    pub(crate) exit: usize,
+}
+
+impl TripSpan {
+    /// Whether step `t` is one of the trip's.
+    fn covers(&self, t: usize) -> bool {
+        (self.enter..=self.exit).contains(&t)
+    }
+}
+
+/// What a pass of trip re-planning (or of trip boosts) aims at, and so the order it takes the
+/// trips in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Aim {
+    /// A lower (makespan, sum of costs); the trips that end last first.
+    LowerKey,
+    /// Block actions earlier, the makespan no worse (so that later ones can follow); the
+    /// earliest block action first.
+    EarlierActions,
+}
+
+/// Where the block actions of the trips a search plans may go.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum ActionSteps {
+    /// At their steps: the world's timeline does not change.
+    Fixed,
+    /// Anywhere in their [`action_window`]s.
+    Movable,
+}
+
+/// What every pass over a plan works with: the start world, the goal, the budget, and whether
+/// a second core may help.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Pass<'a> {
+    pub(crate) start: &'a World,
+    pub(crate) goal: &'a [Block],
+    pub(crate) budget: Budget<'a>,
+    pub(crate) spare: SpareCore<'a>,
+}
+
+/// A plan's action lists, one per robot (the passes work on these).
+fn action_lists(plan: macc_world::Plan) -> Vec<Vec<Action>> {
+    plan.robots.into_iter().map(|r| r.actions).collect()
+}

@@ -33,21 +33,38 @@ pub(super) fn push_motions(dims: macc_world::Dims, pose: Pose, cand: &mut Vec<Ac
     cand.push(Action::Turn);
 }
 
-/// Whether one step that [`apply_action`] allowed in `w0` fits the fixed rest of the plan: the
-/// end state legal in the worlds before and after the step, a turn's square clear after it, and
-/// none of its swept cells reserved by another robot (`reserved` takes a cell index). `same`:
-/// `w1` has the same cells as `w0`.
-#[allow(clippy::too_many_arguments)] // the step and its two worlds
+/// The worlds of one step: before it, after it, and whether they have the same cells.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct StepWorlds<'w> {
+    pub(super) before: &'w Occupancy,
+    pub(super) after: &'w Occupancy,
+    pub(super) same: bool,
+}
+
+/// One step of a robot: the state it starts in, its action, the state it ends in.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Step<'s> {
+    pub(super) state: &'s RobotState,
+    pub(super) action: &'s Action,
+    pub(super) end: &'s RobotState,
+}
+
+/// Whether one step that [`apply_action`] allowed in the world before it fits the fixed rest
+/// of the plan: the end state legal in the worlds before and after the step, a turn's square
+/// clear after it, and none of its swept cells reserved by another robot (`reserved` takes a
+/// cell index).
 pub(super) fn step_fits(
     dims: macc_world::Dims,
-    w0: &Occupancy,
-    w1: &Occupancy,
-    same: bool,
-    state: &RobotState,
-    action: &Action,
-    end: &RobotState,
+    worlds: StepWorlds,
+    step: Step,
     reserved: impl Fn(usize) -> bool,
 ) -> bool {
+    let StepWorlds {
+        before: w0,
+        after: w1,
+        same,
+    } = worlds;
+    let Step { state, action, end } = step;
     // `apply_action` has checked a motion's end state (and a turn's square) in `w0` already; a
     // block action's end state has another carry.
     let block_action = matches!(action, Action::Place(_) | Action::Pickup(_));

@@ -3,76 +3,37 @@
 
 use super::*;
 
-/// Improves a valid plan by trip re-planning (see the module documentation); returns the plan
-/// (valid whenever the input was) and what was done.
+/// Passes of trip re-planning over a valid plan (see the module documentation), at most
+/// `max_passes` (a pass that changes nothing ends them), each over every trip in the order of
+/// `aim`; returns the plan (valid whenever the input was) and what was done.
 ///
-/// With a spare core (`spare`, from the start or from when it becomes free), a second thread
-/// re-plans trips ahead in the order, speculatively, against the same plan: most re-plannings
-/// give nothing, and as long as the earlier ones give nothing the later results are what one
-/// thread would have computed; after a change, the results made against the old plan are
-/// dropped. So the plan (and the statistics, which count only the results used) are the same
-/// with one thread or two.
-pub(crate) fn improve(
-    start: &World,
-    goal: &[Block],
-    robots: Vec<Vec<Action>>,
-    budget: Budget,
+/// With a spare core (`pass.spare`, from the start or from when it becomes free), a second
+/// thread re-plans trips ahead in the order, speculatively, against the same plan: most
+/// re-plannings give nothing, and as long as the earlier ones give nothing the later results
+/// are what one thread would have computed; after a change, the results made against the old
+/// plan are dropped. So the plan (and the statistics, which count only the results used) are
+/// the same with one thread or two.
+pub(crate) fn replan_passes(
+    pass: &Pass,
+    plan: Plan,
+    aim: Aim,
     max_passes: usize,
-    early: bool,
-    spare: SpareCore,
-) -> (Vec<Vec<Action>>, ImproveStats) {
-    let Some(rp) = replay(start, &robots, budget.deadline) else {
-        return (robots, ImproveStats::default());
+) -> (Plan, ReplanStats) {
+    let robots = action_lists(plan);
+    let Some(rp) = replay(pass.start, &robots, pass.budget.deadline) else {
+        return (Plan::new(robots), ReplanStats::default());
     };
     let snap = Arc::new(Snapshot { robots, rp });
-    if spare.0.is_none() {
-        return improve_passes(start, goal, snap, budget, max_passes, early, spare, None);
-    }
-    std::thread::scope(|scope| {
-        let spawn_helper = || {
-            let (job_tx, job_rx) = mpsc::channel::<Job>();
-            let (done_tx, done_rx) = mpsc::channel::<Done>();
-            scope.spawn(move || {
-                for Job {
-                    epoch,
-                    pos,
-                    trip,
-                    snap,
-                } in job_rx
-                {
-                    let mut stats = ImproveStats::default();
-                    let outcome = try_trip(start, goal, &snap, trip, early, budget, &mut stats);
-                    if done_tx
-                        .send(Done {
-                            epoch,
-                            pos,
-                            outcome,
-                            stats,
-                        })
-                        .is_err()
-                    {
-                        break;
-                    }
-                }
-            });
-            Helper {
-                jobs: job_tx,
-                done: done_rx,
-                busy: false,
-            }
-        };
-        // Returning drops the job sender, which ends the helper's loop.
-        improve_passes(
-            start,
-            goal,
-            snap,
-            budget,
-            max_passes,
-            early,
-            spare,
-            Some(&spawn_helper),
-        )
-    })
+    let (robots, stats) = if pass.spare.0.is_none() {
+        run_passes(pass, snap, aim, max_passes, None)
+    } else {
+        std::thread::scope(|scope| {
+            let spawn = || spawn_helper(scope, *pass, aim);
+            // Returning drops the job sender, which ends the helper's loop.
+            run_passes(pass, snap, aim, max_passes, Some(&spawn))
+        })
+    };
+    (Plan::new(robots), stats)
 }
 
 /// What re-planning one trip of a pass gave.
@@ -88,31 +49,19 @@ pub(super) enum Outcome {
 /// Re-plans one trip, its block action within its window first, else at its step; then, if it
 /// places a cube for good, with the cube turned.
 pub(super) fn try_trip(
-    start: &World,
-    goal: &[Block],
+    pass: &Pass,
     snap: &Snapshot,
-    (r, k): TripRef,
-    early: bool,
-    budget: Budget,
-    stats: &mut ImproveStats,
+    trip: TripRef,
+    aim: Aim,
+    stats: &mut ReplanStats,
 ) -> Outcome {
-    if let Some(outcome) = replan_one(
-        start,
-        goal,
-        &snap.robots,
-        &snap.rp,
-        (r, k),
-        early,
-        budget,
-        stats,
-    ) {
+    if let Some(outcome) = replan_one(pass, &snap.robots, &snap.rp, trip, aim, stats) {
         return outcome;
     }
     // A cube placed for good, turned (other access locations); the copy of the plan is made
     // only when the trip as it is gives nothing.
-    if let Some(turned) = turned_placement(&snap.robots, (r, k))
-        && let Some(outcome) =
-            replan_one(start, goal, &turned, &snap.rp, (r, k), early, budget, stats)
+    if let Some(turned) = turned_placement(&snap.robots, trip)
+        && let Some(outcome) = replan_one(pass, &turned, &snap.rp, trip, aim, stats)
     {
         return outcome;
     }
@@ -121,40 +70,32 @@ pub(super) fn try_trip(
 
 /// [`try_trip`] on the plan `robots` (the snapshot's, or it with one cube turned): `None`
 /// when nothing better is found.
-#[allow(clippy::too_many_arguments)]
-pub(super) fn replan_one(
-    start: &World,
-    goal: &[Block],
+fn replan_one(
+    pass: &Pass,
     robots: &[Vec<Action>],
     rp: &Replay,
-    (r, k): TripRef,
-    early: bool,
-    budget: Budget,
-    stats: &mut ImproveStats,
+    trip: TripRef,
+    aim: Aim,
+    stats: &mut ReplanStats,
 ) -> Option<Outcome> {
-    for flexible in [true, false] {
-        let new_list = match replan_trip(
-            start,
-            robots,
-            rp,
-            (r, k),
-            Mode::plain(flexible, early),
-            stats,
-        ) {
+    let r = trip.robot;
+    for steps in [ActionSteps::Movable, ActionSteps::Fixed] {
+        let mode = Mode::plain(steps, aim);
+        let new_list = match replan_trip(pass.start, robots, rp, trip, mode, stats) {
             Replanned::Better(list) => list,
             Replanned::NotBetter => break,
             Replanned::TryFixed => continue,
         };
-        if !flexible {
+        if steps == ActionSteps::Fixed {
             return Some(Outcome::Changed(new_list));
         }
-        if budget.no_room_to_validate() {
+        if pass.budget.no_room_to_validate() {
             return Some(Outcome::Stop);
         }
         // In the flexible mode the other robots may be affected: ask the validator.
         let mut new = robots.to_vec();
         new[r] = new_list;
-        if macc_world::validate(start, goal, &macc_world::Plan::new(new.clone())).is_ok() {
+        if macc_world::validate(pass.start, pass.goal, &Plan::new(new.clone())).is_ok() {
             return Some(Outcome::Changed(new.swap_remove(r)));
         }
     }
@@ -168,7 +109,7 @@ pub(super) fn replan_one(
 /// caller re-plans the trip. The world's cells, and so every other robot, are unaffected.
 pub(super) fn turned_placement(
     robots: &[Vec<Action>],
-    (r, k): TripRef,
+    TripRef { robot: r, trip: k }: TripRef,
 ) -> Option<Vec<Vec<Action>>> {
     let trip = trips_of(&robots[r])?.into_iter().nth(k)?;
     let (at, BlockAction::Add(block)) = *trip.acts.as_slice().first()? else {
@@ -189,21 +130,24 @@ pub(super) fn turned_placement(
     Some(turned)
 }
 
-/// The passes of [`improve`] over the replayed plan `snap`, with a helper thread made by
-/// `spawn_helper` once `spare` says a core is free.
-#[allow(clippy::too_many_arguments)]
-pub(super) fn improve_passes(
-    start: &World,
-    goal: &[Block],
+/// The passes of [`replan_passes`] over the replayed plan `snap`, with a helper thread made
+/// by `spawn_helper` once `pass.spare` says a core is free.
+fn run_passes(
+    pass: &Pass,
     mut snap: Arc<Snapshot>,
-    budget: Budget,
+    aim: Aim,
     max_passes: usize,
-    early: bool,
-    spare: SpareCore,
     mut spawn_helper: Option<&dyn Fn() -> Helper>,
-) -> (Vec<Vec<Action>>, ImproveStats) {
+) -> (Vec<Vec<Action>>, ReplanStats) {
+    let Pass {
+        start,
+        budget,
+        spare,
+        ..
+    } = *pass;
+    let early = aim == Aim::EarlierActions;
     let mut helper: Option<Helper> = None;
-    let mut stats = ImproveStats::default();
+    let mut stats = ReplanStats::default();
     let finish = |snap: Arc<Snapshot>, stats| {
         let robots = Arc::try_unwrap(snap).map_or_else(|s| s.robots.clone(), |s| s.robots);
         (robots, stats)
@@ -212,30 +156,30 @@ pub(super) fn improve_passes(
     // it last gave nothing: at the same version it would give nothing again (the searches are
     // deterministic), so it is skipped.
     let mut version = 0u64;
-    let mut failed_at: std::collections::BTreeMap<(usize, usize), u64> = Default::default();
+    let mut failed_at: std::collections::BTreeMap<TripRef, u64> = Default::default();
     // Bumped with every change and every pass: the helper's results of older epochs are stale.
     let mut epoch = 0u64;
     for _ in 0..max_passes {
         let mut improved = false;
-        // (robot, trip ordinal): latest exit first (those set the makespan), or in the early
-        // mode earliest block action first (so that later ones can follow them).
-        let mut order: Vec<(usize, usize, usize)> = Vec::new();
+        // Latest exit first (those set the makespan), or for earlier block actions the
+        // earliest block action first (so that later ones can follow them): (sort key, trip).
+        let mut order: Vec<(usize, TripRef)> = Vec::new();
         for (r, acts) in snap.robots.iter().enumerate() {
             if let Some(trips) = trips_of(acts) {
                 for (k, t) in trips.iter().enumerate() {
-                    order.push((t.exit, r, k));
+                    order.push((t.exit, TripRef { robot: r, trip: k }));
                     if early {
                         order.last_mut().expect("pushed").0 = usize::MAX - t.act;
                     }
                 }
             }
         }
-        order.sort_by_key(|&(exit, r, k)| (Reverse(exit), r, k));
-        let trip_at = |pos: usize| (order[pos].1, order[pos].2);
+        order.sort_by_key(|&(exit, trip)| (Reverse(exit), trip));
+        let trip_at = |pos: usize| order[pos].1;
         epoch += 1;
         // Results of this epoch not used yet, by position; positions before `next` have been
         // evaluated or handed to the helper in this epoch; `cursor` is the next one to use.
-        let mut results: BTreeMap<usize, (Outcome, ImproveStats)> = BTreeMap::new();
+        let mut results: BTreeMap<usize, (Outcome, ReplanStats)> = BTreeMap::new();
         let mut next = 0;
         let mut cursor = 0;
         loop {
@@ -244,8 +188,8 @@ pub(super) fn improve_passes(
                 if budget.over() {
                     return finish(snap, stats);
                 }
-                let (r, k) = trip_at(cursor);
-                if failed_at.get(&(r, k)) == Some(&version) {
+                let trip = trip_at(cursor);
+                if failed_at.get(&trip) == Some(&version) {
                     cursor += 1;
                     continue;
                 }
@@ -257,11 +201,11 @@ pub(super) fn improve_passes(
                 match outcome {
                     Outcome::Stop => return finish(snap, stats),
                     Outcome::Same => {
-                        failed_at.insert((r, k), version);
+                        failed_at.insert(trip, version);
                     }
                     Outcome::Changed(list) => {
                         let mut robots = snap.robots.clone();
-                        robots[r] = list;
+                        robots[trip.robot] = list;
                         stats.improvements += 1;
                         improved = true;
                         version += 1;
@@ -310,8 +254,8 @@ pub(super) fn improve_passes(
                 h.busy = h.jobs.send(job).is_ok();
             }
             if let Some(pos) = mine {
-                let mut s = ImproveStats::default();
-                let outcome = try_trip(start, goal, &snap, trip_at(pos), early, budget, &mut s);
+                let mut s = ReplanStats::default();
+                let outcome = try_trip(pass, &snap, trip_at(pos), aim, &mut s);
                 results.insert(pos, (outcome, s));
             }
             // The helper's result: wait for it only when there is nothing else to do.

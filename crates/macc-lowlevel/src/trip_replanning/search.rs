@@ -61,54 +61,62 @@ impl QueueKey {
 pub(super) enum Reserve<'a> {
     /// Every other robot's, in a valid plan.
     Others,
-    /// Every other robot's except those of these trips `(robot, enter, exit)`, in a valid plan.
-    Except(&'a [(usize, usize, usize)]),
+    /// Every other robot's except those of these trips, in a valid plan.
+    Except(&'a [TripSpan]),
     /// Every other robot's, in a plan that may be invalid (robots may share cells in a step).
     Exact,
     /// Nobody's (only the world's timeline counts).
     Nobody,
-    /// Every other robot's except those of these trips `(robot, enter, exit)`, in a plan that
-    /// may be invalid.
-    ExactExcept(&'a [(usize, usize, usize)]),
+    /// Every other robot's except those of these trips, in a plan that may be invalid.
+    ExactExcept(&'a [TripSpan]),
+}
+
+/// Which re-planned trips [`replan_trip`] returns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Accept {
+    /// Only a trip that improves the plan's objective.
+    Better,
+    /// Any trip within the robot's free time and the plan's makespan.
+    AnyFit,
 }
 
 /// How to re-plan a trip.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Mode<'a> {
-    /// The block action may move within its window (else it stays at its step).
-    pub(super) flexible: bool,
-    /// The objective puts the block action's step right after the makespan.
-    pub(super) early: bool,
+    /// Whether the block action may move within its window or stays at its step.
+    pub(super) steps: ActionSteps,
+    /// With [`Aim::EarlierActions`] the objective puts the block action's step right after the
+    /// makespan.
+    pub(super) aim: Aim,
     pub(super) reserve: Reserve<'a>,
-    /// Only a trip that improves the plan's objective is wanted (else: any trip within the
-    /// robot's free time and the plan's makespan).
-    pub(super) improve: bool,
+    pub(super) accept: Accept,
 }
 
 impl Mode<'_> {
-    pub(super) fn plain(flexible: bool, early: bool) -> Self {
+    /// Around every other robot, for a better trip.
+    pub(super) fn plain(steps: ActionSteps, aim: Aim) -> Self {
         Mode {
-            flexible,
-            early,
+            steps,
+            aim,
             reserve: Reserve::Others,
-            improve: true,
+            accept: Accept::Better,
         }
     }
 }
 
 /// Re-plans trip `k` of robot `r`; returns the robot's new action list if the plan's (makespan,
-/// sum of costs) strictly improves (or, without `mode.improve`, any trip that fits).
+/// sum of costs) strictly improves (or, with [`Accept::AnyFit`], any trip that fits).
 pub(super) fn replan_trip(
     start: &World,
     robots: &[Vec<Action>],
     rp: &Replay,
-    (r, k): (usize, usize),
+    TripRef { robot: r, trip: k }: TripRef,
     mode: Mode<'_>,
-    stats: &mut ImproveStats,
+    stats: &mut ReplanStats,
 ) -> Replanned {
-    let Mode {
-        flexible, early, ..
-    } = mode;
+    let flexible = mode.steps == ActionSteps::Movable;
+    let early = mode.aim == Aim::EarlierActions;
+    let improve = mode.accept == Accept::Better;
     let dims = start.dims();
     let Some(trips) = trips_of(&robots[r]) else {
         return Replanned::NotBetter;
@@ -138,7 +146,7 @@ pub(super) fn replan_trip(
     let old_end = trip.exit as Time + 1;
     let old_cost = (trip.exit - trip.enter + 1) as Time;
     // The objective: (makespan, then in the early mode the block action's step, then cost).
-    let old_key = if mode.improve {
+    let old_key = if improve {
         (
             old_end.max(m_rest),
             if early { trip.act as Time } else { 0 },
@@ -155,8 +163,7 @@ pub(super) fn replan_trip(
     let tmax = next_enter.unwrap_or(old_end.max(m_rest));
     // Off the makespan, a trip as short as any trip to this block can be is not improved on
     // (outside the early mode), whatever the other robots do: skip the searches.
-    if mode.improve && !early && old_end <= m_rest && old_cost <= trip_lower_bound(dims, &own_block)
-    {
+    if improve && !early && old_end <= m_rest && old_cost <= trip_lower_bound(dims, &own_block) {
         return Replanned::NotBetter;
     }
 
@@ -277,16 +284,14 @@ pub(super) fn replan_trip(
                         && !own_swept(t).contains(&c)
                         && !trips
                             .iter()
-                            .any(|&(rr, e, x)| (e..=x).contains(&t) && rp.swept[rr][t].contains(&c))
+                            .any(|s| s.covers(t) && rp.swept[s.robot][t].contains(&c))
                 }
                 Reserve::ExactExcept(trips) => {
                     rp.swept_by_any(t, c)
                         && rp.swept.iter().enumerate().any(|(rr, sw)| {
                             rr != r
                                 && sw.get(t).is_some_and(|x| x.contains(&c))
-                                && !trips
-                                    .iter()
-                                    .any(|&(tr, e, x)| tr == rr && (e..=x).contains(&t))
+                                && !trips.iter().any(|s| s.robot == rr && s.covers(t))
                         })
                 }
                 Reserve::Exact => {
@@ -507,9 +512,17 @@ pub(super) fn replan_trip(
             };
             let fits = if is_own {
                 let w1 = occ(t + 1, done);
-                step_fits(dims, w0, w1, w0 == w1, &state, action, &end, |i| {
-                    reserved(t as usize, i)
-                })
+                let worlds = StepWorlds {
+                    before: w0,
+                    after: w1,
+                    same: w0 == w1,
+                };
+                let step = Step {
+                    state: &state,
+                    action,
+                    end: &end,
+                };
+                step_fits(dims, worlds, step, |i| reserved(t as usize, i))
             } else {
                 // The cells now are checked above: the end's and a turn's square are left.
                 let end_cells = match end {

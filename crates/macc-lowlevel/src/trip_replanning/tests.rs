@@ -2,7 +2,45 @@
 
 use super::passes::turned_placement;
 use super::*;
-use macc_world::{BlockLength, Cell, Dims, Plan};
+use macc_world::{BlockLength, Cell, Dims};
+
+/// [`replan_passes`] for lower (makespan, sum of costs) on action lists.
+fn replan(
+    start: &World,
+    goal: &[Block],
+    robots: Vec<Vec<Action>>,
+    budget: Budget,
+    max_passes: usize,
+    spare: SpareCore,
+) -> (Vec<Vec<Action>>, ReplanStats) {
+    let pass = Pass {
+        start,
+        goal,
+        budget,
+        spare,
+    };
+    let (plan, stats) = replan_passes(&pass, Plan::new(robots), Aim::LowerKey, max_passes);
+    (action_lists(plan), stats)
+}
+
+/// [`merge_trips`] on action lists; whether a merge was kept.
+fn merge(
+    start: &World,
+    goal: &[Block],
+    robots: &mut Vec<Vec<Action>>,
+    budget: Budget,
+    steps: ActionSteps,
+) -> bool {
+    let pass = Pass {
+        start,
+        goal,
+        budget,
+        spare: SpareCore(None),
+    };
+    let (plan, stats) = merge_trips(&pass, Plan::new(robots.clone()), steps);
+    *robots = action_lists(plan);
+    stats.improvements > 0
+}
 
 /// A robot that dithers before placing its block gets a shortest trip, and the plan stays
 /// valid; a plan that is already shortest is left alone.
@@ -36,28 +74,19 @@ fn detour_is_removed() {
         validation: std::time::Duration::ZERO,
         cancel: None,
     };
-    let (robots, stats) = improve(
-        &start,
-        &goal,
-        vec![detour],
-        deadline,
-        4,
-        false,
-        SpareCore(None),
-    );
+    let (robots, stats) = replan(&start, &goal, vec![detour], deadline, 4, SpareCore(None));
     let after = Plan::new(robots.clone());
     assert!(macc_world::validate(&start, &goal, &after).is_ok());
     assert_eq!(after.sum_of_costs(), 7, "{robots:?}");
     assert!(after.makespan() <= before.makespan());
     assert!(stats.improvements >= 1);
     let core = std::sync::atomic::AtomicBool::new(true);
-    let (again, stats) = improve(
+    let (again, stats) = replan(
         &start,
         &goal,
         robots.clone(),
         deadline,
         4,
-        false,
         SpareCore(Some(&core)),
     );
     assert_eq!(again, robots);
@@ -94,13 +123,12 @@ fn a_cube_placed_for_good_is_turned_for_a_shorter_trip() {
         validation: std::time::Duration::ZERO,
         cancel: None,
     };
-    let (robots, _) = improve(
+    let (robots, _) = replan(
         &start,
         &goal,
         vec![long_way.clone()],
         budget,
         4,
-        false,
         SpareCore(None),
     );
     let after = Plan::new(robots.clone());
@@ -131,8 +159,8 @@ fn a_cube_placed_for_good_is_turned_for_a_shorter_trip() {
     ];
     let plan = vec![long_way, pickup];
     assert!(macc_world::validate(&start, &[], &Plan::new(plan.clone())).is_ok());
-    assert!(turned_placement(&plan, (0, 0)).is_none());
-    let (robots, _) = improve(&start, &[], plan, budget, 4, false, SpareCore(None));
+    assert!(turned_placement(&plan, TripRef { robot: 0, trip: 0 }).is_none());
+    let (robots, _) = replan(&start, &[], plan, budget, 4, SpareCore(None));
     assert!(macc_world::validate(&start, &[], &Plan::new(robots.clone())).is_ok());
     assert!(!robots.iter().flatten().any(|a| *a == Action::Place(turned)));
 }
@@ -196,24 +224,21 @@ fn a_late_pickup_is_moved_to_merge() {
         validation: std::time::Duration::ZERO,
         cancel: None,
     };
-    let mut stats = ImproveStats::default();
     let mut fixed = vec![r0.clone(), r1.clone()];
-    assert!(!merge_trips(
+    assert!(!merge(
         &start,
         &goal,
         &mut fixed,
         budget,
-        MergeSteps::Fixed,
-        &mut stats
+        ActionSteps::Fixed
     ));
     let mut robots = vec![r0, r1];
-    assert!(merge_trips(
+    assert!(merge(
         &start,
         &goal,
         &mut robots,
         budget,
-        MergeSteps::Movable,
-        &mut stats
+        ActionSteps::Movable
     ));
     let after = Plan::new(robots.clone());
     assert!(macc_world::validate(&start, &goal, &after).is_ok());
@@ -230,19 +255,17 @@ fn place_then_pickup_trips_merge() {
     let before = Plan::new(vec![r0.clone(), r1.clone()]);
     assert!(macc_world::validate(&start, &goal, &before).is_ok());
     let mut robots = vec![r0, r1];
-    let mut stats = ImproveStats::default();
     let deadline = Budget {
         deadline: Instant::now() + std::time::Duration::from_secs(10),
         validation: std::time::Duration::ZERO,
         cancel: None,
     };
-    assert!(merge_trips(
+    assert!(merge(
         &start,
         &goal,
         &mut robots,
         deadline,
-        MergeSteps::Fixed,
-        &mut stats
+        ActionSteps::Fixed
     ));
     let after = Plan::new(robots.clone());
     assert!(macc_world::validate(&start, &goal, &after).is_ok());

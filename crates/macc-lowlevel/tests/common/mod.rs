@@ -1,7 +1,7 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
-use macc_lowlevel::{Fleet, LowLevelOptions, LowLevelOutcome, LowLevelPlan, plan};
+use macc_lowlevel::{Fleet, LowLevelOptions, LowLevelPlan, PostOptimisation, plan};
 use macc_world::{Block, BlockAction, BlockLength, Cell, Dims, Rotation, World};
 use std::num::NonZeroUsize;
 
@@ -20,6 +20,13 @@ pub fn options(fleet: Fleet) -> LowLevelOptions {
     }
 }
 
+/// The default options with the post-optimisation changed by `change`.
+pub fn with_post(fleet: Fleet, change: impl FnOnce(&mut PostOptimisation)) -> LowLevelOptions {
+    let mut opts = options(fleet);
+    change(opts.post.as_mut().expect("post-optimisation on by default"));
+    opts
+}
+
 pub fn limited(n: usize) -> Fleet {
     Fleet::Limited(NonZeroUsize::new(n).expect("positive"))
 }
@@ -33,10 +40,7 @@ pub fn plan_and_validate(
 ) -> (macc_adg::ActionGraph, LowLevelPlan) {
     let start = World::empty(dims);
     let graph = macc_adg::build(&start, actions).expect("executable sequence");
-    let result = plan(&start, &graph, opts);
-    let LowLevelOutcome::Solved(p) = result else {
-        panic!("not solved: {result:?}");
-    };
+    let p = plan(&start, &graph, opts).unwrap_or_else(|e| panic!("not solved: {e}"));
     let goal: Vec<Block> = graph.final_world().blocks().copied().collect();
     let report = macc_world::validate(&start, &goal, &p.plan)
         .unwrap_or_else(|v| panic!("invalid plan: {v}\n{}", p.plan.to_json()));

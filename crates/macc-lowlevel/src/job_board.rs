@@ -12,7 +12,8 @@
 //! [`SpareCore`]).
 
 use crate::trip_replanning::SpareCore;
-use crate::{Key, LowLevelOptions, LowLevelPlan};
+use crate::{LowLevelPlan, PlanKey, PostOptimisation};
+use macc_world::Violation;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Condvar, Mutex, MutexGuard};
 use std::time::Duration;
@@ -25,32 +26,38 @@ pub(crate) const PLANS: usize = 3;
 /// post-optimised plan, stopping early once `cancel` is set.
 pub(crate) struct Work<'a> {
     pub(crate) make: &'a (dyn Fn(usize) -> Option<LowLevelPlan> + Sync),
-    pub(crate) validate: &'a (dyn Fn(&LowLevelPlan) -> (Option<String>, Duration) + Sync),
+    pub(crate) validate: &'a (dyn Fn(&LowLevelPlan) -> (Option<Violation>, Duration) + Sync),
     pub(crate) post:
         &'a (dyn Fn(LowLevelPlan, Duration, &AtomicBool, SpareCore) -> LowLevelPlan + Sync),
 }
 
+/// How many threads share the work.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Threads {
+    One,
+    Two,
+}
+
 /// How the two threads ended.
-#[allow(clippy::large_enum_variant)] // made once per low-level run
 pub(crate) enum Ended {
     /// The best post-optimised plan; `cut`: an alternative was not made in time.
-    Solved { best: LowLevelPlan, cut: bool },
+    Solved { best: Box<LowLevelPlan>, cut: bool },
     /// The first plan was not made in time.
     NoFirstPlan,
     /// The first plan failed the validator (the violation).
-    InvalidFirstPlan(String),
+    InvalidFirstPlan(Violation),
 }
 
-/// Runs the work on this thread, and with `threads` = 2 on one more. On one thread every plan
-/// is made before any is post-optimised, so nothing is speculated.
-pub(crate) fn run(work: &Work, options: &LowLevelOptions, threads: usize) -> Ended {
+/// Runs the work on this thread, and with [`Threads::Two`] on one more. On one thread every
+/// plan is made before any is post-optimised, so nothing is speculated.
+pub(crate) fn run(work: &Work, post: &PostOptimisation, threads: Threads) -> Ended {
     let shared = Shared {
-        board: Mutex::new((Board::new(options), Store::default())),
+        board: Mutex::new((Board::new(post), Store::default())),
         wake: Condvar::new(),
         idle: [AtomicBool::new(false), AtomicBool::new(false)],
         cancel: std::array::from_fn(|_| AtomicBool::new(false)),
     };
-    if threads > 1 {
+    if threads == Threads::Two {
         std::thread::scope(|scope| {
             scope.spawn(|| worker(&shared, work, 1));
             worker(&shared, work, 0);
@@ -62,7 +69,10 @@ pub(crate) fn run(work: &Work, options: &LowLevelOptions, threads: usize) -> End
     match board.failed {
         Some(Failure::NoFirstPlan) => return Ended::NoFirstPlan,
         Some(Failure::InvalidFirstPlan) => {
-            return Ended::InvalidFirstPlan(store.violation.unwrap_or_default());
+            return match store.violation {
+                Some(violation) => Ended::InvalidFirstPlan(violation),
+                None => Ended::NoFirstPlan,
+            };
         }
         None => {}
     }
@@ -74,7 +84,7 @@ pub(crate) fn run(work: &Work, options: &LowLevelOptions, threads: usize) -> End
         .min_by_key(LowLevelPlan::key);
     match best {
         Some(best) => Ended::Solved {
-            best,
+            best: Box::new(best),
             cut: board.cut,
         },
         // Only if a thread panicked (the scope has re-raised it by then) or nothing was valid.
@@ -98,7 +108,7 @@ struct Store {
     plans: [Option<LowLevelPlan>; PLANS],
     validation: [Duration; PLANS],
     results: [Option<LowLevelPlan>; PLANS],
-    violation: Option<String>,
+    violation: Option<Violation>,
 }
 
 fn lock(shared: &Shared) -> MutexGuard<'_, (Board, Store)> {
@@ -185,7 +195,7 @@ pub(crate) enum Made {
     Missing,
     /// Made, but it failed the validator.
     Invalid,
-    Valid(Key),
+    Valid(PlanKey),
 }
 
 /// Where plan `i`'s post-optimisation is.
@@ -230,7 +240,7 @@ pub(crate) struct Board {
 }
 
 impl Board {
-    pub(crate) fn new(options: &LowLevelOptions) -> Self {
+    pub(crate) fn new(post: &PostOptimisation) -> Self {
         Board {
             made: [Made::Unclaimed; PLANS],
             post: [Post::NotStarted; PLANS],
@@ -239,14 +249,14 @@ impl Board {
             cut: false,
             failed: None,
             panicked: false,
-            large_makespan: options.large_makespan,
-            post_optimised_plans: options.post_optimised_plans.get(),
+            large_makespan: post.two_plans_from_makespan,
+            post_optimised_plans: post.plans.get(),
         }
     }
 
     /// How many of the best plans get the post-optimisation when the best has key `top`.
-    fn wanted(&self, top: Key) -> usize {
-        let n = if top.0 >= self.large_makespan {
+    fn wanted(&self, top: PlanKey) -> usize {
+        let n = if top.makespan >= self.large_makespan {
             2
         } else {
             self.post_optimised_plans
@@ -256,7 +266,7 @@ impl Board {
 
     /// The valid plans among `candidates`, best first (ties: the lower index).
     fn best_of(&self, candidates: impl Iterator<Item = usize>) -> Vec<usize> {
-        let mut valid: Vec<(Key, usize)> = candidates
+        let mut valid: Vec<(PlanKey, usize)> = candidates
             .filter_map(|i| match self.made[i] {
                 Made::Valid(k) => Some((k, i)),
                 _ => None,
@@ -347,8 +357,15 @@ impl Board {
 mod tests {
     use super::*;
 
+    fn key(makespan: usize, sum_of_costs: u64) -> PlanKey {
+        PlanKey {
+            makespan,
+            sum_of_costs,
+        }
+    }
+
     fn board() -> Board {
-        Board::new(&LowLevelOptions::default())
+        Board::new(&PostOptimisation::default())
     }
 
     #[test]
@@ -357,14 +374,14 @@ mod tests {
         assert_eq!(b.next_job(), Job::Make(0));
         assert_eq!(b.next_job(), Job::Make(1));
         // The critical-order plan is there: speculate on it while the others are made.
-        b.made(1, Made::Valid((40, 210)));
+        b.made(1, Made::Valid(key(40, 210)));
         assert_eq!(b.next_job(), Job::Make(2));
         assert_eq!(b.next_job(), Job::Post(1));
         assert_eq!(b.next_job(), Job::Wait);
-        b.made(2, Made::Valid((41, 100)));
+        b.made(2, Made::Valid(key(41, 100)));
         assert_eq!(b.next_job(), Job::Wait);
         // A worse first plan: the speculation is the choice.
-        b.made(0, Made::Valid((40, 220)));
+        b.made(0, Made::Valid(key(40, 220)));
         assert_eq!(b.next_job(), Job::Wait);
         assert_eq!(b.chosen, Some(vec![1]));
         assert!(b.posted(1));
@@ -377,11 +394,11 @@ mod tests {
         let mut b = board();
         b.next_job();
         b.next_job();
-        b.made(1, Made::Valid((40, 210)));
+        b.made(1, Made::Valid(key(40, 210)));
         b.next_job();
-        b.made(2, Made::Valid((40, 230)));
+        b.made(2, Made::Valid(key(40, 230)));
         assert_eq!(b.next_job(), Job::Post(1));
-        b.made(0, Made::Valid((40, 200)));
+        b.made(0, Made::Valid(key(40, 200)));
         assert_eq!(b.next_job(), Job::Post(0));
         assert!(b.cancelled[1]);
         assert!(!b.posted(1));
@@ -395,9 +412,9 @@ mod tests {
         for i in 0..PLANS {
             assert_eq!(b.next_job(), Job::Make(i));
         }
-        b.made(0, Made::Valid((65, 300)));
-        b.made(1, Made::Valid((67, 250)));
-        b.made(2, Made::Valid((70, 200)));
+        b.made(0, Made::Valid(key(65, 300)));
+        b.made(1, Made::Valid(key(67, 250)));
+        b.made(2, Made::Valid(key(70, 200)));
         assert_eq!(b.next_job(), Job::Post(0));
         assert_eq!(b.next_job(), Job::Post(1));
         assert_eq!(b.next_job(), Job::Wait);
@@ -413,9 +430,9 @@ mod tests {
         for _ in 0..PLANS {
             b.next_job();
         }
-        b.made(0, Made::Valid((40, 300)));
+        b.made(0, Made::Valid(key(40, 300)));
         b.made(1, Made::Missing);
-        b.made(2, Made::Valid((30, 100)));
+        b.made(2, Made::Valid(key(30, 100)));
         assert_eq!(b.next_job(), Job::Post(0));
         assert_eq!(b.chosen, Some(vec![0]));
         assert!(b.cut);
@@ -424,8 +441,8 @@ mod tests {
         for _ in 0..PLANS {
             b.next_job();
         }
-        b.made(1, Made::Valid((40, 300)));
-        b.made(2, Made::Valid((40, 300)));
+        b.made(1, Made::Valid(key(40, 300)));
+        b.made(2, Made::Valid(key(40, 300)));
         b.made(0, Made::Missing);
         assert_eq!(b.next_job(), Job::Exit);
         assert_eq!(b.failed, Some(Failure::NoFirstPlan));

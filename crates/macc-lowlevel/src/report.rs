@@ -1,0 +1,251 @@
+//! What [`crate::plan`] returns: the validated plan with its reports and counters, or why
+//! there is none.
+
+use macc_cbs::Limit;
+use macc_world::{Plan, Violation};
+use serde::{Serialize, Serializer};
+use std::fmt;
+use std::time::Duration;
+
+/// Why the low level returned no plan.
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum LowLevelError {
+    /// The action graph was built from another start world.
+    #[error("the start world differs from the world the action graph was built from")]
+    StartWorldMismatch,
+    /// The time limit passed before a plan was complete.
+    #[error(
+        "the low level's time limit ({:.3} s) passed before {unfinished} was complete",
+        limit.as_secs_f64()
+    )]
+    OutOfTime {
+        limit: Duration,
+        unfinished: Unfinished,
+    },
+    /// The first plan failed the validator, and so did its sequential re-plan (a bug).
+    #[error(
+        "internal error: the planned multi-robot plan is invalid ({first}) and so is the \
+         sequential one ({sequential})"
+    )]
+    InvalidPlans {
+        first: Box<Violation>,
+        sequential: Box<Violation>,
+    },
+}
+
+/// The plan that was not complete at the time limit ([`LowLevelError::OutOfTime`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Unfinished {
+    /// The round-by-round plan.
+    FirstPlan,
+    /// The sequential re-plan of a first plan that failed the validator.
+    SequentialReplan,
+}
+
+impl fmt::Display for Unfinished {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Unfinished::FirstPlan => "the first plan",
+            Unfinished::SequentialReplan => "the sequential re-plan of an invalid plan",
+        })
+    }
+}
+
+/// A validated multi-robot plan and how it was found.
+#[derive(Clone, Debug)]
+pub struct LowLevelPlan {
+    pub plan: Plan,
+    /// How the plan was first built (the post-optimisation may since have changed robots'
+    /// paths, steps and, after trip merges, which robot does a task).
+    pub rounds: Vec<RoundReport>,
+    pub robots_used: usize,
+    pub makespan: usize,
+    pub sum_of_costs: u64,
+    pub stats: LowLevelStats,
+}
+
+impl LowLevelPlan {
+    /// The objective: (makespan, sum of costs).
+    pub fn key(&self) -> PlanKey {
+        PlanKey {
+            makespan: self.makespan,
+            sum_of_costs: self.sum_of_costs,
+        }
+    }
+}
+
+/// A plan's objective, compared lexicographically: makespan first, then sum of costs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+pub struct PlanKey {
+    pub makespan: usize,
+    pub sum_of_costs: u64,
+}
+
+impl PlanKey {
+    /// The key of `plan`.
+    pub fn of(plan: &Plan) -> Self {
+        PlanKey {
+            makespan: plan.makespan(),
+            sum_of_costs: plan.sum_of_costs(),
+        }
+    }
+}
+
+/// How a (sub-)round was solved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RoundMethod {
+    /// CBS over the round's agents (optimal for the agents' weighted costs within the domain).
+    Cbs,
+    /// CBS hit a limit; agents planned one at a time.
+    Prioritized,
+    /// Some agent ran its ADG trip after everything before it had finished.
+    Sequential,
+}
+
+/// One (sub-)round: which tasks, which robots, when, and how it was solved.
+#[derive(Clone, Debug, Serialize)]
+pub struct RoundReport {
+    /// Task (ADG node) indices.
+    pub tasks: Vec<usize>,
+    /// The robot (plan index) of each task.
+    pub robots: Vec<usize>,
+    /// The earliest step at which a robot of the round leaves the depot.
+    pub start_time: u64,
+    /// The time by which every robot of the round is back at the depot.
+    pub end_time: u64,
+    /// CBS constraint-tree nodes generated.
+    pub cbs_nodes: usize,
+    /// Wall-clock seconds spent on the round (allocation and search).
+    pub seconds: f64,
+    pub method: RoundMethod,
+    /// Why CBS did not solve the round, if it did not.
+    pub fallback_reason: Option<CbsFallback>,
+}
+
+/// Why a round was not solved by CBS ([`RoundReport::fallback_reason`]); serialised as its
+/// text.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CbsFallback {
+    /// The whole graph is re-planned sequentially (the first plan failed the validator).
+    SequentialReplan,
+    /// CBS proved that the round has no joint plan in the domain.
+    NoJointPlan,
+    /// CBS hit one of its limits.
+    Limit(Limit),
+    /// The search share of the time limit had passed before the round.
+    TimeLimit,
+}
+
+impl fmt::Display for CbsFallback {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CbsFallback::SequentialReplan => {
+                f.write_str("sequential re-plan after an invalid plan")
+            }
+            CbsFallback::NoJointPlan => f.write_str("CBS found no joint plan"),
+            CbsFallback::Limit(limit) => write!(f, "CBS limit: {}", limit_name(*limit)),
+            CbsFallback::TimeLimit => f.write_str("time limit reached"),
+        }
+    }
+}
+
+impl Serialize for CbsFallback {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
+    }
+}
+
+fn limit_name(l: Limit) -> &'static str {
+    match l {
+        Limit::HighLevelNodes => "constraint-tree nodes",
+        Limit::Time => "time",
+        Limit::LowLevelExpansions => "single-agent expansions",
+    }
+}
+
+/// The alternative plans [`crate::plan`] also makes (each followed by the post-optimisation);
+/// the one with the lowest (makespan, sum of costs) is returned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Alternative {
+    /// Task by task (prioritized), the longest chain of dependent tasks first.
+    CriticalOrder,
+    /// Task by task, the longest estimated time from the task's block action to the end first.
+    TimedOrder,
+}
+
+/// Counters of the whole low level.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct LowLevelStats {
+    pub cbs_nodes: u64,
+    pub low_level_expansions: u64,
+    pub allocation_seconds: f64,
+    pub cbs_seconds: f64,
+    pub rounds_cbs: usize,
+    pub rounds_prioritized: usize,
+    pub rounds_sequential: usize,
+    /// Conflicts CBS split on, by kind.
+    pub conflicts: ConflictCounts,
+    /// Per (sub-)round: CBS nodes, low-level expansions, allocation and search seconds.
+    pub per_round: Vec<RoundStats>,
+    /// What the post-optimisation did.
+    pub post: PostOptimisationStats,
+    /// Which alternative plan was returned, if not the first (round by round, weighted).
+    pub alternative: Option<Alternative>,
+    /// The time limit cut a search short: some tasks were sequentialised, an alternative plan
+    /// was not made, or the post-optimisation stopped early.
+    pub time_limit_reached: bool,
+    /// Set when the first plan failed the validator and the whole graph was re-planned
+    /// sequentially (the safety net); holds the violation. Should never happen.
+    pub invalid_first_plan: Option<Violation>,
+}
+
+/// Counters of the post-optimisation.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct PostOptimisationStats {
+    /// Trips re-planned, changes kept, and the searches' expansions.
+    pub trips_replanned: u64,
+    pub changes: u64,
+    pub expansions: u64,
+    /// The (makespan, sum of costs) before it, if it changed the plan.
+    pub before: Option<PlanKey>,
+    /// The last step but one, groups of trips re-planned together: groups looked at, orders
+    /// of them re-planned, groups kept, and its seconds.
+    pub trip_groups: u64,
+    pub trip_group_orders: u64,
+    pub trip_groups_kept: u64,
+    pub trip_group_seconds: f64,
+    /// The last step ([`crate::LastSteps::moved_merges`]): trip merges kept, and its seconds.
+    pub moved_merges: u64,
+    pub moved_merge_seconds: f64,
+}
+
+/// Conflicts split on, by kind (paper Defs. 21–23, then robot-robot).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct ConflictCounts {
+    pub action_world: u64,
+    pub robot_world: u64,
+    pub edge_world: u64,
+    pub vertex: u64,
+    pub edge: u64,
+}
+
+impl ConflictCounts {
+    pub(crate) fn add(&mut self, s: [u64; 5]) {
+        self.action_world += s[0];
+        self.robot_world += s[1];
+        self.edge_world += s[2];
+        self.vertex += s[3];
+        self.edge += s[4];
+    }
+}
+
+/// Counters of one (sub-)round.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct RoundStats {
+    pub cbs_nodes: u64,
+    pub low_level_expansions: u64,
+    pub allocation_seconds: f64,
+    pub cbs_seconds: f64,
+}

@@ -65,16 +65,22 @@ thread_local! {
         const { std::cell::RefCell::new(std::collections::VecDeque::new()) };
 }
 
+/// Whether a field is the only one of its view and carry, or other fields of the same view and
+/// carry will follow (then they share one [`MotionGraph`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum FieldUse {
+    Alone,
+    Shared,
+}
+
 /// A relaxed distance field, remembered: consecutive tasks and rounds, the three plans and
 /// the trips re-planned again after a change elsewhere mostly have the same relaxed views.
-/// `shared`: other fields of the same view and carry will follow (then they share one
-/// [`MotionGraph`]).
 pub(crate) fn relaxed_field(
     dims: Dims,
     view: &View,
     carry: Carry,
     from: FieldFrom,
-    shared: bool,
+    usage: FieldUse,
 ) -> Rc<Vec<u32>> {
     let (kind, sources): (u8, Option<Vec<(usize, u32)>>) = match from {
         FieldFrom::Boundary(_) => (0, None),
@@ -88,7 +94,7 @@ pub(crate) fn relaxed_field(
         if let Some((_, d)) = hit {
             return Rc::clone(d);
         }
-        let d = Rc::new(field_of(dims, view, carry, from, shared));
+        let d = Rc::new(field_of(dims, view, carry, from, usage));
         if fields.len() == FIELD_CACHE {
             fields.pop_front();
         }
@@ -295,8 +301,9 @@ pub(super) fn field_of(
     view: &View,
     carry: Carry,
     from: FieldFrom,
-    shared: bool,
+    usage: FieldUse,
 ) -> Vec<u32> {
+    let shared = usage == FieldUse::Shared;
     // A field alone in its view is cheaper by a search that checks only the poses it reaches.
     match from {
         FieldFrom::Boundary(boundary) if !shared => {

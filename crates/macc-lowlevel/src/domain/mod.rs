@@ -37,7 +37,7 @@ mod tests;
 
 pub(crate) use conflicts::{Conflict, Table};
 pub(crate) use constraints::Constraint;
-pub(crate) use fields::{FieldFrom, View, relaxed_field};
+pub(crate) use fields::{FieldFrom, FieldUse, View, relaxed_field};
 pub(crate) use state::{Agent, St, SweptCells, TaskSpec};
 
 use crate::timeline::Committed;
@@ -129,8 +129,13 @@ impl<'a> RoundDomain<'a> {
             let carry = [t.action.carry_before(), t.action.carry_after()];
             for c in carry {
                 if !depot_dist.iter().any(|(k, _)| *k == c) {
-                    let field =
-                        relaxed_field(dims, &relaxed, c, FieldFrom::Boundary(&boundary), true);
+                    let field = relaxed_field(
+                        dims,
+                        &relaxed,
+                        c,
+                        FieldFrom::Boundary(&boundary),
+                        FieldUse::Shared,
+                    );
                     depot_dist.push((c, field));
                 }
             }
@@ -157,7 +162,7 @@ impl<'a> RoundDomain<'a> {
                 &relaxed,
                 carry[0],
                 FieldFrom::Poses(&action_sources, 1),
-                true,
+                FieldUse::Shared,
             );
             // From the depot: enter at a legal boundary pose (one step), then the field's distance.
             let from_depot = |field: &[u32]| -> u32 {
@@ -177,7 +182,7 @@ impl<'a> RoundDomain<'a> {
                 &relaxed,
                 carry[0],
                 FieldFrom::Weighted(&sources),
-                true,
+                FieldUse::Shared,
             );
             let h_depot = from_depot(&h0);
             let view_base = committed.epoch_index(t.start);

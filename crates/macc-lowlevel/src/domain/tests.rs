@@ -34,7 +34,7 @@ fn motion_graph_fields_are_the_search_fields() {
         }
         let view = View { sure, poss };
         for carry in [None, Some(BlockLength::ONE), Some(BlockLength::THREE)] {
-            let graph_field = |from| field_of(dims, &view, carry, from, true);
+            let graph_field = |from| field_of(dims, &view, carry, from, FieldUse::Shared);
             assert_eq!(
                 graph_field(FieldFrom::Boundary(&boundary)),
                 relaxed_bfs(dims, &view, carry, &boundary)

@@ -80,7 +80,13 @@ pub(super) fn search_merged(
         view.poss.set_block(&b, true);
     }
     let boundary = boundary_poses(dims);
-    let d_back = relaxed_field(dims, &view, carry(n), FieldFrom::Boundary(&boundary), false);
+    let d_back = relaxed_field(
+        dims,
+        &view,
+        carry(n),
+        FieldFrom::Boundary(&boundary),
+        FieldUse::Alone,
+    );
     let d_acc: Vec<Rc<Vec<u32>>> = (0..n)
         .map(|i| {
             let sources: Vec<usize> = acts[i]
@@ -90,7 +96,13 @@ pub(super) fn search_merged(
                 .iter()
                 .filter_map(|p| p.index(dims))
                 .collect();
-            relaxed_field(dims, &view, carry(i), FieldFrom::Poses(&sources, 0), false)
+            relaxed_field(
+                dims,
+                &view,
+                carry(i),
+                FieldFrom::Poses(&sources, 0),
+                FieldUse::Alone,
+            )
         })
         .collect();
     let min_back = acts[n - 1]
@@ -200,8 +212,8 @@ pub(super) fn search_merged(
             break;
         }
         expansions += 1;
-        if expansions > 200_000 || m.t >= tmax {
-            if expansions > 200_000 {
+        if expansions > SEARCH_EXPANSIONS || m.t >= tmax {
+            if expansions > SEARCH_EXPANSIONS {
                 break;
             }
             continue;

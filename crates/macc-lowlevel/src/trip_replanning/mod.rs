@@ -56,7 +56,7 @@ use replay::*;
 use search::*;
 use speculative::*;
 
-use crate::domain::{FieldFrom, INF, View, relaxed_field};
+use crate::domain::{FieldFrom, FieldUse, INF, View, relaxed_field};
 use crate::timeline::next_state;
 use macc_world::{
     Action, Block, BlockAction, Occupancy, Plan, Pose, RobotState, Rotation, World, apply_action,
@@ -93,9 +93,10 @@ impl Hasher for NodeHasher {
     }
 }
 
-type NodeMap<V> = HashMap<Node, V, BuildHasherDefault<NodeHasher>>;
-
 type Time = u64;
+
+/// Expansions of one trip search before it gives up.
+const SEARCH_EXPANSIONS: u64 = 200_000;
 
 /// The post-optimisation's time: it stops at `deadline`, and starts no validation that
 /// (taking about `validation`, as the first one did) would end after it.

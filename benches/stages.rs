@@ -8,7 +8,7 @@
 
 use macc_adg::ActionGraph;
 use macc_highlevel::{Outcome, SearchOptions};
-use macc_lowlevel::{LowLevelOptions, LowLevelOutcome};
+use macc_lowlevel::{LowLevelError, LowLevelOptions, LowLevelPlan};
 use macc_world::{BlockAction, Dims, Plan, Scenario, World, validate};
 use std::path::PathBuf;
 use std::sync::LazyLock;
@@ -68,9 +68,7 @@ static FIXTURES: LazyLock<Vec<(String, Fixture)>> = LazyLock::new(|| {
             };
             let start = World::empty(scenario.dims);
             let graph = macc_adg::build(&start, &actions).expect("the ADG of a high-level plan");
-            let LowLevelOutcome::Solved(ll) =
-                macc_lowlevel::plan(&start, &graph, &LowLevelOptions::default())
-            else {
+            let Ok(ll) = macc_lowlevel::plan(&start, &graph, &LowLevelOptions::default()) else {
                 eprintln!("{name}: the low level did not solve it; left out");
                 return None;
             };
@@ -133,7 +131,7 @@ fn interface_climb(name: &str) -> ActionGraph {
 }
 
 #[divan::bench(args = names(), sample_count = 10)]
-fn low_level(name: &str) -> LowLevelOutcome {
+fn low_level(name: &str) -> Result<LowLevelPlan, LowLevelError> {
     let f = fixture(name);
     macc_lowlevel::plan(
         &World::empty(f.scenario.dims),

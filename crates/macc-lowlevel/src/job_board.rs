@@ -1,4 +1,5 @@
-//! The three plans and their post-optimisation on two threads.
+//! The job board: making the three first plans and post-optimising the chosen ones, on one
+//! thread or two.
 //!
 //! The work is fixed: make plan 0 (round by round) and the two alternatives (1: critical order,
 //! 2: timed order), validate them, choose the plans to post-optimise by the rule of

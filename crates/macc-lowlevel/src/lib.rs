@@ -8,7 +8,7 @@
 //! limits ([`LowLevelLimits`]: wall-clock time, CBS nodes, expansions) and the
 //! post-optimisation ([`PostOptimisation`], or `None` for the round-by-round plan as it is).
 //!
-//! **Returns** a [`LowLevelPlan`] — the primitive [`Plan`] (one action list per robot, all
+//! **Returns** a [`LowLevelPlan`] — the primitive [`Plan`](macc_world::Plan) (one action list per robot, all
 //! starting at the depot at `t = 0`), one [`RoundReport`] per (sub-)round, robots used,
 //! makespan, sum of costs and [`LowLevelStats`] — or a [`LowLevelError`]: the graph does not
 //! belong to the start world, the time limit came before a plan was complete, or (a bug) no

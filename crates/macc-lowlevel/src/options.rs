@@ -18,7 +18,9 @@ pub enum Fleet {
 /// Options of [`crate::plan`].
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct LowLevelOptions {
+    /// How many robots may be used.
     pub fleet: Fleet,
+    /// The limits of the searches (and of the whole low level's time).
     pub limits: LowLevelLimits,
     /// What is done to the first plans (see the crate documentation); `None`: the
     /// round-by-round plan is returned as it is.
@@ -94,7 +96,9 @@ pub struct LastSteps {
 /// ([`LastSteps::moved_merges`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MovedMerges {
+    /// The last steps end after the groups of trips.
     Off,
+    /// Merges with moved block actions, then one plain pass, end the last steps.
     On,
 }
 

@@ -54,13 +54,18 @@ impl fmt::Display for Unfinished {
 /// A validated multi-robot plan and how it was found.
 #[derive(Clone, Debug)]
 pub struct LowLevelPlan {
+    /// The primitive plan, validated.
     pub plan: Plan,
     /// How the plan was first built (the post-optimisation may since have changed robots'
     /// paths, steps and, after trip merges, which robot does a task).
     pub rounds: Vec<RoundReport>,
+    /// Robots that enter the world at least once.
     pub robots_used: usize,
+    /// Steps until the last robot is back at the depot.
     pub makespan: usize,
+    /// Non-wait actions over all robots.
     pub sum_of_costs: u64,
+    /// Counters of the run.
     pub stats: LowLevelStats,
 }
 
@@ -77,7 +82,9 @@ impl LowLevelPlan {
 /// A plan's objective, compared lexicographically: makespan first, then sum of costs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
 pub struct PlanKey {
+    /// Steps until the last robot is back at the depot.
     pub makespan: usize,
+    /// Non-wait actions over all robots.
     pub sum_of_costs: u64,
 }
 
@@ -118,6 +125,7 @@ pub struct RoundReport {
     pub cbs_nodes: usize,
     /// Wall-clock seconds spent on the round (allocation and search).
     pub seconds: f64,
+    /// How the round was planned.
     pub method: RoundMethod,
     /// Why CBS did not solve the round, if it did not.
     pub fallback_reason: Option<CbsFallback>,

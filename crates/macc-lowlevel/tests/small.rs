@@ -111,7 +111,7 @@ fn same_round_block_in_a_path_is_resolved() {
     assert_eq!(p.rounds[0].method, RoundMethod::Cbs);
     // The optimum lets robot 1 detour rather than delay robot 0; what matters here is that the
     // pending block was planned around in time and the validator accepted the result. The
-    // world-conflict branches themselves are unit-tested in `domain.rs` and exercised on the
+    // world-conflict branches themselves are unit-tested in `domain/` and exercised on the
     // published structures (tests/published.rs).
     assert!(p.makespan < sequential_makespan(&graph));
 }

@@ -55,7 +55,7 @@ pub(crate) enum FieldFrom<'s> {
 type FieldKey = (View, Carry, u8, Option<Vec<(usize, u32)>>);
 
 /// How many relaxed distance fields each thread keeps ([`relaxed_field`]; 4 KiB each in a
-/// 10x10x5 world). 48 → 128: −0.6 % instructions on four median structures.
+/// 10x10x5 world).
 const FIELD_CACHE: usize = 128;
 
 thread_local! {
@@ -201,9 +201,7 @@ impl MotionGraph {
     }
 }
 
-/// How many motion graphs each thread keeps (about 17 KiB each in a 10x10x5 world). 16 → 64
-/// built 477 instead of 579 graphs on four median structures (−2 % instructions); 256 did not
-/// build fewer.
+/// How many motion graphs each thread keeps (about 17 KiB each in a 10x10x5 world).
 const GRAPH_CACHE: usize = 64;
 
 /// Motion graphs with their view and carry.

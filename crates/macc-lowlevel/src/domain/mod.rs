@@ -82,8 +82,7 @@ pub(crate) const FUTURE_WEIGHT: Cost = 100;
 /// A robot at the depot enters no earlier than this many steps before its block action could
 /// be due (its relaxed distance from the entry pose and the ADG parents' steps): with no
 /// waiting in the world, an earlier entry only walks in circles, and the time-expanded search
-/// would explore every such walk that ties on the bound. (8: one of the 60 anchored structures
-/// got a lower makespan, none a higher one, the low level ~10 % faster.)
+/// would explore every such walk that ties on the bound.
 pub(crate) const ENTER_SLACK: Time = 8;
 
 impl<'a> RoundDomain<'a> {

@@ -32,8 +32,7 @@ impl Run<'_> {
             orders.push(order.iter().rev().copied().collect());
         }
         if orders.len() == 1 {
-            let method = self.prioritized(tasks, robots, &orders[0], stats);
-            return method;
+            return self.prioritized(tasks, robots, &orders[0], stats);
         }
         let snapshot = (
             self.committed.clone(),

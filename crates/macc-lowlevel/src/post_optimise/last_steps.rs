@@ -90,9 +90,9 @@ fn merge_with_moved_actions(pass: &Pass, mut done: LowLevelPlan) -> LowLevelPlan
     let _span = tracing::info_span!("moved_merges", makespan = done.makespan).entered();
     let began = Instant::now();
     let (plan, s) = trip_replanning::merge_trips(pass, done.plan.clone(), ActionSteps::Movable);
-    done.stats.post.moved_merges = s.improvements;
+    done.stats.post.moved_merges = s.changes;
     done.stats.post.expansions += s.expansions;
-    if s.improvements > 0 {
+    if s.changes > 0 {
         let (again, s2) = trip_replanning::replan_passes(pass, plan, Aim::LowerKey, 1);
         done.stats.post.expansions += s2.expansions;
         keep_if_better(pass.start, pass.goal, &mut done, again);

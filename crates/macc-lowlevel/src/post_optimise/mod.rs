@@ -86,7 +86,7 @@ fn post_optimise(pass: &Pass, mut done: LowLevelPlan, boosts: &[Aim]) -> LowLeve
         for &aim in boosts {
             let (boosted, s) = trip_replanning::boost_pass(pass, plan, aim);
             plan = boosted;
-            helped |= s.improvements > 0;
+            helped |= s.changes > 0;
             stats.push(s);
         }
         if !helped {
@@ -100,7 +100,7 @@ fn post_optimise(pass: &Pass, mut done: LowLevelPlan, boosts: &[Aim]) -> LowLeve
     // Last: merge trips (place, then walk on to a pick-up, or carry a picked-up block on to
     // its next place), then one plain pass for the others.
     let (mut plan, merges) = trip_replanning::merge_trips(pass, plan, ActionSteps::Fixed);
-    if merges.improvements > 0 {
+    if merges.changes > 0 {
         let (again, s) = trip_replanning::replan_passes(pass, plan, Aim::LowerKey, 1);
         plan = again;
         stats.push(s);
@@ -118,7 +118,7 @@ fn post_optimise(pass: &Pass, mut done: LowLevelPlan, boosts: &[Aim]) -> LowLeve
 fn add_counts(done: &mut LowLevelPlan, s: &ReplanStats) {
     let post = &mut done.stats.post;
     post.trips_replanned += s.trips_replanned;
-    post.changes += s.improvements;
+    post.changes += s.changes;
     post.expansions += s.expansions;
 }
 

@@ -27,8 +27,8 @@ fn boost_trip(
     } = *pass;
     let TripRef { robot: r, trip: k } = trip;
     let early = aim == Aim::EarlierActions;
-    // The objective: (makespan, then in the early mode the trip's block action step, then the
-    // sum of costs, outside the early mode).
+    // The objective: (makespan, then for earlier actions the trip's block action step, else
+    // the sum of costs).
     let key = |rs: &[Vec<Action>]| -> (usize, usize, u64) {
         let (m, c) = plan_key(rs);
         if early {
@@ -228,7 +228,7 @@ fn boost_lists(pass: &Pass, robots: Vec<Vec<Action>>, aim: Aim) -> (Vec<Vec<Acti
         };
         if let Some(new) = found {
             robots = new;
-            stats.improvements += 1;
+            stats.changes += 1;
             stats.boosts += 1;
             match replay(start, &robots, budget.deadline) {
                 Some(x) => rp = x,

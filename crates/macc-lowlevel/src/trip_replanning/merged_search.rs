@@ -2,7 +2,7 @@
 
 use super::*;
 
-/// A state of [`search_fixed`]: time, 0 at the depot or pose index + 1, block actions done.
+/// A state of [`search_merged`]: time, 0 at the depot or pose index + 1, block actions done.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub(super) struct PNode {
     t: Time,

@@ -11,7 +11,7 @@ use super::*;
 /// robot of its own trip would have come. Each merge is kept only if the plan's (makespan, sum
 /// of costs) strictly improves and it validates (which checks the other robots against the
 /// moved actions). With [`ActionSteps::Fixed`] every block action stays at its step. Returns
-/// the plan and what was done (`improvements`: the merges kept).
+/// the plan and what was done (`changes`: the merges kept).
 pub(crate) fn merge_trips(pass: &Pass, plan: Plan, steps: ActionSteps) -> (Plan, ReplanStats) {
     let mut robots = action_lists(plan);
     let mut stats = ReplanStats::default();
@@ -198,7 +198,7 @@ fn merge_pairs(
                 }
             }
             if ok {
-                stats.improvements += 1;
+                stats.changes += 1;
                 merged = true;
                 changed = true;
                 break;

@@ -1,4 +1,8 @@
-//! Post-optimisation of a finished plan: trip re-planning.
+//! Trip re-planning, the techniques of the post-optimisation: a finished, valid plan's trips
+//! re-planned one at a time ([`passes`], the search in [`search`], the plan's replay in
+//! [`replay`], the helper thread in [`speculative`]), boosted ([`boosts`]), in groups
+//! ([`groups`]) and merged ([`merges`], the merged trip's search in [`merged_search`]); what
+//! the searches share is in [`moves`].
 //!
 //! A *trip* is one robot's excursion from the depot (its `enter`) back to the depot (its `exit`)
 //! with exactly one block action. Repeatedly, one trip is taken out of the plan and re-planned
@@ -19,9 +23,9 @@
 //! swept cells that ideal path crosses (at most [`MAX_BLOCKERS`]) are the blockers. The trip is
 //! then re-planned around everything but the blockers, and each blocker after it around
 //! everything (its block action at its step, so the world's timeline does not change); the
-//! result is kept if it validates and is better: in the early mode (every trip) the makespan
-//! no worse and the trip's block action earlier, else (the trips that end last) a lower
-//! (makespan, sum of costs).
+//! result is kept if it validates and is better: for earlier block actions
+//! ([`Aim::EarlierActions`], every trip) the makespan no worse and the trip's block action
+//! earlier, else ([`Aim::LowerKey`], the trips that end last) a lower (makespan, sum of costs).
 //!
 //! *Trip merges* ([`merge_trips`]) make one trip of two: a robot that has placed a block walks
 //! on to a pick-up, or carries a block it picked up on to where one of that length is placed.
@@ -124,7 +128,7 @@ impl Budget<'_> {
 
 /// Whether a second core is free for a helper thread: from when the flag is set (by another
 /// thread that, its own work done, only waits), or never (`None`). Helpers never change a
-/// result (see [`improve`] and [`boost_pass`]), only when it is there.
+/// result (see [`replan_passes`] and [`boost_pass`]), only when it is there.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SpareCore<'a>(pub(crate) Option<&'a std::sync::atomic::AtomicBool>);
 
@@ -139,7 +143,7 @@ impl SpareCore<'_> {
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct ReplanStats {
     pub(crate) trips_replanned: u64,
-    pub(crate) improvements: u64,
+    pub(crate) changes: u64,
     pub(crate) expansions: u64,
     /// Changes that re-planned a trip first and the trips in its way after it.
     pub(crate) boosts: u64,
@@ -148,7 +152,7 @@ pub(crate) struct ReplanStats {
 impl ReplanStats {
     fn absorb(&mut self, o: &ReplanStats) {
         self.trips_replanned += o.trips_replanned;
-        self.improvements += o.improvements;
+        self.changes += o.changes;
         self.expansions += o.expansions;
         self.boosts += o.boosts;
     }

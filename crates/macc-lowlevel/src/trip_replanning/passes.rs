@@ -92,7 +92,7 @@ fn replan_one(
         if pass.budget.no_room_to_validate() {
             return Some(Outcome::Stop);
         }
-        // In the flexible mode the other robots may be affected: ask the validator.
+        // With the block action moved the other robots may be affected: ask the validator.
         let mut new = robots.to_vec();
         new[r] = new_list;
         if macc_world::validate(pass.start, pass.goal, &Plan::new(new.clone())).is_ok() {
@@ -206,7 +206,7 @@ fn run_passes(
                     Outcome::Changed(list) => {
                         let mut robots = snap.robots.clone();
                         robots[trip.robot] = list;
-                        stats.improvements += 1;
+                        stats.changes += 1;
                         improved = true;
                         version += 1;
                         let Some(rp) = replay(start, &robots, budget.deadline) else {

@@ -39,7 +39,7 @@ fn merge(
     };
     let (plan, stats) = merge_trips(&pass, Plan::new(robots.clone()), steps);
     *robots = action_lists(plan);
-    stats.improvements > 0
+    stats.changes > 0
 }
 
 /// A robot that dithers before placing its block gets a shortest trip, and the plan stays
@@ -79,7 +79,7 @@ fn detour_is_removed() {
     assert!(macc_world::validate(&start, &goal, &after).is_ok());
     assert_eq!(after.sum_of_costs(), 7, "{robots:?}");
     assert!(after.makespan() <= before.makespan());
-    assert!(stats.improvements >= 1);
+    assert!(stats.changes >= 1);
     let core = std::sync::atomic::AtomicBool::new(true);
     let (again, stats) = replan(
         &start,
@@ -90,7 +90,7 @@ fn detour_is_removed() {
         SpareCore(Some(&core)),
     );
     assert_eq!(again, robots);
-    assert_eq!(stats.improvements, 0);
+    assert_eq!(stats.changes, 0);
 }
 
 /// A cube placed for good may be placed with the other rotation: from the boundary cell

@@ -44,19 +44,22 @@
 //! cells over, the whole staircase one, an action a few places earlier or later), unchecked, for a
 //! caller that judges sequences by the plans they give (see [`moves`]).
 
-pub mod heuristic;
+mod astar;
+pub mod heuristics;
+mod improvement;
 pub mod moves;
+mod options;
 mod polish;
+mod portfolio;
+mod problem;
 pub mod reach;
-pub mod search;
 mod staged;
 
-pub use heuristic::HeuristicKind;
+pub use improvement::IMPROVEMENT_MIN_EXPANSIONS;
 pub use moves::{MoveKind, SequenceMove, sequence_moves};
-pub use search::{
-    Budget, Focus, Limit, Outcome, Pass, Problem, SearchMode, SearchOptions, SearchStats,
-    default_passes, search,
-};
+pub use options::{Budget, Focus, HeuristicKind, Pass, SearchMode, SearchOptions};
+pub use portfolio::{default_passes, search};
+pub use problem::{Limit, Outcome, Problem, SearchStats};
 
 use macc_world::{BlockAction, Plan, TripError, World, shortest_trip};
 

@@ -1,0 +1,232 @@
+//! The portfolio of passes [`search`] runs over the whole goal: cheap greedy and weighted
+//! passes with small budgets first, the staged plan (see `crate::staged`) after the first
+//! round, then wider passes; a solution goes through the improvement step
+//! (`crate::improvement`). The default options are the portfolio's ([`default_passes`]).
+
+use crate::astar::{Stage, run_pass};
+use crate::improvement::{
+    BoundedCaps, IMPROVEMENT_EXPANSIONS, STAGED_CONES_EXPANSIONS, STAGED_IMPROVEMENT_EXPANSIONS,
+    improve, root_estimate,
+};
+use crate::options::{Budget, Focus, HeuristicKind, Pass, SearchMode, SearchOptions};
+use crate::problem::{Limit, Outcome, Problem, SearchStats};
+use crate::staged::{StagedFailure, plan_staged, split_order, stage_goals};
+use macc_world::BlockAction;
+use std::time::Instant;
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        SearchOptions {
+            heuristic: HeuristicKind::Staircase,
+            mode: SearchMode::AStar,
+            budget: Budget::default(),
+            forest_cache: 4096,
+            passes: default_passes(),
+            improvement_expansions: IMPROVEMENT_EXPANSIONS,
+        }
+    }
+}
+
+/// The default portfolio: a cheap greedy pass on the estimate's staircases first, then a round
+/// of weighted and greedy passes with small budgets, then the same and wider ones with large
+/// budgets, the last unbounded (it always finds something or proves infeasibility). Shortness
+/// comes from the plan-space moves and the bounded A* of the improvement step after the first
+/// solution (see [`search`]).
+pub fn default_passes() -> Vec<Pass> {
+    let pass = |focus, mode, max_expansions| Pass {
+        focus,
+        heuristic: None,
+        mode,
+        max_expansions,
+    };
+    // The pose estimate is ten times dearer per state but sees driving axes and carried blocks,
+    // which the column estimate misses on the structures where the cheap passes wander.
+    let pose = |focus, mode, max_expansions| Pass {
+        focus,
+        heuristic: Some(HeuristicKind::PoseStaircase),
+        mode,
+        max_expansions,
+    };
+    vec![
+        // Cheap first: most structures are solved here in a few milliseconds, and dropping the
+        // scaffold pairs the sequence does not need makes the answer short (see `crate::polish`).
+        pass(Focus::Staircase, SearchMode::Greedy, 1_000),
+        // A first round with small budgets: each of these solves structures the others miss.
+        pass(Focus::UnplacedCones, SearchMode::Weighted(1.5), 1_500),
+        pass(Focus::Staircase, SearchMode::Weighted(1.5), 1_000),
+        pose(Focus::Staircase, SearchMode::Greedy, 300),
+        pass(Focus::UnplacedCones, SearchMode::Greedy, 500),
+        // The same and wider ones with large budgets. Measured with a 10 s budget: of the
+        // structures not solved by the first round or the staged plan (`n117`, `n118`), only
+        // `n117` is solved here, by the pose estimate over the cones (192 expansions), so that
+        // pass comes second; under a staged incumbent the passes share a small budget that the
+        // first one mostly uses.
+        pass(Focus::UnplacedCones, SearchMode::Weighted(1.5), 5_000),
+        pose(Focus::UnplacedCones, SearchMode::Weighted(3.0), 1_000),
+        pass(Focus::Staircase, SearchMode::Weighted(1.5), 4_000),
+        pass(Focus::Staircase, SearchMode::Weighted(3.0), 4_000),
+        pose(Focus::Staircase, SearchMode::Greedy, 2_600),
+        pass(Focus::Everywhere, SearchMode::Weighted(3.0), 6_000),
+        pass(Focus::Everywhere, SearchMode::Weighted(3.0), usize::MAX),
+    ]
+}
+
+/// Runs the search. Deterministic: the same problem and options give the same outcome.
+///
+/// With `options.passes` empty, one pass in `options.mode` over every scaffold cell. Otherwise the
+/// passes run in order until one solves the problem; a pass that exhausts its space without a
+/// solution only proves infeasibility when it offered every scaffold cell. A solution is first
+/// shortened by dropping the scaffold ADD/REMOVE pairs the rest of it does not need; then, if it
+/// is still longer than the start state's estimate and the portfolio needed at least
+/// [`IMPROVEMENT_MIN_EXPANSIONS`] expansions, by the improvement step (`improve`). Node, time
+/// and memory budgets hold for all passes together.
+pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchStats) {
+    let start = Instant::now();
+    let passes = if options.passes.is_empty() {
+        vec![Pass {
+            focus: Focus::Everywhere,
+            heuristic: None,
+            mode: options.mode,
+            max_expansions: usize::MAX,
+        }]
+    } else {
+        options.passes.clone()
+    };
+    let mut stats = SearchStats::default();
+    let mut last = Outcome::Infeasible;
+    // The staged plan, once found: the later passes then only look for shorter sequences, within
+    // half the time budget, and their bounded budgets.
+    let mut incumbent: Option<Vec<BlockAction>> = None;
+    let mut half = options.clone();
+    half.budget.time_limit /= 2;
+    let finish = |raw: Vec<BlockAction>, stats: &mut SearchStats, caps: Option<BoundedCaps>| {
+        let actions =
+            crate::polish::drop_unneeded_scaffolds(problem.dims, &problem.goal, raw.clone());
+        stats.root_estimate = root_estimate(problem);
+        improve(problem, options, actions, raw, start, stats, caps)
+    };
+    // What the passes under a staged incumbent may still expand, together, and the
+    // improvement steps of what they find.
+    let mut incumbent_left = INCUMBENT_EXPANSIONS;
+    for (i, pass) in passes.iter().enumerate() {
+        if i == STAGED_AFTER_PASSES && !options.passes.is_empty() {
+            let mut tried = Vec::new();
+            for split in split_order(&problem.goal, problem.dims) {
+                let goals = stage_goals(&problem.goal, problem.dims, split);
+                if goals.len() <= 1 || tried.contains(&goals) {
+                    continue;
+                }
+                match plan_staged(problem, options, &goals, start, &mut stats) {
+                    Ok(actions) => {
+                        stats.staged = true;
+                        let caps = BoundedCaps {
+                            total: STAGED_IMPROVEMENT_EXPANSIONS,
+                            cones: STAGED_CONES_EXPANSIONS,
+                        };
+                        incumbent = Some(finish(actions, &mut stats, Some(caps)));
+                        break;
+                    }
+                    Err(StagedFailure::Stopped(limit @ (Limit::Time | Limit::Memory))) => {
+                        return (Outcome::OutOfBudget(limit), stats);
+                    }
+                    Err(_) => tried.push(goals),
+                }
+            }
+        }
+        let (outcome, pass_stats) = match &incumbent {
+            None => search_pass(problem, options, pass, start),
+            Some(best) => {
+                if pass.max_expansions == usize::MAX
+                    || incumbent_left == 0
+                    || start.elapsed() >= half.budget.time_limit
+                    || best.len() as u32 <= stats.root_estimate
+                {
+                    break;
+                }
+                let bound = Some(best.len() as u32 - 1);
+                let capped = Pass {
+                    max_expansions: pass.max_expansions.min(incumbent_left),
+                    ..*pass
+                };
+                let found = search_bounded(problem, &half, &capped, start, bound);
+                incumbent_left = incumbent_left.saturating_sub(found.1.expanded);
+                found
+            }
+        };
+        let root = stats.root_estimate;
+        stats.absorb(&pass_stats);
+        if incumbent.is_some() {
+            stats.root_estimate = root;
+        }
+        stats.passes = i + 1;
+        match outcome {
+            Outcome::Solved(actions) => {
+                let caps = incumbent.is_some().then_some(BoundedCaps {
+                    total: incumbent_left,
+                    cones: incumbent_left.min(STAGED_CONES_EXPANSIONS),
+                });
+                let actions = finish(actions, &mut stats, caps);
+                if let Some(best) = incumbent
+                    && best.len() <= actions.len()
+                {
+                    return (Outcome::Solved(best), stats);
+                }
+                stats.staged = false;
+                return (Outcome::Solved(actions), stats);
+            }
+            _ if incumbent.is_some() => {
+                // Under the incumbent's bound: an exhausted space holds nothing shorter, and a
+                // limit ends the search with the incumbent.
+                if matches!(outcome, Outcome::OutOfBudget(Limit::Expansions))
+                    || (outcome == Outcome::Infeasible && pass.focus != Focus::Everywhere)
+                {
+                    continue;
+                }
+                break;
+            }
+            Outcome::Infeasible if pass.focus == Focus::Everywhere => return (outcome, stats),
+            Outcome::OutOfBudget(Limit::Time | Limit::Memory | Limit::Nodes)
+                if pass.max_expansions == usize::MAX =>
+            {
+                return (outcome, stats);
+            }
+            Outcome::OutOfBudget(Limit::Time | Limit::Memory) => return (outcome, stats),
+            other => last = other,
+        }
+    }
+    match incumbent {
+        Some(best) => (Outcome::Solved(best), stats),
+        None => (last, stats),
+    }
+}
+
+/// Most expansions of all the passes run under a staged incumbent together (each pass also
+/// keeps its own budget), and of the improvement step of a sequence they find. Measured on the
+/// ten random structures with a staged incumbent (`--time-limit 100`): those passes found a
+/// shorter sequence once (`n65`, after 1,870 expansions, 35 actions, 33 once its unneeded pairs
+/// were dropped) and spent 22,600 expansions, often past the half of a 10 s budget, finding
+/// nothing on the nine others. A count, so the answer does not depend on the machine's load.
+const INCUMBENT_EXPANSIONS: usize = 2_500;
+
+/// The staged plan is tried after this many portfolio passes failed (its first round).
+const STAGED_AFTER_PASSES: usize = 5;
+
+fn search_pass(
+    problem: &Problem,
+    options: &SearchOptions,
+    pass: &Pass,
+    start: Instant,
+) -> (Outcome, SearchStats) {
+    search_bounded(problem, options, pass, start, None)
+}
+
+fn search_bounded(
+    problem: &Problem,
+    options: &SearchOptions,
+    pass: &Pass,
+    start: Instant,
+    bound: Option<u32>,
+) -> (Outcome, SearchStats) {
+    let stage = Stage::whole(problem);
+    run_pass(problem, options, pass, start, bound, &stage)
+}

@@ -1,0 +1,185 @@
+//! The search problem and what a search reports: the goal and its scaffold candidates
+//! ([`Problem`]), how a search ended ([`Outcome`], [`Limit`]) and its counters
+//! ([`SearchStats`]), with the goal-geometry helpers every part of the search shares.
+
+use macc_world::{Block, BlockAction, BlockLength, Carry, Cell, Dims, Occupancy};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Limit {
+    Nodes,
+    /// A pass's own expansion budget (see [`Pass`]).
+    Expansions,
+    Time,
+    Memory,
+}
+
+/// Counters of one search.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct SearchStats {
+    pub expanded: usize,
+    pub generated: usize,
+    pub duplicates: usize,
+    pub reopened: usize,
+    pub forest_updates: usize,
+    pub forests_from_scratch: usize,
+    pub scaffold_candidates: usize,
+    /// Children dropped because some goal block can no longer be placed.
+    pub dead_ends: usize,
+    pub peak_memory_bytes: usize,
+    pub seconds: f64,
+    /// Portfolio passes run (the last one found the answer).
+    pub passes: usize,
+    /// The improvement pass found a shorter sequence than the portfolio's.
+    pub improved: bool,
+    /// The estimate at the start state.
+    pub root_estimate: u32,
+    /// The answer was planned in stages (see `crate::staged`).
+    pub staged: bool,
+}
+
+impl SearchStats {
+    /// Adds a later pass's work; its candidates and root estimate replace the earlier ones.
+    pub(crate) fn absorb(&mut self, pass: &SearchStats) {
+        self.absorb_counts(pass);
+        self.scaffold_candidates = pass.scaffold_candidates;
+        self.root_estimate = pass.root_estimate;
+    }
+
+    /// Adds a pass's counts, peak memory and clock; keeps this search's candidates and root
+    /// estimate (a stage's pass searches only part of the goal).
+    pub(crate) fn absorb_counts(&mut self, pass: &SearchStats) {
+        self.expanded += pass.expanded;
+        self.generated += pass.generated;
+        self.duplicates += pass.duplicates;
+        self.reopened += pass.reopened;
+        self.dead_ends += pass.dead_ends;
+        self.forest_updates += pass.forest_updates;
+        self.forests_from_scratch += pass.forests_from_scratch;
+        self.peak_memory_bytes = self.peak_memory_bytes.max(pass.peak_memory_bytes);
+        self.seconds = pass.seconds;
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// A shortest (for an admissible heuristic in A* mode) action sequence from the start world.
+    Solved(Vec<BlockAction>),
+    /// Every reachable state was expanded without reaching the goal.
+    Infeasible,
+    /// A limit was reached first.
+    OutOfBudget(Limit),
+}
+
+/// The search problem: a goal structure built from the empty world.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    pub(crate) dims: Dims,
+    pub(crate) goal: Vec<Block>,
+    pub(crate) goal_occ: Occupancy,
+    /// Cells where length-1 scaffolding may go.
+    pub(crate) scaffold_cells: Vec<Cell>,
+    /// The carried lengths whose reachability matters, `None` (empty-handed) first.
+    pub(crate) carries: Vec<Carry>,
+}
+
+impl Problem {
+    /// Scaffold candidates: every empty cell of the cone below each goal cell, widening by one
+    /// cell (Manhattan) per level down, without the goal's own cells.
+    pub fn new(dims: Dims, goal: &[Block]) -> Self {
+        let mut goal_occ = Occupancy::empty(dims);
+        for b in goal {
+            goal_occ.set_block(b, true);
+        }
+        let mut cone = Occupancy::empty(dims);
+        for b in goal {
+            mark_cone_below(&mut cone, b);
+        }
+        for c in goal_occ.filled_cells() {
+            cone.set(c, false);
+        }
+        let scaffold_cells: Vec<Cell> = cone.filled_cells().collect();
+        let mut carries: Vec<Carry> = vec![None, Some(BlockLength::ONE)];
+        for b in goal {
+            if !carries.contains(&Some(b.length)) {
+                carries.push(Some(b.length));
+            }
+        }
+        carries[1..].sort();
+        Problem {
+            dims,
+            goal: goal.to_vec(),
+            goal_occ,
+            scaffold_cells,
+            carries,
+        }
+    }
+
+    pub fn dims(&self) -> Dims {
+        self.dims
+    }
+
+    /// The goal blocks.
+    pub fn goal(&self) -> &[Block] {
+        &self.goal
+    }
+
+    pub fn scaffold_cells(&self) -> &[Cell] {
+        &self.scaffold_cells
+    }
+
+    pub(crate) fn carry_slot(&self, carry: Carry) -> usize {
+        self.carries
+            .iter()
+            .position(|&c| c == carry)
+            .expect("every needed carry has a slot")
+    }
+}
+
+/// Marks the cone below a block's cells: at `dz` levels down, every in-world cell within Manhattan
+/// distance `dz` of one of its cells (where a staircase to the block can stand).
+pub(crate) fn mark_cone_below(cone: &mut Occupancy, block: &Block) {
+    for c in block.cells() {
+        for dz in 1..=c.z {
+            for dx in -dz..=dz {
+                let r = dz - dx.abs();
+                for dy in -r..=r {
+                    cone.set(c.offset(dx, dy, -dz), true);
+                }
+            }
+        }
+    }
+}
+
+/// Whether placed goal blocks (which stay forever) make `block` impossible to place: a goal cell
+/// directly above it, or at each access location the robot's cell or its carried block's cells.
+pub(crate) fn goal_blocks_forbid(placed_goal: &Occupancy, block: &Block) -> bool {
+    if block.cells().any(|c| placed_goal.is_filled(c.above())) {
+        return true;
+    }
+    let mut access = block.goal_alternatives().flat_map(|b| b.access_locations());
+    access.all(|a| {
+        !placed_goal.dims().contains(a.cell)
+            || macc_world::robot_cells(a, Some(block.length)).any(|c| placed_goal.is_filled(c))
+    })
+}
+
+/// How many scaffolds `done` followed by `seq` leaves in the world (their REMOVEs are still to
+/// come).
+pub(crate) fn scaffolds_left(
+    problem: &Problem,
+    done: &[BlockAction],
+    seq: &[BlockAction],
+) -> usize {
+    let mut left: Vec<Cell> = Vec::new();
+    for a in done.iter().chain(seq) {
+        match a {
+            BlockAction::Add(b) if !problem.goal.iter().any(|g| g.same_goal_block(b)) => {
+                left.push(b.centre);
+            }
+            BlockAction::Remove(b) => left.retain(|&c| c != b.centre),
+            _ => {}
+        }
+    }
+    left.len()
+}

@@ -16,7 +16,14 @@ fn main() {
 fn brooklyn_manual_74(bencher: divan::Bencher) {
     let (dims, seq) = support::manual_brooklyn();
     let start = World::empty(dims);
-    bencher.bench(|| macc_adg::build(&start, divan::black_box(&seq)).expect("executable"));
+    bencher.bench(|| {
+        macc_adg::build(
+            &start,
+            divan::black_box(&seq),
+            &macc_adg::AdgOptions::default(),
+        )
+        .expect("executable")
+    });
 }
 
 #[divan::bench]
@@ -25,5 +32,12 @@ fn random_100_in_10x10x5(bencher: divan::Bencher) {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(100);
     let seq = support::random_sequence(dims, 100, &mut rng).expect("a random sequence");
     let start = World::empty(dims);
-    bencher.bench(|| macc_adg::build(&start, divan::black_box(&seq)).expect("executable"));
+    bencher.bench(|| {
+        macc_adg::build(
+            &start,
+            divan::black_box(&seq),
+            &macc_adg::AdgOptions::default(),
+        )
+        .expect("executable")
+    });
 }

@@ -5,10 +5,13 @@
 //! finds which of them must stay ordered, so that the low level can run the others in parallel
 //! (paper §4.2).
 //!
-//! **What it takes.** A start world (normally empty) and the sequence:
-//! [`build`]`(start: &World, actions: &[BlockAction]) -> Result<ActionGraph, AdgError>`, or
-//! [`build_in`]`(profile, start, actions)` for another rules profile (`macc2020`: the trips use
-//! that profile's motions; everything below holds alike).
+//! **What it takes.** A start world (normally empty), the sequence and [`AdgOptions`]:
+//! [`build`]`(start: &World, actions: &[BlockAction], &AdgOptions) -> Result<ActionGraph,
+//! AdgError>`. The options name the rules profile ([`AdgOptions::profile`]; under `macc2020`
+//! the trips use that profile's motions, and everything below holds alike), how each action's
+//! trip is picked ([`TripChoice`]) and whether the actions keep their order or are reordered
+//! for parallelism ([`SequenceOrder`]). A separate operation, [`climb_sequences`], climbs over
+//! variations of the sequence that a caller proposes and returns the best graph it met.
 //!
 //! **What it returns.** An [`ActionGraph`]:
 //! - [`ActionGraph::trips`]: for each `S[i]` a single-robot trip (depot → do `S[i]` → depot) in
@@ -57,70 +60,61 @@
 //! the round its block alone forces); (2) if that trip reads a cell a later action changes, a
 //! trip at most 2 actions longer that also avoids all such cells (for sequences of up to 300
 //! actions; longer ones keep the shortest trips). Being greedy, this can also
-//! cost rounds (the pyramid of `macc-six` under `macc2020`: 10 instead of 6), so [`build_in`]
-//! builds the graph of the plain shortest trips too and keeps it when it has fewer rounds
-//! ([`build_with`] gives either). On the 60 published-anchored
-//! structures of `dars24-random-200` (auto fleet) this cut the rounds from 562 to 507 in total
-//! and made the low level's (makespan, sum of costs) lower on 32 structures and higher on 10.
+//! cost rounds (the pyramid of `macc-six` under `macc2020`), so by default
+//! ([`TripChoice::FewerRounds`]) the graph of the plain shortest trips is built too and kept
+//! when it has fewer rounds ([`TripChoice::Shortest`] and [`TripChoice::Parallel`] give
+//! either).
 //!
 //! ## Rotations of length-1 blocks
 //!
 //! A cube fills one cell whatever its rotation, and the goal does not fix it (RULES.md §4.4),
-//! but the rotation decides from which two sides it is placed or picked up. [`build_reordered`]
-//! first tries, for each cube's ADD (with the REMOVE that takes it away, which must handle the
+//! but the rotation decides from which two sides it is placed or picked up. A reordering
+//! ([`SequenceOrder::Reordered`]) first tries, for each cube's ADD (with the REMOVE that takes it away, which must handle the
 //! same block), the other rotation where its shortest trips add up to less, and keeps it when
 //! the graph's estimate (below) is no worse and its trips' sum lower; [`shorter_handling`]
 //! makes the trips-only choice for one robot. Occupancy is unchanged, so every other action and
-//! the soundness argument below are untouched. On the 200 random structures (with the low
-//! level's turned placements, session 13) this lowered (makespan, sum of costs) on 128 and
-//! raised it on 48 before the high level took either rotation too.
+//! the soundness argument below are untouched.
 //!
 //! ## Reordering
 //!
-//! [`build_reordered`] then tries other orders of the same actions: for each edge `i → j` of a
+//! A reordering then tries other orders of the same actions: for each edge `i → j` of a
 //! longest chain, `S[i]` moved to just after `S[j]`; an order that is executable and has a lower
 //! (estimated makespan, rounds, actions on longest chains) replaces the sequence — the estimate
 //! puts every action as early as its trip's approach and its predecessors allow — at most 24
 //! graphs in all (sequences of up to 300 actions; the trips of the unchanged prefix are reused).
 //! The high level orders independent actions arbitrarily, and an early action next to a later
-//! one's path ties the later one, and its chain, to it. On the 60 anchored structures this cut
-//! the rounds from 507 to 452 (on top of the trip choice); the driver uses it for fleets.
+//! one's path ties the later one, and its chain, to it. The driver uses it for fleets.
 //! The trip searches of all those builds are remembered, keyed by what a search reads (the
 //! occupancy, the action, whether its block is present, the cells to avoid): the world before
 //! an action depends on which actions came before it, not on their order, so a candidate order
-//! repeats most searches of the earlier ones. Same graphs, about a third less interface time
-//! (`random_10x10x4_15block_n144`: 89 → 59 million instructions under callgrind; the interface
-//! median over the 200 random structures 16 → 12 ms on a loaded machine).
+//! repeats most searches of the earlier ones.
 //!
 //! ## Climbing over sequences
 //!
-//! [`climb`] goes further than reordering: from a sequence, it builds the graphs of the
-//! sequences a caller's closure proposes (the driver passes the high level's
+//! [`climb_sequences`] goes further than reordering: from a sequence, it builds the graphs of
+//! the sequences a caller's closure proposes (the driver passes the high level's
 //! `sequence_moves`: actions shifted a few places, a scaffold or the staircase moved), each as
-//! [`build_reordered`] does but with at most [`CLIMB_DESCENT_BUILDS`] reorderings, and takes the
+//! a reordering does but with at most [`CLIMB_DESCENT_BUILDS`] reorderings, and takes the
 //! first with fewer rounds, or as many and a lower estimated makespan, or both the same and a
 //! lower sum of trip costs, until none is better or its budget of builds is spent. All builds
 //! share their remembered trip searches, and a candidate reuses the trips of the prefix it
-//! shares with the current sequence. The climbed graph never has more rounds than
-//! [`build_reordered`]'s, and meets the same guarantee (the tests check both).
+//! shares with the current sequence. The climbed graph never has more rounds than the
+//! reordered one, and meets the same guarantee (the tests check both).
 //!
 //! Under RULES.md's profile the searches themselves are the crate's own (`search.rs`): the
 //! library's breadth-first search, state for state in the same order (a test compares every
 //! distance and path with [`macc_world::DistanceField`]'s), but reading each pose's legality,
 //! turn and neighbours from tables — per carried length the geometry, per occupancy which poses
 //! are legal — that the up to six searches of one action in one world share, instead of
-//! re-deriving them from the occupancy at every step. Same graphs again, about 3x fewer
-//! instructions in [`build_reordered`] (`random_10x10x4_15block_n144`: 59 → 20 million,
-//! `random_10x10x4_15block_n1`: 156 → 49 million). `macc2020` keeps the library's searches.
+//! re-deriving them from the occupancy at every step. `macc2020` keeps the library's searches.
 //!
-//! For the climb's thousands of builds (session 15) the searches do less still, with the same
-//! trips: a search stops once the action's access locations are reached (a pose's distance and
-//! parent are final when first reached; the way back only at those the way there reached),
-//! legality is computed only for the poses a search meets, search buffers are reused, and a
-//! remembered search keeps its trip's footprint and is looked up without copying its query. The trip sets of candidates share their trips and
-//! footprints (reference-counted). Together about 2.5x less interface time for a climb over
-//! eight structures, with 1.7x fewer instructions (callgrind, `random_10x10x4_15block_n21`,
-//! 945 candidates: 357 → 207 million): most of the gain is allocation and memory traffic.
+//! For the climb's thousands of builds the searches do less still, with the same trips: a
+//! search stops once the action's access locations are reached (a pose's distance and parent
+//! are final when first reached; the way back only at those the way there reached), legality
+//! is computed only for the poses a search meets, search buffers are reused, and a remembered
+//! search keeps its trip's footprint and is looked up without copying its query. The trip sets
+//! of candidates share their trips and footprints (reference-counted): most of a climb's cost
+//! is allocation and memory traffic.
 //!
 //! ## Why it is sound
 //!
@@ -154,17 +148,25 @@
 //! Transitive reduction keeps reachability, so "before in every topological order" is the
 //! same for the reduced and the unreduced graph.
 
+mod action_graph;
+mod build;
+mod climb;
+mod error;
 mod footprint;
-mod graph;
+mod options;
+mod reorder;
 mod rotations;
 mod search;
+mod trips;
 
-pub use graph::{
-    ActionGraph, AdgError, AdgSummary, CLIMB_BUILDS, ClimbStats, PARALLEL_TRIPS_MAX_ACTIONS,
-    REORDER_BUILDS, REORDER_MAX_ACTIONS, TripChoice, build, build_in, build_reordered, build_with,
-    climb,
-};
+pub use action_graph::{ActionGraph, AdgSummary};
+pub use build::build;
+pub use climb::{CLIMB_BUILDS, CLIMB_DESCENT_BUILDS, ClimbStats, climb_sequences};
+pub use error::AdgError;
+pub use options::{AdgOptions, ClimbOptions, SequenceOrder, TripChoice};
+pub use reorder::{REORDER_BUILDS, REORDER_MAX_ACTIONS, ROTATION_TRIES};
 pub use rotations::shorter_handling;
+pub use trips::PARALLEL_TRIPS_MAX_ACTIONS;
 
 #[doc(no_inline)]
 pub use macc_world::{BlockAction, Trip, World};

@@ -15,7 +15,7 @@ use macc_world::{Block, BlockAction, BlockLength, Profile, World, shortest_trip_
 /// every other action's trip, and whether it is executable, stays the same. An action that is
 /// not executable in sequence is left as it is (the caller's graph reports it). Sequences
 /// longer than [`crate::REORDER_MAX_ACTIONS`] are returned unchanged (the extra searches would
-/// cost seconds on a tree plan's thousands of cubes). [`crate::build_reordered`] makes this
+/// cost seconds on a tree plan's thousands of cubes). A reordered [`crate::build`] makes this
 /// choice itself, judged by the graph too.
 pub fn shorter_handling(
     profile: Profile,
@@ -158,7 +158,11 @@ mod tests {
             ]
         );
         // The graph builder for fleets makes the same choice (its graph is no worse).
-        let graph = crate::build_reordered(Profile::Cuboid, &start, &seq).unwrap();
+        let reordered = crate::AdgOptions {
+            order: crate::SequenceOrder::Reordered,
+            ..crate::AdgOptions::default()
+        };
+        let graph = crate::build(&start, &seq, &reordered).unwrap();
         assert!(graph.actions().contains(&BlockAction::Add(turned)));
         assert!(graph.actions().contains(&BlockAction::Remove(turned)));
         let add = graph

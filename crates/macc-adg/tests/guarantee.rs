@@ -7,7 +7,7 @@
 
 mod support;
 
-use macc_adg::{ActionGraph, build, build_reordered, climb};
+use macc_adg::{ActionGraph, AdgOptions, ClimbOptions, SequenceOrder, build, climb_sequences};
 use macc_world::{
     Block, BlockAction, BlockLength, Cell, Dims, Profile, RobotState, Trip, World, apply_action,
     swept_cells,
@@ -15,6 +15,22 @@ use macc_world::{
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::{BTreeSet, HashSet};
+
+/// The options of a reordered build under RULES.md's rules.
+const REORDERED: AdgOptions = AdgOptions {
+    profile: Profile::Cuboid,
+    trips: macc_adg::TripChoice::FewerRounds,
+    order: SequenceOrder::Reordered,
+};
+
+/// A climb over at most `max_candidates` candidates under RULES.md's rules.
+fn climbing(max_candidates: usize, deadline: Option<std::time::Instant>) -> ClimbOptions {
+    ClimbOptions {
+        profile: Profile::Cuboid,
+        max_candidates,
+        deadline,
+    }
+}
 
 /// `D_k` recomputed from the world crate's swept cells while replaying the trip with its rule
 /// functions in the world before it: every step's swept cells (robot and carried cells of both
@@ -192,11 +208,11 @@ fn check_orders(g: &ActionGraph, samples: usize, seed: u64) {
     }
 }
 
-/// `build_reordered` of `seq`: a permutation of it (up to the rotations of length-1 blocks)
+/// the reordered `build` of `seq`: a permutation of it (up to the rotations of length-1 blocks)
 /// whose graph meets the same guarantees. Returns whether it has fewer rounds than `plain` (it
 /// ranks orders by an estimated makespan first, so it may also have more).
 fn check_reordered(dims: &Dims, seq: &[BlockAction], plain: &ActionGraph, seed: u64) -> bool {
-    let g = build_reordered(Profile::Cuboid, &World::empty(*dims), seq).unwrap();
+    let g = build(&World::empty(*dims), seq, &REORDERED).unwrap();
     // A length-1 block's rotation is free: compare ADD/REMOVE, length and centre, and the
     // rotation of longer blocks.
     let key = |a: &BlockAction| {
@@ -251,7 +267,8 @@ fn greedy_suite(suite: &str, samples: usize) -> (Vec<String>, Vec<String>) {
         }
         let scenario = support::load(path);
         let (seq, done) = support::greedy_prefix(&scenario);
-        let g = build(&World::empty(scenario.dims), &seq).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let g = build(&World::empty(scenario.dims), &seq, &AdgOptions::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(
             g.final_world().same_structure(&scenario.goal),
             done,
@@ -323,7 +340,8 @@ fn random_add_remove_sequences() {
             .iter()
             .filter(|a| matches!(a, BlockAction::Remove(_)))
             .count();
-        let g = build(&World::empty(dims), &seq).unwrap_or_else(|e| panic!("case {case}: {e}"));
+        let g = build(&World::empty(dims), &seq, &AdgOptions::default())
+            .unwrap_or_else(|e| panic!("case {case}: {e}"));
         check_graph(&g, 10, case);
         check_reordered(&dims, &seq, &g, case);
     }
@@ -346,7 +364,7 @@ fn later_shifts(seq: &[BlockAction]) -> Vec<Vec<BlockAction>> {
 }
 
 /// `climb`'s graph meets the same guarantees, builds the same structure, never has more rounds
-/// than `build_reordered`'s, and with no budget is `build_reordered`'s.
+/// than the reordered `build`'s, and with no budget is the reordered `build`'s.
 #[test]
 fn climbed_graphs_meet_the_guarantee() {
     let mut rng = ChaCha8Rng::seed_from_u64(14);
@@ -354,11 +372,12 @@ fn climbed_graphs_meet_the_guarantee() {
     for case in 0..30 {
         let (dims, seq) = random_case(&mut rng, (8, 4), 30, case);
         let start = World::empty(dims);
-        let reordered = build_reordered(Profile::Cuboid, &start, &seq).unwrap();
-        let (none, stats) = climb(Profile::Cuboid, &start, &seq, 0, None, later_shifts).unwrap();
+        let reordered = build(&start, &seq, &REORDERED).unwrap();
+        let (none, stats) =
+            climb_sequences(&start, &seq, &climbing(0, None), later_shifts).unwrap();
         assert_eq!(none.actions(), reordered.actions(), "case {case}");
         assert_eq!(stats.builds, 0);
-        let (g, stats) = climb(Profile::Cuboid, &start, &seq, 200, None, later_shifts).unwrap();
+        let (g, stats) = climb_sequences(&start, &seq, &climbing(200, None), later_shifts).unwrap();
         assert!(stats.builds <= 200 && stats.kept <= stats.builds);
         let blocks: Vec<Block> = reordered.final_world().blocks().copied().collect();
         assert!(g.final_world().same_structure(&blocks), "case {case}");
@@ -367,7 +386,7 @@ fn climbed_graphs_meet_the_guarantee() {
         // A deadline that has passed stops the climb before its first candidate.
         let past = Some(std::time::Instant::now());
         let (late, stats_late) =
-            climb(Profile::Cuboid, &start, &seq, 200, past, later_shifts).unwrap();
+            climb_sequences(&start, &seq, &climbing(200, past), later_shifts).unwrap();
         assert_eq!(late.actions(), reordered.actions(), "case {case}");
         assert_eq!(stats_late.builds, 0);
         kept += usize::from(stats.kept > 0);
@@ -386,7 +405,8 @@ fn manual_brooklyn_bridge_sequence() {
         .filter(|a| matches!(a, BlockAction::Remove(_)))
         .count();
     assert_eq!(removes, 26);
-    let g = build(&World::empty(dims), &seq).unwrap_or_else(|e| panic!("{e}"));
+    let g =
+        build(&World::empty(dims), &seq, &AdgOptions::default()).unwrap_or_else(|e| panic!("{e}"));
     let goal =
         support::load(&support::shared().join("suites/dars24-custom/brooklyn_bridge_12x18x6.npy"));
     assert!(g.final_world().same_structure(&goal.goal));

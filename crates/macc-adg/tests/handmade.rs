@@ -3,8 +3,13 @@
 
 mod support;
 
-use macc_adg::{ActionGraph, AdgError, build};
+use macc_adg::{ActionGraph, AdgError, AdgOptions};
 use macc_world::{Block, BlockAction, BlockLength, Cell, Dims, Rotation, Rule, TripError, World};
+
+/// The graph of `seq` in the given order, with the default options.
+fn build_given(start: &World, seq: &[BlockAction]) -> Result<ActionGraph, AdgError> {
+    macc_adg::build(start, seq, &AdgOptions::default())
+}
 
 fn block(l: u8, r: u8, x: i32, y: i32, z: i32) -> Block {
     Block::new(
@@ -84,7 +89,7 @@ fn check_every_order(g: &ActionGraph) -> usize {
 
 #[test]
 fn empty_sequence() {
-    let g = build(&World::empty(Dims::new(4, 4, 2).unwrap()), &[]).unwrap();
+    let g = build_given(&World::empty(Dims::new(4, 4, 2).unwrap()), &[]).unwrap();
     assert!(g.is_empty());
     assert_eq!(g.round_count(), 0);
     assert!(g.rounds().is_empty());
@@ -111,7 +116,7 @@ fn empty_sequence() {
 fn far_apart_blocks_are_independent() {
     let dims = Dims::new(10, 10, 2).unwrap();
     let seq = [add(1, 0, 1, 1, 0), add(3, 0, 7, 8, 0), add(1, 1, 1, 8, 0)];
-    let g = build(&World::empty(dims), &seq).unwrap();
+    let g = build_given(&World::empty(dims), &seq).unwrap();
     assert_eq!(g.edge_count(), 0);
     assert_eq!(g.rounds(), vec![vec![0, 1, 2]]);
     assert_eq!(g.largest_round(), 3);
@@ -126,7 +131,7 @@ fn a_block_on_another_depends_on_it_and_the_reverse_order_fails() {
     // B stands on A; the robot places B standing on the step S.
     let dims = Dims::new(7, 7, 3).unwrap();
     let seq = [add(1, 0, 3, 2, 0), add(1, 0, 3, 1, 0), add(1, 0, 3, 2, 1)];
-    let g = build(&World::empty(dims), &seq).unwrap();
+    let g = build_given(&World::empty(dims), &seq).unwrap();
     assert_eq!(g.trips()[2].access.cell, Cell::new(3, 1, 1));
     // A's trip is placed from (3, 1, 0), where S goes: S after A; B after S (standing) and
     // after A (support), the latter implied.
@@ -153,7 +158,7 @@ fn a_robot_path_through_a_cell_orders_the_block_that_fills_it() {
     seq.push(add(5, 0, 2, 4, 0)); // 8: closes the far side
     seq.push(add(1, 0, 2, 3, 0)); // 9: placed from (2, 2, 0), through (2, 1, 0)
     seq.push(add(1, 0, 2, 1, 0)); // 10: fills the corridor
-    let g = build(&World::empty(dims), &seq).unwrap();
+    let g = build_given(&World::empty(dims), &seq).unwrap();
     assert_eq!(g.trips()[9].access.cell, Cell::new(2, 2, 0));
     assert!(g.dependency_cells(9).contains(&Cell::new(2, 1, 0)));
     assert_eq!(g.changed_cells(10), vec![Cell::new(2, 1, 0)]);
@@ -175,7 +180,7 @@ fn scaffold_bridge() {
         add(3, 0, 2, 2, 1),    // 3 the goal block, placed from (2, 1, 1)
         remove(1, 0, 2, 1, 0), // 4 scaffold out
     ];
-    let g = build(&World::empty(dims), &seq).unwrap();
+    let g = build_given(&World::empty(dims), &seq).unwrap();
     assert_eq!(g.trips()[3].access.cell, Cell::new(2, 1, 1));
     let e = edges(&g);
     for needed in [(0, 3), (1, 3), (2, 3), (3, 4)] {
@@ -205,7 +210,7 @@ fn a_start_world_is_respected() {
         add(1, 1, 4, 1, 0),
         add(3, 0, 2, 2, 0),
     ];
-    let g = build(&start, &seq).unwrap();
+    let g = build_given(&start, &seq).unwrap();
     assert_eq!(g.start_world(), &start);
     assert_eq!(edges(&g), vec![(0, 2)]);
     assert_eq!(g.final_world().blocks().count(), 2);
@@ -216,7 +221,7 @@ fn a_start_world_is_respected() {
 fn the_first_non_executable_action_is_named() {
     let dims = Dims::new(5, 5, 3).unwrap();
     let missing = remove(1, 0, 2, 2, 0);
-    match build(&World::empty(dims), &[add(1, 0, 1, 1, 0), missing]) {
+    match build_given(&World::empty(dims), &[add(1, 0, 1, 1, 0), missing]) {
         Err(AdgError::NotExecutable {
             index: 1,
             action,
@@ -228,7 +233,7 @@ fn the_first_non_executable_action_is_named() {
         other => panic!("{other:?}"),
     }
     let floating = add(1, 0, 2, 2, 1);
-    let err = build(
+    let err = build_given(
         &World::empty(dims),
         &[add(1, 0, 1, 1, 0), floating, missing],
     )
@@ -260,7 +265,7 @@ fn the_first_non_executable_action_is_named() {
     .map(|&(x, y)| add(1, 0, x, y, 0))
     .chain([add(1, 0, 2, 2, 0)])
     .collect();
-    match build(&World::empty(Dims::new(5, 5, 1).unwrap()), &walls) {
+    match build_given(&World::empty(Dims::new(5, 5, 1).unwrap()), &walls) {
         Err(AdgError::NotExecutable {
             index: 8,
             reason: TripError::Unreachable { .. },
@@ -280,7 +285,7 @@ fn dot_and_summary() {
         add(3, 0, 2, 2, 1),
         remove(1, 0, 2, 1, 0),
     ];
-    let g = build(&World::empty(dims), &seq).unwrap();
+    let g = build_given(&World::empty(dims), &seq).unwrap();
     let dot = g.to_dot();
     assert!(dot.starts_with("digraph adg {"));
     assert!(dot.contains("a3 [label=\"3: ADD L3 r0 (2, 2, 1)\\ntrip "));
@@ -316,7 +321,7 @@ fn a_trip_keeps_off_the_cell_of_a_later_block_when_it_can() {
         .access
         .cell;
     let seq = [first, add(1, 0, access.x, access.y, 0)];
-    let g = build(&World::empty(dims), &seq).unwrap();
+    let g = build_given(&World::empty(dims), &seq).unwrap();
     assert_ne!(g.trips()[0].access.cell, access);
     assert!(!g.dependency_cells(0).contains(&access));
     assert_eq!(edges(&g), vec![]);
@@ -340,7 +345,7 @@ fn a_trip_that_would_wait_for_a_removed_scaffold_goes_around_it() {
         remove(1, 0, access.x, access.y, 0),
         target,
     ];
-    let g = build(&World::empty(dims), &seq).unwrap();
+    let g = build_given(&World::empty(dims), &seq).unwrap();
     assert_ne!(g.trips()[2].access.cell, access);
     assert!(g.predecessors(2).is_empty(), "{:?}", edges(&g));
     assert_eq!(g.round_of(2), 0);

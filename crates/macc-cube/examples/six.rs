@@ -51,7 +51,15 @@ fn main() {
             continue;
         };
         let start = World::empty(scenario.dims);
-        let graph = macc_adg::build_in(Profile::Macc2020, &start, &seq.actions).expect("adg");
+        let graph = macc_adg::build(
+            &start,
+            &seq.actions,
+            &macc_adg::AdgOptions {
+                profile: Profile::Macc2020,
+                ..macc_adg::AdgOptions::default()
+            },
+        )
+        .expect("adg");
         let deadline = Instant::now() + Duration::from_secs(10);
         let plan = schedule(&problem.columns, &graph, robots, deadline).expect("schedule");
         let total = t0.elapsed().as_secs_f64();

@@ -10,7 +10,7 @@
 //!
 //! **What it takes.** World sizes and a goal of cubes ([`CubeProblem::new`], which rejects
 //! anything the profile forbids), [`SequenceOptions`] for the high level, and for the low level
-//! the action dependency graph that `macc_adg::build_in(Profile::Macc2020, …)` builds from the
+//! the action dependency graph that `macc_adg::build` (under `Profile::Macc2020`) builds from the
 //! high level's sequence.
 //!
 //! **What it returns.**

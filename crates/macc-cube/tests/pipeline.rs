@@ -45,7 +45,15 @@ fn solve(dims: Dims, goal: &[Block], robots: Option<usize>) -> (usize, Plan, u64
         panic!("the high level should solve it");
     };
     let start = World::empty(dims);
-    let graph = macc_adg::build_in(Profile::Macc2020, &start, &seq.actions).expect("graph");
+    let graph = macc_adg::build(
+        &start,
+        &seq.actions,
+        &macc_adg::AdgOptions {
+            profile: Profile::Macc2020,
+            ..macc_adg::AdgOptions::default()
+        },
+    )
+    .expect("graph");
     let plan = schedule(
         &problem.columns,
         &graph,

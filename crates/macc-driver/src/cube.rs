@@ -63,7 +63,11 @@ pub(crate) fn run_stages(
             seconds = tracing::field::Empty
         ),
         || {
-            macc_adg::build_in(profile, &start_world, &actions)
+            let given = macc_adg::AdgOptions {
+                profile,
+                ..macc_adg::AdgOptions::default()
+            };
+            macc_adg::build(&start_world, &actions, &given)
                 .map_err(|e| Failure::error(e.to_string()))
         },
     );

@@ -598,9 +598,9 @@ pub type HighLevelResult = Result<Vec<BlockAction>, (Status, String)>;
 
 /// The interface stage of the cuboid pipeline: the action dependency graph the low level gets.
 /// One robot does the sequence in order ([`macc_adg::build`]), each cube turned where that
-/// shortens its trips ([`macc_adg::shorter_handling`]); a fleet gets
-/// [`macc_adg::build_reordered`], an order of the same actions (cubes turned where that helps)
-/// with more parallelism.
+/// shortens its trips ([`macc_adg::shorter_handling`]); a fleet gets the graph of a reordering
+/// ([`macc_adg::SequenceOrder::Reordered`]), an order of the same actions (cubes turned where
+/// that helps) with more parallelism.
 pub fn action_graph(
     start: &World,
     actions: &[BlockAction],
@@ -609,14 +609,18 @@ pub fn action_graph(
     if robots == Robots::ONE {
         // One robot does every trip: each shorter trip is a shorter plan.
         let actions = macc_adg::shorter_handling(Profile::Cuboid, start, actions);
-        macc_adg::build(start, &actions)
+        macc_adg::build(start, &actions, &macc_adg::AdgOptions::default())
     } else {
-        macc_adg::build_reordered(Profile::Cuboid, start, actions)
+        let reordered = macc_adg::AdgOptions {
+            order: macc_adg::SequenceOrder::Reordered,
+            ..macc_adg::AdgOptions::default()
+        };
+        macc_adg::build(start, actions, &reordered)
     }
 }
 
 /// The interface stage of `macc solve`: [`action_graph`] for one robot; for a fleet, the graph
-/// of [`macc_adg::climb`] from the high level's sequence over
+/// of [`macc_adg::climb_sequences`] from the high level's sequence over
 /// [`macc_highlevel::sequence_moves`] (at most `climb` candidate graphs): a sequence of the
 /// same length whose graph has fewer rounds, or as many and a lower estimated makespan, or a
 /// lower sum of trip costs, climbing for at most `deadline` from now. With `climb = 0`,
@@ -643,8 +647,12 @@ pub fn interface_graph(
             .into_iter()
             .map(move |m| m.apply(goal, &from))
     };
-    let deadline = deadline.map(|d| Instant::now() + d);
-    let (graph, stats) = macc_adg::climb(Profile::Cuboid, start, actions, climb, deadline, moves)?;
+    let options = macc_adg::ClimbOptions {
+        profile: Profile::Cuboid,
+        max_candidates: climb,
+        deadline: deadline.map(|d| Instant::now() + d),
+    };
+    let (graph, stats) = macc_adg::climb_sequences(start, actions, &options, moves)?;
     Ok((graph, Some(stats)))
 }
 

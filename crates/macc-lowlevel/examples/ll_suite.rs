@@ -191,9 +191,16 @@ fn main() {
         let start = World::empty(dims);
         // As the driver: one robot does the sequence in order, a fleet gets the reordered graph.
         let built = if fleet == Fleet::Limited(NonZeroUsize::MIN) {
-            macc_adg::build(&start, &actions)
+            macc_adg::build(&start, &actions, &macc_adg::AdgOptions::default())
         } else {
-            macc_adg::build_reordered(macc_world::Profile::Cuboid, &start, &actions)
+            macc_adg::build(
+                &start,
+                &actions,
+                &macc_adg::AdgOptions {
+                    order: macc_adg::SequenceOrder::Reordered,
+                    ..macc_adg::AdgOptions::default()
+                },
+            )
         };
         let graph = match built {
             Ok(g) => g,

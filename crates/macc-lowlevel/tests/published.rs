@@ -62,8 +62,8 @@ fn published_structures_get_valid_plans() {
             continue;
         };
         let start = World::empty(dims);
-        let graph =
-            macc_adg::build(&start, &actions).expect("the high level's sequence is executable");
+        let graph = macc_adg::build(&start, &actions, &macc_adg::AdgOptions::default())
+            .expect("the high level's sequence is executable");
         let single =
             macc_highlevel::single_robot_plan(&start, &actions).expect("single-robot plan");
         let single_makespan = single.makespan();

@@ -74,7 +74,8 @@ fn robots_sharing_a_corridor_are_separated() {
         BlockAction::Add(block(1, 0, 1, 4, 0)),
         BlockAction::Add(block(1, 0, 5, 4, 0)),
     ];
-    let graph = macc_adg::build(&start, &actions).expect("executable");
+    let graph =
+        macc_adg::build(&start, &actions, &macc_adg::AdgOptions::default()).expect("executable");
     assert_eq!(graph.rounds().len(), 1);
     // CBS needs more constraint-tree nodes here than the default cap (8), which otherwise
     // hands the round to prioritized planning.
@@ -201,7 +202,8 @@ fn zero_time_limit_is_out_of_budget() {
         BlockAction::Add(block(1, 0, 3, 5, 0)),
     ];
     let start = macc_world::World::empty(dims(7, 7, 3));
-    let graph = macc_adg::build(&start, &actions).expect("executable sequence");
+    let graph = macc_adg::build(&start, &actions, &macc_adg::AdgOptions::default())
+        .expect("executable sequence");
     let opts = macc_lowlevel::LowLevelOptions {
         time_limit: std::time::Duration::ZERO,
         ..options(Fleet::Auto)

@@ -3,7 +3,7 @@
 use crate::error::CliError;
 use clap::Args;
 use macc_driver::{HighLevel, Robots, SolveOptions};
-use macc_highlevel::{HeuristicKind, SearchMode};
+use macc_highlevel::{HeuristicKind, SearchMode, SearchOptions};
 use macc_tree::TreeMethod;
 use macc_world::plan::Plan;
 use macc_world::{Dims, Profile, Scenario};
@@ -53,7 +53,7 @@ pub struct PlannerArgs {
     #[arg(long, value_enum, default_value_t = HighLevelArg::Astar)]
     pub high_level: HighLevelArg,
     /// A* heuristic.
-    #[arg(long, value_enum, default_value_t = HeuristicArg::Staircase)]
+    #[arg(long, value_enum, default_value_t = HeuristicArg(SearchOptions::default().heuristic))]
     pub heuristic: HeuristicArg,
     /// Also plan with this A* heuristic (repeatable): its sequence goes through the whole
     /// pipeline too, and the better validated plan (makespan, then sum of costs) is reported.
@@ -123,23 +123,41 @@ pub enum HighLevelArg {
     Tree,
 }
 
-#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
-pub enum HeuristicArg {
-    /// Ours: goal blocks left plus twice a staircase estimate of the scaffolding.
-    Staircase,
-    /// The paper's.
-    Paper,
-    /// None (uniform-cost search).
-    Zero,
+/// A heuristic of the A* high level on the command line: the values are the library's
+/// [`HeuristicKind::ALL`], by [`HeuristicKind::name`], so every heuristic it has is selectable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct HeuristicArg(pub HeuristicKind);
+
+/// Every [`HeuristicArg`], in [`HeuristicKind::ALL`]'s order.
+static HEURISTICS: [HeuristicArg; HeuristicKind::ALL.len()] = {
+    let mut out = [HeuristicArg(HeuristicKind::ALL[0]); HeuristicKind::ALL.len()];
+    let mut i = 0;
+    while i < out.len() {
+        out[i] = HeuristicArg(HeuristicKind::ALL[i]);
+        i += 1;
+    }
+    out
+};
+
+impl clap::ValueEnum for HeuristicArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        &HEURISTICS
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.description()))
+    }
+}
+
+impl std::fmt::Display for HeuristicArg {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.0.name())
+    }
 }
 
 impl HeuristicArg {
     fn kind(self) -> HeuristicKind {
-        match self {
-            HeuristicArg::Staircase => HeuristicKind::Staircase,
-            HeuristicArg::Paper => HeuristicKind::Paper,
-            HeuristicArg::Zero => HeuristicKind::Zero,
-        }
+        self.0
     }
 }
 
@@ -150,8 +168,8 @@ fn parse_seconds(text: &str) -> Result<f64, String> {
     }
 }
 
-/// A budget of 0 MiB cannot be meant (small searches used to run regardless, as if it were
-/// unlimited): it is a usage error.
+/// A budget of 0 MiB cannot be meant (a search stops at its first memory check, and a small
+/// one ends before it checks at all): it is a usage error.
 fn parse_mib(text: &str) -> Result<usize, String> {
     match text.parse::<usize>() {
         Ok(0) => Err("the memory budget must be at least 1 MiB".to_string()),

@@ -32,7 +32,8 @@ pub fn plan_and_validate(
     opts: &LowLevelOptions,
 ) -> (macc_adg::ActionGraph, LowLevelPlan) {
     let start = World::empty(dims);
-    let graph = macc_adg::build(&start, actions).expect("executable sequence");
+    let graph = macc_adg::build(&start, actions, &macc_adg::AdgOptions::default())
+        .expect("executable sequence");
     let result = plan(&start, &graph, opts);
     let LowLevelOutcome::Solved(p) = result else {
         panic!("not solved: {result:?}");

@@ -2,7 +2,7 @@
 //! default (`../shared/suites/macc-six`), or the files given. `MACC_ROBOTS=n` limits the fleet.
 
 use macc_cube::{CubeProblem, SequenceOptions, SequenceOutcome, plan_sequence, schedule};
-use macc_world::{Profile, Scenario, World, validate_with};
+use macc_world::{Profile, Scenario, World, validate_in};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -63,7 +63,7 @@ fn main() {
         let deadline = Instant::now() + Duration::from_secs(10);
         let plan = schedule(&problem.columns, &graph, robots, deadline).expect("schedule");
         let total = t0.elapsed().as_secs_f64();
-        let verdict = validate_with(&start, &scenario.goal, &plan, Profile::Macc2020);
+        let verdict = validate_in(Profile::Macc2020, &start, &scenario.goal, &plan);
         match verdict {
             Ok(r) => println!(
                 "{:<16} actions {:>3} trips {:>4} soc {:>4} (lb {:>4}) makespan {:>3} robots {:>3} expansions {:>6} w{} hl {:.3}s total {:.3}s",

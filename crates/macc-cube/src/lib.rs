@@ -29,7 +29,7 @@
 //! than the time limits). Every sequence is executable by one robot in order (each step was
 //! checked by reachability before and after). The schedule always finds a path for every task
 //! within a bounded horizon (it may wait for the world to settle), and its plans are meant to be
-//! checked by `macc_world::validate_with(…, Profile::Macc2020)`, which the driver does before it
+//! checked by `macc_world::validate_in(Profile::Macc2020, …)`, which the driver does before it
 //! reports anything solved.
 
 mod heights;

@@ -4,7 +4,7 @@
 use macc_cube::{
     CubeError, CubeProblem, SequenceOptions, SequenceOutcome, plan_sequence, schedule,
 };
-use macc_world::{Block, BlockLength, Cell, Dims, Plan, Profile, Rotation, World, validate_with};
+use macc_world::{Block, BlockLength, Cell, Dims, Plan, Profile, Rotation, World, validate_in};
 use std::time::{Duration, Instant};
 
 fn cubes(heights: &[&[u8]]) -> (Dims, Vec<Block>) {
@@ -61,7 +61,7 @@ fn solve(dims: Dims, goal: &[Block], robots: Option<usize>) -> (usize, Plan, u64
         Instant::now() + Duration::from_secs(30),
     )
     .expect("schedule");
-    let report = validate_with(&start, goal, &plan, Profile::Macc2020).expect("a valid plan");
+    let report = validate_in(Profile::Macc2020, &start, goal, &plan).expect("a valid plan");
     assert!(report.sum_of_costs >= problem.soc_lower_bound());
     (seq.actions.len(), plan, report.sum_of_costs)
 }

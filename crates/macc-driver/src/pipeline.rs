@@ -6,7 +6,7 @@ use crate::refine::Planned;
 use crate::report::{Candidate, SolveReport, Stage, StageTimes, Status, one_line};
 use macc_highlevel::{Budget, HeuristicKind, Limit, Outcome, SearchMode, SearchOptions};
 use macc_tree::TreeMethod;
-use macc_world::{Block, BlockAction, Plan, Profile, Scenario, World, validate_with};
+use macc_world::{Block, BlockAction, Plan, Profile, Scenario, World, validate_in};
 use std::fmt;
 use std::num::NonZeroUsize;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -526,7 +526,7 @@ pub(crate) fn validation_stage(
 ) -> Result<(), (Stage, Failure)> {
     let (verdict, secs) = timed(
         info_span!("validation", seconds = tracing::field::Empty),
-        || Ok(validate_with(start, goal, &plan, profile)),
+        || Ok(validate_in(profile, start, goal, &plan)),
     );
     report.time_s.validation = Some(secs);
     let verdict = verdict.map_err(|f| (Stage::LowLevel, f))?;
@@ -746,8 +746,11 @@ pub(crate) fn low_level(
     methods: &mut Option<[usize; 3]>,
 ) -> Result<Plan, Failure> {
     if robots == Robots::ONE {
-        return macc_highlevel::single_robot_plan(start, graph.actions()).map_err(|(i, e)| {
-            Failure::error(format!("the one-robot planner failed at action {i}: {e}"))
+        return macc_highlevel::single_robot_plan(start, graph.actions()).map_err(|e| {
+            Failure::error(format!(
+                "the one-robot planner failed at action {}: {}",
+                e.index, e.reason
+            ))
         });
     }
     if remaining.is_zero() {

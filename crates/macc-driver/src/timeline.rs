@@ -1,7 +1,7 @@
 //! A plan replayed step by step into a [`macc_view::Timeline`] for the HTML viewer.
 
 use macc_view::{BlockKind, BlockView, Frame, RobotView, Timeline};
-use macc_world::{Action, Block, Plan, Profile, RobotState, Scenario, World, validate_with};
+use macc_world::{Action, Block, Plan, Profile, RobotState, Scenario, World, validate_in};
 
 /// Why a plan cannot be drawn.
 #[derive(Debug, thiserror::Error)]
@@ -28,7 +28,7 @@ pub fn timeline_with(
     profile: Profile,
 ) -> Result<Timeline, TimelineError> {
     let start = World::empty(scenario.dims);
-    let report = validate_with(&start, &scenario.goal, plan, profile)?;
+    let report = validate_in(profile, &start, &scenario.goal, plan)?;
     let makespan = report.makespan;
     let is_goal = |b: &Block| scenario.goal.iter().any(|g| g.same_goal_block(b));
     let view = |b: &Block| BlockView {

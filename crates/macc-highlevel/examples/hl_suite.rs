@@ -83,7 +83,7 @@ fn main() {
         {
             Ok(Ok(r)) => format!("valid soc={}", r.sum_of_costs),
             Ok(Err(v)) => format!("INVALID {v}"),
-            Err((i, e)) => format!("INVALID action {i}: {e}"),
+            Err(e) => format!("INVALID {e}"),
         };
         let removes = actions
             .iter()

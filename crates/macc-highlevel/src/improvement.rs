@@ -11,15 +11,13 @@ use macc_world::{BlockAction, Occupancy};
 use std::time::Instant;
 
 /// Most expansions of the improvement step's bounded A* over the unplaced blocks' cones after a
-/// staged plan: there it costs up to half a millisecond an expansion (`struct_10x10x4_n9`: 10,099
-/// expansions, 5 s, nothing shorter); the one shorter sequence it found on the random structures
-/// took 2,144 (`n150`, 23 to 21).
+/// staged plan: there an expansion can cost half a millisecond, and the shorter sequences it
+/// finds there take a few thousand expansions at most.
 pub(crate) const STAGED_CONES_EXPANSIONS: usize = 3_000;
 
 /// Most expansions of the improvement step's bounded A* after a staged plan (both of its
-/// searches). Measured on the ten random structures with a staged incumbent: the one shorter
-/// sequence it found took 13,991 (`n150`, whose own budget is 14,052); the others spent up to
-/// 20,000 for nothing.
+/// searches): enough for the shorter sequences it finds after a staged plan, below what it
+/// spends for nothing on the others.
 pub(crate) const STAGED_IMPROVEMENT_EXPANSIONS: usize = 15_000;
 
 /// Expansion caps of the improvement step's bounded A* (see [`BoundedImprovement`]).
@@ -31,9 +29,9 @@ pub(crate) struct BoundedCaps {
     pub(crate) cones: usize,
 }
 
-/// Most expansions of the improvement pass that follows a solution with scaffolding.
-// Measured: 20000 finds the cantilever's 19 actions (8000 left it at 21) and shortens two random
-// structures, at no cost in solved count (improving only starts after a solution).
+/// Most expansions of the improvement pass that follows a solution with scaffolding: enough to
+/// find the cantilever's shortest sequence, at no cost in solved count (improving only starts
+/// after a solution).
 pub(crate) const IMPROVEMENT_EXPANSIONS: usize = 20_000;
 /// Below this many portfolio expansions a solution is final: the structure was easy, and the
 /// passes' solutions (shortened by [`crate::polish`]) are short already.

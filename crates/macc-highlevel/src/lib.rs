@@ -73,24 +73,31 @@ pub fn plan(
     search(&problem, options)
 }
 
+/// Why [`single_robot_plan`] has no plan: an action with no trip in the world the actions
+/// before it leave.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("action {index}: {reason}")]
+pub struct NotExecutable {
+    /// The action's index in the sequence.
+    pub index: usize,
+    /// Why its trip search failed.
+    pub reason: TripError,
+}
+
 /// A one-robot primitive plan doing `actions` in order from `start`, each by a shortest trip.
-pub fn single_robot_plan(
-    start: &World,
-    actions: &[BlockAction],
-) -> Result<Plan, (usize, TripError)> {
+pub fn single_robot_plan(start: &World, actions: &[BlockAction]) -> Result<Plan, NotExecutable> {
     let mut world = start.clone();
     let mut primitives = Vec::new();
-    for (i, action) in actions.iter().enumerate() {
-        let trip = shortest_trip(&world, *action).map_err(|e| (i, e))?;
+    for (index, action) in actions.iter().enumerate() {
+        let trip =
+            shortest_trip(&world, *action).map_err(|reason| NotExecutable { index, reason })?;
         primitives.extend(trip.actions);
-        world.apply(action).map_err(|_| {
-            (
-                i,
-                TripError::Rule {
-                    action: *action,
-                    rule: macc_world::Rule::NoSuchBlock,
-                },
-            )
+        world.apply(action).map_err(|_| NotExecutable {
+            index,
+            reason: TripError::Rule {
+                action: *action,
+                rule: macc_world::Rule::NoSuchBlock,
+            },
         })?;
     }
     Ok(Plan::new(vec![primitives]))

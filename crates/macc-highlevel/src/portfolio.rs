@@ -56,11 +56,10 @@ pub fn default_passes() -> Vec<Pass> {
         pass(Focus::Staircase, SearchMode::Weighted(1.5), 1_000),
         pose(Focus::Staircase, SearchMode::Greedy, 300),
         pass(Focus::UnplacedCones, SearchMode::Greedy, 500),
-        // The same and wider ones with large budgets. Measured with a 10 s budget: of the
-        // structures not solved by the first round or the staged plan (`n117`, `n118`), only
-        // `n117` is solved here, by the pose estimate over the cones (192 expansions), so that
-        // pass comes second; under a staged incumbent the passes share a small budget that the
-        // first one mostly uses.
+        // The same and wider ones with large budgets. The pose estimate over the cones solves
+        // structures the first round and the staged plan miss within a few hundred expansions,
+        // so that pass comes second; under a staged incumbent the passes share a small budget
+        // that the first one mostly uses.
         pass(Focus::UnplacedCones, SearchMode::Weighted(1.5), 5_000),
         pose(Focus::UnplacedCones, SearchMode::Weighted(3.0), 1_000),
         pass(Focus::Staircase, SearchMode::Weighted(1.5), 4_000),
@@ -201,11 +200,10 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
 }
 
 /// Most expansions of all the passes run under a staged incumbent together (each pass also
-/// keeps its own budget), and of the improvement step of a sequence they find. Measured on the
-/// ten random structures with a staged incumbent (`--time-limit 100`): those passes found a
-/// shorter sequence once (`n65`, after 1,870 expansions, 35 actions, 33 once its unneeded pairs
-/// were dropped) and spent 22,600 expansions, often past the half of a 10 s budget, finding
-/// nothing on the nine others. A count, so the answer does not depend on the machine's load.
+/// keeps its own budget), and of the improvement step of a sequence they find. Under a staged
+/// incumbent those passes rarely find a shorter sequence, and without a cap they spend many
+/// times this, often past half the time budget, for nothing. A count, so the answer does not
+/// depend on the machine's load.
 const INCUMBENT_EXPANSIONS: usize = 2_500;
 
 /// The staged plan is tried after this many portfolio passes failed (its first round).

@@ -183,3 +183,69 @@ pub(crate) fn scaffolds_left(
     }
     left.len()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use macc_world::Rotation;
+
+    fn cube(x: i32, y: i32, z: i32) -> Block {
+        Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(x, y, z))
+    }
+
+    #[test]
+    fn scaffold_candidates_are_the_cone_below_the_goal_without_its_cells() {
+        let dims = Dims::new(7, 7, 3).unwrap();
+        let goal = [cube(3, 3, 0), cube(3, 3, 1), cube(3, 3, 2)];
+        let problem = Problem::new(dims, &goal);
+        // Level 1: the four neighbours of the column; level 0: the diamond of radius 2
+        // around it, less the column's own cell.
+        let level = |z| problem.scaffold_cells().iter().filter(|c| c.z == z).count();
+        assert_eq!(level(2), 0);
+        assert_eq!(level(1), 4);
+        assert_eq!(level(0), 12);
+        assert!(!problem.scaffold_cells().contains(&Cell::new(3, 3, 0)));
+        // Empty-handed first, then cubes (scaffolds and the goal's own length).
+        assert_eq!(problem.carries, vec![None, Some(BlockLength::ONE)]);
+        assert_eq!(problem.carry_slot(Some(BlockLength::ONE)), 1);
+    }
+
+    #[test]
+    fn placed_goal_blocks_forbid_a_block_under_them_or_walled_in() {
+        let dims = Dims::new(5, 5, 2).unwrap();
+        let mut placed = Occupancy::empty(dims);
+        let target = cube(2, 2, 0);
+        assert!(!goal_blocks_forbid(&placed, &target));
+        placed.set(Cell::new(2, 2, 1), true);
+        assert!(
+            goal_blocks_forbid(&placed, &target),
+            "a goal cell directly above"
+        );
+        let mut ring = Occupancy::empty(dims);
+        for (x, y) in [(2, 1), (2, 3), (1, 2), (3, 2)] {
+            ring.set(Cell::new(x, y, 0), true);
+        }
+        assert!(
+            goal_blocks_forbid(&ring, &target),
+            "every access location taken"
+        );
+    }
+
+    #[test]
+    fn scaffolds_left_counts_the_adds_without_their_removes() {
+        let dims = Dims::new(6, 6, 3).unwrap();
+        let goal = [cube(2, 2, 0), cube(2, 2, 1)];
+        let problem = Problem::new(dims, &goal);
+        let step = cube(2, 1, 0);
+        let other = cube(1, 2, 0);
+        let done = [BlockAction::Add(goal[0]), BlockAction::Add(step)];
+        let seq = [
+            BlockAction::Add(other),
+            BlockAction::Add(goal[1]),
+            BlockAction::Remove(step),
+        ];
+        assert_eq!(scaffolds_left(&problem, &done, &[]), 1);
+        assert_eq!(scaffolds_left(&problem, &done, &seq), 1);
+        assert_eq!(scaffolds_left(&problem, &[], &done), 1);
+    }
+}

@@ -19,6 +19,12 @@
 //! - The independent [`validate`](validate::validate) function: it replays a multi-robot plan
 //!   step by step and reports the first violation, or makespan, sum of costs and robots used.
 //!
+//! **Names.** A function of RULES.md's rules has a twin under another rules profile
+//! ([`Profile`]) named with `_in`, the profile first ([`shortest_trip_in`],
+//! [`DistanceField::from_depot_in`], [`validate_in`]); `_with` names a variant that asks a
+//! caller's function for one of its checks ([`apply_action_with`]); `_avoiding` one that keeps
+//! off the cells a caller's predicate names ([`shortest_trip_avoiding`]).
+//!
 //! **What it guarantees.** Every function is deterministic (no hash-order iteration). Loading
 //! never panics: malformed input gives a typed error naming the file, the block and the rule.
 //! The validator uses only the rule functions of this crate.
@@ -47,5 +53,5 @@ pub use rules::{
     robot_cells, robot_cells_clear, swept_cell_iter, swept_cells, turn_is_clear, turn_square,
 };
 pub use scenario::{Scenario, ScenarioError};
-pub use validate::{ValidationReport, Violation, validate, validate_with};
+pub use validate::{ValidationReport, Violation, validate, validate_in};
 pub use world::{World, WorldError};

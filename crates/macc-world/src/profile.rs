@@ -45,8 +45,9 @@ impl Profile {
     /// every block is a cube and none lies in the outer ring. Returns the first offending
     /// block's index and the rule.
     pub fn check_structure(self, dims: Dims, blocks: &[Block]) -> Result<(), (usize, Rule)> {
-        if self == Profile::Cuboid {
-            return Ok(());
+        match self {
+            Profile::Cuboid => return Ok(()),
+            Profile::Macc2020 => {}
         }
         for (i, b) in blocks.iter().enumerate() {
             if b.length != BlockLength::ONE {
@@ -113,8 +114,9 @@ impl Profile {
         state: RobotState,
         action: &Action,
     ) -> Result<RobotState, Rule> {
-        if self == Profile::Cuboid {
-            return rules::apply_action(occ, has_block, state, action);
+        match self {
+            Profile::Cuboid => return rules::apply_action(occ, has_block, state, action),
+            Profile::Macc2020 => {}
         }
         let dims = occ.dims();
         match (state, *action) {

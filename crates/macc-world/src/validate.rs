@@ -67,17 +67,17 @@ impl std::error::Error for Violation {}
 /// Replays `plan` from `start` (normally the empty world of the goal's size) and checks that it
 /// ends in `goal`, under RULES.md's rules. Returns the plan's figures, or the first violation.
 pub fn validate(start: &World, goal: &[Block], plan: &Plan) -> Result<ValidationReport, Violation> {
-    validate_with(start, goal, plan, Profile::Cuboid)
+    validate_in(Profile::Cuboid, start, goal, plan)
 }
 
 /// [`validate`] under a rules profile. Under [`Profile::Macc2020`] the start and goal must be
 /// allowed by the profile (cubes off the outer ring; otherwise the violation is reported at step
 /// 0), cubes are compared without their rotation, and the sum of costs is the profile's.
-pub fn validate_with(
+pub fn validate_in(
+    profile: Profile,
     start: &World,
     goal: &[Block],
     plan: &Plan,
-    profile: Profile,
 ) -> Result<ValidationReport, Violation> {
     let dims = start.dims();
     let start_blocks: Vec<Block> = start.blocks().map(|b| profile.canonical(*b)).collect();

@@ -7,7 +7,7 @@ mod common;
 use common::*;
 use macc_world::{
     Action, Block, BlockAction, Plan, Profile, Rule, ValidationReport, Violation, World,
-    shortest_trip_in, validate, validate_with,
+    shortest_trip_in, validate, validate_in,
 };
 
 fn run(
@@ -15,7 +15,7 @@ fn run(
     goal: &[Block],
     robots: Vec<Vec<Action>>,
 ) -> Result<ValidationReport, Violation> {
-    validate_with(start, goal, &Plan::new(robots), Profile::Macc2020)
+    validate_in(Profile::Macc2020, start, goal, &Plan::new(robots))
 }
 
 /// Enter at the west edge, go east one cell, wait, place the cube east of it (a side RULES.md

@@ -44,3 +44,41 @@ pub(crate) fn layout(problem: &Problem) -> Layout {
         scaffold_words: problem.scaffold_cells.len().div_ceil(64).max(1),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use macc_world::{Block, BlockLength, Cell, Dims};
+
+    fn cube(x: i32, y: i32, z: i32) -> Block {
+        Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(x, y, z))
+    }
+
+    #[test]
+    fn goal_bits_and_the_two_rotation_bits_of_a_scaffold_are_distinct() {
+        // 70 goal blocks take two words; the scaffold bits start after them.
+        let dims = Dims::new(20, 20, 3).unwrap();
+        let goal: Vec<Block> = (0..70).map(|i| cube(i % 20, i / 20, 0)).collect();
+        let problem = Problem::new(dims, &goal);
+        let layout = layout(&problem);
+        assert_eq!(layout.goal_words, 2);
+        assert_eq!(
+            layout.words(),
+            2 + 2 * problem.scaffold_cells.len().div_ceil(64).max(1)
+        );
+        let mut key = vec![0u64; layout.words()];
+        Layout::set(&mut key, layout.goal_bit(69), true);
+        assert!(Layout::get(&key, 69));
+        assert!(!layout.has_scaffold(&key, 0));
+        let x = layout.rot_bit(0, Rotation::AlongX);
+        let y = layout.rot_bit(0, Rotation::AlongY);
+        assert!(x >= 128 && y > x && y != layout.goal_bit(69));
+        // Either rotation's bit makes the scaffold present; clearing both removes it.
+        Layout::set(&mut key, y, true);
+        assert!(layout.has_scaffold(&key, 0));
+        assert!(!Layout::get(&key, x));
+        Layout::set(&mut key, y, false);
+        assert!(!layout.has_scaffold(&key, 0));
+        assert!(Layout::get(&key, 69), "the goal bit is untouched");
+    }
+}

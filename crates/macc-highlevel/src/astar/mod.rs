@@ -164,11 +164,7 @@ impl Search<'_> {
     }
 
     fn priority(&self, g: u32, h: u32) -> u64 {
-        match self.mode {
-            SearchMode::AStar => (g + h) as u64 * 1000,
-            SearchMode::Weighted(w) => ((g as f64 + w * h as f64) * 1000.0) as u64,
-            SearchMode::Greedy => h as u64 * 1000,
-        }
+        frontier_priority(self.mode, g, h)
     }
 
     /// Adds or improves a state; returns whether it was new or improved.
@@ -456,5 +452,143 @@ fn resolve_scaffold_rotations(actions: &mut [BlockAction]) {
         {
             actions[j] = BlockAction::Add(removed);
         }
+    }
+}
+
+/// The frontier's order key of a state with cost `g` and estimate `h` under `mode`, in
+/// thousandths (so that weighted passes order by their real-valued `f`); lower comes first.
+fn frontier_priority(mode: SearchMode, g: u32, h: u32) -> u64 {
+    match mode {
+        SearchMode::AStar => (g + h) as u64 * 1000,
+        SearchMode::Weighted(w) => ((g as f64 + w * h as f64) * 1000.0) as u64,
+        SearchMode::Greedy => h as u64 * 1000,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::options::HeuristicKind;
+    use macc_world::{Dims, World, shortest_trip};
+
+    fn cube(x: i32, y: i32, z: i32) -> Block {
+        Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(x, y, z))
+    }
+
+    fn pass(heuristic: HeuristicKind, mode: SearchMode) -> Pass {
+        Pass {
+            focus: Focus::Everywhere,
+            heuristic: Some(heuristic),
+            mode,
+            max_expansions: usize::MAX,
+        }
+    }
+
+    /// Runs one pass over the whole of `goal`.
+    fn one_pass(dims: Dims, goal: &[Block], pass: &Pass) -> (Outcome, SearchStats) {
+        let problem = Problem::new(dims, goal);
+        let stage = Stage::whole(&problem);
+        let options = SearchOptions::default();
+        run_pass(&problem, &options, pass, Instant::now(), None, &stage)
+    }
+
+    /// Every action of `actions` has a trip in the world the ones before it leave.
+    fn executable(dims: Dims, actions: &[BlockAction]) -> bool {
+        let mut world = World::empty(dims);
+        actions
+            .iter()
+            .all(|a| shortest_trip(&world, *a).is_ok() && world.apply(a).is_ok())
+    }
+
+    #[test]
+    fn priorities_follow_the_mode() {
+        assert_eq!(frontier_priority(SearchMode::AStar, 3, 4), 7000);
+        assert_eq!(frontier_priority(SearchMode::Greedy, 3, 4), 4000);
+        assert_eq!(frontier_priority(SearchMode::Weighted(1.5), 3, 4), 9000);
+        // Weighted by 1 is A*.
+        assert_eq!(
+            frontier_priority(SearchMode::Weighted(1.0), 5, 2),
+            frontier_priority(SearchMode::AStar, 5, 2)
+        );
+    }
+
+    #[test]
+    fn a_star_finds_the_shortest_sequence_with_every_admissible_estimate() {
+        // A two-cube tower: its top needs a step, added and removed: 4 actions.
+        let dims = Dims::new(6, 6, 3).unwrap();
+        let goal = [cube(2, 2, 0), cube(2, 2, 1)];
+        for heuristic in [
+            HeuristicKind::Zero,
+            HeuristicKind::Paper,
+            HeuristicKind::Staircase,
+        ] {
+            let (outcome, stats) = one_pass(dims, &goal, &pass(heuristic, SearchMode::AStar));
+            let Outcome::Solved(actions) = outcome else {
+                panic!("{heuristic:?}: {outcome:?}");
+            };
+            assert_eq!(actions.len(), 4, "{heuristic:?}: {actions:?}");
+            assert!(executable(dims, &actions), "{heuristic:?}: {actions:?}");
+            assert!(stats.expanded > 0 && stats.generated >= stats.expanded);
+        }
+    }
+
+    #[test]
+    fn an_unbuildable_goal_is_infeasible_and_a_budget_ends_the_pass() {
+        // A long block along y is handled from its x sides, which a world one cell wide does
+        // not have: the start state is a dead end, and nothing is reachable.
+        let dims = Dims::new(1, 5, 2).unwrap();
+        let long = Block::new(BlockLength::THREE, Rotation::AlongY, Cell::new(0, 2, 0));
+        let (outcome, stats) = one_pass(
+            dims,
+            &[long],
+            &pass(HeuristicKind::Staircase, SearchMode::AStar),
+        );
+        assert_eq!(outcome, Outcome::Infeasible);
+        assert_eq!(stats.expanded, 0);
+        let goal = [cube(2, 2, 0), cube(2, 2, 1)];
+        let capped = Pass {
+            max_expansions: 1,
+            ..pass(HeuristicKind::Zero, SearchMode::AStar)
+        };
+        let (outcome, stats) = one_pass(Dims::new(6, 6, 3).unwrap(), &goal, &capped);
+        assert_eq!(outcome, Outcome::OutOfBudget(Limit::Expansions));
+        assert_eq!(stats.expanded, 1);
+    }
+
+    #[test]
+    fn a_bound_prunes_every_sequence_at_least_that_long() {
+        let dims = Dims::new(6, 6, 3).unwrap();
+        let goal = [cube(2, 2, 0), cube(2, 2, 1)];
+        let problem = Problem::new(dims, &goal);
+        let stage = Stage::whole(&problem);
+        let options = SearchOptions::default();
+        let pass = pass(HeuristicKind::Staircase, SearchMode::AStar);
+        // Nothing shorter than the shortest (4 actions) exists: the bounded space is empty.
+        let (outcome, _) = run_pass(&problem, &options, &pass, Instant::now(), Some(4), &stage);
+        assert_eq!(outcome, Outcome::Infeasible);
+        let (outcome, _) = run_pass(&problem, &options, &pass, Instant::now(), Some(5), &stage);
+        assert!(matches!(outcome, Outcome::Solved(a) if a.len() == 4));
+    }
+
+    #[test]
+    fn a_scaffold_add_takes_the_rotation_its_remove_chose() {
+        let at = Cell::new(1, 1, 0);
+        let x = Block::new(BlockLength::ONE, Rotation::AlongX, at);
+        let y = Block::new(BlockLength::ONE, Rotation::AlongY, at);
+        let goal = cube(3, 3, 0);
+        let mut actions = vec![
+            BlockAction::Add(x),
+            BlockAction::Add(goal),
+            BlockAction::Remove(y),
+        ];
+        resolve_scaffold_rotations(&mut actions);
+        assert_eq!(
+            actions,
+            vec![
+                BlockAction::Add(y),
+                BlockAction::Add(goal),
+                BlockAction::Remove(y)
+            ]
+        );
     }
 }

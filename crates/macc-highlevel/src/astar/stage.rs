@@ -23,10 +23,10 @@ pub(crate) struct Stage {
     pub(crate) required: Vec<(usize, Block)>,
     /// Prunes the states that bury a scaffold under a placed goal block, and never reopens a
     /// dead end. Both are sound everywhere, but they change the order of every search (and so
-    /// the sequences found, which the measured figures rest on); they hold only in the stages
-    /// around a climb built on purpose ([`Stage::requiring`]), where a kept climb makes burying
-    /// a scaffold likely (`n118`: a cube put under the middle block's cell, whose clean-up then
-    /// failed) and the other searches stay as they were.
+    /// the sequences found); they hold only in the stages around a climb built on purpose
+    /// ([`Stage::requiring`]), where a kept climb makes burying a scaffold likely (a cube put
+    /// under a block's cell leaves the clean-up impossible), and the other searches stay as
+    /// they are.
     pub(crate) strict: bool,
 }
 
@@ -120,5 +120,69 @@ impl Stage {
         }
         self.strict = true;
         Some(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use macc_world::Dims;
+
+    fn cube(x: i32, y: i32, z: i32) -> Block {
+        Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(x, y, z))
+    }
+
+    #[test]
+    fn a_stage_after_some_actions_starts_from_their_world() {
+        let dims = Dims::new(6, 6, 3).unwrap();
+        let goal = [cube(2, 2, 0), cube(2, 2, 1), cube(4, 4, 0)];
+        let problem = Problem::new(dims, &goal);
+        let layout = layout(&problem);
+        let step = Block::new(BlockLength::ONE, Rotation::AlongY, Cell::new(2, 1, 0));
+        let done = [BlockAction::Add(goal[0]), BlockAction::Add(step)];
+        let stage = Stage::after(&problem, &done, vec![true, true, false], false);
+        assert!(Layout::get(&stage.root, layout.goal_bit(0)));
+        assert!(!Layout::get(&stage.root, layout.goal_bit(1)));
+        let s = (problem.scaffold_cells.iter())
+            .position(|&c| c == step.centre)
+            .expect("the step is a scaffold candidate");
+        // The kept scaffold may be removed with the rotation it was added with only.
+        assert!(Layout::get(
+            &stage.root,
+            layout.rot_bit(s, Rotation::AlongY)
+        ));
+        assert!(!Layout::get(
+            &stage.root,
+            layout.rot_bit(s, Rotation::AlongX)
+        ));
+        // The estimates see the stage's own blocks and those already placed, not later ones.
+        assert!(stage.goal_occ.is_filled(goal[1].centre));
+        assert!(!stage.goal_occ.is_filled(goal[2].centre));
+        assert!(!stage.strict && stage.required.is_empty());
+        // The whole problem starts from the empty key.
+        let whole = Stage::whole(&problem);
+        assert!(whole.root.iter().all(|&w| w == 0) && whole.clean);
+    }
+
+    #[test]
+    fn a_required_climb_counts_as_goal_cells_and_makes_the_stage_strict() {
+        let dims = Dims::new(6, 6, 3).unwrap();
+        let goal = [cube(2, 2, 0), cube(2, 2, 1)];
+        let problem = Problem::new(dims, &goal);
+        let climb = [Cell::new(2, 1, 0)];
+        let stage = Stage::after(&problem, &[], vec![true, false], false)
+            .requiring(&problem, &climb)
+            .expect("a scaffold candidate");
+        assert!(stage.strict);
+        assert_eq!(stage.required.len(), 1);
+        assert_eq!(stage.required[0].1.centre, climb[0]);
+        assert!(stage.goal_occ.is_filled(climb[0]));
+        // A cell outside the cone below the goal is no scaffold candidate.
+        let far = [Cell::new(5, 5, 0)];
+        assert!(
+            Stage::after(&problem, &[], vec![true, false], false)
+                .requiring(&problem, &far)
+                .is_none()
+        );
     }
 }

@@ -51,7 +51,7 @@ pub fn pose_staircase_scaffolds(
 /// single horizontal neighbour not taken by a placed goal block (a cube at the end of a trench
 /// between goal blocks) can only be placed by a robot standing in that neighbour, so the cubes
 /// that neighbour's column lacks are counted too (and appended). This is not a lower
-/// bound, and is only used to guide greedy passes.
+/// bound, and only guides greedy passes.
 pub fn pose_staircase(
     current: &Occupancy,
     goal_occ: &Occupancy,

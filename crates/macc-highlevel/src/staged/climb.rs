@@ -8,9 +8,8 @@ use macc_world::{Block, BlockAction, Cell};
 
 /// How many cubes the last block's bound must exceed the level's pose estimate by for the
 /// climb to be built first. A gap of one is left to the stage's own passes, which often
-/// absorb it: on `n150` a gap of one fired and gave a staged plan whose improvement ends at
-/// 23 actions where the stage's own passes lead to 21 (under a 100 s budget). `n118`'s gap is
-/// six (and one for the middle block once the climb is built, which its stage then finds).
+/// absorb it (and a climb built for so small a gap can leave the whole sequence longer than
+/// the stage's own passes would); three long blocks side by side give gaps of several cubes.
 const MIN_CLIMB_GAP: u32 = 2;
 
 /// The climb a level's last block needs, when the estimates miss it: the scaffold cells to

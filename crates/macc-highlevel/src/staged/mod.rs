@@ -122,7 +122,7 @@ pub(crate) fn plan_staged(
             let own = done.split_off(part_start);
             let own = if part_start == 0 {
                 // Part of building the staged plan, like its stages' searches: within the whole
-                // time budget (its checks end it well before on the structures we measured).
+                // time budget (its count of checks normally ends it well before).
                 let deadline = start.checked_add(options.budget.time_limit);
                 crate::polish::shorten(dims, goal, own, PART_SHORTEN_CHECKS, deadline)
             } else {

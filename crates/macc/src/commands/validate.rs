@@ -4,7 +4,7 @@
 use crate::error::CliError;
 use crate::load::{self, RulesArg, WorldArg};
 use clap::Args;
-use macc_world::{ValidationReport, Violation, World, validate_with};
+use macc_world::{ValidationReport, Violation, World, validate_in};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -41,7 +41,7 @@ pub fn run(args: ValidateArgs) -> Result<(), CliError> {
     load::check_profile(&args.scenario, &scenario, args.rules.rules)?;
     let plan = load::plan(&args.plan)?;
     let start = World::empty(scenario.dims);
-    match validate_with(&start, &scenario.goal, &plan, args.rules.rules) {
+    match validate_in(args.rules.rules, &start, &scenario.goal, &plan) {
         Ok(report) => {
             if args.json {
                 let out = Verdict {

@@ -9,7 +9,7 @@
 use macc_world::{Block, BlockAction, BlockLength, Profile, World, shortest_trip_in};
 
 /// `actions` with each length-1 block's rotation chosen so that the trips handling it are as
-/// short as they can be in sequence: for every [`CubeLifetime`] the rotation with the lower sum
+/// short as they can be in sequence: for every `CubeLifetime` the rotation with the lower sum
 /// of [`shortest_trip_in`] costs, in the world after the actions before each, ties to the
 /// rotation given. Nothing else changes: rotation does not change which cells are filled, so
 /// every other action's trip, and whether it is executable, stays the same. An action that is

@@ -4,7 +4,7 @@ use crate::bound::soc_lower_bound;
 use crate::lowlevel::{self, Effort, LowLevelResult};
 use crate::refine::Planned;
 use crate::report::{Candidate, SolveReport, Stage, StageTimes, Status, one_line};
-use macc_highlevel::{Budget, HeuristicKind, Limit, Outcome, SearchMode, SearchOptions};
+use macc_highlevel::{Budget, HeuristicKind, Limit, Outcome, SearchMode, SearchOptions, Strategy};
 use macc_tree::TreeMethod;
 use macc_world::{Block, BlockAction, Plan, Profile, Scenario, World, validate_in};
 use std::fmt;
@@ -671,11 +671,9 @@ pub fn abstract_plan(
             let defaults = SearchOptions::default();
             let search = SearchOptions {
                 heuristic: *heuristic,
-                mode: mode.unwrap_or(defaults.mode),
-                passes: if mode.is_some() {
-                    Vec::new()
-                } else {
-                    defaults.passes.clone()
+                strategy: match mode {
+                    Some(mode) => Strategy::SinglePass(*mode),
+                    None => defaults.strategy.clone(),
                 },
                 budget: Budget {
                     max_nodes: *max_nodes,

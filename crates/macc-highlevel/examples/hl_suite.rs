@@ -34,7 +34,8 @@ fn main() {
     // MACC_PASS=focus:weight:expansions[:pose],... runs these passes instead of the default
     // portfolio; MACC_IMPROVE=N sets the improvement pass's expansions (0: none).
     if let Ok(spec) = std::env::var("MACC_PASS") {
-        options.passes = spec.split(',').map(parse_pass).collect();
+        options.strategy =
+            macc_highlevel::Strategy::Portfolio(spec.split(',').map(parse_pass).collect());
     }
     if let Some(n) = std::env::var("MACC_IMPROVE")
         .ok()

@@ -5,7 +5,7 @@
 
 use crate::astar::{Stage, run_pass};
 use crate::heuristics::StaircaseEstimator;
-use crate::options::{Focus, HeuristicKind, Pass, SearchMode, SearchOptions};
+use crate::options::{Focus, HeuristicKind, Pass, SearchMode, SearchOptions, Strategy};
 use crate::problem::{Outcome, Problem, SearchStats, scaffolds_left};
 use macc_world::{BlockAction, Occupancy};
 use std::time::Instant;
@@ -34,7 +34,7 @@ pub(crate) struct BoundedCaps {
 /// after a solution).
 pub(crate) const IMPROVEMENT_EXPANSIONS: usize = 20_000;
 /// Below this many portfolio expansions a solution is final: the structure was easy, and the
-/// passes' solutions (shortened by [`crate::polish`]) are short already.
+/// passes' solutions (shortened by `crate::polish`) are short already.
 pub const IMPROVEMENT_MIN_EXPANSIONS: usize = 500;
 /// A solution at least this much longer than the start state's estimate is improved however
 /// cheaply it was found, with at least [`EXPANSIONS_PER_GAP`] expansions per action of the gap:
@@ -77,7 +77,7 @@ pub(crate) fn improve(
     }
     .min(options.improvement_expansions);
     if found.len() <= problem.goal.len()
-        || options.passes.is_empty()
+        || matches!(options.strategy, Strategy::SinglePass(_))
         || (left_gap < LARGE_GAP && stats.expanded < IMPROVEMENT_MIN_EXPANSIONS)
         || budget == 0
         || found.len() as u32 <= stats.root_estimate

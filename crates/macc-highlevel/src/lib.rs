@@ -40,6 +40,13 @@
 //! - Deterministic: no hash-order iteration influences the result (time limits aside).
 //! - Every search ends: node, time and memory budgets give `OutOfBudget`.
 //!
+//! **Parts.** `problem` (the goal, outcome, counters) and `options` are the vocabulary; the A*
+//! core (`astar`: state key, stages, evaluation, focus, reachability cache) runs one pass under
+//! one estimate of [`heuristics`] (one file each, behind the [`heuristics::Heuristic`] trait);
+//! `improvement` shortens a solution by plan-space moves (`polish`) and a bounded A*; `staged`
+//! plans the goal in parts; `portfolio` ([`search`]) runs the passes, the staged plan and the
+//! improvement. Each depends only on those listed before it.
+//!
 //! [`sequence_moves`] lists variations of a sequence that keep its length (a scaffold up to two
 //! cells over, the whole staircase one, an action a few places earlier or later), unchecked, for a
 //! caller that judges sequences by the plans they give (see [`moves`]).
@@ -57,7 +64,7 @@ mod staged;
 
 pub use improvement::IMPROVEMENT_MIN_EXPANSIONS;
 pub use moves::{MoveKind, SequenceMove, sequence_moves};
-pub use options::{Budget, Focus, HeuristicKind, Pass, SearchMode, SearchOptions};
+pub use options::{Budget, Focus, HeuristicKind, Pass, SearchMode, SearchOptions, Strategy};
 pub use portfolio::{default_passes, search};
 pub use problem::{Limit, Outcome, Problem, SearchStats};
 

@@ -78,7 +78,7 @@ pub enum SearchMode {
     Greedy,
 }
 
-/// Limits of one search. Every search ends with an explicit [`Outcome`].
+/// Limits of one search. Every search ends with an explicit [`crate::Outcome`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Budget {
     /// Most states generated.
@@ -102,15 +102,27 @@ impl Default for Budget {
 /// The options of a high-level search.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SearchOptions {
+    /// The estimate of the passes that name none.
     pub heuristic: HeuristicKind,
-    pub mode: SearchMode,
+    /// Which passes run.
+    pub strategy: Strategy,
     pub budget: Budget,
     /// How many states' reachability forests to keep for incremental updates.
     pub forest_cache: usize,
-    /// The portfolio of passes (see [`crate::search`]); empty for a single pass in `mode`.
-    pub passes: Vec<Pass>,
     /// Expansions of the improvement pass after a portfolio solution with scaffolding (0: none).
     pub improvement_expansions: usize,
+}
+
+/// Which passes a search runs (see [`crate::search`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Strategy {
+    /// These passes in order until one solves the problem, with the staged plan after the
+    /// first round and the improvement step after a solution (the default:
+    /// [`crate::default_passes`]).
+    Portfolio(Vec<Pass>),
+    /// One pass in this mode over every scaffold candidate, its solution only shortened by
+    /// dropping the scaffold pairs it does not need.
+    SinglePass(SearchMode),
 }
 
 /// Where a pass offers scaffold ADDs.

@@ -8,7 +8,7 @@ use crate::improvement::{
     BoundedCaps, IMPROVEMENT_EXPANSIONS, STAGED_CONES_EXPANSIONS, STAGED_IMPROVEMENT_EXPANSIONS,
     improve, root_estimate,
 };
-use crate::options::{Budget, Focus, HeuristicKind, Pass, SearchMode, SearchOptions};
+use crate::options::{Budget, Focus, HeuristicKind, Pass, SearchMode, SearchOptions, Strategy};
 use crate::problem::{Limit, Outcome, Problem, SearchStats};
 use crate::staged::{StagedFailure, plan_staged, split_order, stage_goals};
 use macc_world::BlockAction;
@@ -18,10 +18,9 @@ impl Default for SearchOptions {
     fn default() -> Self {
         SearchOptions {
             heuristic: HeuristicKind::Staircase,
-            mode: SearchMode::AStar,
+            strategy: Strategy::Portfolio(default_passes()),
             budget: Budget::default(),
             forest_cache: 4096,
-            passes: default_passes(),
             improvement_expansions: IMPROVEMENT_EXPANSIONS,
         }
     }
@@ -72,25 +71,25 @@ pub fn default_passes() -> Vec<Pass> {
 
 /// Runs the search. Deterministic: the same problem and options give the same outcome.
 ///
-/// With `options.passes` empty, one pass in `options.mode` over every scaffold cell. Otherwise the
-/// passes run in order until one solves the problem; a pass that exhausts its space without a
+/// With [`Strategy::SinglePass`], one pass in its mode over every scaffold cell. With
+/// [`Strategy::Portfolio`], the passes run in order until one solves the problem; a pass that exhausts its space without a
 /// solution only proves infeasibility when it offered every scaffold cell. A solution is first
 /// shortened by dropping the scaffold ADD/REMOVE pairs the rest of it does not need; then, if it
 /// is still longer than the start state's estimate and the portfolio needed at least
-/// [`IMPROVEMENT_MIN_EXPANSIONS`] expansions, by the improvement step (`improve`). Node, time
+/// [`crate::IMPROVEMENT_MIN_EXPANSIONS`] expansions, by the improvement step (`improve`). Node, time
 /// and memory budgets hold for all passes together.
 pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchStats) {
     let start = Instant::now();
-    let passes = if options.passes.is_empty() {
-        vec![Pass {
+    let passes = match &options.strategy {
+        Strategy::SinglePass(mode) => vec![Pass {
             focus: Focus::Everywhere,
             heuristic: None,
-            mode: options.mode,
+            mode: *mode,
             max_expansions: usize::MAX,
-        }]
-    } else {
-        options.passes.clone()
+        }],
+        Strategy::Portfolio(passes) => passes.clone(),
     };
+    let portfolio = matches!(options.strategy, Strategy::Portfolio(_));
     let mut stats = SearchStats::default();
     let mut last = Outcome::Infeasible;
     // The staged plan, once found: the later passes then only look for shorter sequences, within
@@ -108,7 +107,7 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
     // improvement steps of what they find.
     let mut incumbent_left = INCUMBENT_EXPANSIONS;
     for (i, pass) in passes.iter().enumerate() {
-        if i == STAGED_AFTER_PASSES && !options.passes.is_empty() {
+        if i == STAGED_AFTER_PASSES && portfolio {
             let mut tried = Vec::new();
             for split in split_order(&problem.goal, problem.dims) {
                 let goals = stage_goals(&problem.goal, problem.dims, split);

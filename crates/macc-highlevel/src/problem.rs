@@ -8,7 +8,7 @@ use macc_world::{Block, BlockAction, BlockLength, Carry, Cell, Dims, Occupancy};
 #[serde(rename_all = "snake_case")]
 pub enum Limit {
     Nodes,
-    /// A pass's own expansion budget (see [`Pass`]).
+    /// A pass's own expansion budget (see [`crate::Pass`]).
     Expansions,
     Time,
     Memory,

@@ -167,7 +167,8 @@ impl Search<'_> {
         frontier_priority(self.mode, g, h)
     }
 
-    /// Adds or improves a state; returns whether it was new or improved.
+    /// Adds a new state to the frontier, or lowers the cost of a known one (reopening it when
+    /// it was closed).
     fn offer(&mut self, key: Vec<u64>, parent: u32, g: u32, action: Option<BlockAction>) {
         let hash = self.hash_key(&key);
         let w = self.layout.words();

@@ -28,7 +28,7 @@ pub(crate) use parts::{StageGoal, split_order, stage_goals};
 
 use crate::astar::{Stage, run_pass};
 use crate::improvement::{BoundedCaps, BoundedImprovement};
-use crate::options::{Focus, HeuristicKind, Pass, SearchMode, SearchOptions};
+use crate::options::{Focus, HeuristicKind, Pass, SearchMode, SearchOptions, Strategy};
 use crate::problem::{Limit, Outcome, Problem, SearchStats, scaffolds_left};
 use climb::last_block_climb;
 use congruence::{Isometry, carried_over};
@@ -337,7 +337,10 @@ fn goal_only(problem: &Problem, world: &Occupancy, active: &[bool]) -> Occupancy
 /// The portfolio's passes, with a greedy pass on the pose estimate's climb second: a stage's
 /// last blocks are often high ones whose staircase the column estimate misjudges.
 fn stage_passes(options: &SearchOptions) -> Vec<Pass> {
-    let mut passes = options.passes.clone();
+    let mut passes = match &options.strategy {
+        Strategy::Portfolio(passes) => passes.clone(),
+        Strategy::SinglePass(_) => Vec::new(),
+    };
     passes.insert(
         1.min(passes.len()),
         Pass {

@@ -10,7 +10,7 @@
 //!
 //! **What it takes.** World sizes and a goal of cubes ([`CubeProblem::new`], which rejects
 //! anything the profile forbids), [`SequenceOptions`] for the high level, and for the low level
-//! the action dependency graph that `macc_adg::build_in(Profile::Macc2020, …)` builds from the
+//! the action dependency graph that `macc_adg::build` (under `Profile::Macc2020`) builds from the
 //! high level's sequence.
 //!
 //! **What it returns.**
@@ -29,7 +29,7 @@
 //! than the time limits). Every sequence is executable by one robot in order (each step was
 //! checked by reachability before and after). The schedule always finds a path for every task
 //! within a bounded horizon (it may wait for the world to settle), and its plans are meant to be
-//! checked by `macc_world::validate_with(…, Profile::Macc2020)`, which the driver does before it
+//! checked by `macc_world::validate_in(Profile::Macc2020, …)`, which the driver does before it
 //! reports anything solved.
 
 mod heights;

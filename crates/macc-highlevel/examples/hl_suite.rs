@@ -34,7 +34,8 @@ fn main() {
     // MACC_PASS=focus:weight:expansions[:pose],... runs these passes instead of the default
     // portfolio; MACC_IMPROVE=N sets the improvement pass's expansions (0: none).
     if let Ok(spec) = std::env::var("MACC_PASS") {
-        options.passes = spec.split(',').map(parse_pass).collect();
+        options.strategy =
+            macc_highlevel::Strategy::Portfolio(spec.split(',').map(parse_pass).collect());
     }
     if let Some(n) = std::env::var("MACC_IMPROVE")
         .ok()
@@ -83,7 +84,7 @@ fn main() {
         {
             Ok(Ok(r)) => format!("valid soc={}", r.sum_of_costs),
             Ok(Err(v)) => format!("INVALID {v}"),
-            Err((i, e)) => format!("INVALID action {i}: {e}"),
+            Err(e) => format!("INVALID {e}"),
         };
         let removes = actions
             .iter()

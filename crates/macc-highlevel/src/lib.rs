@@ -40,23 +40,33 @@
 //! - Deterministic: no hash-order iteration influences the result (time limits aside).
 //! - Every search ends: node, time and memory budgets give `OutOfBudget`.
 //!
+//! **Parts.** `problem` (the goal, outcome, counters) and `options` are the vocabulary; the A*
+//! core (`astar`: state key, stages, evaluation, focus, reachability cache) runs one pass under
+//! one estimate of [`heuristics`] (one file each, behind the [`heuristics::Heuristic`] trait);
+//! `improvement` shortens a solution by plan-space moves (`polish`) and a bounded A*; `staged`
+//! plans the goal in parts; `portfolio` ([`search`]) runs the passes, the staged plan and the
+//! improvement. Each depends only on those listed before it.
+//!
 //! [`sequence_moves`] lists variations of a sequence that keep its length (a scaffold up to two
 //! cells over, the whole staircase one, an action a few places earlier or later), unchecked, for a
 //! caller that judges sequences by the plans they give (see [`moves`]).
 
-pub mod heuristic;
+mod astar;
+pub mod heuristics;
+mod improvement;
 pub mod moves;
+mod options;
 mod polish;
+mod portfolio;
+mod problem;
 pub mod reach;
-pub mod search;
 mod staged;
 
-pub use heuristic::HeuristicKind;
+pub use improvement::IMPROVEMENT_MIN_EXPANSIONS;
 pub use moves::{MoveKind, SequenceMove, sequence_moves};
-pub use search::{
-    Budget, Focus, Limit, Outcome, Pass, Problem, SearchMode, SearchOptions, SearchStats,
-    default_passes, search,
-};
+pub use options::{Budget, Focus, HeuristicKind, Pass, SearchMode, SearchOptions, Strategy};
+pub use portfolio::{default_passes, search};
+pub use problem::{Limit, Outcome, Problem, SearchStats};
 
 use macc_world::{BlockAction, Plan, TripError, World, shortest_trip};
 
@@ -70,24 +80,31 @@ pub fn plan(
     search(&problem, options)
 }
 
+/// Why [`single_robot_plan`] has no plan: an action with no trip in the world the actions
+/// before it leave.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("action {index}: {reason}")]
+pub struct NotExecutable {
+    /// The action's index in the sequence.
+    pub index: usize,
+    /// Why its trip search failed.
+    pub reason: TripError,
+}
+
 /// A one-robot primitive plan doing `actions` in order from `start`, each by a shortest trip.
-pub fn single_robot_plan(
-    start: &World,
-    actions: &[BlockAction],
-) -> Result<Plan, (usize, TripError)> {
+pub fn single_robot_plan(start: &World, actions: &[BlockAction]) -> Result<Plan, NotExecutable> {
     let mut world = start.clone();
     let mut primitives = Vec::new();
-    for (i, action) in actions.iter().enumerate() {
-        let trip = shortest_trip(&world, *action).map_err(|e| (i, e))?;
+    for (index, action) in actions.iter().enumerate() {
+        let trip =
+            shortest_trip(&world, *action).map_err(|reason| NotExecutable { index, reason })?;
         primitives.extend(trip.actions);
-        world.apply(action).map_err(|_| {
-            (
-                i,
-                TripError::Rule {
-                    action: *action,
-                    rule: macc_world::Rule::NoSuchBlock,
-                },
-            )
+        world.apply(action).map_err(|_| NotExecutable {
+            index,
+            reason: TripError::Rule {
+                action: *action,
+                rule: macc_world::Rule::NoSuchBlock,
+            },
         })?;
     }
     Ok(Plan::new(vec![primitives]))

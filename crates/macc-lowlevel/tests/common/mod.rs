@@ -39,7 +39,8 @@ pub fn plan_and_validate(
     opts: &LowLevelOptions,
 ) -> (macc_adg::ActionGraph, LowLevelPlan) {
     let start = World::empty(dims);
-    let graph = macc_adg::build(&start, actions).expect("executable sequence");
+    let graph = macc_adg::build(&start, actions, &macc_adg::AdgOptions::default())
+        .expect("executable sequence");
     let p = plan(&start, &graph, opts).unwrap_or_else(|e| panic!("not solved: {e}"));
     let goal: Vec<Block> = graph.final_world().blocks().copied().collect();
     let report = macc_world::validate(&start, &goal, &p.plan)

@@ -1,4 +1,6 @@
-//! The random-32-32-20 MovingAI instances of `../shared/mapf` with the README's optimal costs.
+//! The MovingAI instances of `../shared/mapf` with the optimal costs of its README. Only with the
+//! `published-data` feature; the tests fail loudly when the data are absent.
+#![cfg(feature = "published-data")]
 
 mod common;
 

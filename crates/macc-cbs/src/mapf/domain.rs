@@ -1,0 +1,353 @@
+//! The classic MAPF domain: successors, goal test, heuristic, horizon, conflict detection,
+//! branching and the conflict avoidance table.
+
+use super::instance::joint_reachable;
+use super::{Cell, MapfConflict, MapfConstraint, MapfInstance};
+use crate::domain::{AgentId, Cost, Domain, Path, Time};
+
+/// Which agent (plus one; 0 for none) occupies each cell at each time, over the other agents'
+/// plans; after the last arrival, everyone stays put.
+#[derive(Debug, Clone, Default)]
+pub struct OccupancyTable {
+    cells: usize,
+    last: Time,
+    width: usize,
+    occupant: Vec<u16>,
+}
+
+impl OccupancyTable {
+    fn at(&self, c: &Cell, t: Time) -> u16 {
+        let t = t.min(self.last) as usize;
+        self.occupant[t * self.cells + c.y as usize * self.width + c.x as usize]
+    }
+}
+
+/// The classic MAPF [`Domain`] of a [`MapfInstance`]: unit-cost moves and waits, vertex and edge
+/// conflicts, agents staying at their goals.
+#[derive(Debug, Clone)]
+pub struct MapfDomain {
+    instance: MapfInstance,
+    /// `goal_dist[a][cell index]`: distance from the cell to agent `a`'s goal.
+    goal_dist: Vec<Vec<u32>>,
+    free_cells: Time,
+    target_reasoning: bool,
+}
+
+impl MapfDomain {
+    /// The domain of `instance` (computes one distance table per agent).
+    pub fn new(instance: MapfInstance) -> Self {
+        let goal_dist = instance
+            .goals
+            .iter()
+            .map(|&g| instance.grid.distances_from(g))
+            .collect();
+        let free_cells = instance.grid.free_cells() as Time;
+        MapfDomain {
+            instance,
+            goal_dist,
+            free_cells,
+            target_reasoning: true,
+        }
+    }
+
+    /// Turns target reasoning on (the default) or off. With it, a conflict with an agent that
+    /// already stays at its goal is a [`MapfConflict::Target`], split into "that agent arrives
+    /// later" and "the other keeps out of the goal from then on" ([`MapfConstraint::AvoidFrom`]);
+    /// without it, it is an ordinary vertex conflict.
+    pub fn with_target_reasoning(mut self, on: bool) -> Self {
+        self.target_reasoning = on;
+        self
+    }
+
+    /// The instance.
+    pub fn instance(&self) -> &MapfInstance {
+        &self.instance
+    }
+
+    /// Whether the instance is certainly infeasible, by necessary conditions (two agents share a
+    /// goal; a goal is unreachable from its start) and, when the joint configuration space has at
+    /// most `joint_limit` configurations, by exhaustive reachability of the goal configuration.
+    ///
+    /// `false` means "not shown infeasible": CBS on an infeasible instance that this check does not
+    /// catch runs until its limits.
+    pub fn is_infeasible(&self, joint_limit: u64) -> bool {
+        let inst = &self.instance;
+        let grid = &inst.grid;
+        for (a, &g) in inst.goals.iter().enumerate() {
+            if inst.goals[..a].contains(&g) {
+                return true;
+            }
+            if self.goal_dist[a][grid.index(inst.starts[a])] == u32::MAX {
+                return true;
+            }
+        }
+        let k = inst.num_agents() as u32;
+        if k >= 2
+            && self
+                .free_cells
+                .checked_pow(k)
+                .is_some_and(|n| n <= joint_limit)
+        {
+            return !joint_reachable(inst);
+        }
+        false
+    }
+
+    /// Appends the conflicts at time `t` (vertex conflicts at `t`, edge conflicts between `t` and
+    /// `t + 1`), using `occupant` (all zero, one entry per cell) as scratch space.
+    fn conflicts_at(
+        &self,
+        paths: &[&Path<Cell>],
+        t: Time,
+        occupant: &mut [u16],
+        out: &mut Vec<MapfConflict>,
+    ) {
+        let grid = &self.instance.grid;
+        let goals = &self.instance.goals;
+        let at = |p: &Path<Cell>, t: Time| *p.state_at(t).unwrap_or(&p.states[0]);
+        for (b, pb) in paths.iter().enumerate() {
+            let cell = at(pb, t);
+            let slot = &mut occupant[grid.index(cell)];
+            if *slot == 0 {
+                *slot = b as u16 + 1;
+                continue;
+            }
+            let a = usize::from(*slot - 1);
+            let pa = paths[a];
+            let finished = if t >= pb.end_time() && cell == goals[b] {
+                Some((a, b))
+            } else if t >= pa.end_time() && cell == goals[a] {
+                Some((b, a))
+            } else {
+                None
+            };
+            out.push(match finished {
+                Some((passer, finished)) if self.target_reasoning => MapfConflict::Target {
+                    passer,
+                    finished,
+                    cell,
+                    time: t,
+                },
+                _ => MapfConflict::Vertex {
+                    a,
+                    b,
+                    cell,
+                    time: t,
+                },
+            });
+        }
+        // Edge conflicts: `b` moves into the cell `a` occupied at `t` while `a` moves into `b`'s.
+        for (b, pb) in paths.iter().enumerate() {
+            let (from, to) = (at(pb, t), at(pb, t + 1));
+            if from == to {
+                continue;
+            }
+            let occ = occupant[grid.index(to)];
+            if occ == 0 {
+                continue;
+            }
+            let a = usize::from(occ - 1);
+            if a < b && at(paths[a], t + 1) == from {
+                out.push(MapfConflict::Edge {
+                    a,
+                    b,
+                    from: to,
+                    to: from,
+                    time: t,
+                });
+            }
+        }
+        for p in paths {
+            occupant[grid.index(at(p, t))] = 0;
+        }
+    }
+}
+
+impl Domain for MapfDomain {
+    type State = Cell;
+    type Conflict = MapfConflict;
+    type Constraint = MapfConstraint;
+    type ConflictTable = OccupancyTable;
+
+    fn num_agents(&self) -> usize {
+        self.instance.num_agents()
+    }
+
+    fn start(&self, agent: AgentId) -> (Cell, Time) {
+        (self.instance.starts[agent], 0)
+    }
+
+    fn successors(&self, _agent: AgentId, state: &Cell, _time: Time, out: &mut Vec<(Cell, Cost)>) {
+        out.push((*state, 1));
+        out.extend(self.instance.grid.neighbours(*state).map(|c| (c, 1)));
+    }
+
+    fn transition_allowed(
+        &self,
+        _agent: AgentId,
+        from: &Cell,
+        to: &Cell,
+        time: Time,
+        constraints: &[MapfConstraint],
+    ) -> bool {
+        constraints.iter().all(|c| match *c {
+            MapfConstraint::Edge {
+                from: cf,
+                to: ctt,
+                time: ct,
+            } => !(cf == *from && ctt == *to && ct == time),
+            _ => !c.forbids_vertex(*to, time + 1),
+        })
+    }
+
+    fn is_goal(
+        &self,
+        agent: AgentId,
+        state: &Cell,
+        time: Time,
+        constraints: &[MapfConstraint],
+    ) -> bool {
+        let goal = self.instance.goals[agent];
+        *state == goal
+            && constraints.iter().all(|c| match *c {
+                MapfConstraint::Vertex { cell, time: ct } => !(cell == goal && ct > time),
+                MapfConstraint::Edge { from, to, time: ct } => {
+                    !(from == goal && to == goal && ct >= time)
+                }
+                // Staying at the goal forever would violate it sooner or later.
+                MapfConstraint::AvoidFrom { cell, .. } => cell != goal,
+                MapfConstraint::FinishBy { time: t } => time <= t,
+                MapfConstraint::FinishAfter { time: t } => time > t,
+            })
+    }
+
+    fn heuristic(&self, agent: AgentId, state: &Cell, _time: Time) -> Option<Cost> {
+        let d = self.goal_dist[agent][self.instance.grid.index(*state)];
+        (d != u32::MAX).then_some(Cost::from(d))
+    }
+
+    fn time_heuristic(&self, agent: AgentId, state: &Cell, time: Time) -> Time {
+        self.heuristic(agent, state, time).unwrap_or(0)
+    }
+
+    /// From the time `T` at which all constraints are settled, the agent reaches its goal within
+    /// `free cells - 1` steps if at all (a shortest path among the cells still allowed), and no
+    /// optimal path is longer than that, so `T + free cells` never cuts an optimal path.
+    fn horizon(&self, _agent: AgentId, constraints: &[MapfConstraint]) -> Time {
+        let settled = constraints
+            .iter()
+            .map(MapfConstraint::settled_time)
+            .max()
+            .unwrap_or(0);
+        settled + self.free_cells
+    }
+
+    fn time_independent_after(
+        &self,
+        _agent: AgentId,
+        constraints: &[MapfConstraint],
+    ) -> Option<Time> {
+        Some(
+            constraints
+                .iter()
+                .map(MapfConstraint::settled_time)
+                .max()
+                .unwrap_or(0),
+        )
+    }
+
+    fn conflicts(&self, paths: &[&Path<Cell>], out: &mut Vec<MapfConflict>) {
+        let end = paths.iter().map(|p| p.end_time()).max().unwrap_or(0);
+        let mut occupant = vec![0u16; self.instance.grid.free.len()];
+        for t in 0..=end {
+            self.conflicts_at(paths, t, &mut occupant, out);
+        }
+    }
+
+    fn branches(&self, conflict: &MapfConflict) -> Vec<Vec<(AgentId, MapfConstraint)>> {
+        match *conflict {
+            MapfConflict::Vertex { a, b, cell, time } => {
+                let c = MapfConstraint::Vertex { cell, time };
+                vec![vec![(a, c)], vec![(b, c)]]
+            }
+            MapfConflict::Edge {
+                a,
+                b,
+                from,
+                to,
+                time,
+            } => vec![
+                vec![(a, MapfConstraint::Edge { from, to, time })],
+                vec![(
+                    b,
+                    MapfConstraint::Edge {
+                        from: to,
+                        to: from,
+                        time,
+                    },
+                )],
+            ],
+            MapfConflict::Target {
+                passer,
+                finished,
+                cell,
+                time,
+            } => vec![
+                vec![(finished, MapfConstraint::FinishAfter { time })],
+                vec![
+                    (passer, MapfConstraint::AvoidFrom { cell, time }),
+                    (finished, MapfConstraint::FinishBy { time }),
+                ],
+            ],
+        }
+    }
+
+    fn conflict_table(&self, agent: AgentId, paths: &[&Path<Cell>]) -> OccupancyTable {
+        let cells = self.instance.grid.free.len();
+        let last = paths
+            .iter()
+            .enumerate()
+            .filter(|&(b, _)| b != agent)
+            .map(|(_, p)| p.end_time())
+            .max()
+            .unwrap_or(0);
+        let mut occupant = vec![0u16; (last as usize + 1) * cells];
+        for (b, p) in paths.iter().enumerate() {
+            if b == agent {
+                continue;
+            }
+            for t in 0..=last {
+                if let Some(&c) = p.state_at(t) {
+                    occupant[t as usize * cells + self.instance.grid.index(c)] = b as u16 + 1;
+                }
+            }
+        }
+        OccupancyTable {
+            cells,
+            last,
+            width: self.instance.grid.width as usize,
+            occupant,
+        }
+    }
+
+    fn transition_conflicts(
+        &self,
+        table: &OccupancyTable,
+        from: &Cell,
+        to: &Cell,
+        time: Time,
+    ) -> u32 {
+        if table.occupant.is_empty() {
+            return 0;
+        }
+        let at = |c: &Cell, t: Time| table.at(c, t);
+        let mut n = u32::from(at(to, time + 1) != 0);
+        if from != to {
+            let b = at(to, time);
+            if b != 0 && at(from, time + 1) == b {
+                n += 1;
+            }
+        }
+        n
+    }
+}

@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use macc_cbs::mapf::{MapfReport, MapfStatus, solve_mapf_files};
-use macc_cbs::{Limits, Objective};
+use macc_cbs::{Objective, SearchConfig, SearchLimits};
 
 const USAGE: &str =
     "usage: mapf MAP SCEN --agents K [--json] [--makespan] [--max-nodes N] [--time-limit SECONDS]";
@@ -19,7 +19,7 @@ fn main() -> ExitCode {
     let mut agents = None;
     let mut json = false;
     let mut objective = Objective::SumOfCosts;
-    let mut limits = Limits::default();
+    let mut limits = SearchLimits::default();
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         let mut value = |name: &str| args.next().ok_or_else(|| format!("{name} needs a value"));
@@ -72,7 +72,12 @@ fn main() -> ExitCode {
         eprintln!("error: need --agents K\n{USAGE}");
         return ExitCode::from(2);
     };
-    let report = match solve_mapf_files(&map, &scen, agents, limits, objective) {
+    let config = SearchConfig {
+        objective,
+        limits,
+        ..SearchConfig::default()
+    };
+    let report = match solve_mapf_files(&map, &scen, agents, &config) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e}");
@@ -97,6 +102,7 @@ fn print_report(report: &MapfReport, json: bool) -> std::io::Result<()> {
     if let (Some(soc), Some(ms)) = (report.sum_of_costs, report.makespan) {
         writeln!(out, "sum of costs: {soc}\nmakespan: {ms}")?;
     }
+    writeln!(out, "lower bound: {}", report.lower_bound)?;
     writeln!(
         out,
         "high-level nodes: {} generated, {} expanded\nlow-level: {} calls, {} expansions\ntime: {:.3} ms",

@@ -41,6 +41,11 @@ impl<S> Path<S> {
     }
 }
 
+/// A domain's answer to a hook it does not provide: the engine then does without the reasoning
+/// that needs it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Unsupported;
+
 /// A planning domain: what the engine needs to know about the agents, their moves and their
 /// conflicts.
 ///
@@ -182,5 +187,24 @@ pub trait Domain {
     ) -> u32 {
         let _ = (table, from, to, time);
         0
+    }
+
+    /// Appends to `out` the conflicts between agent `a` following `path_a` and agent `b`
+    /// following `path_b`, as [`conflicts`](Domain::conflicts) would report them in a joint plan
+    /// of just these two agents, or returns [`Unsupported`] (the default).
+    ///
+    /// The pairwise sub-problems of the dependency heuristics (DG and WDG,
+    /// [`HighLevelHeuristic`](crate::HighLevelHeuristic)) need it; without it they fall back
+    /// to the cardinal-conflict heuristic (CG).
+    fn pair_conflicts(
+        &self,
+        a: AgentId,
+        path_a: &Path<Self::State>,
+        b: AgentId,
+        path_b: &Path<Self::State>,
+        out: &mut Vec<Self::Conflict>,
+    ) -> Result<(), Unsupported> {
+        let _ = (a, path_a, b, path_b, out);
+        Err(Unsupported)
     }
 }

@@ -61,10 +61,16 @@ mod domain;
 mod lowlevel;
 pub mod mapf;
 mod mdd;
+mod search;
 
 pub use cbs::{CbsConfig, CbsResult, Limit, Limits, Objective, Outcome, Solution, Stats, cbs};
-pub use domain::{AgentId, Cost, Domain, Path, Time};
+pub use domain::{AgentId, Cost, Domain, Path, Time, Unsupported};
 pub use lowlevel::{LowLevelOutcome, LowLevelQuery, LowLevelResult, plan_agent};
+pub use search::config::{
+    Bound, Bypass, ConflictSelection, Exhausted, HighLevelHeuristic, SearchConfig, SearchLimits,
+    SearchOutcome, SearchResult, Suboptimality,
+};
+pub use search::search;
 
 #[doc = include_str!("../README.md")]
 #[cfg(doctest)]

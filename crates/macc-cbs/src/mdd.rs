@@ -2,6 +2,7 @@
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
+use std::time::Instant;
 
 use hashbrown::HashMap;
 
@@ -24,13 +25,15 @@ struct MddNode<S> {
 
 impl<S: Clone + Eq + std::hash::Hash> Mdd<S> {
     /// Builds the MDD of `agent` for paths of cost exactly `cost` (the optimal cost under
-    /// `constraints`). `None` if more than `max_expansions` nodes would be expanded.
+    /// `constraints`). `None` if more than `max_expansions` nodes would be expanded or the
+    /// `deadline` passes.
     pub(crate) fn build<D: Domain<State = S>>(
         domain: &D,
         agent: AgentId,
         constraints: &[D::Constraint],
         cost: Cost,
         max_expansions: u64,
+        deadline: Option<Instant>,
     ) -> Option<Self> {
         let horizon = domain.horizon(agent, constraints);
         let (start, t0) = domain.start(agent);
@@ -70,7 +73,9 @@ impl<S: Clone + Eq + std::hash::Hash> Mdd<S> {
                 continue;
             }
             expansions += 1;
-            if expansions > max_expansions {
+            if expansions > max_expansions
+                || (expansions % 256 == 255 && deadline.is_some_and(|d| Instant::now() >= d))
+            {
                 return None;
             }
             succ.clear();
@@ -150,6 +155,14 @@ impl<S: Clone + Eq + std::hash::Hash> Mdd<S> {
             nodes.clear();
         }
         Some(Mdd { nodes })
+    }
+
+    /// The bytes the MDD holds.
+    pub(crate) fn bytes(&self) -> u64 {
+        self.nodes
+            .iter()
+            .map(|n| size_of::<MddNode<S>>() + n.succ.len() * size_of::<u32>())
+            .sum::<usize>() as u64
     }
 
     /// Whether some path of the MDD satisfies all of `constraints` (the agent's constraints plus

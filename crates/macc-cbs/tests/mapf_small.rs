@@ -9,7 +9,7 @@ use macc_cbs::mapf::{
     Cell, InstanceError, MapfDomain, MapfError, MapfInstance, MapfStatus, load_instance,
     solve_mapf, solve_mapf_files,
 };
-use macc_cbs::{CbsConfig, Limit, Limits, Objective, Outcome, cbs};
+use macc_cbs::{CbsConfig, Exhausted, Limit, Limits, Objective, Outcome, SearchConfig, cbs};
 
 fn c(x: u32, y: u32) -> Cell {
     Cell::new(x, y)
@@ -156,7 +156,7 @@ fn tiny_node_limit_is_reported() {
     assert_eq!(r.stats.high_level_generated, 1);
     let report = solve_mapf(&inst, &config);
     assert_eq!(report.status, MapfStatus::LimitReached);
-    assert_eq!(report.limit, Some(Limit::HighLevelNodes));
+    assert_eq!(report.limit, Some(Exhausted::HighLevelNodes));
     // A zero time limit and a tiny expansion limit are honoured too.
     let config = CbsConfig {
         limits: Limits {
@@ -218,7 +218,7 @@ fn loader_errors_name_file_and_line() {
     let map = "type octile\nheight 2\nwidth 5\nmap\n.....\n@@.@@\n";
     let scen = "version 1\n0\ta.map\t5\t2\t0\t0\t4\t0\t4\n0\ta.map\t5\t2\t1\t0\t3\t0\t2\n";
     let (m, s) = temp_files("ok", map, scen);
-    let r = solve_mapf_files(&m, &s, 2, Limits::default(), Objective::SumOfCosts).unwrap();
+    let r = solve_mapf_files(&m, &s, 2, &SearchConfig::default()).unwrap();
     assert_eq!(r.sum_of_costs, Some(8));
     let json = serde_json::to_value(&r).unwrap();
     assert_eq!(json["status"], "solved");

@@ -3,7 +3,7 @@
 
 use super::instance::joint_reachable;
 use super::{Cell, MapfConflict, MapfConstraint, MapfInstance};
-use crate::domain::{AgentId, Cost, Domain, Path, Time};
+use crate::domain::{AgentId, Cost, Domain, Path, Time, Unsupported};
 
 /// Which agent (plus one; 0 for none) occupies each cell at each time, over the other agents'
 /// plans; after the last arrival, everyone stays put.
@@ -349,5 +349,61 @@ impl Domain for MapfDomain {
             }
         }
         n
+    }
+
+    fn pair_conflicts(
+        &self,
+        a: AgentId,
+        path_a: &Path<Cell>,
+        b: AgentId,
+        path_b: &Path<Cell>,
+        out: &mut Vec<MapfConflict>,
+    ) -> Result<(), Unsupported> {
+        // The order of `conflicts`: the lower agent first, vertex before edge conflicts.
+        let ((a, pa), (b, pb)) = if a < b {
+            ((a, path_a), (b, path_b))
+        } else {
+            ((b, path_b), (a, path_a))
+        };
+        let goals = &self.instance.goals;
+        let at = |p: &Path<Cell>, t: Time| *p.state_at(t).unwrap_or(&p.states[0]);
+        let end = pa.end_time().max(pb.end_time());
+        for t in 0..=end {
+            let (ca, cb) = (at(pa, t), at(pb, t));
+            if ca == cb {
+                let finished = if t >= pb.end_time() && cb == goals[b] {
+                    Some((a, b))
+                } else if t >= pa.end_time() && ca == goals[a] {
+                    Some((b, a))
+                } else {
+                    None
+                };
+                out.push(match finished {
+                    Some((passer, finished)) if self.target_reasoning => MapfConflict::Target {
+                        passer,
+                        finished,
+                        cell: ca,
+                        time: t,
+                    },
+                    _ => MapfConflict::Vertex {
+                        a,
+                        b,
+                        cell: ca,
+                        time: t,
+                    },
+                });
+            }
+            let (na, nb) = (at(pa, t + 1), at(pb, t + 1));
+            if ca != na && na == cb && nb == ca {
+                out.push(MapfConflict::Edge {
+                    a,
+                    b,
+                    from: ca,
+                    to: na,
+                    time: t,
+                });
+            }
+        }
+        Ok(())
     }
 }

@@ -4,7 +4,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use super::{Cell, MapfDomain, MapfError, MapfInstance, load_instance};
-use crate::{CbsConfig, Cost, Limit, Limits, Objective, Outcome, Stats, Time, cbs};
+use crate::{Bound, Cost, Exhausted, Objective, SearchConfig, SearchOutcome, Stats, Time, search};
 
 /// Joint configuration spaces up to this size are searched exhaustively for feasibility before
 /// CBS runs.
@@ -27,14 +27,20 @@ pub enum MapfStatus {
 pub struct MapfReport {
     /// How the run ended.
     pub status: MapfStatus,
-    /// The limit that stopped the run, if any.
-    pub limit: Option<Limit>,
+    /// The budget that stopped the run, if any.
+    pub limit: Option<Exhausted>,
     /// The objective minimised.
     pub objective: Objective,
+    /// Optimal or bounded-suboptimal (with its factor).
+    pub bound: Bound,
     /// The number of agents.
     pub agents: usize,
     /// The sum over agents of their last arrival times (when solved).
     pub sum_of_costs: Option<Cost>,
+    /// A proven lower bound on the optimal sum of costs (on the makespan under
+    /// [`Objective::MakespanThenSumOfCosts`]): the sum of costs itself when solved optimally;
+    /// `sum_of_costs ≤ w × lower_bound` when solved with a bound `w`.
+    pub lower_bound: Cost,
     /// The latest arrival time (when solved).
     pub makespan: Option<Time>,
     /// High-level (constraint tree) nodes generated.
@@ -45,56 +51,65 @@ pub struct MapfReport {
     pub low_level_calls: u64,
     /// Low-level nodes expanded.
     pub low_level_expansions: u64,
+    /// The peak of the bytes held by the search's data (constraint tree, paths, MDDs, caches).
+    pub peak_memory_bytes: u64,
     /// Wall-clock time of the whole run (feasibility check and CBS), in milliseconds.
     pub time_ms: f64,
     /// `paths[a][t]` is agent `a`'s cell at time `t`, up to its last arrival (empty unless solved).
     pub paths: Vec<Vec<Cell>>,
 }
 
-/// Solves a MAPF instance optimally with CBS under `config`.
+/// Solves a MAPF instance with CBS under `config` (optimally, or within its bound).
 ///
 /// A cheap feasibility check runs first (shared goals, unreachable goals, and exhaustive
 /// joint-configuration reachability for tiny instances); an instance it proves infeasible is
 /// reported [`MapfStatus::Infeasible`] without running CBS.
-pub fn solve_mapf(instance: &MapfInstance, config: &CbsConfig) -> MapfReport {
+pub fn solve_mapf(instance: &MapfInstance, config: impl Into<SearchConfig>) -> MapfReport {
+    let config: SearchConfig = config.into();
     let started = Instant::now();
     let domain = MapfDomain::new(instance.clone());
     let mut report = MapfReport {
         status: MapfStatus::Infeasible,
         limit: None,
         objective: config.objective,
+        bound: config.bound,
         agents: instance.num_agents(),
         sum_of_costs: None,
+        lower_bound: 0,
         makespan: None,
         high_level_generated: 0,
         high_level_expanded: 0,
         low_level_calls: 0,
         low_level_expansions: 0,
+        peak_memory_bytes: 0,
         time_ms: 0.0,
         paths: Vec::new(),
     };
     if !domain.is_infeasible(JOINT_FEASIBILITY_LIMIT) {
-        let result = cbs(&domain, config);
+        let result = search(&domain, &config);
         let Stats {
             high_level_generated,
             high_level_expanded,
             low_level_calls,
             low_level_expansions,
+            peak_memory_bytes,
             ..
         } = result.stats;
+        report.peak_memory_bytes = peak_memory_bytes;
+        report.lower_bound = result.lower_bound;
         report.high_level_generated = high_level_generated;
         report.high_level_expanded = high_level_expanded;
         report.low_level_calls = low_level_calls;
         report.low_level_expansions = low_level_expansions;
         match result.outcome {
-            Outcome::Solved(solution) => {
+            SearchOutcome::Solved(solution) => {
                 report.status = MapfStatus::Solved;
                 report.sum_of_costs = Some(solution.sum_of_costs);
                 report.makespan = Some(solution.makespan);
                 report.paths = solution.paths.into_iter().map(|p| p.states).collect();
             }
-            Outcome::Infeasible => report.status = MapfStatus::Infeasible,
-            Outcome::LimitReached { which } => {
+            SearchOutcome::Infeasible => report.status = MapfStatus::Infeasible,
+            SearchOutcome::LimitReached { which } => {
                 report.status = MapfStatus::LimitReached;
                 report.limit = Some(which);
             }
@@ -105,7 +120,7 @@ pub fn solve_mapf(instance: &MapfInstance, config: &CbsConfig) -> MapfReport {
 }
 
 /// Loads the first `agents` agents of the MovingAI scenario `scen` on the map `map` and solves
-/// them with CBS (bypassing and conflict prioritisation on) under `limits` and `objective`.
+/// them under `config`.
 ///
 /// Errors are those of [`load_instance`]: unreadable or malformed files (naming file and line),
 /// more agents than the scenario has, starts or goals off the map or on obstacles.
@@ -113,14 +128,8 @@ pub fn solve_mapf_files(
     map: &Path,
     scen: &Path,
     agents: usize,
-    limits: Limits,
-    objective: Objective,
+    config: &SearchConfig,
 ) -> Result<MapfReport, MapfError> {
     let instance = load_instance(map, scen, agents)?;
-    let config = CbsConfig {
-        objective,
-        limits,
-        ..CbsConfig::default()
-    };
-    Ok(solve_mapf(&instance, &config))
+    Ok(solve_mapf(&instance, *config))
 }

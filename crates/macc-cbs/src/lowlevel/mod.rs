@@ -1,4 +1,7 @@
-//! The low level: a space-time A* for one agent under its constraints.
+//! The low level: a space-time A* for one agent under its constraints, and its focal variant
+//! for bounded-suboptimal search (`focal`).
+
+mod focal;
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -8,7 +11,7 @@ use hashbrown::HashMap;
 use hashbrown::hash_map::Entry;
 
 use crate::domain::{AgentId, Cost, Domain, Path, Time};
-use crate::{Limit, Objective};
+use crate::{Limit, Objective, Suboptimality};
 
 /// What a low-level search is asked for, beyond the agent and its constraints.
 #[derive(Debug, Clone)]
@@ -26,6 +29,10 @@ pub struct LowLevelQuery<'a, S> {
     /// The other agents' current plans, for conflict-avoidance tie-breaking
     /// ([`Domain::transition_conflicts`]).
     pub others: &'a [&'a Path<S>],
+    /// The factor `w` of a bounded-suboptimal search: above 1, the search is a focal search
+    /// that returns a path of cost at most `w` times its proven lower bound, preferring paths
+    /// with fewer conflicts with `others`. Used only under [`Objective::SumOfCosts`].
+    pub suboptimality: Suboptimality,
 }
 
 impl<S> LowLevelQuery<'_, S> {
@@ -37,6 +44,7 @@ impl<S> LowLevelQuery<'_, S> {
             max_expansions: None,
             deadline: None,
             others: &[],
+            suboptimality: Suboptimality::OPTIMAL,
         }
     }
 }
@@ -59,15 +67,19 @@ pub struct LowLevelResult<S> {
     pub outcome: LowLevelOutcome<S>,
     /// The number of (state, time) nodes expanded.
     pub expansions: u64,
+    /// A proven lower bound on the cost of any path under the constraints: the cost of the
+    /// path found by an optimal search, the least f of the open list when a focal search
+    /// stops; 0 when no path was found.
+    pub lower_bound: Cost,
 }
 
-struct SearchNode<S> {
-    state: S,
-    time: Time,
-    g: Cost,
-    conflicts: u32,
-    parent: u32,
-    stale: bool,
+pub(crate) struct SearchNode<S> {
+    pub(crate) state: S,
+    pub(crate) time: Time,
+    pub(crate) g: Cost,
+    pub(crate) conflicts: u32,
+    pub(crate) parent: u32,
+    pub(crate) stale: bool,
 }
 
 #[derive(PartialEq, Eq, PartialOrd, Ord)]
@@ -79,7 +91,7 @@ struct OpenEntry {
     seq: u32,
 }
 
-const NO_PARENT: u32 = u32::MAX;
+pub(crate) const NO_PARENT: u32 = u32::MAX;
 
 /// Finds an optimal path for `agent` under `constraints`.
 ///
@@ -100,9 +112,13 @@ pub fn plan_agent<D: Domain>(
         return LowLevelResult {
             outcome: LowLevelOutcome::NoPath,
             expansions: 0,
+            lower_bound: 0,
         };
     }
     let time_first = query.objective == Objective::MakespanThenSumOfCosts;
+    if !time_first && query.suboptimality.factor() > 1.0 {
+        return focal::plan_focal(domain, agent, constraints, query);
+    }
     let horizon = domain.horizon(agent, constraints);
     let collapse = if time_first {
         None
@@ -125,6 +141,7 @@ pub fn plan_agent<D: Domain>(
     let no_path = |expansions| LowLevelResult {
         outcome: LowLevelOutcome::NoPath,
         expansions,
+        lower_bound: 0,
     };
     if start_time > horizon {
         return no_path(0);
@@ -171,18 +188,21 @@ pub fn plan_agent<D: Domain>(
             return LowLevelResult {
                 outcome: LowLevelOutcome::Found(reconstruct(&nodes, idx)),
                 expansions,
+                lower_bound: g,
             };
         }
         if query.max_expansions.is_some_and(|m| expansions >= m) {
             return LowLevelResult {
                 outcome: LowLevelOutcome::LimitReached(Limit::LowLevelExpansions),
                 expansions,
+                lower_bound: 0,
             };
         }
         if expansions % 256 == 255 && query.deadline.is_some_and(|d| Instant::now() >= d) {
             return LowLevelResult {
                 outcome: LowLevelOutcome::LimitReached(Limit::Time),
                 expansions,
+                lower_bound: 0,
             };
         }
         expansions += 1;
@@ -244,7 +264,7 @@ pub fn plan_agent<D: Domain>(
     no_path(expansions)
 }
 
-fn reconstruct<S: Clone>(nodes: &[SearchNode<S>], mut idx: u32) -> Path<S> {
+pub(crate) fn reconstruct<S: Clone>(nodes: &[SearchNode<S>], mut idx: u32) -> Path<S> {
     let end = &nodes[idx as usize];
     let cost = end.g;
     let mut states = Vec::new();

@@ -45,6 +45,7 @@ mod lowlevel;
 mod pipeline;
 mod refine;
 mod report;
+pub mod runs;
 pub mod timeline;
 pub mod tree;
 

@@ -244,6 +244,10 @@ pub struct SolveReport {
     /// With `--refine N`: what the refinement of the sequence did.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refinement: Option<Refinement>,
+    /// In `macc batch --out` lines: the build, options, threads, machine and start of the run
+    /// that wrote the line.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<crate::batch::Provenance>,
     #[serde(skip)]
     pub plan: Option<Plan>,
     /// The scenario the plan is for when it is not the input (an enlarged world).
@@ -286,6 +290,7 @@ impl SolveReport {
             candidates: None,
             climb: None,
             refinement: None,
+            provenance: None,
             plan: None,
             solved_scenario: None,
         }

@@ -14,6 +14,8 @@ pub enum CliError {
     Negative(String),
     /// The input or the usage is bad (missing or malformed file, bad option): exit 2.
     BadInput(anyhow::Error),
+    /// Stopped by Ctrl-C (SIGINT) before the work was done: exit 130, the shell's code for it.
+    Interrupted(String),
 }
 
 impl CliError {
@@ -21,6 +23,7 @@ impl CliError {
         match self {
             CliError::Negative(_) => ExitCode::from(1),
             CliError::BadInput(_) => ExitCode::from(2),
+            CliError::Interrupted(_) => ExitCode::from(130),
         }
     }
 }
@@ -30,7 +33,7 @@ impl fmt::Display for CliError {
     /// line breaks, and RULES.md §7 promises a one-line reason.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let text = match self {
-            CliError::Negative(reason) => reason.clone(),
+            CliError::Negative(reason) | CliError::Interrupted(reason) => reason.clone(),
             // `{:#}` prints the whole context chain, `outer: inner`.
             CliError::BadInput(e) => format!("{e:#}"),
         };

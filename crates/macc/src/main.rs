@@ -35,6 +35,8 @@ enum Command {
     Solve(commands::solve::SolveArgs),
     /// Solve many structures in parallel: JSON lines, CSV and a Table 1 summary.
     Batch(commands::batch::BatchArgs),
+    /// Merge the JSON lines of batch runs (e.g. shards): summary, CSV, HTML plots, comparisons.
+    Report(commands::report::ReportArgs),
     /// Write random test structures like the paper's.
     Generate(commands::generate::GenerateArgs),
     /// Plain MAPF with CBS on MovingAI files (exit 1 if infeasible or out of limits).
@@ -64,6 +66,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Show(args) => commands::show::run(args),
         Command::Solve(args) => commands::solve::run(args),
         Command::Batch(args) => commands::batch::run(args),
+        Command::Report(args) => commands::report::run(args),
         Command::Generate(args) => commands::generate::run(args),
         Command::Mapf(args) => commands::mapf::run(args),
         Command::Tree(args) => commands::tree::run(args),

@@ -1,16 +1,26 @@
 //! `macc batch PATH...`: many structures in parallel, one JSON line each, a CSV, and a summary in
 //! the form of the paper's Table 1 (see `macc_driver::batch` for the rules).
+//!
+//! Every line of `--out` carries the run's provenance (build, options that change results,
+//! threads, shard, machine, start). The first Ctrl-C lets the structures in flight finish and
+//! write their lines, prints the summary of what finished with the count left undone and exits
+//! 130; `--resume` then completes the suite. A second Ctrl-C stops at once (exit 130; the lines
+//! written are whole).
 
 use crate::error::CliError;
 use crate::load::{PlannerArgs, WorldArg};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use macc_driver::batch::{self, BatchOptions, Prepared, Shard, Summary};
+use macc_driver::batch::{self, BatchOptions, Prepared, Provenance, Shard, Summary};
 use macc_driver::{Robots, SolveReport, Stage};
 use macc_world::Dims;
+use serde_json::{Value, json};
+use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 #[derive(Args, Debug)]
 pub struct BatchArgs {
@@ -46,16 +56,23 @@ pub struct BatchArgs {
 
 pub fn run(args: BatchArgs) -> Result<(), CliError> {
     args.planner.check()?;
+    let jobs = args.jobs.map_or_else(batch::default_jobs, usize::from);
+    let provenance = Provenance::now(
+        result_options(&args.planner, args.world.world),
+        jobs,
+        args.shard.map(|s| s.to_string()),
+    );
     let mut options = BatchOptions {
         paths: args.paths,
         world: args.world.world,
         solve: args.planner.options(),
-        jobs: args.jobs.map_or_else(batch::default_jobs, usize::from),
+        jobs,
         out: args.out,
         csv: args.csv,
         resume: args.resume,
         shard: args.shard,
         plans_dir: args.plans_dir,
+        provenance: Some(provenance),
     };
     if let (true, Some(out)) = (options.resume, &options.out) {
         drop_unreadable_lines(out)?;
@@ -89,9 +106,11 @@ pub fn run(args: BatchArgs) -> Result<(), CliError> {
         bar.set_message(format!("{} {}", r.scenario, r.status.name()));
         bar.inc(1);
     };
+    let stop = stop_on_ctrl_c(&bar);
     let resume = options.resume;
     let mut previous = prepared.previous;
     let mut reports = Vec::new();
+    let mut undone = 0;
     for (i, (robots, pending)) in fleet_groups(&args.planner, options.world, prepared.pending)
         .into_iter()
         .enumerate()
@@ -104,11 +123,88 @@ pub fn run(args: BatchArgs) -> Result<(), CliError> {
             pending,
             previous: std::mem::take(&mut previous),
         };
-        reports.extend(batch::execute(&options, prepared, &on_done)?);
+        let outcome = batch::execute_until(&options, prepared, &on_done, &stop)?;
+        reports.extend(outcome.reports);
+        undone += outcome.undone;
     }
     bar.finish_and_clear();
     print!("{}", Summary::of(&reports));
+    if stop.load(Ordering::SeqCst) {
+        println!(
+            "interrupted: {undone} structures left undone (run again with --resume to finish)"
+        );
+        return Err(CliError::Interrupted(format!(
+            "interrupted; {undone} structures left undone"
+        )));
+    }
     Ok(())
+}
+
+/// The flag the first Ctrl-C raises (no structure starts after it; those in flight finish);
+/// the second Ctrl-C exits at once with 130. Without a handler (one is installed already) the
+/// flag is never raised and Ctrl-C keeps its default effect.
+fn stop_on_ctrl_c(bar: &ProgressBar) -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let presses = AtomicUsize::new(0);
+    let flag = Arc::clone(&stop);
+    let bar = bar.clone();
+    let installed = ctrlc::set_handler(move || {
+        if presses.fetch_add(1, Ordering::SeqCst) == 0 {
+            flag.store(true, Ordering::SeqCst);
+            bar.suspend(|| {
+                eprintln!(
+                    "macc: interrupted: finishing the structures in flight (Ctrl-C again stops at once)"
+                )
+            });
+        } else {
+            eprintln!("macc: interrupted again: stopping now");
+            std::process::exit(130);
+        }
+    });
+    if let Err(e) = installed {
+        tracing::warn!("cannot handle Ctrl-C: {e}");
+    }
+    stop
+}
+
+/// The options that change results, by their command-line names, for the provenance of every
+/// line. `robots` is `scenario` when each scenario's own fleet (else auto) is used.
+fn result_options(planner: &PlannerArgs, world: Option<Dims>) -> BTreeMap<String, Value> {
+    fn name<T: ValueEnum>(v: &T) -> Value {
+        v.to_possible_value()
+            .map_or(Value::Null, |p| json!(p.get_name()))
+    }
+    let mut o = BTreeMap::new();
+    let mut put = |k: &str, v: Value| {
+        o.insert(k.to_string(), v);
+    };
+    put(
+        "robots",
+        json!(
+            planner
+                .robots
+                .map_or("scenario".to_string(), |r| r.to_string())
+        ),
+    );
+    put("world", json!(world.map(|w| w.to_string())));
+    put("time_limit", json!(planner.time_limit));
+    put("memory_limit", json!(planner.memory_limit));
+    put("high_level", name(&planner.high_level));
+    put("heuristic", name(&planner.heuristic));
+    put(
+        "also_heuristic",
+        Value::Array(planner.also_heuristic.iter().map(name).collect()),
+    );
+    put("refine", json!(planner.refine));
+    put("climb", json!(planner.climb));
+    put("thorough", json!(planner.thorough));
+    put("single_pass", json!(planner.single_pass));
+    put("weight", json!(planner.weight));
+    put("greedy", json!(planner.greedy));
+    put("max_nodes", json!(planner.max_nodes));
+    put("tree_method", json!(planner.tree_method.to_string()));
+    put("rules", json!(planner.rules.rules.to_string()));
+    o
 }
 
 /// The pending structures grouped by fleet, each group in list order, the groups in the order of

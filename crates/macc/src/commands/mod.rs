@@ -5,6 +5,7 @@ pub mod adg;
 pub mod batch;
 pub mod generate;
 pub mod mapf;
+pub mod report;
 pub mod show;
 pub mod solve;
 pub mod tree;

@@ -8,6 +8,8 @@ use crate::{Timeline, ViewError};
 const TEMPLATE: &str = include_str!("page/viewer.html");
 const CSS: &str = include_str!("page/viewer.css");
 const VIEWER_JS: &str = include_str!("page/viewer.js");
+/// The per-robot timeline under the 3D view.
+const GANTT_JS: &str = include_str!("page/gantt.js");
 /// three.js r170, vendored unchanged from the npm package (see `assets/three/README.md`).
 const THREE_MODULE: &str = include_str!("../assets/three/three.module.min.js");
 /// The three.js version that is inlined into every page.
@@ -29,6 +31,7 @@ pub fn render_html(timeline: &Timeline) -> String {
             ("TITLE", &escape_html(&timeline.name)),
             ("CSS", CSS),
             ("TIMELINE_JSON", &json),
+            ("GANTT_JS", GANTT_JS),
             ("THREE", three),
             ("VIEWER_JS", VIEWER_JS),
         ],

@@ -28,13 +28,18 @@
 //! depot as a sand-coloured pad outside the grid on the world's `y < 0` side where robots
 //! that are at the depot park. Drag orbits around the structure, right-drag pans, the wheel
 //! zooms; a side panel has a step slider, play/pause, step forward/back, a speed control, the
-//! current step's actions per robot, makespan and sum of costs.
+//! current step's actions per robot, makespan and sum of costs. Under the 3D view a per-robot
+//! timeline (Gantt) has one row per robot and a bar per run of steps in which the robot enters or
+//! exits, moves, carries, places, picks up or waits in the world; the rounds (spans between two
+//! instants at which every robot is at the depot) are marked, a cursor follows the step slider,
+//! and a click on the chart shows that step.
 //!
 //! Test hooks: `window.__maccErrors` collects `error`/`unhandledrejection` events and
 //! `console.error` calls; `window.maccView = { setStep(t), step, frames, timeline, play(),
 //! pause(), resetView() }`; the page starts at step `N` when opened with `#step=N`; after the
 //! first frame is drawn `<body data-ready="1">` is set and `<pre id="status">` holds JSON
-//! `{ready, rendered, step, makespan, errors, renderer, meshCount, blockMeshes, …}`, updated at
+//! `{ready, rendered, step, makespan, errors, renderer, meshCount, blockMeshes, …, gantt}`
+//! (`gantt`: `{rows, bars, rounds, cursor}`), updated at
 //! every render. Without WebGL 2 the page shows a clear message instead and reports
 //! `rendered: false` with an error.
 

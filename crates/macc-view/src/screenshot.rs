@@ -152,6 +152,22 @@ pub struct PageStatus {
     /// Robots inside the world (not at the depot) at this step.
     #[serde(default)]
     pub robots_in_world: u32,
+    /// What the per-robot timeline under the 3D view drew.
+    #[serde(default)]
+    pub gantt: Option<GanttStatus>,
+}
+
+/// The per-robot timeline's part of [`PageStatus`].
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+pub struct GanttStatus {
+    /// One row per robot.
+    pub rows: u32,
+    /// Bars: runs of steps in which a robot does the same kind of thing.
+    pub bars: u32,
+    /// The steps at which a round starts (every robot at the depot, one enters next).
+    pub rounds: Vec<u32>,
+    /// The step the cursor marks (the one the 3D view shows).
+    pub cursor: i64,
 }
 
 /// The result of [`capture`].

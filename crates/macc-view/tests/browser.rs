@@ -218,3 +218,83 @@ setTimeout(() => {
     assert_eq!(p["afterPlay"], m, "playback runs to the end");
     assert_eq!(p["stoppedLabel"], "play", "playback stops at the end");
 }
+
+/// The kinds of the timeline's bars, computed here from the fixture the way the page states
+/// them: per robot, runs of steps with the same kind (nothing while at the depot).
+fn expected_bars(timeline: &macc_view::Timeline) -> Vec<(usize, &'static str, u32, u32)> {
+    let mut bars = Vec::new();
+    for robot in 0..timeline.robot_count() {
+        let mut open: Option<(usize, &'static str, u32, u32)> = None;
+        for t in 0..timeline.makespan {
+            let frame = &timeline.frames[t as usize];
+            let state = frame.robots[robot];
+            let word = frame.actions[robot].split(' ').next().unwrap_or("wait");
+            let kind = match word {
+                "enter" | "exit" => Some("enter"),
+                "place" => Some("place"),
+                "pickup" => Some("pickup"),
+                "move" | "turn" if state.carrying.is_some() => Some("carry"),
+                "move" | "turn" => Some("move"),
+                _ => state.at.map(|_| "wait"),
+            };
+            match (&mut open, kind) {
+                (Some(o), Some(k)) if o.1 == k => o.3 = t + 1,
+                (_, k) => {
+                    bars.extend(open.take());
+                    open = k.map(|k| (robot, k, t, t + 1));
+                }
+            }
+        }
+        bars.extend(open);
+    }
+    bars
+}
+
+#[test]
+fn gantt_rows_bars_rounds_and_cursor() {
+    let Some(browser) = browser_or_skip("gantt_rows_bars_rounds_and_cursor") else {
+        return;
+    };
+    let timeline = fixture::bridge();
+    let step = timeline.makespan / 2;
+    let (shot, _) = shoot(&browser, step, &[], "gantt");
+    assert!(shot.status.errors.is_empty(), "{:?}", shot.status.errors);
+    let gantt = shot.status.gantt.clone().expect("the page reports its timeline");
+    assert_eq!(gantt.rows as usize, timeline.robot_count());
+    assert_eq!(gantt.cursor, i64::from(step));
+    let expected = expected_bars(&timeline);
+    assert_eq!(gantt.bars as usize, expected.len());
+    // Every bar of the DOM, in order, with its robot, kind and steps.
+    let drawn: Vec<(usize, String, u32, u32)> = shot
+        .dom
+        .split("<rect")
+        .skip(1)
+        .filter(|tag| tag.contains("gantt-bar"))
+        .map(|tag| {
+            let attr = |name: &str| {
+                let start = tag.find(&format!("{name}=\"")).unwrap() + name.len() + 2;
+                tag[start..start + tag[start..].find('"').unwrap()].to_string()
+            };
+            (
+                attr("data-robot").parse().unwrap(),
+                attr("data-kind"),
+                attr("data-start").parse().unwrap(),
+                attr("data-end").parse().unwrap(),
+            )
+        })
+        .collect();
+    let expected: Vec<(usize, String, u32, u32)> = expected
+        .into_iter()
+        .map(|(r, k, s, e)| (r, k.to_string(), s, e))
+        .collect();
+    assert_eq!(drawn, expected);
+    assert!(drawn.iter().any(|b| b.1 == "place") && drawn.iter().any(|b| b.1 == "carry"));
+    // Rounds start where every robot is at the depot and one enters next.
+    let at_depot = |t: usize| timeline.frames[t].robots.iter().all(|r| r.at.is_none());
+    let rounds: Vec<u32> = (0..timeline.makespan as usize)
+        .filter(|&t| at_depot(t) && !at_depot(t + 1))
+        .map(|t| t as u32)
+        .collect();
+    assert!(!rounds.is_empty());
+    assert_eq!(gantt.rounds, rounds);
+}

@@ -11,6 +11,8 @@ const [WX, WY, WZ] = data.world;
 const frames = data.frames;
 const makespan = data.makespan;
 const robotCount = frames.length ? frames[0].robots.length : 0;
+// The per-robot timeline under the 3D view (gantt.js), made once the scene exists.
+let gantt = null;
 
 const COLORS = {
   structure: 0x2f6fe0,
@@ -46,6 +48,7 @@ function writeStatus() {
     errors: errors.slice(),
     renderer: state.renderer,
     ...state.counts,
+    gantt: gantt ? gantt.status() : null,
   });
 }
 
@@ -473,6 +476,7 @@ function setStep(t) {
   state.step = Math.min(Math.max(n, 0), makespan);
   buildStep(state.step);
   updatePanel();
+  if (gantt) gantt.setStep(state.step);
   renderNow();
   return state.step;
 }
@@ -536,6 +540,7 @@ window.addEventListener("keydown", (e) => {
   }
 });
 window.addEventListener("resize", () => {
+  if (gantt) gantt.redraw();
   resize();
   orbit.radius = Math.min(orbit.radius, fitRadius() * 6);
   requestRender();
@@ -559,6 +564,7 @@ window.maccView = {
   orbit: () => ({ theta: orbit.theta, phi: orbit.phi, radius: orbit.radius, target: orbit.target.toArray() }),
 };
 
+gantt = window.maccGantt(document.getElementById("gantt"), data, (t) => setStep(t));
 resize();
 orbit.radius = fitRadius();
 applyCamera();

@@ -1,0 +1,80 @@
+"""`macc.batch`: results as they finish, the same as one `macc.solve` each, progress reports,
+and Ctrl-C stopping it cleanly."""
+
+import signal
+import subprocess
+import sys
+import time
+
+import macc
+from conftest import REPO, SCENARIOS, figures
+
+SMALL = SCENARIOS / "generated" / "random-8x8x4-10"
+
+
+def test_batch_yields_every_structure_with_progress():
+    calls = []
+    b = macc.batch([SMALL], jobs=2, progress=lambda done, total, r: calls.append((done, total, r.scenario)))
+    assert len(b) == 5
+    results = list(b)
+    names = sorted(p.stem for p in SMALL.glob("*.ron"))
+    assert sorted(r.scenario for r in results) == names
+    assert [c[:2] for c in calls] == [(i, 5) for i in range(1, 6)]
+    assert [c[2] for c in calls] == [r.scenario for r in results]
+    assert b.done == 5
+    for r in results:
+        assert r.solved and r.valid
+        assert r.path.name == r.scenario + ".ron"
+        alone = macc.solve(r.path)
+        assert figures(alone.to_dict()) == figures(r.to_dict())
+        assert alone.plan == r.plan
+        assert macc.validate(r.path, r.plan).valid
+
+
+def test_batch_progress_on_stderr(capsys):
+    with macc.batch([SCENARIOS / "tower_5x5x4.ron", SCENARIOS / "bridge_7x5x3.ron"], jobs=1, progress=True) as b:
+        results = list(b)
+    assert [r.scenario for r in results] == ["tower_5x5x4", "bridge_7x5x3"]
+    err = capsys.readouterr().err
+    assert "1/2 tower_5x5x4 solved" in err and "2/2 bridge_7x5x3 solved" in err
+
+
+def test_unreadable_file_is_an_error_result(tmp_path):
+    (tmp_path / "a_bad.ron").write_text("Scenario(")
+    (tmp_path / "b_tower.ron").write_text((SCENARIOS / "tower_5x5x4.ron").read_text())
+    results = {r.scenario: r for r in macc.batch(tmp_path, jobs=1)}
+    assert results["a_bad"].status == "error" and results["a_bad"].stage == "load"
+    assert "a_bad.ron" in results["a_bad"].reason
+    assert results["b_tower"].solved
+
+
+def test_ctrl_c_stops_the_batch_cleanly():
+    """SIGINT after the first result: KeyboardInterrupt in the loop, no further structure
+    starts, close() waits for the one being solved, the interpreter carries on."""
+    script = f"""
+import sys, macc
+b = macc.batch([{str(SCENARIOS / "generated" / "random-10x10x5-15")!r}], jobs=1)
+seen = 0
+try:
+    for r in b:
+        seen += 1
+        print("result", r.scenario, flush=True)
+except KeyboardInterrupt:
+    b.close()
+    print("stopped", seen, len(b), b.done, flush=True)
+"""
+    proc = subprocess.Popen(
+        [sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True, cwd=REPO,
+    )
+    first = proc.stdout.readline()
+    assert first.startswith("result "), proc.stderr.read()
+    proc.send_signal(signal.SIGINT)
+    started = time.monotonic()
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    last = out.strip().splitlines()[-1].split()
+    assert last[0] == "stopped", out
+    seen, total, done = map(int, last[1:])
+    assert total == 20 and seen == done and seen < total
+    assert time.monotonic() - started < 60

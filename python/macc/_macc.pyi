@@ -1,6 +1,7 @@
 """Type stubs of the extension module ``macc._macc`` (re-exported by ``macc``)."""
 
 import os
+import pathlib
 from typing import Any, Callable, Dict, Iterator, List, Literal, Optional, Sequence, Tuple, Union
 
 __version__: str
@@ -83,7 +84,7 @@ class Structure:
     @property
     def description(self) -> Optional[str]: ...
     @property
-    def path(self) -> Optional[str]: ...
+    def path(self) -> Optional[pathlib.Path]: ...
     def to_rows(self) -> List[List[int]]:
         """Rows ``[1, L, r, x, y, z]``."""
     def to_numpy(self) -> Any:
@@ -182,7 +183,7 @@ class SolveResult:
     @property
     def rules(self) -> str: ...
     @property
-    def path(self) -> Optional[str]: ...
+    def path(self) -> Optional[pathlib.Path]: ...
     @property
     def structure(self) -> Structure: ...
     @property
@@ -337,7 +338,9 @@ def validate(
 ) -> Verdict:
     """The independent validator's verdict (``macc validate``)."""
 
-def view(structure: StructureLike, plan: PlanLike, path: PathLike, rules: Rules = "cuboid") -> str:
+def view(
+    structure: StructureLike, plan: PlanLike, path: PathLike, rules: Rules = "cuboid"
+) -> pathlib.Path:
     """Writes the HTML 3D viewer page of a valid plan; returns the path."""
 
 def mapf(

@@ -15,13 +15,14 @@ SMALL = SCENARIOS / "generated" / "random-8x8x4-10"
 def test_batch_yields_every_structure_with_progress():
     calls = []
     b = macc.batch([SMALL], jobs=2, progress=lambda done, total, r: calls.append((done, total, r.scenario)))
-    assert len(b) == 5
-    results = list(b)
     names = sorted(p.stem for p in SMALL.glob("*.ron"))
+    n = len(names)
+    assert len(b) == n
+    results = list(b)
     assert sorted(r.scenario for r in results) == names
-    assert [c[:2] for c in calls] == [(i, 5) for i in range(1, 6)]
+    assert [c[:2] for c in calls] == [(i, n) for i in range(1, n + 1)]
     assert [c[2] for c in calls] == [r.scenario for r in results]
-    assert b.done == 5
+    assert b.done == n
     for r in results:
         assert r.solved and r.valid
         assert r.path.name == r.scenario + ".ron"

@@ -38,11 +38,12 @@ def test_bad_arrays_are_rejected_like_files():
         macc.Structure.from_numpy(rows.astype(float), world=(5, 5, 4))
     with pytest.raises(macc.ScenarioError, match="shape"):
         macc.Structure.from_numpy(rows[:, :5], world=(5, 5, 4))
-    with pytest.raises(macc.ScenarioError, match="outside the 3x3x4 world"):
-        macc.Structure.from_numpy(rows, world=(3, 3, 4))
+    with pytest.raises(macc.ScenarioError, match="outside the 2x2x4 world"):
+        macc.Structure.from_numpy(rows, world=(2, 2, 4))
+    # The bottom cube moved to the top: the cube above its old place floats.
     floating = rows.copy()
     floating[0, 5] = 3
-    with pytest.raises(macc.ScenarioError, match="block 0"):
+    with pytest.raises(macc.ScenarioError, match=r"^array: block 1 \(centre \(2, 2, 1\)\): not supported"):
         macc.Structure.from_numpy(floating, world=(5, 5, 4))
     with pytest.raises(macc.ScenarioError, match="first column"):
         macc.Structure.from_numpy(np.array([[2, 1, 0, 1, 1, 0]]), world=(5, 5, 4))
@@ -70,7 +71,7 @@ def test_bad_arguments_are_type_and_value_errors():
         macc.solve(s, robots="many")
     with pytest.raises(TypeError, match="robots"):
         macc.solve(s, robots=True)
-    with pytest.raises(TypeError, match="unexpected keyword argument 'time_limt'"):
+    with pytest.raises(TypeError, match='unexpected keyword argument "time_limt"'):
         macc.solve(s, time_limt=3)
     with pytest.raises(ValueError, match="time_limit"):
         macc.solve(s, time_limit=-1)

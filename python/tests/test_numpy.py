@@ -55,7 +55,7 @@ def test_heightmap_array_equals_the_heightmap_file(name):
 def test_small_heightmap_array_is_solved():
     heights = np.array([[0, 0, 0, 0], [0, 1, 2, 0], [0, 1, 1, 0], [0, 0, 0, 0]])
     s = macc.Structure.from_numpy(heights, layout="heightmap", name="steps")
-    assert s.world == (4, 4, 3) and len(s) == 4
+    assert s.world == (4, 4, 3) and len(s) == 5
     r = macc.solve(s)
     assert r.solved and r.scenario == "steps"
     assert macc.validate(s, r.plan).valid

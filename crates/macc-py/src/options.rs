@@ -335,3 +335,58 @@ fn combine(g: Given) -> PyResult<PlannerOptions> {
         robots_given: g.robots.is_some(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_keywords_are_the_command_lines_defaults() {
+        let p = combine(Given::default()).expect("the defaults combine");
+        assert_eq!(p.solve, SolveOptions::default());
+        assert!(!p.robots_given);
+    }
+
+    #[test]
+    fn keywords_map_as_the_command_line_flags() {
+        let p = combine(Given {
+            weight: Some(2.0),
+            robots: Some(Robots::ONE),
+            memory_mib: Some(3),
+            ..Given::default()
+        })
+        .expect("these combine");
+        assert!(matches!(
+            p.solve.high_level,
+            HighLevel::AStar {
+                mode: Some(SearchMode::Weighted(w)),
+                ..
+            } if w == 2.0
+        ));
+        assert_eq!(p.solve.memory_limit_bytes, 3 << 20);
+        assert!(p.robots_given);
+        // The file's fleet does not override a given one.
+        assert_eq!(p.for_fleet(Some(4)).robots, Robots::ONE);
+        let auto = combine(Given::default()).expect("the defaults combine");
+        assert_eq!(
+            auto.for_fleet(Some(4)).robots,
+            Robots::Limited(NonZeroUsize::new(4).expect("4 is not 0"))
+        );
+    }
+
+    #[test]
+    fn options_the_command_line_refuses_are_refused() {
+        let cube_refine = Given {
+            rules: Some(Profile::Macc2020),
+            refine: Some(2),
+            ..Given::default()
+        };
+        assert!(combine(cube_refine).is_err());
+        let tree_also = Given {
+            tree: Some(true),
+            also: vec![HeuristicKind::Paper],
+            ..Given::default()
+        };
+        assert!(combine(tree_also).is_err());
+    }
+}

@@ -337,3 +337,44 @@ pub fn solve(
         structure.path,
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn scenario(name: &str) -> Scenario {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenarios")
+            .join(name);
+        Scenario::load(&path, None).expect("the repository's scenarios load")
+    }
+
+    #[test]
+    fn the_executed_sequence_holds_every_abstract_action_and_has_a_graph() {
+        let s = scenario("bridge_7x5x3.ron");
+        let options = SolveOptions::default();
+        let report = macc_driver::solve(&s, &options);
+        assert!(report.is_solved(), "{:?}", report.reason);
+        let result = SolveResult::new(report, Some(s.clone()), Profile::Cuboid, None);
+        let sequence = result.executed_sequence();
+        assert_eq!(Some(sequence.len()), result.report.abstract_actions);
+        let adds = sequence
+            .iter()
+            .filter(|a| matches!(a, BlockAction::Add(_)))
+            .count();
+        assert_eq!(Some(adds - s.goal.len()), result.report.scaffold_blocks);
+        let graph = graph_of_sequence(&World::empty(s.dims), &sequence, Profile::Cuboid)
+            .expect("a plan's own order is executable in sequence");
+        assert_eq!(graph.graph.actions(), &sequence[..]);
+    }
+
+    #[test]
+    fn a_report_without_a_plan_has_an_empty_sequence() {
+        let s = scenario("tower_5x5x4.ron");
+        let report = SolveReport::load_error("x", "auto".into(), "astar".into(), "bad".into());
+        let result = SolveResult::new(report, Some(s), Profile::Cuboid, None);
+        assert!(result.executed_sequence().is_empty());
+        assert_eq!(result.scenario.name, "tower_5x5x4");
+    }
+}

@@ -80,9 +80,10 @@ impl Structure {
     /// A structure from a numpy array (or anything `numpy.asarray` takes).
     ///
     /// `layout="rows"`: the published `.npy` layout, an `N x 6` integer array of rows
-    /// `[1, length, rotation, x, y, z]` (centre cells); `world` is required. The array is
-    /// checked by the `.npy` loader itself, so it is accepted or rejected exactly as the same
-    /// array saved with `numpy.save`.
+    /// `[1, length, rotation, x, y, z]` (centre cells); `world` is required. The array (of any
+    /// integer dtype, taken as int64) is checked by the `.npy` loader itself, so it is accepted
+    /// or rejected exactly as the same int64 array saved with `numpy.save`; other dtypes are
+    /// rejected as in a file.
     /// `layout="heightmap"`: a 2-D array of tower heights, one row per x, one column per y;
     /// world `Z` = max height + 1 unless `world` is given.
     #[staticmethod]
@@ -97,7 +98,17 @@ impl Structure {
         let world = world_arg(world)?;
         match layout {
             "rows" => {
-                let (arr, _) = numpy_array(array)?;
+                let (mut arr, kind) = numpy_array(array)?;
+                // Any integer dtype converts to int64 without loss (or fails, for uint64 values
+                // beyond it); other dtypes go to the loader as they are, which rejects them as
+                // in a file.
+                if matches!(kind.as_str(), "i" | "u") {
+                    let kwargs = PyDict::new(py);
+                    kwargs.set_item("casting", "safe")?;
+                    arr = arr
+                        .call_method("astype", ("<i8",), Some(&kwargs))
+                        .map_err(|e| scenario_error(format!("{name}: {e}")))?;
+                }
                 let io = py.import("io")?.call_method0("BytesIO")?;
                 py.import("numpy")?.call_method1("save", (&io, &arr))?;
                 let bytes: Vec<u8> = io.call_method0("getvalue")?.extract()?;

@@ -110,7 +110,7 @@ fn budgets_end_the_search_with_an_explicit_outcome() {
     // that ends sooner never meets a memory budget.
     let tiny = |budget: Budget| SearchOptions {
         budget,
-        passes: Vec::new(),
+        strategy: macc_highlevel::Strategy::SinglePass(macc_highlevel::SearchMode::AStar),
         improvement_expansions: 0,
         ..SearchOptions::default()
     };

@@ -66,7 +66,11 @@ fn high_level(name: &str) -> usize {
 fn interface_and_low_level(name: &str) -> usize {
     let (scenario, problem, actions) = find(name);
     let start = World::empty(scenario.dims);
-    let graph = macc_adg::build_in(Profile::Macc2020, &start, actions).expect("graph");
+    let options = macc_adg::AdgOptions {
+        profile: Profile::Macc2020,
+        ..macc_adg::AdgOptions::default()
+    };
+    let graph = macc_adg::build(&start, actions, &options).expect("graph");
     let plan = schedule(
         &problem.columns,
         &graph,

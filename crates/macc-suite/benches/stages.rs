@@ -66,7 +66,8 @@ static FIXTURES: LazyLock<Vec<(String, Fixture)>> = LazyLock::new(|| {
                 return None;
             };
             let start = World::empty(scenario.dims);
-            let graph = macc_adg::build(&start, &actions).expect("the ADG of a high-level plan");
+            let graph = macc_adg::build(&start, &actions, &macc_adg::AdgOptions::default())
+                .expect("the ADG of a high-level plan");
             let Ok(ll) = macc_lowlevel::plan(&start, &graph, &LowLevelOptions::default()) else {
                 eprintln!("{name}: the low level did not solve it; left out");
                 return None;
@@ -109,7 +110,12 @@ fn high_level(name: &str) -> Outcome {
 #[divan::bench(args = names())]
 fn interface(name: &str) -> ActionGraph {
     let f = fixture(name);
-    macc_adg::build(&World::empty(f.scenario.dims), &f.actions).expect("ADG")
+    macc_adg::build(
+        &World::empty(f.scenario.dims),
+        &f.actions,
+        &macc_adg::AdgOptions::default(),
+    )
+    .expect("ADG")
 }
 
 /// The interface as `macc solve` runs it for a fleet: the climb over sequences judged by their

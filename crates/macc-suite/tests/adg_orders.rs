@@ -37,7 +37,8 @@ fn check_sampled_orders(structures: &[(String, Scenario)], rng: &mut ChaCha8Rng)
             continue;
         };
         let start = World::empty(scenario.dims);
-        let graph = macc_adg::build(&start, &actions).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let graph = macc_adg::build(&start, &actions, &macc_adg::AdgOptions::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         for _ in 0..25 {
             let order = random_order(&graph, rng);
             assert!(graph.is_topological_order(&order));

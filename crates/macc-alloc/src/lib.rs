@@ -91,6 +91,8 @@
 //! callback). Cost: `O((V + E) log V)` plus `O(A)` callback calls per (event, ready task)
 //! examined — `O(V·A)` calls when every ready task finds a capable free agent.
 
+#![warn(missing_docs)]
+
 mod cost;
 mod matching;
 mod minmax;

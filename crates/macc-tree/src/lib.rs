@@ -45,6 +45,8 @@
 //! The rules the checker encodes are in the [`check`] module's documentation and in
 //! `docs/tree-planner.md`.
 
+#![warn(missing_docs)]
+
 pub mod check;
 mod events;
 pub mod experiment;

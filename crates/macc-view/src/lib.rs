@@ -43,6 +43,8 @@
 //! every render. Without WebGL 2 the page shows a clear message instead and reports
 //! `rendered: false` with an error.
 
+#![warn(missing_docs)]
+
 pub mod fixture;
 mod html;
 pub mod screenshot;

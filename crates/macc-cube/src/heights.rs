@@ -20,6 +20,7 @@ pub struct Columns {
 }
 
 impl Columns {
+    /// The columns of a world of size `dims`: column `(x, y)` has index `x · dims.y + y`.
     pub fn new(dims: Dims) -> Self {
         let (nx, ny) = (dims.x(), dims.y());
         let n = (nx * ny) as usize;
@@ -48,34 +49,42 @@ impl Columns {
         }
     }
 
+    /// The size of the world.
     pub fn dims(&self) -> Dims {
         self.dims
     }
 
+    /// The number of columns (`dims.x · dims.y`).
     pub fn len(&self) -> usize {
         self.ring.len()
     }
 
+    /// Whether the world has no column at all.
     pub fn is_empty(&self) -> bool {
         self.ring.is_empty()
     }
 
+    /// The four-neighbours of column `c` that lie inside the world, in [`NEIGHBOURS`] order.
     pub fn neighbours(&self, c: usize) -> &[usize] {
         &self.neighbours[c]
     }
 
+    /// Whether column `c` is in the outer ring, where robots enter and leave the world.
     pub fn is_ring(&self, c: usize) -> bool {
         self.ring[c]
     }
 
+    /// The Manhattan distance of column `c` to the nearest ring column (0 on the ring).
     pub fn ring_distance(&self, c: usize) -> u16 {
         self.ring_distance[c]
     }
 
+    /// The index of column `(x, y)`; `(x, y)` must lie inside the world.
     pub fn index(&self, x: i32, y: i32) -> usize {
         (x * self.dims.y() + y) as usize
     }
 
+    /// The `(x, y)` position of column `c`, the inverse of [`Columns::index`].
     pub fn xy(&self, c: usize) -> (i32, i32) {
         let ny = self.dims.y() as usize;
         ((c / ny) as i32, (c % ny) as i32)
@@ -92,6 +101,7 @@ impl Columns {
         Block::new(BlockLength::ONE, Rotation::AlongX, self.standing_cell(c, z))
     }
 
+    /// The Manhattan distance between columns `a` and `b`, in moves.
     pub fn manhattan(&self, a: usize, b: usize) -> u16 {
         let (ax, ay) = self.xy(a);
         let (bx, by) = self.xy(b);

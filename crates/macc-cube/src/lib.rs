@@ -32,6 +32,8 @@
 //! checked by `macc_world::validate_in(Profile::Macc2020, …)`, which the driver does before it
 //! reports anything solved.
 
+#![warn(missing_docs)]
+
 mod heights;
 mod schedule;
 mod sequence;
@@ -47,20 +49,32 @@ use macc_world::{Block, Dims, Profile, Rule};
 /// A goal the profile does not allow, or that is not a stack of cubes.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum CubeError {
+    /// A goal block breaks a rule of the `macc2020` profile.
     #[error("goal block {index} {block}: {rule}")]
     NotAllowed {
+        /// The block's position in the goal list.
         index: usize,
+        /// The offending block.
         block: Block,
+        /// The rule it breaks.
         rule: Rule,
     },
+    /// A goal column's cubes do not form one stack from the floor up.
     #[error("goal column ({x}, {y}) has a gap: its cubes do not stand on each other")]
-    Gap { x: i32, y: i32 },
+    Gap {
+        /// The column's x coordinate.
+        x: i32,
+        /// The column's y coordinate.
+        y: i32,
+    },
 }
 
 /// A cube structure in its world: the columns and the goal heights.
 #[derive(Clone, Debug)]
 pub struct CubeProblem {
+    /// The columns of the world.
     pub columns: Columns,
+    /// The goal height of every column (cubes stacked from the floor), by column index.
     pub goal: Vec<u8>,
 }
 

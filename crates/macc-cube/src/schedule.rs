@@ -38,22 +38,42 @@ use std::time::Instant;
 /// Why the low level stopped without a plan.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum ScheduleError {
+    /// A task's robot finds no path before the search horizon.
     #[error("task {task} ({action}): no path within the horizon of {horizon} steps")]
     NoPath {
+        /// The task's position in the sequence.
         task: usize,
+        /// The task's block action.
         action: BlockAction,
+        /// The last step the path search considers.
         horizon: u32,
     },
+    /// The wall-clock limit passes before every task has a path.
     #[error("time limit reached after {planned} of {tasks} tasks")]
-    TimeLimit { planned: usize, tasks: usize },
+    TimeLimit {
+        /// The tasks with a committed path.
+        planned: usize,
+        /// All tasks of the sequence.
+        tasks: usize,
+    },
+    /// A task's path search holds more states than its limit.
     #[error("task {task} ({action}): the path search reached its limit of {limit} states")]
     StateLimit {
+        /// The task's position in the sequence.
         task: usize,
+        /// The task's block action.
         action: BlockAction,
+        /// The most states one path search may hold.
         limit: usize,
     },
+    /// A task's block is not a cube (length 1) or lies outside the world.
     #[error("task {task} ({action}) is not a cube action inside the world")]
-    BadTask { task: usize, action: BlockAction },
+    BadTask {
+        /// The task's position in the sequence.
+        task: usize,
+        /// The task's block action.
+        action: BlockAction,
+    },
 }
 
 /// The committed world: heights over time, swept columns per step, last visits and actions.

@@ -16,6 +16,7 @@ use std::time::{Duration, Instant};
 pub struct SequencePass {
     /// `f = g + weight · h`, in tenths (10 = A*).
     pub weight_tenths: u32,
+    /// Most nodes the pass expands before it gives up.
     pub max_expansions: usize,
 }
 
@@ -74,14 +75,18 @@ pub struct CubeSequence {
 /// How the high level ended.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum SequenceOutcome {
+    /// The cheapest sequence the passes find.
     Solved(CubeSequence),
     /// Some goal cube can never get a parking column (proved on the goal's own terms).
     Infeasible {
+        /// Why the goal is unreachable, in words.
         reason: String,
     },
     /// No pass found a sequence within its budget, the time or the node limit.
     OutOfBudget {
+        /// Expansions of all passes run.
         expansions: usize,
+        /// The limit that stopped each pass, pass by pass.
         reason: String,
     },
 }

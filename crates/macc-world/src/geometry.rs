@@ -12,8 +12,11 @@ use std::fmt;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(try_from = "[i64; 3]", into = "[i32; 3]")]
 pub struct Cell {
+    /// Position along x (0 is the first column inside the world).
     pub x: i32,
+    /// Position along y.
     pub y: i32,
+    /// Level: 0 is the floor layer, `z + 1` the cell above `z`.
     pub z: i32,
 }
 
@@ -21,6 +24,7 @@ impl Cell {
     /// The largest coordinate magnitude a file may give (far beyond any world's extent).
     pub const MAX_COORD: i64 = 1 << 24;
 
+    /// The cell `(x, y, z)`.
     pub const fn new(x: i32, y: i32, z: i32) -> Self {
         Self { x, y, z }
     }
@@ -30,10 +34,12 @@ impl Cell {
         Self::new(self.x + dx, self.y + dy, self.z + dz)
     }
 
+    /// The cell one level lower (`z − 1`).
     pub const fn below(self) -> Self {
         self.offset(0, 0, -1)
     }
 
+    /// The cell one level higher (`z + 1`).
     pub const fn above(self) -> Self {
         self.offset(0, 0, 1)
     }
@@ -83,10 +89,13 @@ pub struct Dims {
 /// Why a world size is not acceptable.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum DimsError {
+    /// Some extent `(X, Y, Z)` is 0 or negative.
     #[error("world size {0}x{1}x{2}: every extent must be at least 1")]
     NonPositive(i64, i64, i64),
+    /// The extents `(X, Y, Z)` give more than [`Dims::MAX_CELLS`] cells.
     #[error("world size {0}x{1}x{2} has more than {max} cells", max = Dims::MAX_CELLS)]
     TooLarge(i64, i64, i64),
+    /// The text is not three integers joined by `x`.
     #[error("world size `{0}` is not of the form XxYxZ (for example 10x10x5)")]
     Syntax(String),
 }
@@ -95,6 +104,8 @@ impl Dims {
     /// The largest supported number of cells (a 256 × 256 × 64 world).
     pub const MAX_CELLS: i64 = 1 << 22;
 
+    /// The size `x × y × z`, if every extent is at least 1 and the world has at most
+    /// [`Dims::MAX_CELLS`] cells.
     pub fn new(x: i64, y: i64, z: i64) -> Result<Self, DimsError> {
         if x < 1 || y < 1 || z < 1 {
             return Err(DimsError::NonPositive(x, y, z));
@@ -109,12 +120,15 @@ impl Dims {
         })
     }
 
+    /// The extent `X` along x, in cells (at least 1).
     pub const fn x(self) -> i32 {
         self.x
     }
+    /// The extent `Y` along y, in cells (at least 1).
     pub const fn y(self) -> i32 {
         self.y
     }
+    /// The extent `Z` along z: the number of levels (at least 1).
     pub const fn z(self) -> i32 {
         self.z
     }
@@ -124,6 +138,7 @@ impl Dims {
         (self.x as usize) * (self.y as usize) * (self.z as usize)
     }
 
+    /// Whether `c` lies inside the world (`0 ≤ x < X`, `0 ≤ y < Y`, `0 ≤ z < Z`).
     pub const fn contains(self, c: Cell) -> bool {
         c.x >= 0 && c.y >= 0 && c.z >= 0 && c.x < self.x && c.y < self.y && c.z < self.z
     }
@@ -208,12 +223,15 @@ pub enum Rotation {
 }
 
 impl Rotation {
+    /// Both rotations, in code order.
     pub const BOTH: [Rotation; 2] = [Rotation::AlongX, Rotation::AlongY];
 
+    /// The file code of the rotation: 0 for [`Rotation::AlongX`], 1 for [`Rotation::AlongY`].
     pub const fn code(self) -> u8 {
         self as u8
     }
 
+    /// The rotation of a file code, or `None` for a code other than 0 or 1.
     pub const fn from_code(code: u8) -> Option<Self> {
         match code {
             0 => Some(Rotation::AlongX),
@@ -222,6 +240,7 @@ impl Rotation {
         }
     }
 
+    /// The other rotation (a quarter turn).
     pub const fn flipped(self) -> Self {
         match self {
             Rotation::AlongX => Rotation::AlongY,
@@ -268,8 +287,11 @@ pub struct BlockLength(u8);
 impl BlockLength {
     /// Longest supported block.
     pub const MAX: u8 = 15;
+    /// A cube: length 1.
     pub const ONE: BlockLength = BlockLength(1);
+    /// Length 3.
     pub const THREE: BlockLength = BlockLength(3);
+    /// Length 5.
     pub const FIVE: BlockLength = BlockLength(5);
 
     /// An odd length in `1..=MAX`, else `None`.
@@ -281,6 +303,7 @@ impl BlockLength {
         }
     }
 
+    /// The length `L` in cells: odd, in `1..=MAX`.
     pub const fn get(self) -> u8 {
         self.0
     }
@@ -323,8 +346,11 @@ pub type Carry = Option<BlockLength>;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(from = "BlockWire", into = "BlockWire")]
 pub struct Block {
+    /// The number of cells the block fills along its long axis.
     pub length: BlockLength,
+    /// The direction of the long axis.
     pub rotation: Rotation,
+    /// The middle cell of the block (`at` in files).
     pub centre: Cell,
 }
 
@@ -354,6 +380,7 @@ impl From<Block> for BlockWire {
 }
 
 impl Block {
+    /// The block of `length` cells along `rotation`'s long axis, centred on `centre`.
     pub const fn new(length: BlockLength, rotation: Rotation, centre: Cell) -> Self {
         Self {
             length,
@@ -424,11 +451,14 @@ pub fn span_cells(
 /// Where a robot stands and which way it is rotated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Pose {
+    /// The cell the robot stands in.
     pub cell: Cell,
+    /// The robot's rotation: the long axis of a block it carries.
     pub rotation: Rotation,
 }
 
 impl Pose {
+    /// The robot in `cell` with `rotation`.
     pub const fn new(cell: Cell, rotation: Rotation) -> Self {
         Self { cell, rotation }
     }

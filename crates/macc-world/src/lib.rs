@@ -29,6 +29,8 @@
 //! never panics: malformed input gives a typed error naming the file, the block and the rule.
 //! The validator uses only the rule functions of this crate.
 
+#![warn(missing_docs)]
+
 pub mod geometry;
 pub mod motion;
 pub mod occupancy;

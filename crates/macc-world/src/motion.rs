@@ -66,6 +66,8 @@ pub struct DistanceField {
 }
 
 impl DistanceField {
+    /// The distances of every pose from the depot in the world `occ`, for a robot carrying
+    /// `carry`, under RULES.md's motions.
     pub fn from_depot(occ: &Occupancy, carry: Carry) -> Self {
         Self::from_depot_in(Profile::Cuboid, occ, carry)
     }
@@ -150,6 +152,7 @@ impl DistanceField {
         }
     }
 
+    /// What the robot carries in every pose of this field.
     pub fn carry(&self) -> Carry {
         self.carry
     }
@@ -160,6 +163,7 @@ impl DistanceField {
         (d != UNREACHED).then_some(d)
     }
 
+    /// Whether a robot can stand at `pose` after some actions from the depot.
     pub fn is_reachable(&self, pose: Pose) -> bool {
         self.distance(pose).is_some()
     }
@@ -241,18 +245,27 @@ impl Trip {
 /// Why a block action cannot be done by one robot in a given world.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum TripError {
+    /// The block action itself breaks a rule in this world.
     #[error("{action}: {rule}")]
     Rule {
+        /// The block action.
         action: BlockAction,
+        /// The rule it breaks.
         rule: crate::rules::Rule,
     },
+    /// No access location of the block is reachable from the depot with a way back.
     #[error("{action}: no access location is reachable from the depot and back")]
-    Unreachable { action: BlockAction },
+    Unreachable {
+        /// The block action.
+        action: BlockAction,
+    },
 }
 
 /// The world a trip sees: its occupancy, and whether exactly a given block is present.
 pub trait BlockSet {
+    /// The filled cells of the world.
     fn occupancy(&self) -> &Occupancy;
+    /// Whether exactly `block` (length, rotation and centre) is in the world.
     fn contains_block(&self, block: &crate::geometry::Block) -> bool;
 }
 

@@ -14,6 +14,7 @@ pub struct Occupancy {
 }
 
 impl Occupancy {
+    /// A world of size `dims` with every cell empty.
     pub fn empty(dims: Dims) -> Self {
         Self {
             dims,
@@ -21,6 +22,7 @@ impl Occupancy {
         }
     }
 
+    /// The size of the world.
     pub fn dims(&self) -> Dims {
         self.dims
     }

@@ -17,7 +17,9 @@ pub const PLAN_FORMAT: &str = "macc-plan/1";
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Plan {
+    /// The format tag, [`PLAN_FORMAT`] in every valid plan.
     pub format: String,
+    /// The robots' action lists; robot `i` is the `i`-th entry.
     pub robots: Vec<RobotPlan>,
     /// Free-form statistics (ignored by the validator).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -28,6 +30,7 @@ pub struct Plan {
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotPlan {
+    /// Action `k` happens in step `k`; the list ends when the robot is done.
     pub actions: Vec<Action>,
 }
 
@@ -99,22 +102,48 @@ impl<'de> Deserialize<'de> for Action {
 /// A plan file that cannot be read.
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {
+    /// The file cannot be read.
     #[error("{path}: {source}")]
     Io {
+        /// The plan file.
         path: PathBuf,
+        /// The reading error.
         source: std::io::Error,
     },
+    /// A `.json` file that does not parse as a plan.
     #[error("{path}: not a valid JSON plan: {message}")]
-    Json { path: PathBuf, message: String },
+    Json {
+        /// The plan file.
+        path: PathBuf,
+        /// The parser's message, with its position.
+        message: String,
+    },
+    /// A `.ron` file that does not parse as a plan.
     #[error("{path}: not a valid RON plan: {message}")]
-    Ron { path: PathBuf, message: String },
+    Ron {
+        /// The plan file.
+        path: PathBuf,
+        /// The parser's message, with its position.
+        message: String,
+    },
+    /// The file parses but its format tag is not [`PLAN_FORMAT`].
     #[error("{path}: format is `{found}`, expected `{PLAN_FORMAT}`")]
-    Format { path: PathBuf, found: String },
+    Format {
+        /// The plan file.
+        path: PathBuf,
+        /// The format tag the file gives.
+        found: String,
+    },
+    /// The file name ends in neither `.json` nor `.ron`.
     #[error("{path}: plan files end in .json or .ron")]
-    Extension { path: PathBuf },
+    Extension {
+        /// The plan file.
+        path: PathBuf,
+    },
 }
 
 impl Plan {
+    /// A plan of the given action lists, one per robot, tagged [`PLAN_FORMAT`], without stats.
     pub fn new(robots: Vec<Vec<Action>>) -> Self {
         Plan {
             format: PLAN_FORMAT.to_string(),

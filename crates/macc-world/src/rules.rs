@@ -15,11 +15,19 @@ use std::fmt;
 /// and takes any block (or none) when it enters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum RobotState {
+    /// Outside the world, at the depot.
     Depot,
-    InWorld { pose: Pose, carry: Carry },
+    /// In the world.
+    InWorld {
+        /// Where the robot stands and how it is rotated.
+        pose: Pose,
+        /// The block the robot carries, if any.
+        carry: Carry,
+    },
 }
 
 impl RobotState {
+    /// The robot in the world at `pose`, carrying `carry`.
     pub const fn at(pose: Pose, carry: Carry) -> Self {
         RobotState::InWorld { pose, carry }
     }
@@ -41,12 +49,18 @@ pub enum Action {
     Wait,
     /// Leave the depot for a boundary cell, taking a block of some length or nothing.
     Enter {
+        /// The boundary cell the robot arrives in.
         at: Cell,
+        /// The robot's rotation on arrival.
         rotation: Rotation,
+        /// The length of the block it takes from the depot, or `None` for nothing.
         carry: Carry,
     },
     /// One step along the driving axis, possibly one level up or down.
-    Move { to: Cell },
+    Move {
+        /// The cell the robot ends in.
+        to: Cell,
+    },
     /// Rotate in place by 90°.
     Turn,
     /// Leave the world from a boundary cell for the depot.
@@ -103,11 +117,14 @@ impl fmt::Display for Action {
 /// A block that appeared or disappeared in a step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum BlockChange {
+    /// The block is placed and now fills its cells.
     Added(Block),
+    /// The block is picked up and its cells are empty.
     Removed(Block),
 }
 
 impl BlockChange {
+    /// The block that appeared or disappeared.
     pub const fn block(&self) -> Block {
         match *self {
             BlockChange::Added(b) | BlockChange::Removed(b) => b,
@@ -462,11 +479,14 @@ pub fn apply_action_with(
 /// An abstract block action of the high level: add or remove one block.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum BlockAction {
+    /// Place the block (a robot brings it from the depot).
     Add(Block),
+    /// Pick up the block (a robot takes it back to the depot).
     Remove(Block),
 }
 
 impl BlockAction {
+    /// The block placed or picked up.
     pub const fn block(&self) -> Block {
         match *self {
             BlockAction::Add(b) | BlockAction::Remove(b) => b,

@@ -14,9 +14,11 @@ use std::path::{Path, PathBuf};
 pub struct Scenario {
     /// The file name without its extension, or the RON file's `name`.
     pub name: String,
+    /// The size of the world.
     pub dims: Dims,
     /// The goal blocks, in file order (the order is only a tie-break for planners).
     pub goal: Vec<Block>,
+    /// A free-form description, if the RON file gives one.
     pub description: Option<String>,
     /// A default fleet size, if the file gives one.
     pub robots: Option<u32>,
@@ -26,51 +28,81 @@ pub struct Scenario {
 #[derive(Debug, thiserror::Error)]
 #[error("{}: {kind}", path.display())]
 pub struct ScenarioError {
+    /// The scenario file.
     pub path: PathBuf,
+    /// What is wrong with it.
     pub kind: ScenarioErrorKind,
 }
 
 /// What is wrong with a scenario file.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioErrorKind {
+    /// The file cannot be read.
     #[error("cannot read: {0}")]
     Io(#[from] std::io::Error),
+    /// The file name ends in none of `.ron`, `.npy`, `.txt`.
     #[error("unknown scenario extension (expected .ron, .npy or .txt)")]
     Extension,
+    /// A `.ron` file that does not parse as a scenario; the parser's message.
     #[error("not a valid RON scenario: {0}")]
     Ron(String),
+    /// A `.npy` file whose header or data cannot be read; what is wrong.
     #[error("not a valid .npy file: {0}")]
     Npy(String),
+    /// A `.npy` array whose shape is not `N × 6`; the shape it has.
     #[error("the .npy array has shape {0:?}; a structure is an N x 6 array")]
     NpyShape(Vec<u64>),
+    /// A `.npy` array whose element type is not little-endian int64; the dtype it has.
     #[error("the .npy array has dtype {0}; a structure is int64 (<i8)")]
     NpyDtype(String),
+    /// A `.npy` structure loaded without a world size.
     #[error("a .npy structure holds no world size: give one with --world XxYxZ")]
     WorldRequired,
+    /// The world size is not acceptable.
     #[error("{0}")]
     Dims(#[from] crate::geometry::DimsError),
+    /// The file's world size differs from the one the caller asks for.
     #[error("the file says world {file} but {given} was requested")]
-    WorldMismatch { file: Dims, given: Dims },
+    WorldMismatch {
+        /// The size the file gives.
+        file: Dims,
+        /// The size the caller asks for.
+        given: Dims,
+    },
+    /// A `.npy` row that does not describe a block.
     #[error("row {index} {row:?}: {reason}")]
     Row {
+        /// The row's position in the array, from 0.
         index: usize,
+        /// The row's six values.
         row: Vec<i64>,
+        /// What is wrong with it.
         reason: String,
     },
+    /// A heightmap `.txt` entry that is not a height, or a row of the wrong width.
     #[error("line {line}, column {column}: {reason}")]
     Heightmap {
+        /// The line of the file, from 1.
         line: usize,
+        /// The entry within the line, from 1.
         column: usize,
+        /// What is wrong with it.
         reason: String,
     },
+    /// A goal block that breaks a rule.
     #[error("block {index} (centre {centre}): {rule}")]
     Block {
+        /// The block's position in file order, from 0.
         index: usize,
+        /// The block's centre as the file gives it.
         centre: FileCell,
+        /// The rule it breaks.
         rule: BlockRule,
     },
+    /// The goal structure has no block.
     #[error("the structure has no blocks")]
     Empty,
+    /// A RON file that gives a fleet of zero robots.
     #[error("`robots: Some(0)` is a fleet of no robots: give at least 1, or leave the field out")]
     NoRobots,
 }
@@ -79,8 +111,11 @@ pub enum ScenarioErrorKind {
 /// coordinates, which need not fit the `i32` of a [`Cell`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FileCell {
+    /// Position along x.
     pub x: i64,
+    /// Position along y.
     pub y: i64,
+    /// Level.
     pub z: i64,
 }
 
@@ -103,10 +138,27 @@ impl fmt::Display for FileCell {
 /// The rule a goal block breaks.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum BlockRule {
+    /// The length the file gives is not odd in `1..=`[`BlockLength::MAX`].
     Length(i64),
+    /// The rotation code the file gives is not 0 or 1.
     Rotation(i64),
-    OutsideWorld { cell: FileCell, dims: Dims },
-    Overlap { cell: Cell, other: usize },
+    /// A cell of the block lies outside the world.
+    OutsideWorld {
+        /// The first cell found outside (the centre, if it is outside).
+        cell: FileCell,
+        /// The size of the world.
+        dims: Dims,
+    },
+    /// A cell of the block is also a cell of an earlier block.
+    Overlap {
+        /// The shared cell.
+        cell: Cell,
+        /// The earlier block's position in file order.
+        other: usize,
+    },
+    /// The block is not supported in the goal structure (RULES.md §1): it is above the floor,
+    /// the cell below its centre is empty, and no pair of cells at `±d` along its axis one
+    /// level down is filled.
     Unsupported,
 }
 

@@ -37,6 +37,7 @@ pub struct Violation {
     pub action: Option<Action>,
     /// The other robot of a collision.
     pub other_robot: Option<usize>,
+    /// The rule broken.
     pub rule: Rule,
     /// More about the violation: the cell or block concerned.
     pub detail: String,

@@ -8,16 +8,30 @@ use std::collections::BTreeMap;
 /// Why a block cannot be added to or removed from a [`World`].
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum WorldError {
+    /// A cell of the block to add lies outside the world.
     #[error("block {block}: cell {cell} is outside the {dims} world")]
     OutsideWorld {
+        /// The block to add.
         block: Block,
+        /// Its first cell outside the world.
         cell: Cell,
+        /// The size of the world.
         dims: Dims,
     },
+    /// A cell of the block to add is already filled.
     #[error("block {block}: cell {cell} is already filled")]
-    Overlap { block: Block, cell: Cell },
+    Overlap {
+        /// The block to add.
+        block: Block,
+        /// Its first filled cell.
+        cell: Cell,
+    },
+    /// The block to remove is not in the world (with this length, rotation and centre).
     #[error("block {block} is not present")]
-    Missing { block: Block },
+    Missing {
+        /// The block to remove.
+        block: Block,
+    },
 }
 
 /// A set of pairwise disjoint blocks inside the world, with its occupancy.
@@ -31,6 +45,7 @@ pub struct World {
 }
 
 impl World {
+    /// The world of size `dims` with no block.
     pub fn empty(dims: Dims) -> Self {
         Self {
             occupancy: Occupancy::empty(dims),
@@ -51,10 +66,12 @@ impl World {
         Ok(world)
     }
 
+    /// The size of the world.
     pub fn dims(&self) -> Dims {
         self.occupancy.dims()
     }
 
+    /// The cells the blocks fill.
     pub fn occupancy(&self) -> &Occupancy {
         &self.occupancy
     }
@@ -69,6 +86,8 @@ impl World {
         self.blocks.get(&block.centre) == Some(block)
     }
 
+    /// Adds `block` if its cells are inside the world and empty; support is not checked.
+    /// On an error the world is unchanged.
     pub fn add(&mut self, block: Block) -> Result<(), WorldError> {
         let dims = self.dims();
         for cell in block.cells() {
@@ -84,6 +103,8 @@ impl World {
         Ok(())
     }
 
+    /// Removes exactly `block` (length, rotation and centre); what stands on it is not
+    /// checked. On an error the world is unchanged.
     pub fn remove(&mut self, block: &Block) -> Result<(), WorldError> {
         if !self.contains(block) {
             return Err(WorldError::Missing { block: *block });

@@ -155,9 +155,9 @@ enum Mutation {
 fn mutation() -> impl Strategy<Value = Mutation> {
     let at = any::<usize>();
     prop_oneof![
-        (at.clone(), 0u8..8).prop_map(|(at, bit)| Mutation::Flip { at, bit }),
+        (at, 0u8..8).prop_map(|(at, bit)| Mutation::Flip { at, bit }),
         (
-            at.clone(),
+            at,
             prop_oneof![
                 any::<u8>(),
                 Just(b'('),
@@ -169,10 +169,10 @@ fn mutation() -> impl Strategy<Value = Mutation> {
             ]
         )
             .prop_map(|(at, byte)| Mutation::Set { at, byte }),
-        (at.clone(), prop::collection::vec(any::<u8>(), 1..12))
+        (at, prop::collection::vec(any::<u8>(), 1..12))
             .prop_map(|(at, bytes)| Mutation::Insert { at, bytes }),
-        (at.clone(), 1usize..40).prop_map(|(at, len)| Mutation::Delete { at, len }),
-        at.clone().prop_map(|at| Mutation::Truncate { at }),
+        (at, 1usize..40).prop_map(|(at, len)| Mutation::Delete { at, len }),
+        at.prop_map(|at| Mutation::Truncate { at }),
         (at, 1usize..400).prop_map(|(at, len)| Mutation::Duplicate { at, len }),
     ]
 }

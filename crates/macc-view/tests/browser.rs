@@ -154,7 +154,14 @@ out.ghostsOff = status().ghostMeshes;
 $("speed").value = "16"; $("speed").dispatchEvent(new Event("change"));
 v.setStep(0); v.play();
 out.playLabel = $("btn-play").textContent;
-setTimeout(() => {
+// Playback ends when the button says "play" again; on a slow machine that takes longer, so the
+// probe waits for it (at most 20 s of page time) instead of a fixed delay.
+const started = performance.now();
+const finish = () => {
+  if ($("btn-play").textContent !== "play" && performance.now() - started < 20000) {
+    setTimeout(finish, 100);
+    return;
+  }
   out.afterPlay = v.step;
   out.stoppedLabel = $("btn-play").textContent;
   out.errors = window.__maccErrors.slice();
@@ -162,7 +169,8 @@ setTimeout(() => {
   pre.id = "probe";
   pre.textContent = JSON.stringify(out);
   document.body.append(pre);
-}, 2500);
+};
+setTimeout(finish, 500);
 </script>
 </body>"##;
     let timeline = fixture::bridge();
@@ -172,7 +180,7 @@ setTimeout(() => {
         std::process::id()
     ));
     let mut opts = ShotOptions::at_step(2);
-    opts.virtual_time_budget_ms = 6000;
+    opts.virtual_time_budget_ms = 25000;
     let shot = macc_view::screenshot::capture_html(&browser, &html, &opts, &out)
         .unwrap_or_else(|e| panic!("running the page failed: {e}"));
     std::fs::remove_file(&out).ok();

@@ -179,8 +179,8 @@ mod tests {
                 "<title>&lt;b&gt;bridge&lt;/b&gt; &amp; &quot;co&quot; — macc view</title>"
             )
         );
-        // Exactly the page's own four script elements close.
-        assert_eq!(html.matches("</script>").count(), 4);
+        // Exactly the page's own five script elements close.
+        assert_eq!(html.matches("</script>").count(), 5);
         assert!(!html.contains("{{"), "unfilled template key");
         // Nothing is loaded from elsewhere.
         for needle in [

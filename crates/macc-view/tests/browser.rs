@@ -259,7 +259,11 @@ fn gantt_rows_bars_rounds_and_cursor() {
     let step = timeline.makespan / 2;
     let (shot, _) = shoot(&browser, step, &[], "gantt");
     assert!(shot.status.errors.is_empty(), "{:?}", shot.status.errors);
-    let gantt = shot.status.gantt.clone().expect("the page reports its timeline");
+    let gantt = shot
+        .status
+        .gantt
+        .clone()
+        .expect("the page reports its timeline");
     assert_eq!(gantt.rows as usize, timeline.robot_count());
     assert_eq!(gantt.cursor, i64::from(step));
     let expected = expected_bars(&timeline);

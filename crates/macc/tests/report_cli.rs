@@ -130,7 +130,10 @@ fn three_shards_report_the_unsharded_results() {
     assert!(out.starts_with(&format!(
         "runs: 3 files, {STRUCTURES} lines, {STRUCTURES} structures"
     )));
-    assert!(out.contains("every structure of the suite is covered"), "{out}");
+    assert!(
+        out.contains("every structure of the suite is covered"),
+        "{out}"
+    );
     // The solved counts of the unsharded run.
     let counts = |text: &str| {
         text.lines()
@@ -242,8 +245,7 @@ fn bad_merges_exit_2_naming_the_structure() {
     });
     let err = expect(&macc(&["report", path_str(&r.all), path_str(&other)]), 2);
     assert!(
-        err.contains(&format!("{first}: different results in"))
-            && err.contains("(makespan: "),
+        err.contains(&format!("{first}: different results in")) && err.contains("(makespan: "),
         "{err}"
     );
     let slower = dir.join("slower.jsonl");
@@ -288,7 +290,9 @@ fn bad_merges_exit_2_naming_the_structure() {
 
 fn browser() -> Option<macc_view::screenshot::Browser> {
     if std::env::var("MACC_SKIP_BROWSER").is_ok_and(|v| v == "1") {
-        eprintln!("\n!!!!!!!! SKIPPED: MACC_SKIP_BROWSER=1, the report page was NOT tested in a browser\n");
+        eprintln!(
+            "\n!!!!!!!! SKIPPED: MACC_SKIP_BROWSER=1, the report page was NOT tested in a browser\n"
+        );
         return None;
     }
     Some(macc_view::screenshot::Browser::locate().unwrap_or_else(|e| {
@@ -319,7 +323,7 @@ fn the_html_page_renders_and_plots_the_lines() {
     // An anchors-format CSV made up for this test (not the published figures): the published
     // planner took twice our time and one more step on every structure but the first, which it
     // did not solve.
-    let all = lines(&r.all);
+    let all: BTreeMap<String, Value> = r.shards.iter().flat_map(|s| lines(s)).collect();
     let mut csv = String::from(
         "structure,status,abstract_actions,makespan,sum_of_costs,t_high_level_s,t_interface_s,t_low_level_s,t_total_s\n",
     );
@@ -373,7 +377,12 @@ fn the_html_page_renders_and_plots_the_lines() {
     let solved = all.values().filter(|v| v["status"] == "solved").count();
     assert_eq!(status["plots"]["status"]["solved"], solved);
     let bars = attribute_values(dom, "class=\"bar\"", "data-count");
-    assert_eq!(bars.iter().map(|c| c.parse::<usize>().unwrap()).sum::<usize>(), STRUCTURES);
+    assert_eq!(
+        bars.iter()
+            .map(|c| c.parse::<usize>().unwrap())
+            .sum::<usize>(),
+        STRUCTURES
+    );
     // The CDF of the total time holds the lines' total times.
     let series = attribute_values(dom, "data-series=\"total\"", "data-values");
     assert_eq!(series.len(), 1);

@@ -23,7 +23,7 @@
 //! plan itself (kept in memory for `--plan-out`, not serialised).
 //!
 //! **What it guarantees.**
-//! - A report says `solved` only when [`macc_world::validate`] accepted the emitted plan from the
+//! - A report says `solved` only when [`macc_world::validate()`] accepted the emitted plan from the
 //!   empty world to the goal; `valid` is that verdict, and the sum of costs, makespan and robots
 //!   used are the validator's figures.
 //! - A panic inside a stage is caught and reported as status `error` at that stage.

@@ -91,8 +91,8 @@ impl Default for HighLevel {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolveOptions {
     pub robots: Robots,
-    /// The total time budget: the high level gets nine tenths of it ([`high_level_time`]), the
-    /// low level what remains but a twentieth ([`low_level_time`]), the validation the rest.
+    /// The total time budget: the high level gets nine tenths of it (`high_level_time`), the
+    /// low level what remains but a twentieth (`low_level_time`), the validation the rest.
     pub time_limit: Duration,
     /// The high level's memory budget.
     pub memory_limit_bytes: usize,
@@ -159,7 +159,7 @@ impl Failure {
 }
 
 /// Runs the whole pipeline on one scenario. Never panics on a stage's panic: it becomes status
-/// `error` at that stage. `solved` only when [`validate`] accepted the plan.
+/// `error` at that stage. `solved` only when [`macc_world::validate()`] accepted the plan.
 pub fn solve(scenario: &Scenario, options: &SolveOptions) -> SolveReport {
     let span = info_span!("solve", scenario = %scenario.name, robots = %options.robots);
     let _entered = span.enter();

@@ -89,7 +89,7 @@ pub struct StageTimes {
 }
 
 /// One run of the pipeline with one A* heuristic, when several were asked for
-/// ([`SolveOptions::also_heuristics`]).
+/// ([`crate::SolveOptions::also_heuristics`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Candidate {
     /// The heuristic's name (`staircase`, `paper`, `zero`).

@@ -46,7 +46,7 @@ pub struct BatchArgs {
     /// Solve only the entries K, K+N, ... of the sorted list (0 <= K < N).
     #[arg(long, value_name = "K/N")]
     pub shard: Option<Shard>,
-    /// Write each solved structure's plan to DIR/<scenario>.json.
+    /// Write each solved structure's plan to `DIR/<scenario>.json`.
     #[arg(long, value_name = "DIR")]
     pub plans_dir: Option<PathBuf>,
     /// Write a Chrome trace of every stage of every structure (open it in Perfetto).

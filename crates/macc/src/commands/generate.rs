@@ -19,7 +19,7 @@ pub struct GenerateArgs {
     /// Blocks per structure.
     #[arg(long, value_name = "B")]
     pub blocks: usize,
-    /// Folder to write random_<X>x<Y>x<Z>_<B>block_s<S>_n<i>.ron into.
+    /// Folder to write `random_<X>x<Y>x<Z>_<B>block_s<S>_n<i>.ron` into.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }

@@ -33,7 +33,7 @@ batch suite robots="auto" jobs="2":
 # The real check of the Slurm array job: a one-node Slurm cluster (Debian's slurmctld, slurmd,
 # munge; root) runs three shards of a repository suite, `macc report` merges them, and the merge
 # must equal an unsharded `macc batch` (see docs/cluster.md).
-slurm-check suite="scenarios/generated/random-8x8x4-10":
+slurm-check suite="scenarios/suites/random-8x8x4-10":
     cargo build --release -p macc --locked
     contrib/slurm/check-one-node.sh {{suite}}
 

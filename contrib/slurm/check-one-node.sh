@@ -7,13 +7,13 @@
 # together must find every structure twice with the same results (it exits 2 on any difference
 # but the times). The daemons it started are stopped and its folders removed at the end.
 #
-#   contrib/slurm/check-one-node.sh [SUITE]      (default scenarios/generated/random-8x8x4-10)
+#   contrib/slurm/check-one-node.sh [SUITE]      (default scenarios/suites/random-8x8x4-10)
 #
 # The macc binary is $MACC, else target/release/macc (built if missing).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 repo=$PWD
-suite=$(realpath "${1:-scenarios/generated/random-8x8x4-10}")
+suite=$(realpath "${1:-scenarios/suites/random-8x8x4-10}")
 tasks=3
 # No structure of the suite comes near this budget, so no time limit strikes and every run gives
 # the same results.

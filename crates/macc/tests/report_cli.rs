@@ -1,4 +1,4 @@
-//! `macc report` over real runs of `scenarios/generated/random-8x8x4-10`: three shards merge to
+//! `macc report` over real runs of `scenarios/suites/random-8x8x4-10`: three shards merge to
 //! the unsharded run's per-structure results and counts; bad merges exit 2 naming the
 //! structure; `--suite` lists what no run covered; the HTML page renders in headless Chromium
 //! without errors and its plots hold the figures of the JSON lines; Ctrl-C during a batch
@@ -15,7 +15,7 @@ use std::process::{Child, Command, Stdio};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-const SUITE: &str = "scenarios/generated/random-8x8x4-10";
+const SUITE: &str = "scenarios/suites/random-8x8x4-10";
 const STRUCTURES: usize = 10;
 /// A budget that no structure of the suite comes near even on a loaded machine, so that no time
 /// limit strikes and the results are the same in every run.
@@ -323,7 +323,7 @@ fn the_html_page_renders_and_plots_the_lines() {
     // An anchors-format CSV made up for this test (not the published figures): the published
     // planner took twice our time and one more step on every structure but the first, which it
     // did not solve.
-    let all = lines(&r.all);
+    let all: BTreeMap<String, Value> = r.shards.iter().flat_map(|s| lines(s)).collect();
     let mut csv = String::from(
         "structure,status,abstract_actions,makespan,sum_of_costs,t_high_level_s,t_interface_s,t_low_level_s,t_total_s\n",
     );

@@ -9,7 +9,6 @@
 //! own with the same options, so its result does not depend on `jobs`.
 
 use crate::errors::{BatchError, MaccError};
-use crate::interrupt::SIGNAL_POLL;
 use crate::options::{PlannerOptions, planner_options, world_arg};
 use crate::solve::{SolveResult, solve_guarded};
 use macc_driver::SolveReport;
@@ -25,6 +24,10 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
+use std::time::Duration;
+
+/// How often a waiting `next()` looks for Ctrl-C.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
 /// One finished structure, sent from a worker.
 struct Done {

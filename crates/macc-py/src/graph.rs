@@ -217,10 +217,7 @@ pub fn high_level<'py>(
     let structure: Structure = structure_arg(structure, None)?;
     let planner = planner_options(options, &[])?;
     let solve = planner.for_fleet(structure.scenario.robots);
-    let scenario = structure.scenario;
-    let (result, _) = crate::interrupt::run_interruptible(py, move || {
-        macc_driver::abstract_plan(&scenario, &solve)
-    })?;
+    let (result, _) = py.detach(|| macc_driver::abstract_plan(&structure.scenario, &solve));
     match result {
         Ok(actions) => action_list(py, &actions),
         Err((status, reason)) => Err(PlanningError::new_err(format!(

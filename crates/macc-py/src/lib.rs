@@ -17,7 +17,7 @@
 //! `mapf`/`mapf_grid` → `MapfResult`.
 //!
 //! **What it guarantees.** The figures are the driver's: a structure gives the same report
-//! as `macc solve`/`macc batch` with the same options. The GIL is released while Rust plans, and Ctrl-C interrupts the waits ([`interrupt`]).
+//! as `macc solve`/`macc batch` with the same options. The GIL is released while Rust plans.
 //! Failures are exceptions under `macc.MaccError` with the library's messages ([`errors`]);
 //! a bad argument is a `TypeError`/`ValueError`; a panic never reaches the interpreter as a
 //! crash.
@@ -30,7 +30,6 @@ pub mod batch;
 pub mod check;
 pub mod errors;
 pub mod graph;
-pub mod interrupt;
 pub mod mapf;
 pub mod options;
 pub mod plan;

@@ -4,7 +4,6 @@
 
 use crate::errors::{MaccError, plan_error, scenario_error};
 use crate::graph::{ActionGraph, action_list, graph_of_sequence};
-use crate::interrupt::run_interruptible;
 use crate::options::{planner_options, world_arg};
 use crate::plan::Plan;
 use crate::structure::{Structure, structure_arg};
@@ -314,7 +313,9 @@ pub fn solve_guarded(scenario: &Scenario, options: &SolveOptions) -> Result<Solv
 /// (seconds, 60), `rules` ("cuboid" | "macc2020"), `heuristic`, `also_heuristics`,
 /// `high_level` ("astar" | "tree"), `tree_method`, `search` ("portfolio" | "astar" |
 /// "greedy"), `weight`, `max_nodes`, `memory_limit_mib`, `refine`, `climb`, `thorough`.
-/// The GIL is released while it plans, and Ctrl-C interrupts the wait (`KeyboardInterrupt`).
+/// The GIL is released while it plans, on the calling thread (handing the work to another
+/// thread costs a wake-up per call, milliseconds on a loaded machine); a Ctrl-C meanwhile
+/// raises `KeyboardInterrupt` as soon as it returns, within `time_limit`.
 /// Not solving is not an exception: see `status`.
 #[pyfunction]
 #[pyo3(signature = (structure, world = None, **options))]
@@ -329,17 +330,13 @@ pub fn solve(
     let options = planner.for_fleet(structure.scenario.robots);
     check_structure(&structure.scenario, &options)?;
     let scenario = structure.scenario;
-    let rules = options.rules;
-    let (report, scenario) = run_interruptible(py, move || {
-        let report = solve_guarded(&scenario, &options);
-        (report, scenario)
-    })?;
-    let report =
-        report.map_err(|reason| MaccError::new_err(format!("internal error (panic): {reason}")))?;
+    let report = py
+        .detach(|| solve_guarded(&scenario, &options))
+        .map_err(|reason| MaccError::new_err(format!("internal error (panic): {reason}")))?;
     Ok(SolveResult::new(
         report,
         Some(scenario),
-        rules,
+        options.rules,
         structure.path,
     ))
 }

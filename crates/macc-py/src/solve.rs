@@ -313,7 +313,10 @@ pub fn solve_guarded(scenario: &Scenario, options: &SolveOptions) -> Result<Solv
 /// (seconds, 60), `rules` ("cuboid" | "macc2020"), `heuristic`, `also_heuristics`,
 /// `high_level` ("astar" | "tree"), `tree_method`, `search` ("portfolio" | "astar" |
 /// "greedy"), `weight`, `max_nodes`, `memory_limit_mib`, `refine`, `climb`, `thorough`.
-/// The GIL is released while it plans. Not solving is not an exception: see `status`.
+/// The GIL is released while it plans, on the calling thread (handing the work to another
+/// thread costs a wake-up per call, milliseconds on a loaded machine); a Ctrl-C meanwhile
+/// raises `KeyboardInterrupt` as soon as it returns, within `time_limit`.
+/// Not solving is not an exception: see `status`.
 #[pyfunction]
 #[pyo3(signature = (structure, world = None, **options))]
 pub fn solve(

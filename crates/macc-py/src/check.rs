@@ -7,7 +7,7 @@ use crate::plan::plan_arg;
 use crate::structure::structure_arg;
 use crate::values::to_py;
 use macc_driver::timeline::{TimelineError, timeline_with};
-use macc_world::{ValidationReport, Violation, World, validate_with};
+use macc_world::{ValidationReport, Violation, World, validate_in};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
@@ -102,7 +102,7 @@ pub fn validate(
     let scenario = structure.scenario;
     let verdict = py.detach(|| {
         let start = World::empty(scenario.dims);
-        validate_with(&start, &scenario.goal, &plan, profile)
+        validate_in(profile, &start, &scenario.goal, &plan)
     });
     Ok(match verdict {
         Ok(report) => Verdict {

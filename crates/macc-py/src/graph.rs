@@ -254,13 +254,17 @@ pub fn action_graph(
 }
 
 /// The ADG of the block actions a plan does, in the order it does them, built as the
-/// interface builds one robot's graph ([`macc_adg::build_in`]).
+/// interface builds one robot's graph ([`macc_adg::build`] in the given order).
 pub fn graph_of_sequence(
     start: &World,
     actions: &[BlockAction],
     profile: Profile,
 ) -> PyResult<ActionGraph> {
-    macc_adg::build_in(profile, start, actions)
+    let options = macc_adg::AdgOptions {
+        profile,
+        ..macc_adg::AdgOptions::default()
+    };
+    macc_adg::build(start, actions, &options)
         .map(|graph| ActionGraph { graph })
         .map_err(|e| GraphError::new_err(e.to_string()))
 }

@@ -140,6 +140,17 @@ pub trait Domain {
         0
     }
 
+    /// A time before which `agent` cannot end its plan under `constraints` (say, a later
+    /// constraint on its goal), or `None` (the default). Giving it promises that from any
+    /// `(state, time)` the remaining cost to an accepted goal is at least `end - time` (as when
+    /// every step costs at least 1). The low level and the MDDs then raise the heuristic to it,
+    /// which keeps it admissible and spares the plateau of states an agent would otherwise
+    /// wander through before it may finish.
+    fn earliest_end(&self, agent: AgentId, constraints: &[Self::Constraint]) -> Option<Time> {
+        let _ = (agent, constraints);
+        None
+    }
+
     /// The latest time any state of `agent`'s path may have, given its `constraints`.
     fn horizon(&self, agent: AgentId, constraints: &[Self::Constraint]) -> Time;
 

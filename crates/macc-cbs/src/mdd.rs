@@ -7,6 +7,7 @@ use std::time::Instant;
 use hashbrown::HashMap;
 
 use crate::domain::{AgentId, Cost, Domain, Time};
+use crate::lowlevel::raised;
 
 /// The (state, time) nodes and transitions lying on some path of minimal cost `cost` for one agent
 /// under its constraints.
@@ -47,7 +48,9 @@ impl<S: Clone + Eq + std::hash::Hash> Mdd<S> {
         let mut succ = Vec::new();
         let mut expansions = 0u64;
 
-        let h0 = domain.heuristic(agent, &start, t0)?;
+        let end = domain.earliest_end(agent, constraints);
+        let heuristic = |s: &S, t: Time| raised(domain.heuristic(agent, s, t), end, t);
+        let h0 = heuristic(&start, t0)?;
         if h0 > cost || t0 > horizon {
             return Some(Mdd { nodes: Vec::new() });
         }
@@ -85,7 +88,7 @@ impl<S: Clone + Eq + std::hash::Hash> Mdd<S> {
                     continue;
                 }
                 let gv = gu + c;
-                let Some(h) = domain.heuristic(agent, &sv, tu + 1) else {
+                let Some(h) = heuristic(&sv, tu + 1) else {
                     continue;
                 };
                 if gv + h > cost {

@@ -13,7 +13,9 @@ use std::time::Instant;
 use hashbrown::HashMap;
 use hashbrown::hash_map::Entry;
 
-use super::{LowLevelOutcome, LowLevelQuery, LowLevelResult, NO_PARENT, SearchNode, reconstruct};
+use super::{
+    LowLevelOutcome, LowLevelQuery, LowLevelResult, NO_PARENT, SearchNode, raised, reconstruct,
+};
 use crate::Limit;
 use crate::domain::{AgentId, Cost, Domain, Time};
 
@@ -40,6 +42,7 @@ pub(crate) fn plan_focal<D: Domain>(
         expansions,
         lower_bound,
     };
+    let no_path = |expansions| done(LowLevelOutcome::NoPath, expansions, 0);
 
     let mut nodes: Vec<SearchNode<D::State>> = Vec::new();
     let mut f_of: Vec<Cost> = Vec::new();
@@ -55,7 +58,12 @@ pub(crate) fn plan_focal<D: Domain>(
     if start_time > horizon {
         return done(LowLevelOutcome::NoPath, 0, 0);
     }
-    let Some(h0) = domain.heuristic(agent, &start, start_time) else {
+    let end = domain.earliest_end(agent, constraints);
+    if end.is_some_and(|e| e > horizon) {
+        return no_path(0);
+    }
+    let heuristic = |s: &D::State, t: Time| raised(domain.heuristic(agent, s, t), end, t);
+    let Some(h0) = heuristic(&start, start_time) else {
         return done(LowLevelOutcome::NoPath, 0, 0);
     };
     best.insert((start.clone(), key_time(start_time)), 0);
@@ -125,7 +133,11 @@ pub(crate) fn plan_focal<D: Domain>(
                 continue;
             }
             let t2 = t + 1;
-            let Some(h) = domain.heuristic(agent, &next, t2) else {
+            // No goal is reachable by the horizon from here.
+            if t2 + domain.time_heuristic(agent, &next, t2) > horizon {
+                continue;
+            }
+            let Some(h) = heuristic(&next, t2) else {
                 continue;
             };
             let g2 = g + step_cost;

@@ -146,7 +146,12 @@ pub fn plan_agent<D: Domain>(
     if start_time > horizon {
         return no_path(0);
     }
-    let Some(h0) = domain.heuristic(agent, &start, start_time) else {
+    let end = domain.earliest_end(agent, constraints);
+    if end.is_some_and(|e| e > horizon) {
+        return no_path(0);
+    }
+    let heuristic = |s: &D::State, t: Time| raised(domain.heuristic(agent, s, t), end, t);
+    let Some(h0) = heuristic(&start, start_time) else {
         return no_path(0);
     };
     let ht0 = if time_first {
@@ -217,7 +222,11 @@ pub fn plan_agent<D: Domain>(
                 continue;
             }
             let t2 = t + 1;
-            let Some(h) = domain.heuristic(agent, &next, t2) else {
+            // No goal is reachable by the horizon from here.
+            if t2 + domain.time_heuristic(agent, &next, t2) > horizon {
+                continue;
+            }
+            let Some(h) = heuristic(&next, t2) else {
                 continue;
             };
             let g2 = g + step_cost;
@@ -262,6 +271,14 @@ pub fn plan_agent<D: Domain>(
         }
     }
     no_path(expansions)
+}
+
+/// The heuristic `h` at `time` raised to the agent's earliest end.
+pub(crate) fn raised(h: Option<Cost>, end: Option<Time>, time: Time) -> Option<Cost> {
+    match (h, end) {
+        (Some(h), Some(end)) => Some(h.max(end.saturating_sub(time))),
+        (h, _) => h,
+    }
 }
 
 pub(crate) fn reconstruct<S: Clone>(nodes: &[SearchNode<S>], mut idx: u32) -> Path<S> {

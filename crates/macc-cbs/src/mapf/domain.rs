@@ -230,16 +230,42 @@ impl Domain for MapfDomain {
         self.heuristic(agent, state, time).unwrap_or(0)
     }
 
+    /// The plan cannot end while a later constraint forbids staying at the goal, nor before a
+    /// [`MapfConstraint::FinishAfter`]; every step costs 1, so the remaining cost is at least
+    /// the time left until then.
+    fn earliest_end(&self, agent: AgentId, constraints: &[MapfConstraint]) -> Option<Time> {
+        let goal = self.instance.goals[agent];
+        constraints
+            .iter()
+            .filter_map(|c| match *c {
+                MapfConstraint::Vertex { cell, time } if cell == goal => Some(time + 1),
+                MapfConstraint::Edge { from, to, time } if from == goal && to == goal => {
+                    Some(time + 1)
+                }
+                MapfConstraint::FinishAfter { time } => Some(time + 1),
+                _ => None,
+            })
+            .max()
+    }
+
     /// From the time `T` at which all constraints are settled, the agent reaches its goal within
     /// `free cells - 1` steps if at all (a shortest path among the cells still allowed), and no
-    /// optimal path is longer than that, so `T + free cells` never cuts an optimal path.
+    /// optimal path is longer than that, so `T + free cells` never cuts an optimal path. A
+    /// [`MapfConstraint::FinishBy`] ends every allowed plan by its time.
     fn horizon(&self, _agent: AgentId, constraints: &[MapfConstraint]) -> Time {
         let settled = constraints
             .iter()
             .map(MapfConstraint::settled_time)
             .max()
             .unwrap_or(0);
-        settled + self.free_cells
+        let finish_by = constraints
+            .iter()
+            .filter_map(|c| match *c {
+                MapfConstraint::FinishBy { time } => Some(time),
+                _ => None,
+            })
+            .min();
+        (settled + self.free_cells).min(finish_by.unwrap_or(Time::MAX))
     }
 
     fn time_independent_after(

@@ -8,15 +8,20 @@ use std::path::PathBuf;
 
 use macc_cbs::mapf::{Cell, Grid, MapfInstance};
 
-/// `../shared/mapf`, or a panic saying it is absent.
+/// The published MAPF data: `shared/mapf` in the nearest ancestor of the crate that has one
+/// (`../shared/mapf` beside the repository), or a panic saying it is absent.
 pub fn shared_mapf() -> PathBuf {
-    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/mapf"));
-    assert!(
-        dir.is_dir(),
-        "../shared is absent: the MAPF data was expected at {} (beside the repository)",
-        dir.display()
-    );
-    dir
+    let crate_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let found = crate_dir
+        .ancestors()
+        .map(|d| d.join("shared/mapf"))
+        .find(|d| d.is_dir());
+    found.unwrap_or_else(|| {
+        panic!(
+            "../shared is absent: the MAPF data was expected in shared/mapf beside the repository (searched the ancestors of {})",
+            crate_dir.display()
+        )
+    })
 }
 
 /// Checks `paths` against the MAPF rules independently of the solver and returns the sum of

@@ -80,7 +80,7 @@ fn every_configuration_finds_the_optimum() {
     let config = ProptestConfig {
         cases: CASES,
         failure_persistence: None,
-        rng_seed: RngSeed::Fixed(0x5eed_cb5),
+        rng_seed: RngSeed::Fixed(0x05ee_dcb5),
         ..ProptestConfig::default()
     };
     let (solved, limited) = (Counter::new(0), Counter::new(0));

@@ -10,26 +10,39 @@
 //! constraints are the domain's associated types, so a domain may use point, edge, interval,
 //! positive or any other kind: the engine only collects each agent's constraints along the
 //! constraint tree and hands them back to [`Domain::transition_allowed`] and
-//! [`Domain::is_goal`]. And a [`CbsConfig`]: the
-//! [`Objective`] (sum of costs, or makespan then sum of costs), [`Limits`] (high-level nodes,
-//! wall-clock time, expansions of one low-level search), and the bypass and conflict
-//! prioritisation switches.
+//! [`Domain::is_goal`]. Optional hooks with defaults: [`Domain::pair_conflicts`] (for the DG and
+//! WDG heuristics), [`Domain::earliest_end`] (goal-time reasoning in the low level). And a
+//! [`SearchConfig`]: the [`Objective`] (sum of costs, or makespan then sum of costs), the
+//! [`Bound`] (optimal, ECBS or EECBS with a [`Suboptimality`] factor), [`SearchLimits`]
+//! (high-level nodes, wall-clock time, memory of the search's data, expansions of one low-level
+//! search), and the typed switches [`Bypass`], [`ConflictSelection`] and
+//! [`HighLevelHeuristic`] (all on by default). [`CbsConfig`] with [`cbs`] is plain CBS (no
+//! heuristic, no memory budget) on the same engine.
 //!
 //! # What it returns
 //!
-//! [`cbs`] returns a [`CbsResult`]: an [`Outcome`] — [`Outcome::Solved`] with a [`Solution`]
-//! (one [`Path`] per agent, sum of costs, makespan), [`Outcome::Infeasible`], or
-//! [`Outcome::LimitReached`] naming the [`Limit`] — and [`Stats`] (high-level nodes generated and
-//! expanded, low-level calls and expansions, bypasses, elapsed time). [`plan_agent`] exposes the
-//! low level, a space-time A* for one agent.
+//! [`search`] returns a [`SearchResult`]: a [`SearchOutcome`] — [`SearchOutcome::Solved`] with a
+//! [`Solution`] (one [`Path`] per agent, sum of costs, makespan), [`SearchOutcome::Infeasible`],
+//! or [`SearchOutcome::LimitReached`] naming the [`Exhausted`] budget — the proven
+//! `lower_bound`, and [`Stats`] (high-level nodes generated and expanded, low-level calls and
+//! expansions, bypasses, peak memory of the search's data, elapsed time). [`cbs`] returns the
+//! same as a [`CbsResult`]. [`plan_agent`] exposes the low level, a space-time A* (or focal
+//! search) for one agent.
 //!
 //! # What it guarantees
 //!
+//! * **Bounded suboptimality**: under [`Bound::Ecbs`]/[`Bound::Eecbs`] with factor `w`, the sum
+//!   of costs returned is at most `w × lower_bound`, and `lower_bound` never exceeds the optimum.
+//! * **Memory**: nodes store only what they add to their parents (constraints, replanned
+//!   paths); the joint plan is rebuilt when a node is expanded. The bytes held by the tree and
+//!   the caches are accounted, reported, and bounded by [`SearchLimits::memory_bytes`].
 //! * **Optimality** for the chosen objective, provided the domain keeps the contract documented on
 //!   [`Domain`] (admissible heuristics, branches that together admit every conflict-free plan, a
 //!   horizon late enough for some optimal path).
 //! * **Termination** of every low-level search (no state later than the horizon is generated), and
-//!   of the whole search whenever a limit is set. `Infeasible` is reported when some agent has no
+//!   of the whole search whenever a limit is set. The deadline is checked inside every
+//!   low-level search, MDD build and pairwise sub-problem, and the freeing of the tree counts in
+//!   the time. `Infeasible` is reported when some agent has no
 //!   path at the root, or the constraint tree is exhausted; CBS alone cannot prove infeasibility
 //!   when each agent can reach its goal but the agents cannot all do so together, so domains
 //!   should check feasibility up front where they can (the MAPF domain does, see

@@ -5,7 +5,7 @@
 use crate::errors::MapfError;
 use crate::values::to_py;
 use macc_cbs::mapf::{Cell, Grid, MapfInstance, MapfReport, solve_mapf, solve_mapf_files};
-use macc_cbs::{CbsConfig, Limits, Objective};
+use macc_cbs::{Objective, SearchConfig, SearchLimits};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::path::PathBuf;
@@ -44,6 +44,12 @@ impl MapfResult {
     #[getter]
     fn sum_of_costs(&self) -> Option<u64> {
         self.report.sum_of_costs
+    }
+    /// A proven lower bound on the optimal sum of costs (the sum of costs itself when solved
+    /// optimally).
+    #[getter]
+    fn lower_bound(&self) -> u64 {
+        self.report.lower_bound
     }
     #[getter]
     fn makespan(&self) -> Option<u64> {
@@ -92,7 +98,7 @@ impl MapfResult {
     }
 }
 
-fn config(time_limit: f64, objective: &str) -> PyResult<(Limits, Objective)> {
+fn config(time_limit: f64, objective: &str) -> PyResult<SearchConfig> {
     if !(0.0..1e9).contains(&time_limit) {
         return Err(PyValueError::new_err(format!(
             "time_limit={time_limit} is not a number of seconds between 0 and 1e9"
@@ -107,11 +113,14 @@ fn config(time_limit: f64, objective: &str) -> PyResult<(Limits, Objective)> {
             )));
         }
     };
-    let limits = Limits {
-        time: Some(Duration::from_secs_f64(time_limit)),
-        ..Limits::default()
-    };
-    Ok((limits, objective))
+    Ok(SearchConfig {
+        objective,
+        limits: SearchLimits {
+            time: Some(Duration::from_secs_f64(time_limit)),
+            ..SearchLimits::default()
+        },
+        ..SearchConfig::default()
+    })
 }
 
 /// `macc.mapf(map_path, scen_path, agents, time_limit=60.0, objective="soc")`: the first
@@ -131,8 +140,8 @@ pub fn mapf(
     if agents == 0 {
         return Err(PyValueError::new_err("agents must be at least 1"));
     }
-    let (limits, objective) = config(time_limit, objective)?;
-    py.detach(|| solve_mapf_files(&map_path, &scen_path, agents, limits, objective))
+    let config = config(time_limit, objective)?;
+    py.detach(|| solve_mapf_files(&map_path, &scen_path, agents, &config))
         .map(|report| MapfResult { report })
         .map_err(|e| MapfError::new_err(e.to_string()))
 }
@@ -153,7 +162,7 @@ pub fn mapf_grid(
     if agents.is_empty() {
         return Err(PyValueError::new_err("agents must hold at least one agent"));
     }
-    let (limits, objective) = config(time_limit, objective)?;
+    let config = config(time_limit, objective)?;
     let rows: Vec<&str> = rows.iter().map(String::as_str).collect();
     let grid = Grid::from_rows(&rows);
     let agents: Vec<(Cell, Cell)> = agents
@@ -162,11 +171,6 @@ pub fn mapf_grid(
         .collect();
     let instance =
         MapfInstance::new(grid, &agents).map_err(|e| MapfError::new_err(e.to_string()))?;
-    let config = CbsConfig {
-        objective,
-        limits,
-        ..CbsConfig::default()
-    };
-    let report = py.detach(|| solve_mapf(&instance, &config));
+    let report = py.detach(|| solve_mapf(&instance, config));
     Ok(MapfResult { report })
 }

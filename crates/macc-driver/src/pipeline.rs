@@ -627,7 +627,7 @@ pub fn action_graph(
 /// [`action_graph`]'s.
 ///
 /// Why: the high level's tie-breaking picks one of many sequences of its length, and the
-/// low level's makespan follows the graph's rounds (docs/benchmarks.md, session 14).
+/// low level's makespan follows the graph's rounds (docs/benchmarks.md).
 pub fn interface_graph(
     start: &World,
     goal: &[Block],

@@ -1,6 +1,6 @@
-//! Inputs a robustness audit found mishandled: each is bad input (exit 2 with one line naming the
-//! file or option), a negative answer whose reason names the file, or a warning on stderr where
-//! something used to happen silently.
+//! Inputs that are easy to mishandle: each is bad input (exit 2 with one line naming the file or
+//! option), a negative answer whose reason names the file, or a warning on stderr for what would
+//! otherwise pass unnoticed.
 
 use std::path::{Path, PathBuf};
 use std::process::Output;
@@ -49,7 +49,7 @@ fn generate_needs_a_count_and_blocks_that_fit() {
     };
     let err = expect(&generate("0", "10x10x5", "5"), 2);
     assert!(err.contains("--count must be at least 1"), "{err}");
-    // Four billion blocks used to abort on allocating room for them.
+    // Four billion blocks must not abort on allocating room for them.
     let err = expect(&generate("1", "10x10x5", "4000000000"), 2);
     assert!(
         err.contains("--blocks 4000000000 is more than the 500 cells of the 10x10x5 world"),

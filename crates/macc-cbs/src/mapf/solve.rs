@@ -63,7 +63,8 @@ pub struct MapfReport {
 ///
 /// A cheap feasibility check runs first (shared goals, unreachable goals, and exhaustive
 /// joint-configuration reachability for tiny instances); an instance it proves infeasible is
-/// reported [`MapfStatus::Infeasible`] without running CBS.
+/// reported [`MapfStatus::Infeasible`] without running CBS. The time limit of `config` covers
+/// the whole run, set-up and check included.
 pub fn solve_mapf(instance: &MapfInstance, config: impl Into<SearchConfig>) -> MapfReport {
     let config: SearchConfig = config.into();
     let started = Instant::now();
@@ -86,6 +87,12 @@ pub fn solve_mapf(instance: &MapfInstance, config: impl Into<SearchConfig>) -> M
         paths: Vec::new(),
     };
     if !domain.is_infeasible(JOINT_FEASIBILITY_LIMIT) {
+        // The time limit covers the whole run: the search gets what the set-up left.
+        let mut config = config;
+        config.limits.time = config
+            .limits
+            .time
+            .map(|t| t.saturating_sub(started.elapsed()));
         let result = search(&domain, &config);
         let Stats {
             high_level_generated,

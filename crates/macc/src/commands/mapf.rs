@@ -68,12 +68,10 @@ impl std::str::FromStr for AgentCounts {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let number = |v: &str| {
-            v.trim()
-                .parse::<usize>()
-                .ok()
-                .filter(|&k| k >= 1)
-                .ok_or_else(|| format!("{v:?} is not a positive number of agents"))
+        let number = |v: &str| match v.trim().parse::<usize>() {
+            Ok(0) => Err(format!("--agents must be at least 1 (got {v:?})")),
+            Ok(k) => Ok(k),
+            Err(_) => Err(format!("{v:?} is not a number of agents")),
         };
         let Some((from, rest)) = s.split_once("..") else {
             return Ok(AgentCounts(vec![number(s)?]));
@@ -255,8 +253,8 @@ fn experiment(args: &MapfArgs, config: &SearchConfig) -> Result<(), CliError> {
         }
         None => None,
     };
-    // Per K: (solved, runs, times of the solved runs in ms).
-    let mut table: BTreeMap<usize, (usize, Vec<f64>)> = BTreeMap::new();
+    // Per K: the times of the solved runs in ms.
+    let mut table: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
     for scen in &args.scen {
         let mut failed = false;
         for &k in &args.agents.0 {
@@ -268,13 +266,12 @@ fn experiment(args: &MapfArgs, config: &SearchConfig) -> Result<(), CliError> {
             let report = solve_mapf_files(&args.map, scen, k, config)?;
             let solved = report.status == MapfStatus::Solved;
             if solved {
-                entry.1.push(report.time_ms);
+                entry.push(report.time_ms);
             }
-            entry.0 += 1;
             let run = Run {
                 scen: scen.display().to_string(),
                 k,
-                report: &Report::without_paths(&report),
+                report: &without_paths(&report),
             };
             if args.json {
                 println!("{}", serde_json::to_string(&run)?);
@@ -282,14 +279,18 @@ fn experiment(args: &MapfArgs, config: &SearchConfig) -> Result<(), CliError> {
                 println!("{} k={k}: {}", run.scen, summary(&report));
             }
             if let Some(file) = csv.as_mut() {
+                // The names of the JSON lines.
+                let name = |v: serde_json::Value| v.as_str().unwrap_or_default().to_string();
+                let status = name(serde_json::to_value(report.status)?);
                 let limit = report
                     .limit
-                    .map_or_else(String::new, |l| format!("{l:?}").to_lowercase());
+                    .map(serde_json::to_value)
+                    .transpose()?
+                    .map_or_else(String::new, name);
                 writeln!(
                     file,
-                    "{},{k},{:?},{limit},{},{},{},{},{},{},{},{},{:.3}",
+                    "{},{k},{status},{limit},{},{},{},{},{},{},{},{},{:.3}",
                     run.scen,
-                    report.status,
                     opt(report.sum_of_costs),
                     report.lower_bound,
                     opt(report.makespan),
@@ -306,7 +307,7 @@ fn experiment(args: &MapfArgs, config: &SearchConfig) -> Result<(), CliError> {
     }
     let scens = args.scen.len();
     eprintln!("agents  solved  success  median time (solved)");
-    for (k, (_, times)) in &table {
+    for (k, times) in &table {
         let mut times = times.clone();
         times.sort_by(f64::total_cmp);
         let median = if times.is_empty() {
@@ -324,13 +325,9 @@ fn experiment(args: &MapfArgs, config: &SearchConfig) -> Result<(), CliError> {
 }
 
 /// A report without its paths, for experiment lines.
-struct Report;
-
-impl Report {
-    fn without_paths(report: &MapfReport) -> MapfReport {
-        MapfReport {
-            paths: Vec::new(),
-            ..report.clone()
-        }
+fn without_paths(report: &MapfReport) -> MapfReport {
+    MapfReport {
+        paths: Vec::new(),
+        ..report.clone()
     }
 }

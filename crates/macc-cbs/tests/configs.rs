@@ -7,7 +7,9 @@ mod common;
 use common::{oracle_soc, validate};
 use std::cell::Cell as Counter;
 
-use macc_cbs::mapf::{Cell, Grid, MapfDomain, MapfInstance, MapfStatus, solve_mapf};
+use macc_cbs::mapf::{
+    Cell, Grid, MapfDomain, MapfInstance, MapfStatus, TargetReasoning, solve_mapf,
+};
 use macc_cbs::{
     Bound, Bypass, ConflictSelection, HighLevelHeuristic, SearchConfig, SearchLimits,
     SearchOutcome, Suboptimality, search,
@@ -91,12 +93,12 @@ fn every_configuration_finds_the_optimum() {
         };
         solved.set(solved.get() + 1);
         for config in optimal_configs() {
-            for target in [true, false] {
+            for target in [TargetReasoning::On, TargetReasoning::Off] {
                 let domain = MapfDomain::new(inst.clone()).with_target_reasoning(target);
                 let result = search(&domain, &config);
                 match result.outcome {
                     SearchOutcome::Solved(s) => {
-                        prop_assert_eq!(s.sum_of_costs, want, "{:?} target {}", config, target);
+                        prop_assert_eq!(s.sum_of_costs, want, "{:?} target {:?}", config, target);
                         prop_assert_eq!(result.lower_bound, want);
                         let paths: Vec<Vec<Cell>> = s.paths.into_iter().map(|p| p.states).collect();
                         prop_assert_eq!(validate(&inst, &paths), want);

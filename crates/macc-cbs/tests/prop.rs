@@ -112,7 +112,8 @@ fn cbs_matches_joint_oracle() {
             prioritize_conflicts: false,
             ..config
         };
-        let domain = MapfDomain::new(inst.clone()).with_target_reasoning(false);
+        let domain = MapfDomain::new(inst.clone())
+            .with_target_reasoning(macc_cbs::mapf::TargetReasoning::Off);
         if !domain.is_infeasible(100_000) {
             match cbs(&domain, &plain).outcome {
                 Outcome::Solved(s) => prop_assert_eq!(Some(s.sum_of_costs), report.sum_of_costs),

@@ -22,6 +22,19 @@ impl OccupancyTable {
     }
 }
 
+/// Whether a conflict with an agent that already stays at its goal is resolved by target
+/// reasoning: a [`MapfConflict::Target`], split into "that agent arrives later" and "the other
+/// keeps out of the goal from then on" ([`MapfConstraint::AvoidFrom`]). Off, it is an ordinary
+/// vertex conflict. Both give the same optimal costs; target reasoning needs fewer splits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TargetReasoning {
+    /// Target conflicts (the default).
+    #[default]
+    On,
+    /// Vertex conflicts only.
+    Off,
+}
+
 /// The classic MAPF [`Domain`] of a [`MapfInstance`]: unit-cost moves and waits, vertex and edge
 /// conflicts, agents staying at their goals.
 #[derive(Debug, Clone)]
@@ -30,7 +43,7 @@ pub struct MapfDomain {
     /// `goal_dist[a][cell index]`: distance from the cell to agent `a`'s goal.
     goal_dist: Vec<Vec<u32>>,
     free_cells: Time,
-    target_reasoning: bool,
+    target_reasoning: TargetReasoning,
 }
 
 impl MapfDomain {
@@ -46,16 +59,13 @@ impl MapfDomain {
             instance,
             goal_dist,
             free_cells,
-            target_reasoning: true,
+            target_reasoning: TargetReasoning::On,
         }
     }
 
-    /// Turns target reasoning on (the default) or off. With it, a conflict with an agent that
-    /// already stays at its goal is a [`MapfConflict::Target`], split into "that agent arrives
-    /// later" and "the other keeps out of the goal from then on" ([`MapfConstraint::AvoidFrom`]);
-    /// without it, it is an ordinary vertex conflict.
-    pub fn with_target_reasoning(mut self, on: bool) -> Self {
-        self.target_reasoning = on;
+    /// Sets target reasoning ([`TargetReasoning::On`] by default).
+    pub fn with_target_reasoning(mut self, reasoning: TargetReasoning) -> Self {
+        self.target_reasoning = reasoning;
         self
     }
 
@@ -122,12 +132,14 @@ impl MapfDomain {
                 None
             };
             out.push(match finished {
-                Some((passer, finished)) if self.target_reasoning => MapfConflict::Target {
-                    passer,
-                    finished,
-                    cell,
-                    time: t,
-                },
+                Some((passer, finished)) if self.target_reasoning == TargetReasoning::On => {
+                    MapfConflict::Target {
+                        passer,
+                        finished,
+                        cell,
+                        time: t,
+                    }
+                }
                 _ => MapfConflict::Vertex {
                     a,
                     b,
@@ -405,12 +417,14 @@ impl Domain for MapfDomain {
                     None
                 };
                 out.push(match finished {
-                    Some((passer, finished)) if self.target_reasoning => MapfConflict::Target {
-                        passer,
-                        finished,
-                        cell: ca,
-                        time: t,
-                    },
+                    Some((passer, finished)) if self.target_reasoning == TargetReasoning::On => {
+                        MapfConflict::Target {
+                            passer,
+                            finished,
+                            cell: ca,
+                            time: t,
+                        }
+                    }
                     _ => MapfConflict::Vertex {
                         a,
                         b,

@@ -18,7 +18,7 @@ use std::fmt;
 use crate::domain::AgentId;
 
 pub use conflict::{MapfConflict, MapfConstraint};
-pub use domain::{MapfDomain, OccupancyTable};
+pub use domain::{MapfDomain, OccupancyTable, TargetReasoning};
 pub use grid::{Cell, Grid};
 pub use instance::MapfInstance;
 pub use io::{ScenEntry, load_instance, read_map, read_scen};

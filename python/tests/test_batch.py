@@ -8,7 +8,7 @@ import sys
 import macc
 from conftest import REPO, SCENARIOS, figures
 
-SMALL = SCENARIOS / "generated" / "random-8x8x4-10"
+SMALL = SCENARIOS / "suites" / "random-8x8x4-10"
 
 
 def test_batch_yields_every_structure_with_progress():
@@ -61,7 +61,7 @@ def test_ctrl_c_stops_the_batch_cleanly():
     starts, close() waits for the one being solved, the interpreter carries on."""
     script = f"""
 import sys, macc
-b = macc.batch([{str(SCENARIOS / "generated" / "random-10x10x5-15")!r}], jobs=1)
+b = macc.batch([{str(SCENARIOS / "suites" / "random-10x10x5-15")!r}], jobs=1)
 seen = 0
 try:
     for r in b:

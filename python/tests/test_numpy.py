@@ -29,7 +29,7 @@ def test_npy_rows_equal_the_npy_file(tmp_path):
 
 
 def test_array_and_file_give_the_same_plan(tmp_path):
-    path = SCENARIOS / "generated" / "random-8x8x4-10" / "random_8x8x4_10block_s2_n1.ron"
+    path = SCENARIOS / "suites" / "random-8x8x4-10" / "random_8x8x4_10block_s2_n1.ron"
     s = macc.load(path)
     np.save(tmp_path / "s.npy", s.to_numpy())
     a = macc.solve(macc.Structure.from_numpy(s.to_numpy(), world=s.world))

@@ -13,7 +13,7 @@ OWN = [
     SCENARIOS / "tower_5x5x4.ron",
     SCENARIOS / "bridge_7x5x3.ron",
     SCENARIOS / "cantilever_9x7x4.ron",
-    *sorted((SCENARIOS / "generated" / "random-8x8x4-10").glob("*.ron")),
+    *sorted((SCENARIOS / "suites" / "random-8x8x4-10").glob("*.ron")),
 ]
 
 # RULES.md §7: the keys every report has.

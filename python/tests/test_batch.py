@@ -83,7 +83,7 @@ except KeyboardInterrupt:
     last = out.strip().splitlines()[-1].split()
     assert last[0] == "stopped", out
     seen, total, done = map(int, last[1:])
-    assert total == 20 and seen == done and seen < total
+    assert total == 50 and seen == done and seen < total
 
 
 def test_ctrl_c_during_a_solve_is_raised_when_it_returns():

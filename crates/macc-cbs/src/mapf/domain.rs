@@ -103,6 +103,41 @@ impl MapfDomain {
         false
     }
 
+    /// The conflict of agents `a` and `b` both in `cell` at time `t`: a target conflict when one
+    /// of them already stays at its goal there and target reasoning is on, else a vertex conflict.
+    fn cell_conflict(
+        &self,
+        (a, pa): (AgentId, &Path<Cell>),
+        (b, pb): (AgentId, &Path<Cell>),
+        cell: Cell,
+        t: Time,
+    ) -> MapfConflict {
+        let goals = &self.instance.goals;
+        let finished = if t >= pb.end_time() && cell == goals[b] {
+            Some((a, b))
+        } else if t >= pa.end_time() && cell == goals[a] {
+            Some((b, a))
+        } else {
+            None
+        };
+        match finished {
+            Some((passer, finished)) if self.target_reasoning == TargetReasoning::On => {
+                MapfConflict::Target {
+                    passer,
+                    finished,
+                    cell,
+                    time: t,
+                }
+            }
+            _ => MapfConflict::Vertex {
+                a,
+                b,
+                cell,
+                time: t,
+            },
+        }
+    }
+
     /// Appends the conflicts at time `t` (vertex conflicts at `t`, edge conflicts between `t` and
     /// `t + 1`), using `occupant` (all zero, one entry per cell) as scratch space.
     fn conflicts_at(
@@ -113,7 +148,6 @@ impl MapfDomain {
         out: &mut Vec<MapfConflict>,
     ) {
         let grid = &self.instance.grid;
-        let goals = &self.instance.goals;
         let at = |p: &Path<Cell>, t: Time| *p.state_at(t).unwrap_or(&p.states[0]);
         for (b, pb) in paths.iter().enumerate() {
             let cell = at(pb, t);
@@ -123,30 +157,7 @@ impl MapfDomain {
                 continue;
             }
             let a = usize::from(*slot - 1);
-            let pa = paths[a];
-            let finished = if t >= pb.end_time() && cell == goals[b] {
-                Some((a, b))
-            } else if t >= pa.end_time() && cell == goals[a] {
-                Some((b, a))
-            } else {
-                None
-            };
-            out.push(match finished {
-                Some((passer, finished)) if self.target_reasoning == TargetReasoning::On => {
-                    MapfConflict::Target {
-                        passer,
-                        finished,
-                        cell,
-                        time: t,
-                    }
-                }
-                _ => MapfConflict::Vertex {
-                    a,
-                    b,
-                    cell,
-                    time: t,
-                },
-            });
+            out.push(self.cell_conflict((a, paths[a]), (b, pb), cell, t));
         }
         // Edge conflicts: `b` moves into the cell `a` occupied at `t` while `a` moves into `b`'s.
         for (b, pb) in paths.iter().enumerate() {
@@ -403,35 +414,12 @@ impl Domain for MapfDomain {
         } else {
             ((b, path_b), (a, path_a))
         };
-        let goals = &self.instance.goals;
         let at = |p: &Path<Cell>, t: Time| *p.state_at(t).unwrap_or(&p.states[0]);
         let end = pa.end_time().max(pb.end_time());
         for t in 0..=end {
             let (ca, cb) = (at(pa, t), at(pb, t));
             if ca == cb {
-                let finished = if t >= pb.end_time() && cb == goals[b] {
-                    Some((a, b))
-                } else if t >= pa.end_time() && ca == goals[a] {
-                    Some((b, a))
-                } else {
-                    None
-                };
-                out.push(match finished {
-                    Some((passer, finished)) if self.target_reasoning == TargetReasoning::On => {
-                        MapfConflict::Target {
-                            passer,
-                            finished,
-                            cell: ca,
-                            time: t,
-                        }
-                    }
-                    _ => MapfConflict::Vertex {
-                        a,
-                        b,
-                        cell: ca,
-                        time: t,
-                    },
-                });
+                out.push(self.cell_conflict((a, pa), (b, pb), ca, t));
             }
             let (na, nb) = (at(pa, t + 1), at(pb, t + 1));
             if ca != na && na == cb && nb == ca {

@@ -158,6 +158,7 @@ impl ActionGraph {
         self.actions.len()
     }
 
+    /// Whether the graph has no actions.
     pub fn is_empty(&self) -> bool {
         self.actions.is_empty()
     }

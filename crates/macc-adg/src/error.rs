@@ -9,16 +9,22 @@ pub enum AdgError {
     /// `shortest_trip` rejects action `index` in the world after actions `0..index`.
     #[error("action {index} is not executable after the actions before it: {reason}")]
     NotExecutable {
+        /// The action's position in the sequence.
         index: usize,
+        /// The rejected action.
         action: BlockAction,
+        /// Why no trip does it.
         reason: TripError,
     },
     /// The world rejects the change of action `index` (a trip was found, but the world's own
     /// bookkeeping refuses the block; this indicates inconsistent rules).
     #[error("action {index} ({action}) cannot be applied to the world: {reason}")]
     NotApplicable {
+        /// The action's position in the sequence.
         index: usize,
+        /// The refused action.
         action: BlockAction,
+        /// The world's reason.
         reason: WorldError,
     },
 }

@@ -148,6 +148,8 @@
 //! Transitive reduction keeps reachability, so "before in every topological order" is the
 //! same for the reduced and the unreduced graph.
 
+#![warn(missing_docs)]
+
 mod action_graph;
 mod build;
 mod climb;

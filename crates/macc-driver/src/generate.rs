@@ -27,17 +27,26 @@ pub enum GenerateError {
     #[error(
         "no place for block {block} of structure {index} after {MAX_ATTEMPTS} draws (the {dims} world is too small or too full for {blocks} blocks)"
     )]
+    /// A block found no free place within the draws allowed.
     NoRoom {
+        /// The structure's number in the suite.
         index: u64,
+        /// The block that found no place.
         block: usize,
+        /// The blocks asked for per structure.
         blocks: usize,
+        /// The world size.
         dims: Dims,
     },
     #[error("the number of blocks must be at least 1")]
+    /// Zero blocks were asked for.
     NoBlocks,
     #[error("{}: {source}", path.display())]
+    /// The output folder or a file in it cannot be written.
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// The operating system's error.
         source: std::io::Error,
     },
 }

@@ -37,6 +37,8 @@
 //! [`timeline`] (a validated plan replayed into a `macc_view::Timeline`), [`tree`] (a
 //! tree-based plan turned into abstract block actions).
 
+#![warn(missing_docs)]
+
 pub mod batch;
 pub mod bound;
 mod cube;

@@ -55,6 +55,7 @@ impl FromStr for Robots {
 pub enum HighLevel {
     /// The A* of `macc-highlevel`.
     AStar {
+        /// The estimate that guides the search.
         heuristic: HeuristicKind,
         /// `None`: the search's default portfolio of passes; `Some(mode)`: one pass in that mode
         /// over every scaffold cell.
@@ -90,12 +91,14 @@ impl Default for HighLevel {
 /// The options of one [`solve`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolveOptions {
+    /// The fleet: `auto` (as many robots as the allocation can use) or at most `n`.
     pub robots: Robots,
     /// The total time budget: the high level gets nine tenths of it (`high_level_time`), the
     /// low level what remains but a twentieth (`low_level_time`), the validation the rest.
     pub time_limit: Duration,
     /// The high level's memory budget.
     pub memory_limit_bytes: usize,
+    /// Which high level plans the abstract sequence.
     pub high_level: HighLevel,
     /// The rules: RULES.md's, or `macc2020` (the cube planner of `macc-cube` then runs, and
     /// `high_level` is not used).

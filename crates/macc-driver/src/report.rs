@@ -79,8 +79,11 @@ impl Stage {
 /// Seconds spent per stage; `None` for a stage that did not run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct StageTimes {
+    /// The high level's search.
     pub high_level: Option<f64>,
+    /// The interface (the action dependency graph and its climb).
     pub interface: Option<f64>,
+    /// The allocation and the low level.
     pub low_level: Option<f64>,
     /// The independent validation of the emitted plan.
     pub validation: Option<f64>,
@@ -94,12 +97,17 @@ pub struct StageTimes {
 pub struct Candidate {
     /// The heuristic's name (`staircase`, `paper`, `zero`).
     pub heuristic: String,
+    /// Solved, or which limit or failure ended the run.
     pub status: Status,
     /// The stage that failed, and why (`None` when solved).
     pub stage: Option<Stage>,
+    /// Why it failed, one line (`None` when solved).
     pub reason: Option<String>,
+    /// ADD + REMOVE actions of its high-level sequence.
     pub abstract_actions: Option<usize>,
+    /// The validator's makespan of its plan.
     pub makespan: Option<usize>,
+    /// The validator's sum of costs of its plan.
     pub sum_of_costs: Option<u64>,
     /// This candidate's stages.
     pub time_s: StageTimes,
@@ -114,8 +122,7 @@ pub struct Refinement {
     pub evaluated: usize,
     /// Moved sequences whose quick low-level plan (no post-optimisation) did not rank below
     /// the current sequence's in the climb's order, so the full low level did not run.
-    /// Defaults to 0 so that a resumed `macc batch --out` file written before this field
-    /// still reads its lines.
+    /// Read as 0 from a JSON line without the field (so `--resume` reads every line).
     #[serde(default)]
     pub screened_out: usize,
     /// Moved sequences that were not executable (the interface said so) ...
@@ -125,6 +132,7 @@ pub struct Refinement {
     pub same_order: usize,
     /// The first plan's makespan and sum of costs, before any move.
     pub makespan_before: usize,
+    /// The first plan's sum of costs, before any move.
     pub sum_of_costs_before: u64,
     /// The moves from the first sequence to the reported one, in order (`relocate`,
     /// `translate`, `shift`). Each gave a validated plan that ranked lower in its climb's
@@ -132,10 +140,10 @@ pub struct Refinement {
     pub kept: Vec<MoveKind>,
     /// Hill climbs run: the first compares plans by makespan first, the next by sum of costs
     /// first (from the best plan so far), and so on while a climb finds a better plan.
-    /// Defaults to 1, what a refinement did before the climbs took turns, so that a resumed
-    /// `macc batch --out` file written before this field still reads its lines.
+    /// Read as 1 (a single climb) from a JSON line without the field.
     #[serde(default = "one_climb")]
     pub climbs: usize,
+    /// Why the refinement stopped.
     pub stopped: RefinementStop,
     /// Seconds spent, in the interface and the low level of the moved sequences and their
     /// validation; part of the report's stage times.
@@ -177,6 +185,7 @@ impl RefinementStop {
 pub struct SolveReport {
     /// The file name without its extension.
     pub scenario: String,
+    /// Solved, or which limit or failure ended the run.
     pub status: Status,
     /// The stage that failed (`None` when solved).
     pub stage: Option<Stage>,
@@ -184,6 +193,7 @@ pub struct SolveReport {
     pub reason: Option<String>,
     /// The world size `[X, Y, Z]`.
     pub world: Option<[i32; 3]>,
+    /// Blocks of the goal structure.
     pub goal_blocks: Option<usize>,
     /// Robots that entered the world (the validator's count).
     pub robots_used: Option<usize>,
@@ -199,6 +209,7 @@ pub struct SolveReport {
     pub soc_lower_bound: Option<u64>,
     /// The validator's verdict on the emitted plan (`None` when no plan was emitted).
     pub valid: Option<bool>,
+    /// Seconds per stage.
     pub time_s: StageTimes,
     /// Rounds (source layers) of the ADG.
     pub rounds: Option<usize>,
@@ -216,10 +227,11 @@ pub struct SolveReport {
     pub rules: String,
     /// High-level states expanded (A* only).
     pub high_level_expanded: Option<usize>,
-    /// Low-level (sub-)rounds solved by CBS, by prioritized planning and sequentially
-    /// (multi-robot low level only).
+    /// Low-level (sub-)rounds solved by CBS ...
     pub rounds_cbs: Option<usize>,
+    /// ... by prioritized planning ...
     pub rounds_prioritized: Option<usize>,
+    /// ... and sequentially (multi-robot low level only; over all candidate plans).
     pub rounds_sequential: Option<usize>,
     /// When the tree high level had to enlarge the world for its ramps: the input's world (the
     /// plan and `world` are in the enlarged one) ...
@@ -249,6 +261,7 @@ pub struct SolveReport {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub provenance: Option<crate::batch::Provenance>,
     #[serde(skip)]
+    /// The validated plan (for `--plan-out` and the viewer; not serialised).
     pub plan: Option<Plan>,
     /// The scenario the plan is for when it is not the input (an enlarged world).
     #[serde(skip)]

@@ -11,7 +11,12 @@ pub enum TimelineError {
     Invalid(#[from] macc_world::Violation),
     /// The replay disagreed with the validator (a bug).
     #[error("replay failed at step {step}: {reason}")]
-    Replay { step: usize, reason: String },
+    Replay {
+        /// The time step the replay failed at.
+        step: usize,
+        /// What the replay found.
+        reason: String,
+    },
 }
 
 /// Validates `plan` for `scenario` and replays it with [`macc_world::apply_action`]: one frame

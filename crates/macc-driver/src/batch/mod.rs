@@ -56,7 +56,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// `--shard K/N`: the entries `K, K+N, …` of the sorted list (`0 ≤ K < N`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
+    /// K: which of the `count` shards this run takes.
     pub index: usize,
+    /// N: how many shards the list is cut into.
     pub count: usize,
 }
 
@@ -88,6 +90,7 @@ pub struct BatchOptions {
     pub paths: Vec<PathBuf>,
     /// `--world`: the world of every structure.
     pub world: Option<Dims>,
+    /// How each structure is solved.
     pub solve: SolveOptions,
     /// Worker threads.
     pub jobs: usize,
@@ -97,6 +100,7 @@ pub struct BatchOptions {
     pub csv: Option<PathBuf>,
     /// Skip the structures already in `out` (and append to it).
     pub resume: bool,
+    /// `--shard K/N`: solve only every N-th structure of the sorted list, from the K-th.
     pub shard: Option<Shard>,
     /// Write each solved structure's plan to `DIR/<scenario>.json`.
     pub plans_dir: Option<PathBuf>,
@@ -131,15 +135,21 @@ pub fn default_jobs() -> usize {
 #[derive(Debug, thiserror::Error)]
 pub enum BatchError {
     #[error("{}: no such file or folder", .0.display())]
+    /// A path given on the command line does not exist.
     Missing(PathBuf),
     #[error("{}: {source}", path.display())]
+    /// A file or folder cannot be read or written.
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// The operating system's error.
         source: std::io::Error,
     },
     #[error("no .ron, .npy or .txt structures in the given paths")]
+    /// The paths hold no structure files.
     Empty,
     #[error("cannot start {0} worker threads: {1}")]
+    /// The worker pool cannot start: the thread count asked for and the pool's error.
     Pool(usize, String),
 }
 
@@ -154,7 +164,9 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> BatchError + '_ {
 /// the `--out` file (when resuming).
 #[derive(Debug)]
 pub struct Prepared {
+    /// The structure files still to solve, in sorted order.
     pub pending: Vec<PathBuf>,
+    /// The reports already in the `--out` file (with `--resume`).
     pub previous: Vec<SolveReport>,
 }
 
@@ -229,7 +241,9 @@ fn open_for(path: &Path, append: bool) -> Result<File, BatchError> {
 /// stop flag was raised.
 #[derive(Debug)]
 pub struct Outcome {
+    /// Every report: the previous ones of `--resume` first, then in completion order.
     pub reports: Vec<SolveReport>,
+    /// How many pending structures were left unsolved because the stop flag was raised.
     pub undone: usize,
 }
 

@@ -11,8 +11,11 @@ use std::time::{SystemTime, UNIX_EPOCH};
 /// commit and whether tracked files differed from it (`build.rs` asks git at build time).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Build {
+    /// The crate version (`CARGO_PKG_VERSION`).
     pub version: &'static str,
+    /// The git commit the build was made from, when built from a checkout.
     pub commit: Option<&'static str>,
+    /// Whether tracked files differed from that commit at build time.
     pub modified: Option<bool>,
 }
 

@@ -8,10 +8,15 @@ use std::fmt;
 /// min / median / mean / max of a sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Spread {
+    /// The sample size.
     pub count: usize,
+    /// The smallest value.
     pub min: f64,
+    /// The median (the mean of the middle two for an even count).
     pub median: f64,
+    /// The arithmetic mean.
     pub mean: f64,
+    /// The largest value.
     pub max: f64,
 }
 
@@ -42,7 +47,9 @@ impl Spread {
 /// The batch summary: counts by status and by failing stage, and Table 1 over the solved.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Summary {
+    /// How many structures the batch reports.
     pub structures: usize,
+    /// How many reports carry each status.
     pub by_status: BTreeMap<Status, usize>,
     /// (stage, status) of the structures that were not solved.
     pub failures: BTreeMap<(Stage, Status), usize>,
@@ -62,23 +69,33 @@ pub struct Summary {
 /// The interface's climb over a batch's solved structures (see [`Summary::climb`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ClimbSummary {
+    /// Structures whose interface climbed (built candidate graphs).
     pub climbed: usize,
+    /// Structures on which the climb kept a move.
     pub improved: usize,
+    /// Candidate graphs built over all structures.
     pub builds: usize,
 }
 
 /// The refinement over a batch's solved structures (see [`Summary::refinement`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RefinementSummary {
+    /// Structures the refinement ran on.
     pub refined: usize,
+    /// Structures on which it kept a move.
     pub improved: usize,
+    /// Sum of the makespans before refinement.
     pub makespan_before: u64,
+    /// Sum of the makespans after refinement.
     pub makespan_after: u64,
+    /// Sum of the sums of costs before refinement.
     pub sum_of_costs_before: u64,
+    /// Sum of the sums of costs after refinement.
     pub sum_of_costs_after: u64,
 }
 
 impl Summary {
+    /// The summary of a batch's reports.
     pub fn of(reports: &[SolveReport]) -> Summary {
         let mut by_status = BTreeMap::new();
         let mut failures = BTreeMap::new();
@@ -153,6 +170,7 @@ impl Summary {
         }
     }
 
+    /// How many structures were solved.
     pub fn solved(&self) -> usize {
         self.by_status.get(&Status::Solved).copied().unwrap_or(0)
     }

@@ -13,19 +13,28 @@ use std::path::Path;
 /// One structure as the published planner did it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Anchor {
+    /// The structure's name (the scenario's file stem).
     pub structure: String,
     /// The CSV's status (`SUCCESS`, `HL_TIMEOUT`, …).
     pub status: String,
+    /// Its abstract actions.
     pub abstract_actions: Option<usize>,
+    /// Its makespan.
     pub makespan: Option<usize>,
+    /// Its sum of costs.
     pub sum_of_costs: Option<u64>,
+    /// Its high level's seconds.
     pub t_high_level_s: Option<f64>,
+    /// Its interface's seconds.
     pub t_interface_s: Option<f64>,
+    /// Its low level's seconds.
     pub t_low_level_s: Option<f64>,
+    /// Its total seconds.
     pub t_total_s: Option<f64>,
 }
 
 impl Anchor {
+    /// Whether the published planner solved it.
     pub fn is_solved(&self) -> bool {
         self.status == "SUCCESS"
     }
@@ -105,8 +114,11 @@ pub fn read_anchors(path: &Path) -> Result<Vec<Anchor>, RunsError> {
 /// How often ours is lower, equal, higher than the published planner's figure.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Tally {
+    /// Structures where ours is lower.
     pub lower: usize,
+    /// Structures where both are equal.
     pub equal: usize,
+    /// Structures where ours is higher.
     pub higher: usize,
 }
 
@@ -125,16 +137,23 @@ impl Tally {
 pub struct Comparison {
     /// Structures in both.
     pub covered: usize,
+    /// Of the covered, how many ours solved.
     pub ours_solved: usize,
+    /// Of the covered, how many the published planner solved.
     pub theirs_solved: usize,
     /// Solved by both: the tallies and spreads below are over these.
     pub both: usize,
     /// Solved by the published planner and not by ours.
     pub only_theirs: Vec<String>,
+    /// Abstract actions, ours against theirs.
     pub abstract_actions: Tally,
+    /// Makespan, ours against theirs.
     pub makespan: Tally,
+    /// Sum of costs, ours against theirs.
     pub sum_of_costs: Tally,
+    /// Our total seconds.
     pub total_s_ours: Option<Spread>,
+    /// The published planner's total seconds.
     pub total_s_theirs: Option<Spread>,
 }
 

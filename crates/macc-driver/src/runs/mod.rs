@@ -24,21 +24,30 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum RunsError {
     #[error("{}: {source}", path.display())]
+    /// A run file cannot be read.
     Io {
+        /// The file.
         path: PathBuf,
+        /// The operating system's error.
         source: std::io::Error,
     },
     #[error("{}: no report lines (is it a `macc batch --out` file?)", .0.display())]
+    /// A file holds no report line.
     NoReports(PathBuf),
     #[error(
         "{scenario}: different results in {} and {} ({difference})",
         first.display(),
         second.display()
     )]
+    /// One structure has different results in two files.
     Conflict {
+        /// The structure.
         scenario: String,
+        /// The file it was first read from.
         first: PathBuf,
+        /// The file with the other result.
         second: PathBuf,
+        /// The figures that differ.
         difference: String,
     },
     #[error(
@@ -46,18 +55,30 @@ pub enum RunsError {
         second.display(),
         first.display()
     )]
+    /// Two files were written with different options.
     OptionsDiffer {
+        /// The structure of the later line.
         scenario: String,
+        /// The structure of the earlier line.
         earlier: String,
+        /// The earlier file.
         first: PathBuf,
+        /// The later file.
         second: PathBuf,
         /// The options that differ, `name: this vs that`.
         difference: String,
     },
     #[error(transparent)]
+    /// The suite given to check coverage against cannot be listed.
     Suite(#[from] BatchError),
     #[error("{}: {reason}", path.display())]
-    Anchors { path: PathBuf, reason: String },
+    /// The anchors file cannot be read or parsed.
+    Anchors {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
 }
 
 /// The options that differ, `name: a vs b`, joined by `, `.
@@ -78,7 +99,9 @@ fn options_difference(a: &BTreeMap<String, Value>, b: &BTreeMap<String, Value>) 
 /// The lines of one JSON-lines file.
 #[derive(Debug)]
 pub struct RunFile {
+    /// The file.
     pub path: PathBuf,
+    /// Its report lines, in file order.
     pub reports: Vec<SolveReport>,
     /// Line numbers (1-based) of the non-blank lines that are not reports (a line cut short
     /// by an interrupted run, say); they are left out.
@@ -119,6 +142,7 @@ pub fn read_run(path: &Path) -> Result<RunFile, RunsError> {
 /// The merged runs: one report per structure, sorted by scenario.
 #[derive(Debug)]
 pub struct Merged {
+    /// One report per structure, sorted by scenario.
     pub reports: Vec<SolveReport>,
     /// The distinct provenances of the lines, in the order first seen, with how many lines
     /// each stamped.

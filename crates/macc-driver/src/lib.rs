@@ -14,7 +14,7 @@
 //! screened by the low level's quick plan and judged by its validated full plan;
 //! [`Refinement`]), the interface's climb budget ([`SolveOptions::climb`]: with a fleet, a hill
 //! climb over the same moves judged by the action dependency graph alone, [`interface_graph`])
-//! and the low level's thoroughness ([`SolveOptions::thorough_low_level`]).
+//! and the low level's thoroughness ([`SolveOptions::low_level_effort`]).
 //!
 //! **What it returns.** [`solve`] gives a [`SolveReport`]: status (`solved`, `infeasible`,
 //! `timeout`, `out_of_memory`, `error`), the failing stage, the reason, the figures of RULES.md
@@ -53,7 +53,7 @@ pub mod tree;
 
 pub use bound::soc_lower_bound;
 pub use pipeline::{
-    HighLevel, HighLevelResult, Robots, SolveOptions, abstract_plan, action_graph, interface_graph,
-    solve,
+    HighLevel, HighLevelResult, LowLevelEffort, Robots, SolveOptions, abstract_plan, action_graph,
+    interface_graph, solve,
 };
 pub use report::{Candidate, Refinement, RefinementStop, SolveReport, Stage, StageTimes, Status};

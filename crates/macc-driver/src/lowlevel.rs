@@ -1,5 +1,6 @@
 //! The multi-robot low level (`macc-lowlevel`) behind one small interface.
 
+use crate::pipeline::LowLevelEffort;
 use macc_adg::ActionGraph;
 use macc_lowlevel::{Fleet, LowLevelError, LowLevelOptions, LowLevelPlan, PostOptimisation};
 use macc_world::World;
@@ -20,17 +21,16 @@ pub(crate) enum Effort {
     /// The first plan only, without post-optimisation: for screening candidates.
     Quick,
     /// [`PostOptimisation::default`].
-    Default,
+    Standard,
     /// [`PostOptimisation::thorough`].
     Thorough,
 }
 
-impl Effort {
-    pub(crate) fn chosen(thorough: bool) -> Self {
-        if thorough {
-            Effort::Thorough
-        } else {
-            Effort::Default
+impl From<LowLevelEffort> for Effort {
+    fn from(effort: LowLevelEffort) -> Self {
+        match effort {
+            LowLevelEffort::Standard => Effort::Standard,
+            LowLevelEffort::Thorough => Effort::Thorough,
         }
     }
 }
@@ -50,7 +50,7 @@ pub(crate) fn run(
         fleet: fleet.map_or(Fleet::Auto, Fleet::Limited),
         post: match effort {
             Effort::Quick => None,
-            Effort::Default => Some(PostOptimisation::default()),
+            Effort::Standard => Some(PostOptimisation::default()),
             Effort::Thorough => Some(PostOptimisation::thorough()),
         },
         ..LowLevelOptions::default()

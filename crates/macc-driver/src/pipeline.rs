@@ -14,6 +14,17 @@ use std::str::FromStr;
 use std::time::{Duration, Instant};
 use tracing::{Span, info_span};
 
+/// How hard the low level post-optimises its plans (`--thorough`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LowLevelEffort {
+    /// [`macc_lowlevel::PostOptimisation::default`].
+    #[default]
+    Standard,
+    /// [`macc_lowlevel::PostOptimisation::thorough`]: better plans, about 1.7 times the low
+    /// level's time.
+    Thorough,
+}
+
 /// The fleet: `--robots N` or `--robots auto` (RULES.md §4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Robots {
@@ -111,9 +122,8 @@ pub struct SolveOptions {
     /// Why: the high level minimises the number of actions, and sequences of about the same
     /// length can give plans of quite different makespan and sum of costs.
     pub also_heuristics: Vec<HeuristicKind>,
-    /// The low level post-optimises at its most thorough
-    /// ([`macc_lowlevel::PostOptimisation::thorough`]): better plans, about 1.7 times its time.
-    pub thorough_low_level: bool,
+    /// How hard the low level post-optimises its plans.
+    pub low_level_effort: LowLevelEffort,
     /// After the first plan, up to this many sequences of the same length (a scaffold or the
     /// staircase moved, an action moved a few places; [`macc_highlevel::sequence_moves`]) go
     /// through the interface and the low level too, in hill climbs that keep a move when its
@@ -139,7 +149,7 @@ impl Default for SolveOptions {
             high_level: HighLevel::default(),
             rules: Profile::Cuboid,
             also_heuristics: Vec::new(),
-            thorough_low_level: false,
+            low_level_effort: LowLevelEffort::Standard,
             refine: 0,
             climb: macc_adg::CLIMB_BUILDS,
         }
@@ -447,7 +457,7 @@ fn run_stages(
                 &graph,
                 options.robots,
                 remaining,
-                Effort::chosen(options.thorough_low_level),
+                Effort::from(options.low_level_effort),
                 &mut methods,
             )
         },

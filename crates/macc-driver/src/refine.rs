@@ -121,7 +121,7 @@ pub(crate) fn refine(
     };
     let mut spent = Spent::default();
     let reserve = options.time_limit / 20;
-    let effort = Effort::chosen(options.thorough_low_level);
+    let effort = Effort::from(options.low_level_effort);
     let screening = options.robots != Robots::ONE;
     let mut seen: HashMap<Vec<BlockAction>, Seen> = HashMap::new();
     let quick =

@@ -5,7 +5,7 @@
 //! Options arrive as `**kwargs` so that an unknown or misspelt keyword is a `TypeError` naming
 //! it, and a bad value a `ValueError` saying what was expected.
 
-use macc_driver::{HighLevel, Robots, SolveOptions};
+use macc_driver::{HighLevel, LowLevelEffort, Robots, SolveOptions};
 use macc_highlevel::{HeuristicKind, SearchMode};
 use macc_tree::TreeMethod;
 use macc_world::{Dims, Profile};
@@ -326,7 +326,11 @@ fn combine(g: Given) -> PyResult<PlannerOptions> {
         high_level,
         rules,
         also_heuristics: g.also,
-        thorough_low_level: g.thorough.unwrap_or(false),
+        low_level_effort: if g.thorough.unwrap_or(false) {
+            LowLevelEffort::Thorough
+        } else {
+            LowLevelEffort::Standard
+        },
         refine: g.refine.unwrap_or(0),
         climb: g.climb.unwrap_or(defaults.climb),
     };

@@ -3,7 +3,8 @@
 //! tree high level works on a small heightmap.
 
 use macc_driver::{
-    HighLevel, RefinementStop, Robots, SolveOptions, SolveReport, Stage, Status, solve,
+    HighLevel, LowLevelEffort, RefinementStop, Robots, SolveOptions, SolveReport, Stage, Status,
+    solve,
 };
 use macc_world::{Scenario, World, validate};
 use std::num::NonZeroUsize;
@@ -489,7 +490,7 @@ fn the_thorough_low_level_is_no_worse() {
         let r = solve(
             &s,
             &SolveOptions {
-                thorough_low_level: true,
+                low_level_effort: LowLevelEffort::Thorough,
                 ..options(Robots::Auto)
             },
         );

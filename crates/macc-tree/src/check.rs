@@ -110,26 +110,37 @@ pub struct CheckReport {
     pub footprint: Option<(i64, i64, i64, i64)>,
     /// Whether every operation lies inside the goal's matrix.
     pub within_goal: bool,
-    /// Whether the strict return rule was checked too.
-    pub strict: bool,
+    /// The rules the plan was checked against.
+    pub rules: CheckedRules,
+}
+
+/// The rules a check applies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CheckedRules {
+    /// The paper's rules.
+    Paper,
+    /// The paper's rules and the return rule: after every operation the robot can drive home
+    /// ([`check_plan_strict`]).
+    PaperAndReturn,
 }
 
 /// Checks a plan against the paper's rules and the goal; returns the first violation.
 pub fn check_plan(goal: &Heightmap, plan: &TreePlan) -> Result<CheckReport, RuleViolation> {
-    check_claimed(goal, plan, false)
+    check_claimed(goal, plan, CheckedRules::Paper)
 }
 
 /// As [`check_plan`], and the robot must also be able to drive home after every operation.
 pub fn check_plan_strict(goal: &Heightmap, plan: &TreePlan) -> Result<CheckReport, RuleViolation> {
-    check_claimed(goal, plan, true)
+    check_claimed(goal, plan, CheckedRules::PaperAndReturn)
 }
 
 fn check_claimed(
     goal: &Heightmap,
     plan: &TreePlan,
-    strict: bool,
+    rules: CheckedRules,
 ) -> Result<CheckReport, RuleViolation> {
-    let report = check_operations(goal, &plan.operations, strict)?;
+    let report = check_operations(goal, &plan.operations, rules)?;
     if report.additions != plan.additions || report.removals != plan.removals {
         return Err(RuleViolation {
             step: plan.operations.len(),
@@ -149,10 +160,10 @@ fn check_claimed(
 pub fn check_operations(
     goal: &Heightmap,
     operations: &[Operation],
-    strict: bool,
+    rules: CheckedRules,
 ) -> Result<CheckReport, RuleViolation> {
     let mut world = World::around(goal, operations);
-    replay(&mut world, goal, operations, strict)
+    replay(&mut world, goal, operations, rules)
 }
 
 /// Replays `operations` on `world` (whose frame must be ground and untouched by them) and
@@ -161,7 +172,7 @@ fn replay(
     world: &mut World,
     goal: &Heightmap,
     operations: &[Operation],
-    strict: bool,
+    rules: CheckedRules,
 ) -> Result<CheckReport, RuleViolation> {
     let mut additions = 0;
     let mut removals = 0;
@@ -225,7 +236,7 @@ fn replay(
         });
         within_goal &= goal.get_signed(x, y).is_some();
         reach = world.reachable();
-        if strict && !stands.iter().any(|&n| reach[n]) {
+        if rules == CheckedRules::PaperAndReturn && !stands.iter().any(|&n| reach[n]) {
             return Err(fail(Rule::StrandedAfterOperation));
         }
     }
@@ -252,7 +263,7 @@ fn replay(
         max_height,
         footprint,
         within_goal,
-        strict,
+        rules,
     })
 }
 
@@ -369,7 +380,7 @@ mod tests {
     fn a_ramp_plan_passes() {
         let goal = Heightmap::parse("0 2\n").unwrap();
         let ops = [add(0, 1, 0), add(0, 0, 0), add(0, 1, 1), remove(0, 0, 0)];
-        let report = check_operations(&goal, &ops, true).unwrap();
+        let report = check_operations(&goal, &ops, CheckedRules::PaperAndReturn).unwrap();
         assert_eq!((report.additions, report.removals), (3, 1));
         assert_eq!(report.max_height, 2);
         assert!(report.within_goal);
@@ -380,7 +391,8 @@ mod tests {
     fn adding_needs_a_level_reachable_neighbour() {
         // Height 1 to 2 with only ground around: no neighbour of height 1.
         let goal = Heightmap::parse("2\n").unwrap();
-        let err = check_operations(&goal, &[add(0, 0, 0), add(0, 0, 1)], false).unwrap_err();
+        let err = check_operations(&goal, &[add(0, 0, 0), add(0, 0, 1)], CheckedRules::Paper)
+            .unwrap_err();
         assert_eq!(err.step, 1);
         assert_eq!(
             err.rule,
@@ -431,7 +443,7 @@ mod tests {
         ops.push(remove(3, 0, 0));
         // Centre now enclosed at ground level by height-2 walls: unreachable.
         ops.push(add(1, 1, 0));
-        let err = check_operations(&goal, &ops, false).unwrap_err();
+        let err = check_operations(&goal, &ops, CheckedRules::Paper).unwrap_err();
         assert_eq!(err.step, ops.len() - 1);
         assert_eq!(
             err.rule,
@@ -442,11 +454,12 @@ mod tests {
     #[test]
     fn removals_need_a_lower_neighbour_and_final_state_must_match() {
         let goal = Heightmap::parse("1 0\n").unwrap();
-        let err = check_operations(&goal, &[remove(0, 0, 0)], false).unwrap_err();
+        let err = check_operations(&goal, &[remove(0, 0, 0)], CheckedRules::Paper).unwrap_err();
         assert_eq!(err.rule, Rule::RemoveFromGround);
-        let err = check_operations(&goal, &[add(0, 0, 1)], false).unwrap_err();
+        let err = check_operations(&goal, &[add(0, 0, 1)], CheckedRules::Paper).unwrap_err();
         assert_eq!(err.rule, Rule::WrongLevel { z: 1, height: 0 });
-        let err = check_operations(&goal, &[add(0, 0, 0), add(0, 5, 0)], false).unwrap_err();
+        let err = check_operations(&goal, &[add(0, 0, 0), add(0, 5, 0)], CheckedRules::Paper)
+            .unwrap_err();
         assert_eq!(
             err.rule,
             Rule::FinalMismatch {
@@ -459,7 +472,7 @@ mod tests {
         // A removal from height 2 needs a neighbour of height 1.
         let goal = Heightmap::parse("1 0 0\n").unwrap();
         let ops = [add(0, 1, 0), add(0, 0, 0), add(0, 1, 1), remove(0, 1, 1)];
-        let err = check_operations(&goal, &ops, false).unwrap_err();
+        let err = check_operations(&goal, &ops, CheckedRules::Paper).unwrap_err();
         assert_eq!(err.step, 4);
         // (0,0) has height 1: the removal from (0,1) at height 2 is fine; it then fails at the
         // end since (0,1) still holds one block.
@@ -474,7 +487,7 @@ mod tests {
             remove(0, 0, 0),
             remove(0, 1, 1),
         ];
-        let err = check_operations(&goal, &ops, false).unwrap_err();
+        let err = check_operations(&goal, &ops, CheckedRules::Paper).unwrap_err();
         assert_eq!(err.step, 4);
         assert_eq!(
             err.rule,
@@ -504,9 +517,15 @@ mod tests {
             heights: start,
         };
         let ops = [add(0, 1, 1)];
-        let report = replay(&mut world_clone(&world), &goal, &ops, false).unwrap();
+        let report = replay(&mut world_clone(&world), &goal, &ops, CheckedRules::Paper).unwrap();
         assert_eq!(report.additions, 1);
-        let err = replay(&mut world_clone(&world), &goal, &ops, true).unwrap_err();
+        let err = replay(
+            &mut world_clone(&world),
+            &goal,
+            &ops,
+            CheckedRules::PaperAndReturn,
+        )
+        .unwrap_err();
         assert_eq!(err.step, 0);
         assert_eq!(err.rule, Rule::StrandedAfterOperation);
     }

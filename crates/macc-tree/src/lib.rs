@@ -64,7 +64,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 pub use check::{
-    CheckReport, Rule, RuleViolation, check_operations, check_plan, check_plan_strict,
+    CheckReport, CheckedRules, Rule, RuleViolation, check_operations, check_plan, check_plan_strict,
 };
 pub use heightmap::{Heightmap, HeightmapError, ParseProblem};
 pub use search::SearchStats;
@@ -241,8 +241,10 @@ impl TreePlan {
         self.additions + self.removals
     }
 
-    /// The summary printed by `macc tree`, with the given validity.
-    pub fn summary(&self, valid: bool) -> TreeSummary {
+    /// The summary printed by `macc tree`, valid when `check` (the checker's verdict on this
+    /// plan) passed.
+    pub fn summary(&self, check: &Result<CheckReport, RuleViolation>) -> TreeSummary {
+        let valid = check.is_ok();
         TreeSummary {
             method: self.method,
             additions: self.additions,
@@ -340,8 +342,8 @@ pub fn summarize(
     options: &SearchOptions,
 ) -> Result<TreeSummary, TreeError> {
     let plan = plan(goal, method, options)?;
-    let valid = check_plan(goal, &plan).is_ok();
-    Ok(plan.summary(valid))
+    let check = check_plan(goal, &plan);
+    Ok(plan.summary(&check))
 }
 
 /// Runs the inner loop on `tree` and appends its operations in goal coordinates.

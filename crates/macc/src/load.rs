@@ -2,7 +2,7 @@
 
 use crate::error::CliError;
 use clap::Args;
-use macc_driver::{HighLevel, Robots, SolveOptions};
+use macc_driver::{HighLevel, LowLevelEffort, Robots, SolveOptions};
 use macc_highlevel::{HeuristicKind, SearchMode, SearchOptions};
 use macc_tree::TreeMethod;
 use macc_world::plan::Plan;
@@ -259,7 +259,11 @@ impl PlannerArgs {
             high_level,
             rules: self.rules.rules,
             also_heuristics: self.also_heuristic.iter().map(|h| h.kind()).collect(),
-            thorough_low_level: self.thorough,
+            low_level_effort: if self.thorough {
+                LowLevelEffort::Thorough
+            } else {
+                LowLevelEffort::Standard
+            },
             refine: self.refine,
             climb: self.climb,
         }

@@ -1,8 +1,12 @@
 //! Benchmarks: dense 1000 × 1000 min-max allocation (target: < 50 ms in release), Hopcroft–Karp
-//! alone, and the greedy list scheduler.
+//! alone, the two tie-breaks among bottleneck-optimal assignments on a round-sized 100 × 100
+//! matrix, and the greedy list scheduler.
 
 use divan::{Bencher, black_box};
-use macc_alloc::{CostMatrix, greedy_schedule_matrix, hopcroft_karp, min_max_assignment};
+use macc_alloc::{
+    CostMatrix, TieBreak, greedy_schedule_matrix, hopcroft_karp, min_max_assignment,
+    min_max_assignment_with,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -21,8 +25,13 @@ fn uniform_matrix() -> CostMatrix {
 /// Construction-like costs: robot available time + Manhattan travel on a 64 × 64 grid, and a
 /// third of the robots carry the wrong block for a given task (impossible).
 fn robot_matrix() -> CostMatrix {
+    robot_matrix_of(N)
+}
+
+/// [`robot_matrix`] with `n` robots and `n` tasks.
+fn robot_matrix_of(n: usize) -> CostMatrix {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
-    let robots: Vec<(u64, i64, i64, u8)> = (0..N)
+    let robots: Vec<(u64, i64, i64, u8)> = (0..n)
         .map(|_| {
             (
                 rng.random_range(0..200),
@@ -32,7 +41,7 @@ fn robot_matrix() -> CostMatrix {
             )
         })
         .collect();
-    let tasks: Vec<(i64, i64, u8)> = (0..N)
+    let tasks: Vec<(i64, i64, u8)> = (0..n)
         .map(|_| {
             (
                 rng.random_range(0..64),
@@ -41,7 +50,7 @@ fn robot_matrix() -> CostMatrix {
             )
         })
         .collect();
-    CostMatrix::from_fn(N, N, |t, r| {
+    CostMatrix::from_fn(n, n, |t, r| {
         let (avail, rx, ry, block) = robots[r];
         let (tx, ty, needed) = tasks[t];
         (block == needed || needed == 0).then(|| avail + rx.abs_diff(tx) + ry.abs_diff(ty))
@@ -58,6 +67,12 @@ fn min_max_dense_uniform_1000x1000(bencher: Bencher) {
 fn min_max_dense_robots_1000x1000(bencher: Bencher) {
     let m = robot_matrix();
     bencher.bench(|| min_max_assignment(black_box(&m)).expect("feasible"));
+}
+
+#[divan::bench(args = [TieBreak::GreedyPass, TieBreak::MinSum])]
+fn min_max_robots_100x100(bencher: Bencher, tie_break: TieBreak) {
+    let m = robot_matrix_of(100);
+    bencher.bench(|| min_max_assignment_with(black_box(&m), tie_break).expect("feasible"));
 }
 
 #[divan::bench]

@@ -44,6 +44,9 @@
 //! increasing index in which each task moves to its cheapest unassigned agent (ties: lower agent
 //! index) if that is strictly cheaper than its current one. This is a cheap heuristic towards a low
 //! total cost, not a min-sum optimum; no task's cost ever exceeds `B`.
+//! [`min_max_assignment_with`] with [`TieBreak::MinSum`] returns instead the lowest total cost
+//! among all assignments with bottleneck `B`: the Hungarian method (`pathfinding`'s
+//! `kuhn_munkres`) on the entries `<= B`, `O(T²·A)` more.
 //!
 //! ```
 //! use macc_alloc::{AllocError, CostMatrix, min_max_assignment};
@@ -95,11 +98,13 @@
 
 mod cost;
 mod matching;
+mod min_sum;
 mod minmax;
 mod schedule;
 
 pub use cost::{CostMatrix, RaggedRowsError};
 pub use matching::{Matching, hopcroft_karp};
+pub use min_sum::{TieBreak, min_max_assignment_with};
 pub use minmax::{AllocError, Assignment, min_max_assignment};
 pub use schedule::{
     DurationQuery, Schedule, ScheduleError, ScheduledTask, greedy_schedule, greedy_schedule_matrix,

@@ -12,6 +12,13 @@ pub struct Assignment {
 }
 
 impl Assignment {
+    pub(crate) fn new(agent_of_task: Vec<usize>, bottleneck: Option<u64>) -> Self {
+        Assignment {
+            agent_of_task,
+            bottleneck,
+        }
+    }
+
     /// Agent assigned to `task`. Panics if `task` is out of range.
     #[must_use]
     pub fn agent(&self, task: usize) -> usize {

@@ -87,6 +87,7 @@ fn actions_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<BlockAction>> {
 #[pyclass(frozen, module = "macc")]
 #[derive(Debug)]
 pub struct ActionGraph {
+    /// The graph, as `macc_adg::build` returned it.
     pub graph: macc_adg::ActionGraph,
 }
 

@@ -26,6 +26,8 @@
 //! [`solve`] (the report) and [`batch`] (the batch loop); the rest wraps `macc-world`,
 //! `macc-adg`, `macc-cbs` and `macc-view` directly.
 
+#![warn(missing_docs)]
+
 pub mod batch;
 pub mod check;
 pub mod errors;

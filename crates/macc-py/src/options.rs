@@ -37,7 +37,9 @@ pub const SOLVE_KEYWORDS: [&str; 14] = [
 /// (when it is not, a structure's own default fleet is used, as on the command line).
 #[derive(Clone, Debug)]
 pub struct PlannerOptions {
+    /// The options `macc_driver::solve` takes.
     pub solve: SolveOptions,
+    /// Whether the keywords named the fleet (`robots=`).
     pub robots_given: bool,
 }
 

@@ -17,6 +17,7 @@ use std::path::PathBuf;
 #[pyclass(frozen, module = "macc")]
 #[derive(Clone, Debug)]
 pub struct Plan {
+    /// The plan, as the validator reads it.
     pub plan: macc_world::Plan,
 }
 

@@ -20,15 +20,18 @@ use std::path::PathBuf;
 #[pyclass(frozen, module = "macc")]
 #[derive(Debug)]
 pub struct SolveResult {
+    /// The driver's report.
     pub report: SolveReport,
     /// The scenario the plan is for: the input, or the enlarged world of the tree high level.
     pub scenario: Scenario,
+    /// The rules the plan was made and validated under.
     pub rules: Profile,
     /// The file the structure came from, if any.
     pub path: Option<PathBuf>,
 }
 
 impl SolveResult {
+    /// The result of `report`; `scenario` is the input when the report carries no enlarged world.
     pub fn new(
         report: SolveReport,
         scenario: Option<Scenario>,

@@ -18,6 +18,7 @@ use std::path::PathBuf;
 #[pyclass(frozen, module = "macc")]
 #[derive(Clone, Debug)]
 pub struct Structure {
+    /// The structure and its world.
     pub scenario: Scenario,
     /// The file it was read from, if any.
     pub path: Option<PathBuf>,

@@ -9,8 +9,8 @@
 //! pose and search). The `same_trips_as_the_library` test keeps the two in step.
 
 use macc_world::{
-    Action, BlockAction, Carry, Cell, Dims, Occupancy, Pose, Profile, Trip, TripError, World,
-    action_is_possible, best_access, robot_cells, turn_square,
+    Action, BlockAction, Carry, Dims, Occupancy, Pose, PoseTable, Profile, Trip, TripError, World,
+    action_is_possible, best_access,
 };
 
 const UNREACHED: u32 = u32::MAX;
@@ -19,84 +19,6 @@ const UNREACHED: u32 = u32::MAX;
 const MAX_TARGETS: usize = 4;
 /// No pose or cell (outside the world).
 const NONE: u32 = u32::MAX;
-
-/// The cells and poses around every pose of a world for one carried length: what the search
-/// and the legality tables read, as dense indices, computed once per searches and carry.
-struct Geometry {
-    carry: Carry,
-    /// Per pose index: the poses the moves reach, drive neighbours in
-    /// [`Pose::drive_neighbours`] order, each at `dz = 0, +1, -1` (the library's order);
-    /// `NONE` outside the world.
-    moves: Vec<[u32; 6]>,
-    /// Per pose index: the cell below, `NONE` on the floor.
-    below: Vec<u32>,
-    /// Per pose index: its in-world robot cells ([`robot_cells`]), a range of `cells`.
-    robot: Vec<(u32, u32)>,
-    /// Per pose index: its in-world turning square ([`turn_square`]), a range of `cells`.
-    turn: Vec<(u32, u32)>,
-    cells: Vec<u32>,
-    /// Every boundary pose at the floor, in [`Profile::entry_poses`] order.
-    entries: Vec<u32>,
-}
-
-impl Geometry {
-    fn new(dims: Dims, carry: Carry) -> Self {
-        let poses = 2 * dims.cell_count();
-        let index = |c: Cell| dims.index(c).map_or(NONE, |i| i as u32);
-        let pose_index = |p: Pose| p.index(dims).map_or(NONE, |i| i as u32);
-        let mut geometry = Geometry {
-            carry,
-            moves: Vec::with_capacity(poses),
-            below: Vec::with_capacity(poses),
-            robot: Vec::with_capacity(poses),
-            turn: Vec::with_capacity(poses),
-            cells: Vec::new(),
-            entries: Vec::new(),
-        };
-        for i in 0..poses {
-            let p = Pose::from_index(dims, i);
-            let mut moves = [NONE; 6];
-            for (k, flat) in p.drive_neighbours().into_iter().enumerate() {
-                for (m, dz) in [0, 1, -1].into_iter().enumerate() {
-                    moves[3 * k + m] = pose_index(Pose::new(flat.offset(0, 0, dz), p.rotation));
-                }
-            }
-            geometry.moves.push(moves);
-            geometry.below.push(if p.cell.z == 0 {
-                NONE
-            } else {
-                index(p.cell.below())
-            });
-            let from = geometry.cells.len() as u32;
-            geometry
-                .cells
-                .extend(robot_cells(p, carry).map(index).filter(|&c| c != NONE));
-            let mid = geometry.cells.len() as u32;
-            geometry
-                .cells
-                .extend(turn_square(p, carry).map(index).filter(|&c| c != NONE));
-            geometry.robot.push((from, mid));
-            geometry.turn.push((mid, geometry.cells.len() as u32));
-        }
-        // In an empty world every floor pose is legal, so these are all the boundary poses.
-        geometry.entries = Profile::Cuboid
-            .entry_poses(&Occupancy::empty(dims), carry)
-            .into_iter()
-            .map(pose_index)
-            .collect();
-        geometry
-    }
-
-    fn robot_cells(&self, pose: usize) -> &[u32] {
-        let (a, b) = self.robot[pose];
-        &self.cells[a as usize..b as usize]
-    }
-
-    fn turn_square(&self, pose: usize) -> &[u32] {
-        let (a, b) = self.turn[pose];
-        &self.cells[a as usize..b as usize]
-    }
-}
 
 /// Whether cell `c` (a dense index) is set in `bits`.
 fn bit(bits: &[u64], c: u32) -> bool {
@@ -125,34 +47,34 @@ const TURN_KNOWN: u8 = 4;
 const TURN_CLEAR: u8 = 8;
 
 impl Mobility {
-    fn new(geometry: &Geometry, occupancy: &Occupancy) -> Self {
+    fn new(table: &PoseTable, occupancy: &Occupancy) -> Self {
         Mobility {
             occupancy: occupancy.clone(),
-            carry: geometry.carry,
-            state: vec![0; geometry.moves.len()],
+            carry: table.carry(),
+            state: vec![0; table.len()],
         }
     }
 
-    fn legal(&mut self, geometry: &Geometry, p: usize) -> bool {
+    fn legal(&mut self, table: &PoseTable, p: usize) -> bool {
         let s = self.state[p];
         if s & LEGAL_KNOWN != 0 {
             return s & LEGAL != 0;
         }
         let words = self.occupancy.words();
-        let below = geometry.below[p];
+        let below = table.below(p);
         let ok = (below == NONE || bit(words, below))
-            && !geometry.robot_cells(p).iter().any(|&c| bit(words, c));
+            && !table.robot_cells(p).iter().any(|&c| bit(words, c));
         self.state[p] = s | LEGAL_KNOWN | if ok { LEGAL } else { 0 };
         ok
     }
 
-    fn turn_clear(&mut self, geometry: &Geometry, p: usize) -> bool {
+    fn turn_clear(&mut self, table: &PoseTable, p: usize) -> bool {
         let s = self.state[p];
         if s & TURN_KNOWN != 0 {
             return s & TURN_CLEAR != 0;
         }
-        let ok = self.legal(geometry, p)
-            && !geometry
+        let ok = self.legal(table, p)
+            && !table
                 .turn_square(p)
                 .iter()
                 .any(|&c| bit(self.occupancy.words(), c));
@@ -183,7 +105,7 @@ impl Field {
     /// search's.
     fn search(
         &mut self,
-        geometry: &Geometry,
+        table: &PoseTable,
         mobility: &mut Mobility,
         avoid: Option<&[u64]>,
         targets: Option<&[u32]>,
@@ -191,8 +113,8 @@ impl Field {
         let state_ok = |p: usize| match avoid {
             None => true,
             Some(bits) => {
-                !geometry.robot_cells(p).iter().any(|&c| bit(bits, c))
-                    && (geometry.below[p] == NONE || !bit(bits, geometry.below[p]))
+                !table.robot_cells(p).iter().any(|&c| bit(bits, c))
+                    && (table.below(p) == NONE || !bit(bits, table.below(p)))
             }
         };
         for &p in &self.reached {
@@ -206,7 +128,7 @@ impl Field {
         if let Some(t) = targets.filter(|t| t.len() <= MAX_TARGETS) {
             left = 0;
             for &p in t {
-                if mobility.legal(geometry, p as usize) && state_ok(p as usize) {
+                if mobility.legal(table, p as usize) && state_ok(p as usize) {
                     wanted[left] = p;
                     left += 1;
                 }
@@ -226,10 +148,10 @@ impl Field {
             left == 0
         };
         let dist = &mut self.dist;
-        for &p in &geometry.entries {
+        for &p in table.entries() {
             let p = p as usize;
             if dist[p] == UNREACHED
-                && mobility.legal(geometry, p)
+                && mobility.legal(table, p)
                 && state_ok(p)
                 && reach(dist, queue, p, 1, UNREACHED)
             {
@@ -241,11 +163,11 @@ impl Field {
             head += 1;
             let p = p as usize;
             let next = dist[p] + 1;
-            for q in geometry.moves[p] {
+            for q in table.moves(p) {
                 let q = q as usize;
                 if q != NONE as usize
                     && dist[q] == UNREACHED
-                    && mobility.legal(geometry, q)
+                    && mobility.legal(table, q)
                     && state_ok(q)
                     && reach(dist, queue, q, next, p as u32)
                 {
@@ -253,11 +175,11 @@ impl Field {
                 }
             }
             // Rotation codes are 0 and 1, so the turned pose is the other index of the cell.
-            let q = p ^ 1;
+            let q = PoseTable::turned(p);
             if dist[q] == UNREACHED
-                && mobility.turn_clear(geometry, p)
-                && mobility.legal(geometry, q)
-                && avoid.is_none_or(|bits| !geometry.turn_square(p).iter().any(|&c| bit(bits, c)))
+                && mobility.turn_clear(table, p)
+                && mobility.legal(table, q)
+                && avoid.is_none_or(|bits| !table.turn_square(p).iter().any(|&c| bit(bits, c)))
                 && state_ok(q)
                 && reach(dist, queue, q, next, p as u32)
             {
@@ -295,13 +217,13 @@ fn step_between(from: Pose, to: Pose) -> Action {
     }
 }
 
-/// The geometry of each carried length, and the mobility tables of the latest occupancies
+/// The table of each carried length, and the mobility tables of the latest occupancies
 /// searched, so that the searches of one action (and an action's way back and the next one's
 /// way there, when they carry alike) share them; and the buffers of finished searches, so that
 /// a search allocates nothing.
 #[derive(Default)]
 pub(crate) struct MobilityCache {
-    geometries: Vec<Geometry>,
+    tables: Vec<PoseTable>,
     recent: Vec<Mobility>,
     spare: Vec<Field>,
 }
@@ -310,12 +232,12 @@ pub(crate) struct MobilityCache {
 const RECENT_MOBILITIES: usize = 3;
 
 impl MobilityCache {
-    fn get(&mut self, occupancy: &Occupancy, carry: Carry) -> (&Geometry, &mut Mobility) {
-        let g = match self.geometries.iter().position(|g| g.carry == carry) {
+    fn get(&mut self, occupancy: &Occupancy, carry: Carry) -> (&PoseTable, &mut Mobility) {
+        let g = match self.tables.iter().position(|g| g.carry() == carry) {
             Some(g) => g,
             None => {
-                self.geometries.push(Geometry::new(occupancy.dims(), carry));
-                self.geometries.len() - 1
+                self.tables.push(PoseTable::new(occupancy.dims(), carry));
+                self.tables.len() - 1
             }
         };
         let found = self
@@ -328,12 +250,11 @@ impl MobilityCache {
                 if self.recent.len() == RECENT_MOBILITIES {
                     self.recent.remove(0);
                 }
-                self.recent
-                    .push(Mobility::new(&self.geometries[g], occupancy));
+                self.recent.push(Mobility::new(&self.tables[g], occupancy));
                 self.recent.len() - 1
             }
         };
-        (&self.geometries[g], &mut self.recent[m])
+        (&self.tables[g], &mut self.recent[m])
     }
 
     /// The distance field of `carry` in `occupancy`, of every pose or only until each of
@@ -363,8 +284,8 @@ impl MobilityCache {
             }
             &wanted[..count]
         });
-        let (geometry, mobility) = self.get(occupancy, carry);
-        field.search(geometry, mobility, avoid, targets);
+        let (table, mobility) = self.get(occupancy, carry);
+        field.search(table, mobility, avoid, targets);
         field
     }
 
@@ -435,7 +356,7 @@ pub(crate) fn cuboid_trip(
 mod tests {
     use super::*;
     use macc_world::{
-        Block, BlockLength, DistanceField, Rotation, shortest_trip_avoiding, shortest_trip_in,
+        Block, BlockLength, Cell, DistanceField, Rotation, shortest_trip_avoiding, shortest_trip_in,
     };
     use rand::{Rng, SeedableRng};
 

@@ -43,8 +43,8 @@ pub mod world;
 
 pub use geometry::{Block, BlockLength, Carry, Cell, Dims, DimsError, Pose, Rotation, span_cells};
 pub use motion::{
-    BlockSet, DistanceField, Trip, TripError, action_is_possible, best_access, entry_poses,
-    motions, shortest_trip, shortest_trip_avoiding, shortest_trip_in,
+    BlockSet, DistanceField, PoseTable, Trip, TripError, action_is_possible, best_access,
+    entry_poses, motions, shortest_trip, shortest_trip_avoiding, shortest_trip_in,
 };
 pub use occupancy::Occupancy;
 pub use plan::{Plan, RobotPlan};

@@ -13,6 +13,9 @@ use crate::rules::{
 };
 use std::collections::VecDeque;
 
+mod table;
+pub use table::{OUTSIDE, PoseTable};
+
 /// The in-world motions (moves and the turn) from a legal state, in a fixed order, as
 /// `(action, end pose)`. Enter and exit are handled by the callers, at boundary cells.
 pub fn motions(

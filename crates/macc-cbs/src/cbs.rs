@@ -8,7 +8,7 @@ use std::time::Duration;
 use crate::domain::{Cost, Domain, Path, Time};
 use crate::search::config::{
     Bound, Bypass, ConflictSelection, Exhausted, HighLevelHeuristic, SearchConfig, SearchLimits,
-    SearchOutcome,
+    SearchOutcome, SymmetryReasoning,
 };
 
 /// What CBS minimises.
@@ -84,6 +84,9 @@ pub struct Stats {
     pub low_level_expansions: u64,
     /// Children adopted by bypassing.
     pub bypasses: u64,
+    /// Conflicts the domain replaced by a symmetry conflict (rectangle, corridor) when the
+    /// engine considered splitting them.
+    pub symmetry_conflicts: u64,
     /// The peak of the bytes held by the search's own data (constraint tree, paths, MDDs,
     /// caches), as accounted by the engine.
     pub peak_memory_bytes: u64,
@@ -143,6 +146,7 @@ impl From<&CbsConfig> for SearchConfig {
                 ConflictSelection::First
             },
             heuristic: HighLevelHeuristic::Zero,
+            symmetry: SymmetryReasoning::OFF,
         }
     }
 }

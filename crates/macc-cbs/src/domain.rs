@@ -3,6 +3,8 @@
 use std::fmt::Debug;
 use std::hash::Hash;
 
+use crate::search::config::SymmetryReasoning;
+
 /// A discrete time step. Every transition of every agent takes exactly one time step.
 pub type Time = u64;
 /// The cost of a transition or of a path.
@@ -45,6 +47,43 @@ impl<S> Path<S> {
 /// that needs it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Unsupported;
+
+/// What the engine shows a domain about the node being expanded when it asks for a symmetry
+/// conflict ([`Domain::symmetry_conflict`]): the joint plan and each agent's constraints.
+pub struct NodeView<'a, S, C> {
+    paths: &'a [&'a Path<S>],
+    constraints: &'a dyn Fn(AgentId) -> Vec<C>,
+}
+
+impl<S, C> Debug for NodeView<'_, S, C> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NodeView")
+            .field("agents", &self.paths.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a, S, C> NodeView<'a, S, C> {
+    /// A view of the joint plan `paths` whose agents' constraints `constraints` lists.
+    pub fn new(paths: &'a [&'a Path<S>], constraints: &'a dyn Fn(AgentId) -> Vec<C>) -> Self {
+        NodeView { paths, constraints }
+    }
+
+    /// The path of `agent` in the node's joint plan.
+    pub fn path(&self, agent: AgentId) -> &'a Path<S> {
+        self.paths[agent]
+    }
+
+    /// The joint plan (`paths()[a]` is agent `a`'s path).
+    pub fn paths(&self) -> &'a [&'a Path<S>] {
+        self.paths
+    }
+
+    /// The constraints of `agent` at the node, root first.
+    pub fn constraints(&self, agent: AgentId) -> Vec<C> {
+        (self.constraints)(agent)
+    }
+}
 
 /// A planning domain: what the engine needs to know about the agents, their moves and their
 /// conflicts.
@@ -198,6 +237,24 @@ pub trait Domain {
     ) -> u32 {
         let _ = (table, from, to, time);
         0
+    }
+
+    /// A symmetry conflict that resolves `conflict` of the node `node` in one split where the
+    /// conflict itself would need many (a rectangle or a corridor conflict, per `reasoning`),
+    /// or `None` (the default: no symmetry reasoning).
+    ///
+    /// The returned conflict's [`branches`](Domain::branches) must keep the contract of every
+    /// conflict: each branch forbids the node's current joint plan, and every conflict-free
+    /// joint plan that satisfies the node's constraints satisfies one branch. The engine
+    /// classifies it with MDDs like any conflict and prefers it to `conflict`.
+    fn symmetry_conflict(
+        &self,
+        conflict: &Self::Conflict,
+        reasoning: SymmetryReasoning,
+        node: &NodeView<'_, Self::State, Self::Constraint>,
+    ) -> Option<Self::Conflict> {
+        let _ = (conflict, reasoning, node);
+        None
     }
 
     /// Appends to `out` the conflicts between agent `a` following `path_a` and agent `b`

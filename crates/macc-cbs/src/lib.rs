@@ -77,11 +77,12 @@ mod mdd;
 mod search;
 
 pub use cbs::{CbsConfig, CbsResult, Limit, Limits, Objective, Outcome, Solution, Stats, cbs};
-pub use domain::{AgentId, Cost, Domain, Path, Time, Unsupported};
+pub use domain::{AgentId, Cost, Domain, NodeView, Path, Time, Unsupported};
 pub use lowlevel::{LowLevelOutcome, LowLevelQuery, LowLevelResult, plan_agent};
 pub use search::config::{
-    Bound, Bypass, ConflictSelection, Exhausted, HighLevelHeuristic, SearchConfig, SearchLimits,
-    SearchOutcome, SearchResult, Suboptimality,
+    Bound, Bypass, ConflictSelection, CorridorReasoning, Exhausted, HighLevelHeuristic,
+    RectangleReasoning, SearchConfig, SearchLimits, SearchOutcome, SearchResult, Suboptimality,
+    SymmetryReasoning,
 };
 pub use search::search;
 

@@ -1,9 +1,14 @@
 //! The classic MAPF domain: successors, goal test, heuristic, horizon, conflict detection,
 //! branching and the conflict avoidance table.
 
+use std::sync::Mutex;
+
+use hashbrown::HashMap;
+
 use super::instance::joint_reachable;
 use super::{Cell, MapfConflict, MapfConstraint, MapfInstance};
-use crate::domain::{AgentId, Cost, Domain, Path, Time, Unsupported};
+use crate::domain::{AgentId, Cost, Domain, NodeView, Path, Time, Unsupported};
+use crate::search::config::{CorridorReasoning, RectangleReasoning, SymmetryReasoning};
 
 /// Which agent (plus one; 0 for none) occupies each cell at each time, over the other agents'
 /// plans; after the last arrival, everyone stays put.
@@ -37,13 +42,32 @@ pub enum TargetReasoning {
 
 /// The classic MAPF [`Domain`] of a [`MapfInstance`]: unit-cost moves and waits, vertex and edge
 /// conflicts, agents staying at their goals.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct MapfDomain {
     instance: MapfInstance,
     /// `goal_dist[a][cell index]`: distance from the cell to agent `a`'s goal.
     goal_dist: Vec<Vec<u32>>,
+    /// `start_dist[a][cell index]`: distance from agent `a`'s start to the cell.
+    pub(super) start_dist: Vec<Vec<u32>>,
     free_cells: Time,
     target_reasoning: TargetReasoning,
+    /// Grid distances from an agent's start to a corridor end without the move into it from
+    /// the corridor, by (agent, corridor cell, end): computed once per triple.
+    pub(super) bypass_cache: Mutex<HashMap<(AgentId, Cell, Cell), u32>>,
+}
+
+impl Clone for MapfDomain {
+    /// A copy with an empty bypass cache.
+    fn clone(&self) -> Self {
+        MapfDomain {
+            instance: self.instance.clone(),
+            goal_dist: self.goal_dist.clone(),
+            start_dist: self.start_dist.clone(),
+            free_cells: self.free_cells,
+            target_reasoning: self.target_reasoning,
+            bypass_cache: Mutex::new(HashMap::new()),
+        }
+    }
 }
 
 impl MapfDomain {
@@ -54,12 +78,19 @@ impl MapfDomain {
             .iter()
             .map(|&g| instance.grid.distances_from(g))
             .collect();
+        let start_dist = instance
+            .starts
+            .iter()
+            .map(|&s| instance.grid.distances_from(s))
+            .collect();
         let free_cells = instance.grid.free_cells() as Time;
         MapfDomain {
             instance,
             goal_dist,
+            start_dist,
             free_cells,
             target_reasoning: TargetReasoning::On,
+            bypass_cache: Mutex::new(HashMap::new()),
         }
     }
 
@@ -241,6 +272,8 @@ impl Domain for MapfDomain {
                 MapfConstraint::AvoidFrom { cell, .. } => cell != goal,
                 MapfConstraint::FinishBy { time: t } => time <= t,
                 MapfConstraint::FinishAfter { time: t } => time > t,
+                MapfConstraint::Barrier(b) => b.time_at(goal).is_none_or(|t| t <= time),
+                MapfConstraint::AvoidUntil { cell, time: t } => !(cell == goal && t >= time),
             })
     }
 
@@ -266,6 +299,8 @@ impl Domain for MapfDomain {
                     Some(time + 1)
                 }
                 MapfConstraint::FinishAfter { time } => Some(time + 1),
+                MapfConstraint::Barrier(b) => b.time_at(goal).map(|t| t + 1),
+                MapfConstraint::AvoidUntil { cell, time } if cell == goal => Some(time + 1),
                 _ => None,
             })
             .max()
@@ -348,6 +383,38 @@ impl Domain for MapfDomain {
                     (finished, MapfConstraint::FinishBy { time }),
                 ],
             ],
+            MapfConflict::Rectangle {
+                a,
+                b,
+                barrier_a,
+                barrier_b,
+            } => vec![
+                vec![(a, MapfConstraint::Barrier(barrier_a))],
+                vec![(b, MapfConstraint::Barrier(barrier_b))],
+            ],
+            MapfConflict::Corridor {
+                a,
+                b,
+                exit_a,
+                until_a,
+                exit_b,
+                until_b,
+            } => vec![
+                vec![(
+                    a,
+                    MapfConstraint::AvoidUntil {
+                        cell: exit_a,
+                        time: until_a,
+                    },
+                )],
+                vec![(
+                    b,
+                    MapfConstraint::AvoidUntil {
+                        cell: exit_b,
+                        time: until_b,
+                    },
+                )],
+            ],
         }
     }
 
@@ -398,6 +465,41 @@ impl Domain for MapfDomain {
             }
         }
         n
+    }
+
+    /// Corridor conflicts for vertex and edge conflicts on a corridor cell, else rectangle
+    /// conflicts for vertex conflicts (see [`MapfConflict::Corridor`] and
+    /// [`MapfConflict::Rectangle`]); target conflicts stay as they are.
+    fn symmetry_conflict(
+        &self,
+        conflict: &MapfConflict,
+        reasoning: SymmetryReasoning,
+        node: &NodeView<'_, Cell, MapfConstraint>,
+    ) -> Option<MapfConflict> {
+        let corridor = reasoning.corridor == CorridorReasoning::On;
+        let rectangle = reasoning.rectangle == RectangleReasoning::On;
+        match *conflict {
+            MapfConflict::Vertex { a, b, cell, time } => {
+                let found = if corridor {
+                    self.corridor_conflict((a, b), &[cell], time, node)
+                } else {
+                    None
+                };
+                found.or_else(|| {
+                    rectangle
+                        .then(|| self.rectangle_conflict((a, b), cell, time, node))
+                        .flatten()
+                })
+            }
+            MapfConflict::Edge {
+                a,
+                b,
+                from,
+                to,
+                time,
+            } if corridor => self.corridor_conflict((a, b), &[from, to], time, node),
+            _ => None,
+        }
     }
 
     fn pair_conflicts(

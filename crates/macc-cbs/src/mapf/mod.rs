@@ -12,12 +12,13 @@ mod grid;
 mod instance;
 mod io;
 mod solve;
+mod symmetry;
 
 use std::fmt;
 
 use crate::domain::AgentId;
 
-pub use conflict::{MapfConflict, MapfConstraint};
+pub use conflict::{Barrier, MapfConflict, MapfConstraint};
 pub use domain::{MapfDomain, OccupancyTable, TargetReasoning};
 pub use grid::{Cell, Grid};
 pub use instance::MapfInstance;

@@ -51,6 +51,8 @@ pub struct MapfReport {
     pub low_level_calls: u64,
     /// Low-level nodes expanded.
     pub low_level_expansions: u64,
+    /// Conflicts replaced by a rectangle or corridor conflict when considered for a split.
+    pub symmetry_conflicts: u64,
     /// The peak of the bytes held by the search's data (constraint tree, paths, MDDs, caches).
     pub peak_memory_bytes: u64,
     /// Wall-clock time of the whole run (feasibility check and CBS), in milliseconds.
@@ -82,6 +84,7 @@ pub fn solve_mapf(instance: &MapfInstance, config: impl Into<SearchConfig>) -> M
         high_level_expanded: 0,
         low_level_calls: 0,
         low_level_expansions: 0,
+        symmetry_conflicts: 0,
         peak_memory_bytes: 0,
         time_ms: 0.0,
         paths: Vec::new(),
@@ -99,9 +102,11 @@ pub fn solve_mapf(instance: &MapfInstance, config: impl Into<SearchConfig>) -> M
             high_level_expanded,
             low_level_calls,
             low_level_expansions,
+            symmetry_conflicts,
             peak_memory_bytes,
             ..
         } = result.stats;
+        report.symmetry_conflicts = symmetry_conflicts;
         report.peak_memory_bytes = peak_memory_bytes;
         report.lower_bound = result.lower_bound;
         report.high_level_generated = high_level_generated;

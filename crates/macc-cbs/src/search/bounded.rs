@@ -244,7 +244,7 @@ fn expand<D: Domain>(
             insert(engine, lists, estimate, node.id);
             return Ok(());
         }
-        let conflict = node.conflicts[0].clone();
+        let conflict = engine.choose_conflict(node, false);
         let mut children = Vec::new();
         for branch in engine.domain.branches(&conflict) {
             if !engine.node_budget_left() {

@@ -8,7 +8,7 @@ use std::rc::Rc;
 use hashbrown::HashMap;
 
 use super::{Engine, Expansion};
-use crate::domain::{AgentId, Domain};
+use crate::domain::{AgentId, Domain, NodeView, Path};
 use crate::mdd::Mdd;
 
 /// The largest MDD (in expansions) built for conflict classification.
@@ -110,22 +110,51 @@ impl<D: Domain> Engine<'_, D> {
         }
     }
 
-    /// The index of the conflict to split: the first cardinal one, else the first semi-cardinal
-    /// one, else the first one. Stops classifying at the deadline (then the best so far).
-    pub(crate) fn choose_cardinal_first(&mut self, node: &Expansion<D>) -> usize {
-        let mut best: Option<(ConflictClass, usize)> = None;
+    /// The conflict of the node to split: the first cardinal one, else the first semi-cardinal
+    /// one, else the first one, each replaced by the domain's symmetry conflict where it gives
+    /// one (rectangle, corridor). Without cardinal-first selection, the first conflict (or its
+    /// symmetry conflict). Stops classifying at the deadline (then the best so far).
+    pub(crate) fn choose_conflict(&mut self, node: &Expansion<D>, classify: bool) -> D::Conflict {
+        if !classify {
+            return self.refined(node, &node.conflicts[0]);
+        }
+        let mut best: Option<(ConflictClass, D::Conflict)> = None;
         for ci in 0..node.conflicts.len() {
             if self.past_deadline() {
                 break;
             }
-            let class = self.classify(node, &node.conflicts[ci]);
-            if best.is_none_or(|(c, _)| class > c) {
-                best = Some((class, ci));
+            let conflict = self.refined(node, &node.conflicts[ci]);
+            let class = self.classify(node, &conflict);
+            let cardinal = class == ConflictClass::Cardinal;
+            if best.as_ref().is_none_or(|(c, _)| class > *c) {
+                best = Some((class, conflict));
             }
-            if class == ConflictClass::Cardinal {
+            if cardinal {
                 break;
             }
         }
-        best.map_or(0, |(_, i)| i)
+        match best {
+            Some((_, c)) => c,
+            None => node.conflicts[0].clone(),
+        }
+    }
+
+    /// The domain's symmetry conflict for `conflict`, or `conflict` itself.
+    fn refined(&mut self, node: &Expansion<D>, conflict: &D::Conflict) -> D::Conflict {
+        let reasoning = self.config.symmetry;
+        if !reasoning.any() || self.time_first() {
+            return conflict.clone();
+        }
+        let paths: Vec<&Path<D::State>> = node.plan.paths.iter().map(|p| &**p).collect();
+        let tree = &self.tree;
+        let constraints = |agent: AgentId| tree.constraints(Some(node.id), agent, &[]);
+        let view = NodeView::new(&paths, &constraints);
+        match self.domain.symmetry_conflict(conflict, reasoning, &view) {
+            Some(c) => {
+                self.stats.symmetry_conflicts += 1;
+                c
+            }
+            None => conflict.clone(),
+        }
     }
 }

@@ -80,6 +80,56 @@ pub enum HighLevelHeuristic {
     WeightedDependency,
 }
 
+/// Rectangle reasoning: a vertex conflict of two agents crossing an open area on shortest
+/// paths is split by barrier constraints (one per agent, on the far border of the rectangle
+/// both must traverse), so that one split resolves every symmetric crossing at once.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RectangleReasoning {
+    /// Vertex conflicts only.
+    Off,
+    /// Rectangle conflicts where the domain finds them (the default).
+    #[default]
+    On,
+}
+
+/// Corridor reasoning: a conflict of two agents meeting head-on in a corridor (a chain of cells
+/// with no way out but its two ends) is split by range constraints on the corridor's ends (one
+/// agent does not reach its exit before the other could have passed), instead of one split per
+/// time step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CorridorReasoning {
+    /// Vertex and edge conflicts only.
+    Off,
+    /// Corridor conflicts where the domain finds them (the default).
+    #[default]
+    On,
+}
+
+/// The symmetry reasoning the engine asks the domain for through
+/// [`Domain::symmetry_conflict`](crate::Domain::symmetry_conflict).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize)]
+pub struct SymmetryReasoning {
+    /// Rectangle conflicts.
+    pub rectangle: RectangleReasoning,
+    /// Corridor conflicts.
+    pub corridor: CorridorReasoning,
+}
+
+impl SymmetryReasoning {
+    /// Neither rectangle nor corridor reasoning.
+    pub const OFF: SymmetryReasoning = SymmetryReasoning {
+        rectangle: RectangleReasoning::Off,
+        corridor: CorridorReasoning::Off,
+    };
+
+    /// Whether any reasoning is on.
+    pub fn any(self) -> bool {
+        self != SymmetryReasoning::OFF
+    }
+}
+
 /// Optimal or bounded-suboptimal search.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -136,6 +186,8 @@ pub struct SearchConfig {
     pub conflict_selection: ConflictSelection,
     /// The high-level heuristic.
     pub heuristic: HighLevelHeuristic,
+    /// Rectangle and corridor reasoning (sum of costs only).
+    pub symmetry: SymmetryReasoning,
 }
 
 impl Default for SearchConfig {
@@ -148,6 +200,7 @@ impl Default for SearchConfig {
             bypass: Bypass::On,
             conflict_selection: ConflictSelection::CardinalFirst,
             heuristic: HighLevelHeuristic::WeightedDependency,
+            symmetry: SymmetryReasoning::default(),
         }
     }
 }

@@ -95,18 +95,12 @@ fn expand<D: Domain>(
         if node.conflicts.is_empty() {
             return Ok(Some(SearchOutcome::Solved(engine.solution(node))));
         }
-        let ci = if engine.reasons()
-            && engine.config.conflict_selection == ConflictSelection::CardinalFirst
-            && node.conflicts.len() > 1
-        {
-            engine.choose_cardinal_first(node)
-        } else {
-            0
-        };
+        let classify = engine.reasons()
+            && engine.config.conflict_selection == ConflictSelection::CardinalFirst;
+        let conflict = engine.choose_conflict(node, classify);
         if engine.past_deadline() {
             return Err(Exhausted::Time);
         }
-        let conflict = node.conflicts[ci].clone();
         let mut children: Vec<Child<D>> = Vec::new();
         for branch in engine.domain.branches(&conflict) {
             if !engine.node_budget_left() {

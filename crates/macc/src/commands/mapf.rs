@@ -8,8 +8,8 @@ use crate::error::CliError;
 use clap::Args;
 use macc_cbs::mapf::{MapfReport, MapfStatus, solve_mapf_files};
 use macc_cbs::{
-    Bound, Bypass, ConflictSelection, HighLevelHeuristic, Objective, SearchConfig, SearchLimits,
-    Suboptimality,
+    Bound, Bypass, ConflictSelection, CorridorReasoning, HighLevelHeuristic, Objective,
+    RectangleReasoning, SearchConfig, SearchLimits, Suboptimality, SymmetryReasoning,
 };
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -52,6 +52,12 @@ pub struct MapfArgs {
     /// Bypassing.
     #[arg(long, value_enum, default_value_t = SwitchArg::On)]
     pub bypass: SwitchArg,
+    /// Rectangle reasoning.
+    #[arg(long, value_enum, default_value_t = SwitchArg::On)]
+    pub rectangle: SwitchArg,
+    /// Corridor reasoning.
+    #[arg(long, value_enum, default_value_t = SwitchArg::On)]
+    pub corridor: SwitchArg,
     /// Print each run's report as one JSON line.
     #[arg(long)]
     pub json: bool,
@@ -179,6 +185,16 @@ fn config(args: &MapfArgs) -> Result<SearchConfig, CliError> {
             HeuristicArg::Cg => HighLevelHeuristic::Cardinal,
             HeuristicArg::Dg => HighLevelHeuristic::Dependency,
             HeuristicArg::Wdg => HighLevelHeuristic::WeightedDependency,
+        },
+        symmetry: SymmetryReasoning {
+            rectangle: match args.rectangle {
+                SwitchArg::On => RectangleReasoning::On,
+                SwitchArg::Off => RectangleReasoning::Off,
+            },
+            corridor: match args.corridor {
+                SwitchArg::On => CorridorReasoning::On,
+                SwitchArg::Off => CorridorReasoning::Off,
+            },
         },
     })
 }

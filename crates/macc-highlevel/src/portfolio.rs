@@ -10,7 +10,9 @@ use crate::improvement::{
 };
 use crate::options::{Budget, Focus, HeuristicKind, Pass, SearchMode, SearchOptions, Strategy};
 use crate::problem::{Limit, Outcome, Problem, SearchStats};
-use crate::staged::{StagedFailure, plan_staged, split_order, stage_goals};
+use crate::staged::{
+    Scale, StagedFailure, build_order, plan_staged, split_order, stage_goals, stages_in_order,
+};
 use macc_world::BlockAction;
 use std::time::Instant;
 
@@ -106,29 +108,41 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
     // What the passes under a staged incumbent may still expand, together, and the
     // improvement steps of what they find.
     let mut incumbent_left = INCUMBENT_EXPANSIONS;
+    let scale = Scale::of(problem);
+    // A large goal is planned in stages first: over the whole goal one expansion evaluates
+    // children for every block, and the first passes would use up the time budget.
+    let staged_after = match scale {
+        Scale::Small => STAGED_AFTER_PASSES,
+        Scale::Large => 0,
+    };
     for (i, pass) in passes.iter().enumerate() {
-        if i == STAGED_AFTER_PASSES && portfolio {
-            let mut tried = Vec::new();
-            for split in split_order(&problem.goal, problem.dims) {
-                let goals = stage_goals(&problem.goal, problem.dims, split);
-                if goals.len() <= 1 || tried.contains(&goals) {
-                    continue;
+        if i == staged_after && portfolio {
+            match staged(problem, options, start, &mut stats) {
+                Ok(Some(actions)) => {
+                    stats.staged = true;
+                    incumbent = Some(match scale {
+                        Scale::Small => {
+                            let caps = BoundedCaps {
+                                total: STAGED_IMPROVEMENT_EXPANSIONS,
+                                cones: STAGED_CONES_EXPANSIONS,
+                            };
+                            finish(actions, &mut stats, Some(caps))
+                        }
+                        // Each stage had its own improvement step; over the whole of a large
+                        // goal an expansion costs too much to find a shorter sequence in time.
+                        Scale::Large => {
+                            stats.root_estimate = root_estimate(problem);
+                            let actions = crate::polish::drop_unneeded_scaffolds(
+                                problem.dims,
+                                &problem.goal,
+                                actions,
+                            );
+                            return (Outcome::Solved(actions), stats);
+                        }
+                    });
                 }
-                match plan_staged(problem, options, &goals, start, &mut stats) {
-                    Ok(actions) => {
-                        stats.staged = true;
-                        let caps = BoundedCaps {
-                            total: STAGED_IMPROVEMENT_EXPANSIONS,
-                            cones: STAGED_CONES_EXPANSIONS,
-                        };
-                        incumbent = Some(finish(actions, &mut stats, Some(caps)));
-                        break;
-                    }
-                    Err(StagedFailure::Stopped(limit @ (Limit::Time | Limit::Memory))) => {
-                        return (Outcome::OutOfBudget(limit), stats);
-                    }
-                    Err(_) => tried.push(goals),
-                }
+                Ok(None) => {}
+                Err(limit) => return (Outcome::OutOfBudget(limit), stats),
             }
         }
         let (outcome, pass_stats) = match &incumbent {
@@ -197,6 +211,55 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
         None => (last, stats),
     }
 }
+
+/// The staged plan (see `crate::staged`) under the splits of [`split_order`], the first that
+/// succeeds; `Err` when the time or memory budget stops it. At [`Scale::Large`], a part that
+/// fails is moved to the front of the build order and the plan is made again, up to
+/// [`LARGE_REORDERS`] times per split: a part that others wall in is built before them.
+fn staged(
+    problem: &Problem,
+    options: &SearchOptions,
+    start: Instant,
+    stats: &mut SearchStats,
+) -> Result<Option<Vec<BlockAction>>, Limit> {
+    let mut tried = Vec::new();
+    for split in split_order(&problem.goal, problem.dims) {
+        let mut order = build_order(&problem.goal, problem.dims, split);
+        let reorders = match Scale::of(problem) {
+            Scale::Small => 0,
+            Scale::Large => LARGE_REORDERS,
+        };
+        for _ in 0..=reorders {
+            let goals = match Scale::of(problem) {
+                Scale::Small => stage_goals(&problem.goal, problem.dims, split),
+                Scale::Large => stages_in_order(&problem.goal, &order),
+            };
+            if goals.len() <= 1 || tried.contains(&goals) {
+                break;
+            }
+            match plan_staged(problem, options, &goals, start, stats) {
+                Ok(actions) => return Ok(Some(actions)),
+                Err(StagedFailure::Stopped(limit @ (Limit::Time | Limit::Memory))) => {
+                    return Err(limit);
+                }
+                Err(StagedFailure::Unsolved { part }) if part > 0 => {
+                    tried.push(goals);
+                    let failed = order.remove(part);
+                    order.insert(0, failed);
+                }
+                Err(_) => {
+                    tried.push(goals);
+                    break;
+                }
+            }
+        }
+    }
+    Ok(None)
+}
+
+/// Most rebuilds of a large goal's staged plan per split, each with the part that failed moved
+/// to the front of the build order.
+const LARGE_REORDERS: usize = 8;
 
 /// Most expansions of all the passes run under a staged incumbent together (each pass also
 /// keeps its own budget), and of the improvement step of a sequence they find. Under a staged

@@ -183,3 +183,18 @@ fn a_cube_is_placed_with_the_rotation_that_reaches_it() {
     };
     assert_eq!(outcome, Outcome::Solved(vec![BlockAction::Add(turned)]));
 }
+
+/// A goal of 40 blocks is large: it is planned in stages first, part by part and level by
+/// level, and the sequence still builds it without scaffolding left.
+#[test]
+fn a_large_structure_is_planned_in_stages() {
+    let path = repo().join("scenarios/suites/scale-40-16x16x6/random_16x16x6_40block_s28_n0.ron");
+    let s = Scenario::load(&path, None).unwrap();
+    assert_eq!(s.goal.len(), 40);
+    let (outcome, stats) = plan(s.dims, &s.goal, &SearchOptions::default());
+    let Outcome::Solved(actions) = outcome else {
+        panic!("{}: {outcome:?} after {stats:?}", s.name);
+    };
+    assert!(stats.staged, "{stats:?}");
+    check(&s, &actions);
+}

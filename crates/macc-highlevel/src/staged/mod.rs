@@ -17,6 +17,12 @@
 //! lie side by side (the middle one has no access location of its own; the outer one placed
 //! last can only be reached from outside, high up, past the others) every estimate stays low
 //! and the search wanders; the climb built on purpose turns the level into easy stages.
+//!
+//! A large goal ([`Scale::Large`]) plans its stages without the passes that offer scaffolds
+//! everywhere (over a large world one of their expansions evaluates hundreds of children, and a
+//! stage they would solve is better planned another way), replans a part that fails with the
+//! stages that prune burying a scaffold under a goal block, and reports which part failed
+//! ([`StagedFailure::Unsolved`]) so that the caller can build that part earlier.
 
 mod climb;
 mod congruence;
@@ -24,7 +30,7 @@ mod parts;
 #[cfg(test)]
 mod tests;
 
-pub(crate) use parts::{StageGoal, split_order, stage_goals};
+pub(crate) use parts::{StageGoal, build_order, split_order, stage_goals, stages_in_order};
 
 use crate::astar::{Stage, run_pass};
 use crate::improvement::{BoundedCaps, BoundedImprovement};
@@ -38,8 +44,45 @@ use std::time::Instant;
 /// Most expansions of one pass in a stage (the portfolio's unbounded last pass included).
 const STAGE_PASS_EXPANSIONS: usize = 6_000;
 /// Most expansions of all stages' passes together: past them the caller's search over the whole
-/// goal takes over.
+/// goal takes over. A large goal gets [`LARGE_STAGED_EXPANSIONS_PER_BLOCK`] per goal block when
+/// that is more.
 const STAGED_EXPANSIONS: usize = 20_000;
+/// Expansions per goal block of all stages' passes together, for a large goal.
+const LARGE_STAGED_EXPANSIONS_PER_BLOCK: usize = 400;
+
+/// From this many goal blocks on, a goal is [`Scale::Large`].
+pub(crate) const LARGE_GOAL_BLOCKS: usize = 40;
+
+/// How a staged plan adapts to the size of the goal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Scale {
+    /// Fewer than [`LARGE_GOAL_BLOCKS`] goal blocks: every stage runs all the portfolio's passes,
+    /// and a failed part ends the staged plan.
+    Small,
+    /// [`LARGE_GOAL_BLOCKS`] goal blocks or more: the stages skip the passes that offer scaffolds
+    /// everywhere, and a failed part is planned again with burying pruned before the plan fails.
+    Large,
+}
+
+impl Scale {
+    /// The scale of `problem`'s goal.
+    pub(crate) fn of(problem: &Problem) -> Scale {
+        if problem.goal().len() >= LARGE_GOAL_BLOCKS {
+            Scale::Large
+        } else {
+            Scale::Small
+        }
+    }
+}
+
+/// Whether a stage's searches prune the states that bury a scaffold (see `Stage::strict`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Burying {
+    /// As the stage is made: pruned only around a climb built on purpose.
+    AsMade,
+    /// Pruned in every stage (a large goal's part planned again).
+    Pruned,
+}
 /// Most sequence checks of the plan-space shortening of a part that a later congruent part may
 /// take over (see [`plan_staged`]).
 const PART_SHORTEN_CHECKS: usize = 20_000;
@@ -49,8 +92,12 @@ const STAGE_IMPROVEMENT_EXPANSIONS: usize = 20_000;
 /// Why a staged plan was not found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum StagedFailure {
-    /// A stage was not solved within its budgets: the search over the whole goal goes on.
-    Unsolved,
+    /// A stage of part `part` (its index in the build order) was not solved within its budgets:
+    /// the search over the whole goal goes on.
+    Unsolved {
+        /// The part that failed.
+        part: usize,
+    },
     /// A limit of the whole search (time, memory, nodes) stopped a stage.
     Stopped(Limit),
 }
@@ -83,7 +130,12 @@ pub(crate) fn plan_staged(
         options,
         start,
         stats,
-        left: STAGED_EXPANSIONS,
+        left: match Scale::of(problem) {
+            Scale::Small => STAGED_EXPANSIONS,
+            Scale::Large => STAGED_EXPANSIONS.max(LARGE_STAGED_EXPANSIONS_PER_BLOCK * goal.len()),
+        },
+        scale: Scale::of(problem),
+        burying: Burying::AsMade,
     };
     // The parts: their stages (`goals[k..=end]`, the last one clean) and their blocks.
     let mut spans: Vec<(usize, usize, Vec<usize>)> = Vec::new();
@@ -104,13 +156,25 @@ pub(crate) fn plan_staged(
         let (k, end) = (*k, *end);
         let reused = carried_over(problem, &parts, members, &done, &goals[end].active);
         let part_start = done.len();
-        match planner.plan_part(&goals[k..=end], &mut done) {
+        let mut planned = planner.plan_part(&goals[k..=end], &mut done);
+        if matches!(planned, Err(StagedFailure::Unsolved { .. }))
+            && planner.scale == Scale::Large
+            && reused.is_none()
+        {
+            // Planned again from where the part started, never burying a scaffold: a scaffold
+            // left under a goal block makes the part's clean-up impossible.
+            done.truncate(part_start);
+            planner.burying = Burying::Pruned;
+            planned = planner.plan_part(&goals[k..=end], &mut done);
+            planner.burying = Burying::AsMade;
+        }
+        match planned {
             Ok(()) => {}
             Err(e @ StagedFailure::Stopped(_)) => return Err(e),
-            Err(StagedFailure::Unsolved) if reused.is_none() => {
-                return Err(StagedFailure::Unsolved);
+            Err(StagedFailure::Unsolved { .. }) if reused.is_none() => {
+                return Err(StagedFailure::Unsolved { part: p });
             }
-            Err(StagedFailure::Unsolved) => done.truncate(part_start),
+            Err(StagedFailure::Unsolved { .. }) => done.truncate(part_start),
         }
         // A part whose sequence a later congruent part may take over is shortened first, over
         // its stages together (pairs kept from one stage to a later one, blocks moved across
@@ -151,6 +215,10 @@ pub(crate) struct Planner<'a> {
     stats: &'a mut SearchStats,
     /// The expansions the stages' passes may still make, together.
     left: usize,
+    /// Which passes the stages run.
+    scale: Scale,
+    /// Whether the stages prune burying a scaffold.
+    burying: Burying,
 }
 
 /// Which of a stage's passes run.
@@ -170,13 +238,39 @@ impl Planner<'_> {
         goals: &[StageGoal],
         done: &mut Vec<BlockAction>,
     ) -> Result<(), StagedFailure> {
-        for g in goals {
-            if !self
-                .plan_level(g, &[], done)
-                .map_err(StagedFailure::Stopped)?
-            {
-                return Err(StagedFailure::Unsolved);
+        // Where each stage started.
+        let mut marks = Vec::with_capacity(goals.len());
+        'stages: for (i, g) in goals.iter().enumerate() {
+            marks.push(done.len());
+            let planned = self.plan_level(g, &[], done);
+            tracing::debug!(
+                blocks = g.active.iter().filter(|&&a| a).count(),
+                clean = g.clean,
+                ?planned,
+                actions = done.len(),
+                expansions_left = self.left,
+                seconds = self.start.elapsed().as_secs_f64(),
+                "stage"
+            );
+            if planned.map_err(StagedFailure::Stopped)? {
+                continue;
             }
+            if self.scale == Scale::Large && g.clean {
+                // A clean-up that fails (a scaffold no robot can take away once the level is
+                // built) is planned together with the stage before it, then with the whole part:
+                // one search that may take the scaffolds away before the blocks that trap them.
+                let mut merged_from = vec![i.saturating_sub(1), 0];
+                merged_from.dedup();
+                for from in merged_from.into_iter().filter(|&f| f < i) {
+                    done.truncate(marks[from]);
+                    let planned = self.plan_stage(g, &[], StagePasses::All, done);
+                    tracing::debug!(from, ?planned, "clean-up merged with earlier stages");
+                    if planned.map_err(StagedFailure::Stopped)? {
+                        continue 'stages;
+                    }
+                }
+            }
+            return Err(StagedFailure::Unsolved { part: 0 });
         }
         Ok(())
     }
@@ -217,7 +311,8 @@ impl Planner<'_> {
             kept.extend(climb.iter().filter(|c| !keep.contains(c)));
             let build = Stage::after(problem, done, earlier, false).requiring(problem, &kept);
             if let Some(build) = build
-                && let Some((actions, _, _)) = self.solve_stage(&stage_passes(options), &build)?
+                && let Some((actions, _, _)) =
+                    self.solve_stage(&stage_passes(options, self.scale), &build)?
             {
                 // Not shortened here: its scaffolds are what the rest needs (the whole sequence
                 // loses what it does not need at the end).
@@ -247,7 +342,10 @@ impl Planner<'_> {
     ) -> Result<bool, Limit> {
         let (problem, options) = (self.problem, self.options);
         let dims = problem.dims();
-        let stage = Stage::after(problem, done, g.active.clone(), g.clean);
+        let mut stage = Stage::after(problem, done, g.active.clone(), g.clean);
+        if self.burying == Burying::Pruned {
+            stage.strict = true;
+        }
         let stage = if keep.is_empty() {
             stage
         } else {
@@ -256,7 +354,7 @@ impl Planner<'_> {
                 None => return Ok(false),
             }
         };
-        let mut passes_run = stage_passes(options);
+        let mut passes_run = stage_passes(options, self.scale);
         if passes == StagePasses::First {
             passes_run.truncate(1);
         }
@@ -305,6 +403,14 @@ impl Planner<'_> {
                 ..*pass
             };
             let (outcome, pass_stats) = run_pass(problem, options, &pass, self.start, None, stage);
+            tracing::trace!(
+                ?pass,
+                solved = matches!(outcome, Outcome::Solved(_)),
+                expanded = pass_stats.expanded,
+                generated = pass_stats.generated,
+                seconds = self.start.elapsed().as_secs_f64(),
+                "stage pass"
+            );
             expanded += pass_stats.expanded;
             self.left = self.left.saturating_sub(pass_stats.expanded);
             self.stats.absorb_counts(&pass_stats);
@@ -335,12 +441,16 @@ fn goal_only(problem: &Problem, world: &Occupancy, active: &[bool]) -> Occupancy
 }
 
 /// The portfolio's passes, with a greedy pass on the pose estimate's climb second: a stage's
-/// last blocks are often high ones whose staircase the column estimate misjudges.
-fn stage_passes(options: &SearchOptions) -> Vec<Pass> {
+/// last blocks are often high ones whose staircase the column estimate misjudges. At
+/// [`Scale::Large`], without the passes that offer scaffolds everywhere.
+fn stage_passes(options: &SearchOptions, scale: Scale) -> Vec<Pass> {
     let mut passes = match &options.strategy {
         Strategy::Portfolio(passes) => passes.clone(),
         Strategy::SinglePass(_) => Vec::new(),
     };
+    if scale == Scale::Large {
+        passes.retain(|p| p.focus != Focus::Everywhere);
+    }
     passes.insert(
         1.min(passes.len()),
         Pass {

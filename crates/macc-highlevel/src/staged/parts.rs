@@ -1,6 +1,6 @@
 //! How the goal is split into the stages of a staged plan: its parts ([`Split`],
 //! [`components`]), the order they are built in ([`split_order`], `build_order`), and one
-//! stage per level of each part plus its clean-up ([`stage_goals`]).
+//! stage per level of each part plus its clean-up ([`stage_goals`], [`stages_in_order`]).
 
 use super::congruence::Isometry;
 use crate::problem::goal_blocks_forbid;
@@ -127,14 +127,20 @@ pub(crate) fn build_order(goal: &[Block], dims: macc_world::Dims, split: Split) 
 /// The stages: per component (in [`build_order`]), one stage per level of its blocks from the
 /// bottom up, then one that removes the component's scaffolding.
 pub(crate) fn stage_goals(goal: &[Block], dims: macc_world::Dims, split: Split) -> Vec<StageGoal> {
+    stages_in_order(goal, &build_order(goal, dims, split))
+}
+
+/// The stages of the parts `order` (each a list of goal indices) built in that order: per part,
+/// one stage per level of its blocks from the bottom up, then one that removes its scaffolding.
+pub(crate) fn stages_in_order(goal: &[Block], order: &[Vec<usize>]) -> Vec<StageGoal> {
     let mut active = vec![false; goal.len()];
     let mut out = Vec::new();
-    for members in build_order(goal, dims, split) {
+    for members in order {
         let mut levels: Vec<i32> = members.iter().map(|&i| goal[i].centre.z).collect();
         levels.sort_unstable();
         levels.dedup();
         for &z in &levels {
-            for &i in &members {
+            for &i in members {
                 if goal[i].centre.z == z {
                     active[i] = true;
                 }

@@ -75,6 +75,8 @@ fn a_level_whose_last_block_needs_a_climb_gets_it_built_first() {
         start: Instant::now(),
         stats: &mut stats,
         left: STAGED_EXPANSIONS,
+        scale: Scale::Small,
+        burying: Burying::AsMade,
     };
     let ok = planner
         .plan_level(&g, &[], &mut planned)
@@ -88,7 +90,7 @@ fn a_level_whose_last_block_needs_a_climb_gets_it_built_first() {
     let build = Stage::after(&problem, &done, earlier, false)
         .requiring(&problem, &climb)
         .expect("the climb's cells are scaffold candidates");
-    let passes = stage_passes(&options);
+    let passes = stage_passes(&options, Scale::Small);
     planner.start = Instant::now();
     let (built, _, _) = planner
         .solve_stage(&passes, &build)

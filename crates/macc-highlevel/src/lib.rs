@@ -29,6 +29,12 @@
 //!   staged sequence becomes an incumbent that later passes only replace by a shorter one. A
 //!   part congruent to an earlier one (a horizontal rotation or reflection and a translation
 //!   away) may take over that part's sequence, carried over and re-checked action by action.
+//! - A goal of 40 blocks or more is planned in stages before any pass over the whole goal (an
+//!   expansion over a large goal evaluates children for every block), with the greedy passes
+//!   only and small expansion caps per stage; a clean-up that fails is planned together with the
+//!   stages before it, a part that still fails is planned again without burying a scaffold, and
+//!   a part that fails then is moved to the front of the build order (a few times at most). Its
+//!   staged sequence is final once unneeded scaffold pairs are dropped.
 //! - A level of a part whose last block needs a climb the estimates cannot see (its access
 //!   locations inside the level's other blocks are gone when it comes last, as for the outer
 //!   one of three long blocks side by side) gets that climb built first, by a stage whose goal

@@ -18,10 +18,12 @@
 //! last can only be reached from outside, high up, past the others) every estimate stays low
 //! and the search wanders; the climb built on purpose turns the level into easy stages.
 //!
-//! A large goal ([`Scale::Large`]) plans its stages without the passes that offer scaffolds
-//! everywhere (over a large world one of their expansions evaluates hundreds of children, and a
-//! stage they would solve is better planned another way), replans a part that fails with the
-//! stages that prune burying a scaffold under a goal block, and reports which part failed
+//! A large goal ([`Scale::Large`]) plans its stages with the greedy passes of the portfolio's
+//! first round only, with small expansion caps and no improvement step (over a large world an
+//! expansion that evaluates every child costs tens of milliseconds, and a stage the greedy
+//! passes miss is better planned another way). A clean-up that fails is planned together with
+//! the stages before it; a part that still fails is planned again with the stages that prune
+//! burying a scaffold under a goal block; and the failure names the part
 //! ([`StagedFailure::Unsolved`]) so that the caller can build that part earlier.
 
 mod climb;
@@ -43,6 +45,13 @@ use std::time::Instant;
 
 /// Most expansions of one pass in a stage (the portfolio's unbounded last pass included).
 const STAGE_PASS_EXPANSIONS: usize = 6_000;
+/// Most expansions of one pass in a stage of a large goal: the stages its passes solve take a
+/// few dozen, and a stage they do not solve is better planned another way (merged with the
+/// stages before it, without burying, or with its part built earlier) than searched longer.
+const LARGE_STAGE_PASS_EXPANSIONS: usize = 300;
+/// The same for a pass on the pose estimate, whose evaluation over a large world costs tens of
+/// times the column estimate's.
+const LARGE_STAGE_POSE_PASS_EXPANSIONS: usize = 40;
 /// Most expansions of all stages' passes together: past them the caller's search over the whole
 /// goal takes over. A large goal gets [`LARGE_STAGED_EXPANSIONS_PER_BLOCK`] per goal block when
 /// that is more.
@@ -255,15 +264,18 @@ impl Planner<'_> {
             if planned.map_err(StagedFailure::Stopped)? {
                 continue;
             }
-            if self.scale == Scale::Large && g.clean {
+            // Within the first half of the time budget: the merged searches are the dearest.
+            let early = self.start.elapsed() < self.options.budget.time_limit / 2;
+            if self.scale == Scale::Large && g.clean && early {
                 // A clean-up that fails (a scaffold no robot can take away once the level is
                 // built) is planned together with the stage before it, then with the whole part:
-                // one search that may take the scaffolds away before the blocks that trap them.
+                // one search that may take the scaffolds away before the blocks that trap them
+                // (its first pass only: over a whole part the others cost seconds).
                 let mut merged_from = vec![i.saturating_sub(1), 0];
                 merged_from.dedup();
                 for from in merged_from.into_iter().filter(|&f| f < i) {
                     done.truncate(marks[from]);
-                    let planned = self.plan_stage(g, &[], StagePasses::All, done);
+                    let planned = self.plan_stage(g, &[], StagePasses::First, done);
                     tracing::debug!(from, ?planned, "clean-up merged with earlier stages");
                     if planned.map_err(StagedFailure::Stopped)? {
                         continue 'stages;
@@ -363,7 +375,9 @@ impl Planner<'_> {
         };
         let actions = crate::polish::drop_unneeded_suffix(dims, problem.goal(), done, actions);
         let cost = (actions.len() + scaffolds_left(problem, done, &actions)) as u32;
-        let actions = if cost > root {
+        // A large goal's stages keep what their passes find: an expansion of the improvement
+        // step's A* evaluates every child, which over a large world costs tens of milliseconds.
+        let actions = if cost > root && self.scale == Scale::Small {
             let budget = (3 * expanded)
                 .max(1000 * (cost - root) as usize)
                 .min(STAGE_IMPROVEMENT_EXPANSIONS);
@@ -395,11 +409,14 @@ impl Planner<'_> {
             if self.left == 0 {
                 return Ok(None);
             }
+            let pose = pass.heuristic.unwrap_or(options.heuristic) == HeuristicKind::PoseStaircase;
+            let cap = match self.scale {
+                Scale::Small => STAGE_PASS_EXPANSIONS,
+                Scale::Large if pose => LARGE_STAGE_POSE_PASS_EXPANSIONS,
+                Scale::Large => LARGE_STAGE_PASS_EXPANSIONS,
+            };
             let pass = Pass {
-                max_expansions: pass
-                    .max_expansions
-                    .min(STAGE_PASS_EXPANSIONS)
-                    .min(self.left),
+                max_expansions: pass.max_expansions.min(cap).min(self.left),
                 ..*pass
             };
             let (outcome, pass_stats) = run_pass(problem, options, &pass, self.start, None, stage);
@@ -442,14 +459,16 @@ fn goal_only(problem: &Problem, world: &Occupancy, active: &[bool]) -> Occupancy
 
 /// The portfolio's passes, with a greedy pass on the pose estimate's climb second: a stage's
 /// last blocks are often high ones whose staircase the column estimate misjudges. At
-/// [`Scale::Large`], without the passes that offer scaffolds everywhere.
+/// [`Scale::Large`], only the greedy ones of the first [`LARGE_STAGE_PASSES`]: they evaluate
+/// children one at a time (lazily), where a weighted pass evaluates all of them.
 fn stage_passes(options: &SearchOptions, scale: Scale) -> Vec<Pass> {
     let mut passes = match &options.strategy {
         Strategy::Portfolio(passes) => passes.clone(),
         Strategy::SinglePass(_) => Vec::new(),
     };
     if scale == Scale::Large {
-        passes.retain(|p| p.focus != Focus::Everywhere);
+        passes.truncate(LARGE_STAGE_PASSES);
+        passes.retain(|p| p.mode == SearchMode::Greedy);
     }
     passes.insert(
         1.min(passes.len()),
@@ -462,6 +481,9 @@ fn stage_passes(options: &SearchOptions, scale: Scale) -> Vec<Pass> {
     );
     passes
 }
+
+/// How many of the portfolio's passes a stage of a large goal runs (the first round).
+const LARGE_STAGE_PASSES: usize = 5;
 
 /// Expansions of a stage's greedy pass on the pose estimate's climb.
 const STAGE_POSE_EXPANSIONS: usize = 1_000;

@@ -57,6 +57,8 @@
 //! cells over, the whole staircase one, an action a few places earlier or later), unchecked, for a
 //! caller that judges sequences by the plans they give (see [`moves`]).
 
+#![warn(missing_docs)]
+
 mod astar;
 pub mod heuristics;
 mod improvement;

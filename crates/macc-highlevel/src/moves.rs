@@ -23,11 +23,28 @@ pub const SHIFT_REACH: usize = 6;
 pub enum SequenceMove {
     /// The scaffold added at index `add` and taken away at index `remove` stands at `to`
     /// instead: a cell of its level at most [`RELOCATION_REACH`] steps away.
-    Relocate { add: usize, remove: usize, to: Cell },
+    Relocate {
+        /// Index of the scaffold's ADD.
+        add: usize,
+        /// Index of its REMOVE.
+        remove: usize,
+        /// The cell it stands at instead.
+        to: Cell,
+    },
     /// Every scaffold of the sequence moved by `(dx, dy)`: the whole staircase one cell over.
-    Translate { dx: i32, dy: i32 },
+    Translate {
+        /// Cells along x.
+        dx: i32,
+        /// Cells along y.
+        dy: i32,
+    },
     /// The action at index `from` moved to index `to`, the others keeping their order.
-    Shift { from: usize, to: usize },
+    Shift {
+        /// The action's index before the move.
+        from: usize,
+        /// Its index after.
+        to: usize,
+    },
 }
 
 /// The kinds of [`SequenceMove`], for counting which ones helped.
@@ -36,12 +53,16 @@ pub enum SequenceMove {
 )]
 #[serde(rename_all = "snake_case")]
 pub enum MoveKind {
+    /// [`SequenceMove::Relocate`].
     Relocate,
+    /// [`SequenceMove::Translate`].
     Translate,
+    /// [`SequenceMove::Shift`].
     Shift,
 }
 
 impl MoveKind {
+    /// The name in reports (`relocate`, `translate`, `shift`).
     pub fn name(self) -> &'static str {
         match self {
             MoveKind::Relocate => "relocate",
@@ -52,6 +73,7 @@ impl MoveKind {
 }
 
 impl SequenceMove {
+    /// Which kind of move this is.
     pub fn kind(&self) -> MoveKind {
         match self {
             SequenceMove::Relocate { .. } => MoveKind::Relocate,

@@ -106,6 +106,7 @@ pub struct SearchOptions {
     pub heuristic: HeuristicKind,
     /// Which passes run.
     pub strategy: Strategy,
+    /// The node, time and memory limits of the whole search (all passes together).
     pub budget: Budget,
     /// How many states' reachability forests to keep for incremental updates.
     pub forest_cache: usize,
@@ -143,9 +144,11 @@ pub enum Focus {
 /// One pass of the portfolio [`crate::search`] runs.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Pass {
+    /// Where the pass offers scaffold ADDs.
     pub focus: Focus,
     /// The estimate this pass uses; `None` takes [`SearchOptions::heuristic`].
     pub heuristic: Option<HeuristicKind>,
+    /// How the pass orders its frontier.
     pub mode: SearchMode,
     /// Expansions this pass may make (a count, not a time, so results do not depend on the
     /// machine's speed or load).

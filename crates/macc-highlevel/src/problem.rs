@@ -4,29 +4,42 @@
 
 use macc_world::{Block, BlockAction, BlockLength, Carry, Cell, Dims, Occupancy};
 
+/// The limit that ended a search ([`Outcome::OutOfBudget`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Limit {
+    /// The most states generated ([`crate::Budget::max_nodes`]).
     Nodes,
     /// A pass's own expansion budget (see [`crate::Pass`]).
     Expansions,
+    /// The wall-clock limit ([`crate::Budget::time_limit`]).
     Time,
+    /// The limit on the search's own tables ([`crate::Budget::max_memory_bytes`]).
     Memory,
 }
 
 /// Counters of one search.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct SearchStats {
+    /// States expanded.
     pub expanded: usize,
+    /// States generated (children offered to the frontier, duplicates included).
     pub generated: usize,
+    /// Generated states already known.
     pub duplicates: usize,
+    /// Closed states reopened at a lower cost.
     pub reopened: usize,
+    /// Reachability forests updated incrementally from a parent's.
     pub forest_updates: usize,
+    /// Reachability forests computed from scratch.
     pub forests_from_scratch: usize,
+    /// Scaffold candidate cells of the problem ([`crate::Problem::scaffold_cells`]).
     pub scaffold_candidates: usize,
     /// Children dropped because some goal block can no longer be placed.
     pub dead_ends: usize,
+    /// The largest estimated size of the search's own tables.
     pub peak_memory_bytes: usize,
+    /// Wall-clock seconds from the start of the search to the end of its last pass.
     pub seconds: f64,
     /// Portfolio passes run (the last one found the answer).
     pub passes: usize,
@@ -61,6 +74,7 @@ impl SearchStats {
     }
 }
 
+/// How a search ended.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Outcome {
     /// A shortest (for an admissible heuristic in A* mode) action sequence from the start world.
@@ -115,6 +129,7 @@ impl Problem {
         }
     }
 
+    /// The world's size.
     pub fn dims(&self) -> Dims {
         self.dims
     }
@@ -124,6 +139,7 @@ impl Problem {
         &self.goal
     }
 
+    /// The cells where a scaffold may stand: the cone of cells below the goal blocks.
     pub fn scaffold_cells(&self) -> &[Cell] {
         &self.scaffold_cells
     }

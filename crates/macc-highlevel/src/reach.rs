@@ -99,10 +99,12 @@ impl ReachForest {
         }
     }
 
+    /// What the robots of this forest carry.
     pub fn carry(&self) -> Carry {
         self.carry
     }
 
+    /// The world's size.
     pub fn dims(&self) -> Dims {
         self.dims
     }
@@ -119,6 +121,7 @@ impl ReachForest {
         self.parent.iter().filter(|&&p| p != NONE).count()
     }
 
+    /// No pose is reachable.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }

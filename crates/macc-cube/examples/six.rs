@@ -1,7 +1,11 @@
 //! Solves heightmaps under `macc2020` and prints one line each: the six MACC structures by
-//! default (`../shared/suites/macc-six`), or the files given. `MACC_ROBOTS=n` limits the fleet.
+//! default (`$MACC_SHARED/suites/macc-six`, `MACC_SHARED` defaulting to `../shared`), or the
+//! files given. `MACC_ROBOTS=n` limits the fleet, `MACC_OBJECTIVE=soc` ranks by sum of costs.
 
-use macc_cube::{CubeProblem, SequenceOptions, SequenceOutcome, plan_sequence, schedule};
+use macc_cube::{
+    CubeProblem, Objective, ScheduleOptions, SequenceOptions, SequenceOutcome, plan_sequence,
+    schedule,
+};
 use macc_world::{Profile, Scenario, World, validate_in};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -9,7 +13,8 @@ use std::time::{Duration, Instant};
 fn main() {
     let args: Vec<PathBuf> = std::env::args().skip(1).map(PathBuf::from).collect();
     let files = if args.is_empty() {
-        let dir = PathBuf::from("../shared/suites/macc-six");
+        let shared = std::env::var("MACC_SHARED").unwrap_or_else(|_| "../shared".to_string());
+        let dir = PathBuf::from(shared).join("suites/macc-six");
         let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
             .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
             .map(|e| e.expect("entry").path())
@@ -23,6 +28,9 @@ fn main() {
     let robots = std::env::var("MACC_ROBOTS")
         .ok()
         .and_then(|s| s.parse().ok());
+    let objective: Objective = std::env::var("MACC_OBJECTIVE")
+        .map(|s| s.parse().expect("makespan or soc"))
+        .unwrap_or_default();
     for file in files {
         let scenario = Scenario::load(&file, None).expect("loads");
         let t0 = Instant::now();
@@ -61,7 +69,13 @@ fn main() {
         )
         .expect("adg");
         let deadline = Instant::now() + Duration::from_secs(10);
-        let plan = schedule(&problem.columns, &graph, robots, deadline).expect("schedule");
+        let plan = schedule(
+            &problem.columns,
+            &graph,
+            &ScheduleOptions { robots, objective },
+            deadline,
+        )
+        .expect("schedule");
         let total = t0.elapsed().as_secs_f64();
         let verdict = validate_in(Profile::Macc2020, &start, &scenario.goal, &plan);
         match verdict {

@@ -39,12 +39,54 @@ mod schedule;
 mod sequence;
 
 pub use heights::Columns;
-pub use schedule::{ScheduleError, schedule};
+pub use schedule::{ScheduleError, ScheduleOptions, schedule};
 pub use sequence::{
     CubeSequence, SequenceOptions, SequenceOutcome, SequencePass, goal_heights, plan_sequence,
 };
 
 use macc_world::{Block, Dims, Profile, Rule};
+
+/// What the planner minimises first.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Objective {
+    /// RULES.md's order: the makespan, then the sum of costs.
+    #[default]
+    MakespanThenSumOfCosts,
+    /// The sum of costs alone (the 2023 planner's measure); the makespan falls where it may.
+    SumOfCosts,
+}
+
+impl Objective {
+    /// The name on the command line (`--objective`) and in the JSON: `makespan` or `soc`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Objective::MakespanThenSumOfCosts => "makespan",
+            Objective::SumOfCosts => "soc",
+        }
+    }
+}
+
+impl std::fmt::Display for Objective {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An objective name other than `makespan` or `soc`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown objective `{0}` (expected `makespan` or `soc`)")]
+pub struct UnknownObjective(pub String);
+
+impl std::str::FromStr for Objective {
+    type Err = UnknownObjective;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "makespan" => Ok(Objective::MakespanThenSumOfCosts),
+            "soc" => Ok(Objective::SumOfCosts),
+            _ => Err(UnknownObjective(s.to_string())),
+        }
+    }
+}
 
 /// A goal the profile does not allow, or that is not a stack of cubes.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]

@@ -2,7 +2,8 @@
 //! independent validator under `macc2020`.
 
 use macc_cube::{
-    CubeError, CubeProblem, SequenceOptions, SequenceOutcome, plan_sequence, schedule,
+    CubeError, CubeProblem, Objective, ScheduleOptions, SequenceOptions, SequenceOutcome,
+    plan_sequence, schedule,
 };
 use macc_world::{Block, BlockLength, Cell, Dims, Plan, Profile, Rotation, World, validate_in};
 use std::time::{Duration, Instant};
@@ -37,7 +38,9 @@ fn lone_tower_of_three() -> (Dims, Vec<Block>) {
     cubes(&rows)
 }
 
-fn solve(dims: Dims, goal: &[Block], robots: Option<usize>) -> (usize, Plan, u64) {
+const BOTH: [Objective; 2] = [Objective::MakespanThenSumOfCosts, Objective::SumOfCosts];
+
+fn solve(dims: Dims, goal: &[Block], options: ScheduleOptions) -> (usize, Plan, u64) {
     let problem = CubeProblem::new(dims, goal).expect("a cube goal");
     let SequenceOutcome::Solved(seq) =
         plan_sequence(&problem.columns, &problem.goal, &SequenceOptions::default())
@@ -57,7 +60,7 @@ fn solve(dims: Dims, goal: &[Block], robots: Option<usize>) -> (usize, Plan, u64
     let plan = schedule(
         &problem.columns,
         &graph,
-        robots,
+        &options,
         Instant::now() + Duration::from_secs(30),
     )
     .expect("schedule");
@@ -69,10 +72,16 @@ fn solve(dims: Dims, goal: &[Block], robots: Option<usize>) -> (usize, Plan, u64
 #[test]
 fn a_tower_of_three_needs_and_clears_scaffolding() {
     let (dims, goal) = lone_tower_of_three();
-    let (actions, plan, _) = solve(dims, &goal, None);
-    // Three goal cubes and at least one scaffold cube placed and removed.
-    assert!(actions >= 5, "{actions} actions");
-    assert!(plan.robots.len() >= 2);
+    for objective in BOTH {
+        let options = ScheduleOptions {
+            robots: None,
+            objective,
+        };
+        let (actions, plan, _) = solve(dims, &goal, options);
+        // Three goal cubes and at least one scaffold cube placed and removed.
+        assert!(actions >= 5, "{actions} actions");
+        assert!(plan.robots.len() >= 2);
+    }
 }
 
 #[test]
@@ -84,7 +93,11 @@ fn a_small_pyramid_needs_no_scaffolding_and_meets_the_bound() {
         &[0, 1, 1, 1, 0],
         &[0, 0, 0, 0, 0],
     ]);
-    let (actions, _, soc) = solve(dims, &goal, None);
+    let options = ScheduleOptions {
+        robots: None,
+        objective: Objective::SumOfCosts,
+    };
+    let (actions, _, soc) = solve(dims, &goal, options);
     assert_eq!(actions, 10);
     let bound = CubeProblem::new(dims, &goal).unwrap().soc_lower_bound();
     assert_eq!(soc, bound);
@@ -99,8 +112,14 @@ fn a_limited_fleet_reuses_its_robots() {
         &[0, 0, 1, 0, 0, 0],
         &[0, 0, 0, 0, 0, 0],
     ]);
-    let (_, plan, _) = solve(dims, &goal, Some(2));
-    assert!(plan.robots.len() <= 2);
+    for objective in BOTH {
+        let options = ScheduleOptions {
+            robots: Some(2),
+            objective,
+        };
+        let (_, plan, _) = solve(dims, &goal, options);
+        assert!(plan.robots.len() <= 2);
+    }
 }
 
 #[test]
@@ -112,9 +131,15 @@ fn the_same_input_gives_the_same_plan() {
         &[0, 0, 0, 2, 0, 0],
         &[0, 0, 0, 0, 0, 0],
     ]);
-    let (_, a, _) = solve(dims, &goal, None);
-    let (_, b, _) = solve(dims, &goal, None);
-    assert_eq!(a.to_json(), b.to_json());
+    for objective in BOTH {
+        let options = ScheduleOptions {
+            robots: None,
+            objective,
+        };
+        let (_, a, _) = solve(dims, &goal, options);
+        let (_, b, _) = solve(dims, &goal, options);
+        assert_eq!(a.to_json(), b.to_json());
+    }
 }
 
 #[test]

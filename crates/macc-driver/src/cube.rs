@@ -6,7 +6,9 @@ use crate::pipeline::{
     Failure, Robots, SolveOptions, record_graph, scaffold_adds, timed, validation_stage,
 };
 use crate::report::{SolveReport, Stage, Status};
-use macc_cube::{CubeProblem, SequenceOptions, SequenceOutcome, plan_sequence, schedule};
+use macc_cube::{
+    CubeProblem, ScheduleOptions, SequenceOptions, SequenceOutcome, plan_sequence, schedule,
+};
 use macc_world::{Profile, Scenario, World};
 use std::time::Instant;
 use tracing::info_span;
@@ -25,6 +27,7 @@ pub(crate) fn run_stages(
         )
     })?;
     report.soc_lower_bound = Some(problem.soc_lower_bound());
+    report.objective = Some(options.objective.name().to_string());
     let start_world = World::empty(scenario.dims);
 
     let (sequence, secs) = timed(
@@ -79,11 +82,14 @@ pub(crate) fn run_stages(
     let (plan, secs) = timed(
         info_span!("low_level", robots = %options.robots, seconds = tracing::field::Empty),
         || {
-            let fleet = match options.robots {
-                Robots::Auto => None,
-                Robots::Limited(n) => Some(n.get()),
+            let given = ScheduleOptions {
+                robots: match options.robots {
+                    Robots::Auto => None,
+                    Robots::Limited(n) => Some(n.get()),
+                },
+                objective: options.objective,
             };
-            schedule(&problem.columns, &graph, fleet, deadline).map_err(|e| Failure {
+            schedule(&problem.columns, &graph, &given, deadline).map_err(|e| Failure {
                 status: match e {
                     macc_cube::ScheduleError::TimeLimit { .. } => Status::Timeout,
                     _ => Status::Error,

@@ -125,6 +125,9 @@ pub struct SolveOptions {
     /// length whose graph promises more parallelism ([`interface_graph`]), building this many
     /// candidate graphs at most; 0: the high level's sequence, reordered.
     pub climb: usize,
+    /// Under `macc2020`: what the cube planner minimises first (RULES.md's makespan, then sum of
+    /// costs, by default; or the sum of costs). RULES.md's rules ignore it.
+    pub objective: macc_cube::Objective,
 }
 
 impl Default for SolveOptions {
@@ -139,6 +142,7 @@ impl Default for SolveOptions {
             thorough_low_level: false,
             refine: 0,
             climb: macc_adg::CLIMB_BUILDS,
+            objective: macc_cube::Objective::default(),
         }
     }
 }

@@ -195,8 +195,12 @@ pub struct SolveReport {
     pub sum_of_costs: Option<u64>,
     /// The validator's makespan.
     pub makespan: Option<usize>,
-    /// See [`crate::soc_lower_bound`].
+    /// See [`crate::soc_lower_bound`] (under `macc2020`: `macc_cube::CubeProblem::soc_lower_bound`).
     pub soc_lower_bound: Option<u64>,
+    /// Under `macc2020`: a lower bound of the makespan
+    /// (`macc_cube::CubeProblem::makespan_lower_bound`); not computed under RULES.md's rules.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub makespan_lower_bound: Option<u64>,
     /// The validator's verdict on the emitted plan (`None` when no plan was emitted).
     pub valid: Option<bool>,
     pub time_s: StageTimes,
@@ -214,6 +218,10 @@ pub struct SolveReport {
     /// its convention.
     #[serde(default = "default_rules")]
     pub rules: String,
+    /// Under `macc2020`: the objective the cube planner ran with (`makespan`: makespan, then
+    /// sum of costs; `soc`: sum of costs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objective: Option<String>,
     /// High-level states expanded (A* only).
     pub high_level_expanded: Option<usize>,
     /// Low-level (sub-)rounds solved by CBS, by prioritized planning and sequentially
@@ -271,6 +279,7 @@ impl SolveReport {
             sum_of_costs: None,
             makespan: None,
             soc_lower_bound: None,
+            makespan_lower_bound: None,
             valid: None,
             time_s: StageTimes::default(),
             rounds: None,
@@ -279,6 +288,7 @@ impl SolveReport {
             robots,
             high_level,
             rules: default_rules(),
+            objective: None,
             high_level_expanded: None,
             rounds_cbs: None,
             rounds_prioritized: None,

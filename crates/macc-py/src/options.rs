@@ -329,6 +329,7 @@ fn combine(g: Given) -> PyResult<PlannerOptions> {
         thorough_low_level: g.thorough.unwrap_or(false),
         refine: g.refine.unwrap_or(0),
         climb: g.climb.unwrap_or(defaults.climb),
+        objective: defaults.objective,
     };
     Ok(PlannerOptions {
         solve,

@@ -2,6 +2,7 @@
 
 use crate::error::CliError;
 use clap::Args;
+use macc_cube::Objective;
 use macc_driver::{HighLevel, Robots, SolveOptions};
 use macc_highlevel::{HeuristicKind, SearchMode, SearchOptions};
 use macc_tree::TreeMethod;
@@ -82,6 +83,10 @@ pub struct PlannerArgs {
     /// five rounds, three plans): better plans for about 1.7 times the low level's time.
     #[arg(long)]
     pub thorough: bool,
+    /// Under --rules macc2020, what the cube planner minimises first: `makespan` (then the sum
+    /// of costs, RULES.md's order) or `soc` (the sum of costs, the 2023 planner's measure).
+    #[arg(long, value_name = "OBJECTIVE", default_value = "makespan", value_parser = parse_objective)]
+    pub objective: Objective,
     /// One plain A* pass over every scaffold cell instead of the default portfolio of passes.
     #[arg(long)]
     pub single_pass: bool,
@@ -109,6 +114,10 @@ pub struct RulesArg {
     /// counts grid steps, entering is free).
     #[arg(long, value_name = "PROFILE", default_value = "cuboid", value_parser = parse_profile)]
     pub rules: Profile,
+}
+
+fn parse_objective(text: &str) -> Result<Objective, String> {
+    text.parse::<Objective>().map_err(|e| e.to_string())
 }
 
 fn parse_profile(text: &str) -> Result<Profile, String> {
@@ -201,6 +210,12 @@ impl PlannerArgs {
                 "--refine and --thorough are for the cuboid low level, not --rules macc2020"
             )));
         }
+        if self.rules.rules == Profile::Cuboid && self.objective != Objective::default() {
+            return Err(CliError::BadInput(anyhow::anyhow!(
+                "--objective {} is for --rules macc2020 (RULES.md's rules rank by makespan, then sum of costs)",
+                self.objective
+            )));
+        }
         if self.rules.rules == Profile::Macc2020 && self.high_level == HighLevelArg::Tree {
             return Err(CliError::BadInput(anyhow::anyhow!(
                 "--high-level tree is not available with --rules macc2020 (the cube planner has its own high level)"
@@ -262,6 +277,7 @@ impl PlannerArgs {
             thorough_low_level: self.thorough,
             refine: self.refine,
             climb: self.climb,
+            objective: self.objective,
         }
     }
 }

@@ -199,6 +199,7 @@ fn result_options(planner: &PlannerArgs, world: Option<Dims>) -> BTreeMap<String
     put("climb", json!(planner.climb));
     put("thorough", json!(planner.thorough));
     put("single_pass", json!(planner.single_pass));
+    put("objective", json!(planner.objective.name()));
     put("weight", json!(planner.weight));
     put("greedy", json!(planner.greedy));
     put("max_nodes", json!(planner.max_nodes));

@@ -1,0 +1,331 @@
+//! The low level under `macc2020`: prioritized space-time planning over a world timeline.
+//!
+//! Tasks (the sequence's cube actions) are planned one at a time in sequence order, which is a
+//! topological order of the action dependency graph. Each task's robot gets a cheapest path
+//! (depot → parking column → the block action → ring → depot) against everything committed
+//! before it:
+//! - the **timeline** of column heights made by the committed block actions, so every state of
+//!   the new path stands on the column's height at that time;
+//! - the committed robots' **swept columns** per step (robot columns before and after the step,
+//!   and the target column of a block action): two robots never sweep a common column in one
+//!   step, which rules out vertex, swap and following conflicts and walking under a block
+//!   being handled (in a heightmap every cell of a column above the floor is either a cube or
+//!   the one cell a robot stands in, so columns are exact);
+//! - the **world-mutation** rule: a new block action on column `c` at step `τ` comes after every
+//!   committed visit of `c` and after every committed action on `c`, so no committed path ever
+//!   sees a height it did not plan for;
+//! - the dependency graph: an action comes after its predecessors' actions.
+//!
+//! After the last committed robot leaves, the world stands still and equals the world after the
+//! earlier tasks in a topological order, where the task's single-robot trip is executable; so
+//! every task gets a path within a bounded horizon (complete, terminating).
+//!
+//! **Tours.** A robot that has just delivered a cube is empty-handed and may go straight on to a
+//! pick-up; one that has just picked up a scaffold cube may carry it straight to a delivery
+//! (cubes are all alike). So a task may be chained with later tasks of alternating kind into one
+//! tour (enter, act, act, …, exit) when that costs less than the tasks' separate trips. A later
+//! task joins a tour only when all its predecessors are planned or in the tour, so the planning
+//! order stays a topological order of the graph.
+
+mod timeline;
+mod tour;
+
+use crate::Objective;
+use crate::heights::Columns;
+use macc_adg::ActionGraph;
+use macc_world::{Action, BlockAction, BlockLength, Plan};
+use std::time::Instant;
+use timeline::Timeline;
+use tour::{
+    MAX_TOUR, MAX_TOUR_STATES, PathGoal, TOUR_WINDOW, Task, TourFailure, TourPath, commit, emit,
+    plan_tour, search_horizon,
+};
+
+/// Why the low level stopped without a plan.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ScheduleError {
+    /// A task's robot finds no path before the search horizon.
+    #[error("task {task} ({action}): no path within the horizon of {horizon} steps")]
+    NoPath {
+        /// The task's position in the sequence.
+        task: usize,
+        /// The task's block action.
+        action: BlockAction,
+        /// The last step the path search considers.
+        horizon: u32,
+    },
+    /// The wall-clock limit passes before every task has a path.
+    #[error("time limit reached after {planned} of {tasks} tasks")]
+    TimeLimit {
+        /// The tasks with a committed path.
+        planned: usize,
+        /// All tasks of the sequence.
+        tasks: usize,
+    },
+    /// A task's path search holds more states than its limit.
+    #[error("task {task} ({action}): the path search reached its limit of {limit} states")]
+    StateLimit {
+        /// The task's position in the sequence.
+        task: usize,
+        /// The task's block action.
+        action: BlockAction,
+        /// The most states one path search may hold.
+        limit: usize,
+    },
+    /// A task's block is not a cube (length 1) or lies outside the world.
+    #[error("task {task} ({action}) is not a cube action inside the world")]
+    BadTask {
+        /// The task's position in the sequence.
+        task: usize,
+        /// The task's block action.
+        action: BlockAction,
+    },
+}
+
+/// How [`schedule`] plans.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ScheduleOptions {
+    /// `None` gives every tour its own robot; `Some(n)` hands each tour to the robot that is
+    /// back at the depot first.
+    pub robots: Option<usize>,
+    /// Sum of costs first: tasks in sequence order, chained into tours where that saves cost,
+    /// each tour's cheapest path. Makespan first: tasks one at a time in list order (the ready
+    /// task whose action can come earliest), each on its own trip by the path that returns
+    /// earliest (ties: the cheapest).
+    pub objective: Objective,
+}
+
+/// Plans every task of `graph` (a `macc2020` action graph over cubes) and returns the
+/// multi-robot plan (not yet validated: the caller validates).
+pub fn schedule(
+    cols: &Columns,
+    graph: &ActionGraph,
+    options: &ScheduleOptions,
+    deadline: Instant,
+) -> Result<Plan, ScheduleError> {
+    let start_blocks: Vec<_> = graph.start_world().blocks().copied().collect();
+    let timeline = Timeline::new(cols, crate::sequence::goal_heights(cols, &start_blocks));
+    let tasks = tasks_of(cols, graph)?;
+    let fleet = options.robots.map(|n| n.max(1));
+    match options.objective {
+        Objective::SumOfCosts => schedule_tours(timeline, graph, &tasks, fleet, deadline),
+        Objective::MakespanThenSumOfCosts => {
+            schedule_trips(timeline, graph, &tasks, fleet, deadline)
+        }
+    }
+}
+
+/// The task of every action of `graph`, or the first action that is not a cube in the world.
+fn tasks_of(cols: &Columns, graph: &ActionGraph) -> Result<Vec<Task>, ScheduleError> {
+    let actions = graph.actions();
+    let mut tasks = Vec::with_capacity(actions.len());
+    for (i, action) in actions.iter().enumerate() {
+        let block = action.block();
+        let (x, y, z) = (block.centre.x, block.centre.y, block.centre.z);
+        let dims = cols.dims();
+        if block.length != BlockLength::ONE
+            || !(0..dims.x()).contains(&x)
+            || !(0..dims.y()).contains(&y)
+            || !(0..dims.z()).contains(&z)
+        {
+            return Err(ScheduleError::BadTask {
+                task: i,
+                action: *action,
+            });
+        }
+        tasks.push(Task {
+            column: cols.index(x, y),
+            level: z as u8,
+            deliver: matches!(action, BlockAction::Add(_)),
+            earliest: 0,
+        });
+    }
+    Ok(tasks)
+}
+
+/// The step after which task `j`'s action may come: after each planned predecessor's action.
+fn earliest(graph: &ActionGraph, j: usize, steps: &[Option<u32>]) -> u32 {
+    graph
+        .predecessors(j)
+        .iter()
+        .filter_map(|&p| steps[p].map(|s| s + 1))
+        .max()
+        .unwrap_or(0)
+}
+
+/// The robot for the next tour: a new one while the fleet allows, else the one back first.
+fn next_robot(
+    fleet: Option<usize>,
+    robot_actions: &mut Vec<Vec<Action>>,
+    free_at: &mut Vec<u32>,
+) -> usize {
+    match fleet {
+        Some(limit) if robot_actions.len() >= limit => (0..free_at.len())
+            .min_by_key(|&r| (free_at[r], r))
+            .expect("a robot"),
+        _ => {
+            robot_actions.push(Vec::new());
+            free_at.push(0);
+            robot_actions.len() - 1
+        }
+    }
+}
+
+/// The sum-of-costs low level: tasks in sequence order, chained into tours.
+fn schedule_tours(
+    mut timeline: Timeline,
+    graph: &ActionGraph,
+    tasks: &[Task],
+    fleet: Option<usize>,
+    deadline: Instant,
+) -> Result<Plan, ScheduleError> {
+    let actions = graph.actions();
+    let n = actions.len();
+    // A task's separate trip cost in the profile's convention (the trip's actions, less the
+    // free enter): what chaining it into a tour must beat.
+    let alone: Vec<u32> = graph
+        .trips()
+        .iter()
+        .map(|t| t.cost().saturating_sub(1) as u32)
+        .collect();
+    let mut action_steps: Vec<Option<u32>> = vec![None; n];
+    let mut robot_actions: Vec<Vec<Action>> = Vec::new();
+    // Time each robot is back at the depot.
+    let mut free_at: Vec<u32> = Vec::new();
+    let mut planned = 0;
+    for i in 0..n {
+        if action_steps[i].is_some() {
+            continue;
+        }
+        if Instant::now() >= deadline {
+            return Err(ScheduleError::TimeLimit { planned, tasks: n });
+        }
+        let robot = next_robot(fleet, &mut robot_actions, &mut free_at);
+        let start = free_at[robot];
+        let earliest = |j: usize, steps: &[Option<u32>]| earliest(graph, j, steps);
+        let mut tour = vec![i];
+        let mut task_list = vec![Task {
+            earliest: earliest(i, &action_steps),
+            ..tasks[i]
+        }];
+        let mut best = plan_tour(&timeline, &task_list, start, deadline, PathGoal::Cheapest)
+            .map_err(|f| {
+                let horizon = search_horizon(&timeline, &task_list, start);
+                f.into_error(i, actions[i], horizon, (planned, n))
+            })?;
+        // Greedy chaining: add the later task that saves most, while one saves anything.
+        while tour.len() < MAX_TOUR {
+            let last = *tour.last().expect("a task");
+            let mut choice: Option<(i64, usize, TourPath)> = None;
+            let candidates = (last + 1..n)
+                .filter(|&j| action_steps[j].is_none())
+                .filter(|&j| tasks[j].deliver != tasks[last].deliver)
+                .filter(|&j| tour.iter().all(|&k| tasks[k].column != tasks[j].column))
+                .filter(|&j| {
+                    graph
+                        .predecessors(j)
+                        .iter()
+                        .all(|p| action_steps[*p].is_some() || tour.contains(p))
+                })
+                .take(TOUR_WINDOW)
+                .collect::<Vec<_>>();
+            for j in candidates {
+                let mut list = task_list.clone();
+                list.push(Task {
+                    earliest: earliest(j, &action_steps),
+                    ..tasks[j]
+                });
+                if let Ok(path) = plan_tour(&timeline, &list, start, deadline, PathGoal::Cheapest) {
+                    let saving = i64::from(best.cost) + i64::from(alone[j]) - i64::from(path.cost);
+                    if saving > 0 && choice.as_ref().is_none_or(|c| saving > c.0) {
+                        choice = Some((saving, j, path));
+                    }
+                }
+            }
+            let Some((_, j, path)) = choice else {
+                break;
+            };
+            tour.push(j);
+            task_list.push(Task {
+                earliest: earliest(j, &action_steps),
+                ..tasks[j]
+            });
+            best = path;
+        }
+        commit(&mut timeline, &task_list, &best);
+        for (k, &j) in tour.iter().enumerate() {
+            action_steps[j] = Some(best.action_steps[k]);
+        }
+        planned += tour.len();
+        emit(&timeline, &mut robot_actions[robot], &best, &task_list);
+        free_at[robot] = best.states.last().expect("a path").t;
+    }
+    Ok(Plan::new(robot_actions))
+}
+
+/// The makespan-first low level: list scheduling of single trips. Among the tasks whose
+/// predecessors are all planned, the one in the lowest round of the graph goes next (ties: the
+/// sequence order), on the path that returns to the depot earliest.
+fn schedule_trips(
+    mut timeline: Timeline,
+    graph: &ActionGraph,
+    tasks: &[Task],
+    fleet: Option<usize>,
+    deadline: Instant,
+) -> Result<Plan, ScheduleError> {
+    let actions = graph.actions();
+    let n = actions.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&i| (graph.round_of(i), i));
+    let mut action_steps: Vec<Option<u32>> = vec![None; n];
+    let mut robot_actions: Vec<Vec<Action>> = Vec::new();
+    let mut free_at: Vec<u32> = Vec::new();
+    for (planned, &i) in order.iter().enumerate() {
+        if Instant::now() >= deadline {
+            return Err(ScheduleError::TimeLimit { planned, tasks: n });
+        }
+        let robot = next_robot(fleet, &mut robot_actions, &mut free_at);
+        let start = free_at[robot];
+        let task = [Task {
+            earliest: earliest(graph, i, &action_steps),
+            ..tasks[i]
+        }];
+        let path = plan_tour(&timeline, &task, start, deadline, PathGoal::EarliestReturn).map_err(
+            |f| {
+                let horizon = search_horizon(&timeline, &task, start);
+                f.into_error(i, actions[i], horizon, (planned, n))
+            },
+        )?;
+        commit(&mut timeline, &task, &path);
+        action_steps[i] = Some(path.action_steps[0]);
+        emit(&timeline, &mut robot_actions[robot], &path, &task);
+        free_at[robot] = path.states.last().expect("a path").t;
+    }
+    Ok(Plan::new(robot_actions))
+}
+
+impl TourFailure {
+    /// The schedule's error for task `task` whose tour search failed; `progress` is
+    /// `(tasks planned, all tasks)`.
+    fn into_error(
+        self,
+        task: usize,
+        action: BlockAction,
+        horizon: u32,
+        (planned, tasks): (usize, usize),
+    ) -> ScheduleError {
+        match self {
+            TourFailure::NoPath => ScheduleError::NoPath {
+                task,
+                action,
+                horizon,
+            },
+            TourFailure::StateLimit => ScheduleError::StateLimit {
+                task,
+                action,
+                limit: MAX_TOUR_STATES,
+            },
+            TourFailure::TimeLimit => ScheduleError::TimeLimit { planned, tasks },
+        }
+    }
+}

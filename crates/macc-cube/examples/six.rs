@@ -64,6 +64,11 @@ fn main() {
             &seq.actions,
             &macc_adg::AdgOptions {
                 profile: Profile::Macc2020,
+                order: if std::env::var("MACC_REORDER").is_ok() {
+                    macc_adg::SequenceOrder::Reordered
+                } else {
+                    macc_adg::SequenceOrder::AsGiven
+                },
                 ..macc_adg::AdgOptions::default()
             },
         )
@@ -80,13 +85,15 @@ fn main() {
         let verdict = validate_in(Profile::Macc2020, &start, &scenario.goal, &plan);
         match verdict {
             Ok(r) => println!(
-                "{:<16} actions {:>3} trips {:>4} soc {:>4} (lb {:>4}) makespan {:>3} robots {:>3} expansions {:>6} w{} hl {:.3}s total {:.3}s",
+                "{:<16} rounds {:>3} actions {:>3} trips {:>4} soc {:>4} (lb {:>4}) makespan {:>3} (lb {:>3}) robots {:>3} expansions {:>6} w{} hl {:.3}s total {:.3}s",
                 scenario.name,
+                graph.round_count(),
                 seq.actions.len(),
                 seq.trip_cost,
                 r.sum_of_costs,
                 problem.soc_lower_bound(),
                 r.makespan,
+                problem.makespan_lower_bound().unwrap_or(0),
                 r.robots_used,
                 seq.expansions,
                 seq.weight_tenths,

@@ -23,7 +23,10 @@
 //! - [`schedule`]: prioritized space-time planning of every task (one cube action) over the
 //!   timeline of the world's heights, with swept-column reservations and the world-mutation
 //!   rule (module docs of `schedule`); fleets `auto` (one robot per task) or `n` robots.
-//! - [`CubeProblem::soc_lower_bound`]: every goal cube's cheapest conceivable trip.
+//! - [`CubeProblem::soc_lower_bound`]: every goal cube's cheapest conceivable trip;
+//!   [`CubeProblem::makespan_lower_bound`]: the latest goal cube's earliest conceivable
+//!   placement, from the first times of a relaxation ([`EarliestTimes`]) that keeps only the
+//!   staircases, then its way out.
 //!
 //! **What it guarantees.** Deterministic (no hash-order iteration, no time-dependent choice other
 //! than the time limits). Every sequence is executable by one robot in order (each step was
@@ -34,10 +37,12 @@
 
 #![warn(missing_docs)]
 
+mod bound;
 mod heights;
 mod schedule;
 mod sequence;
 
+pub use bound::EarliestTimes;
 pub use heights::Columns;
 pub use schedule::{ScheduleError, ScheduleOptions, schedule};
 pub use sequence::{
@@ -146,6 +151,13 @@ impl CubeProblem {
             columns,
             goal: heights,
         })
+    }
+
+    /// A lower bound of the makespan: the latest goal cube's earliest conceivable placement
+    /// (given the staircase it needs), its way back to the ring and the exit (module `bound`
+    /// proves it), or `None` when some goal cube can never be placed.
+    pub fn makespan_lower_bound(&self) -> Option<u64> {
+        bound::makespan_lower_bound(&self.columns, &self.goal)
     }
 
     /// A lower bound of the sum of costs (profile convention): every goal cube at level `z` on a

@@ -66,6 +66,12 @@ fn solve(dims: Dims, goal: &[Block], options: ScheduleOptions) -> (usize, Plan, 
     .expect("schedule");
     let report = validate_in(Profile::Macc2020, &start, goal, &plan).expect("a valid plan");
     assert!(report.sum_of_costs >= problem.soc_lower_bound());
+    let bound = problem.makespan_lower_bound().expect("a feasible goal");
+    assert!(
+        report.makespan as u64 >= bound,
+        "makespan {} below its bound {bound}",
+        report.makespan
+    );
     (seq.actions.len(), plan, report.sum_of_costs)
 }
 
@@ -101,6 +107,28 @@ fn a_small_pyramid_needs_no_scaffolding_and_meets_the_bound() {
     assert_eq!(actions, 10);
     let bound = CubeProblem::new(dims, &goal).unwrap().soc_lower_bound();
     assert_eq!(soc, bound);
+}
+
+#[test]
+fn one_cube_meets_the_makespan_bound() {
+    let mut rows = [[0u8; 7]; 7];
+    rows[3][3] = 1;
+    let rows: Vec<&[u8]> = rows.iter().map(|r| r.as_slice()).collect();
+    let (dims, goal) = cubes(&rows);
+    for objective in BOTH {
+        let options = ScheduleOptions {
+            robots: None,
+            objective,
+        };
+        let (_, plan, _) = solve(dims, &goal, options);
+        assert_eq!(plan.makespan(), 7);
+    }
+    assert_eq!(
+        CubeProblem::new(dims, &goal)
+            .unwrap()
+            .makespan_lower_bound(),
+        Some(7)
+    );
 }
 
 #[test]
@@ -183,4 +211,38 @@ fn a_search_over_budget_says_so() {
         matches!(outcome, SequenceOutcome::OutOfBudget { .. }),
         "{outcome:?}"
     );
+}
+
+/// `scenarios/cube/two-towers-8x8.txt`: towers of 2 and 3 with a cube beside each.
+fn two_towers() -> (Dims, Vec<Block>) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/cube/two-towers-8x8.txt");
+    let scenario = macc_world::Scenario::load(&path, None).expect("the scenario loads");
+    (scenario.dims, scenario.goal)
+}
+
+#[test]
+fn the_sum_of_costs_objective_keeps_its_plan() {
+    // The sum-of-costs planner's figures on this structure (tours in sequence order, cheapest
+    // paths): makespan 26, sum of costs 49, 13 robots.
+    let (dims, goal) = two_towers();
+    let options = ScheduleOptions {
+        robots: None,
+        objective: Objective::SumOfCosts,
+    };
+    let (_, plan, soc) = solve(dims, &goal, options);
+    assert_eq!((plan.makespan(), soc, plan.robots_used()), (26, 49, 13));
+}
+
+#[test]
+fn the_makespan_objective_is_no_slower_than_the_sum_of_costs_one() {
+    let (dims, goal) = two_towers();
+    let [makespan, soc] = BOTH.map(|objective| {
+        let options = ScheduleOptions {
+            robots: None,
+            objective,
+        };
+        solve(dims, &goal, options).1.makespan()
+    });
+    assert!(makespan <= soc, "{makespan} > {soc}");
 }

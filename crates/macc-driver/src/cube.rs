@@ -27,6 +27,7 @@ pub(crate) fn run_stages(
         )
     })?;
     report.soc_lower_bound = Some(problem.soc_lower_bound());
+    report.makespan_lower_bound = problem.makespan_lower_bound();
     report.objective = Some(options.objective.name().to_string());
     let start_world = World::empty(scenario.dims);
 

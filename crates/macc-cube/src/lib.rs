@@ -37,7 +37,7 @@
 
 #![warn(missing_docs)]
 
-mod bound;
+pub mod bound;
 mod heights;
 mod schedule;
 mod sequence;
@@ -154,8 +154,7 @@ impl CubeProblem {
     }
 
     /// A lower bound of the makespan: the latest goal cube's earliest conceivable placement
-    /// (given the staircase it needs), its way back to the ring and the exit (module `bound`
-    /// proves it), or `None` when some goal cube can never be placed.
+    /// (given the staircase it needs), its way back to the ring and the exit ([`bound`] proves it), or `None` when some goal cube can never be placed.
     pub fn makespan_lower_bound(&self) -> Option<u64> {
         bound::makespan_lower_bound(&self.columns, &self.goal)
     }

@@ -52,7 +52,30 @@ fn main() {
         if let Some(t) = std::env::var("MACC_TIME").ok().and_then(|t| t.parse().ok()) {
             options.time_limit = Duration::from_secs_f64(t);
         }
-        let outcome = plan_sequence(&problem.columns, &problem.goal, &options);
+        let outcome = match std::env::var("MACC_LAYERS")
+            .ok()
+            .and_then(|r| r.parse().ok())
+        {
+            Some(roots) => match macc_cube::plan_layers(
+                &problem.columns,
+                &problem.goal,
+                macc_cube::LayerOptions { roots },
+            ) {
+                macc_cube::LayerOutcome::Solved(actions) => {
+                    SequenceOutcome::Solved(macc_cube::CubeSequence {
+                        actions,
+                        trip_cost: 0,
+                        expansions: 0,
+                        weight_tenths: 0,
+                    })
+                }
+                stuck => {
+                    println!("{}: {stuck:?}", scenario.name);
+                    continue;
+                }
+            },
+            None => plan_sequence(&problem.columns, &problem.goal, &options),
+        };
         let hl = t0.elapsed().as_secs_f64();
         let SequenceOutcome::Solved(seq) = outcome else {
             println!("{}: high level {outcome:?}", scenario.name);
@@ -77,11 +100,22 @@ fn main() {
         let plan = schedule(
             &problem.columns,
             &graph,
-            &ScheduleOptions { robots, objective },
+            &ScheduleOptions {
+                robots,
+                objective,
+                lookahead: std::env::var("MACC_LOOKAHEAD")
+                    .ok()
+                    .and_then(|s| s.parse().ok())
+                    .unwrap_or(1),
+            },
             deadline,
         )
         .expect("schedule");
         let total = t0.elapsed().as_secs_f64();
+        if let Ok(dir) = std::env::var("MACC_PLAN_DIR") {
+            let out = PathBuf::from(dir).join(format!("{}.json", scenario.name));
+            plan.save(&out).expect("plan saved");
+        }
         let verdict = validate_in(Profile::Macc2020, &start, &scenario.goal, &plan);
         match verdict {
             Ok(r) => println!(

@@ -134,4 +134,23 @@ impl Columns {
         }
         dist
     }
+
+    /// Whether one robot alone can add (`deliver`) or remove the top cube of column `c` in the
+    /// world of `heights`: a neighbour at the block's level that a robot reaches from the ring
+    /// before the action and gets back from after it. `false` for a pick-up from an empty
+    /// column or a delivery onto a full one.
+    pub fn is_executable(&self, heights: &[u8], c: usize, deliver: bool) -> bool {
+        let top = u8::try_from(self.dims.z()).unwrap_or(u8::MAX);
+        if self.ring[c] || (deliver && heights[c] >= top) || (!deliver && heights[c] == 0) {
+            return false;
+        }
+        let z = if deliver { heights[c] } else { heights[c] - 1 };
+        let before = self.distances(heights);
+        let mut after_heights = heights.to_vec();
+        after_heights[c] = if deliver { z + 1 } else { z };
+        let after = self.distances(&after_heights);
+        self.neighbours[c]
+            .iter()
+            .any(|&n| heights[n] == z && before[n] != UNREACHABLE && after[n] != UNREACHABLE)
+    }
 }

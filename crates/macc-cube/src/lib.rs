@@ -39,11 +39,18 @@
 
 pub mod bound;
 mod heights;
+mod layers;
+mod portfolio;
 mod schedule;
 mod sequence;
 
 pub use bound::EarliestTimes;
 pub use heights::Columns;
+pub use layers::{LayerOptions, LayerOutcome, plan_layers};
+pub use portfolio::{
+    CandidateOutcome, Chosen, PortfolioError, PortfolioOptions, SequenceSource, StageSeconds,
+    plan_makespan_first,
+};
 pub use schedule::{ScheduleError, ScheduleOptions, schedule};
 pub use sequence::{
     CubeSequence, SequenceOptions, SequenceOutcome, SequencePass, goal_heights, plan_sequence,

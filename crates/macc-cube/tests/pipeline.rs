@@ -82,6 +82,7 @@ fn a_tower_of_three_needs_and_clears_scaffolding() {
         let options = ScheduleOptions {
             robots: None,
             objective,
+            lookahead: 1,
         };
         let (actions, plan, _) = solve(dims, &goal, options);
         // Three goal cubes and at least one scaffold cube placed and removed.
@@ -102,6 +103,7 @@ fn a_small_pyramid_needs_no_scaffolding_and_meets_the_bound() {
     let options = ScheduleOptions {
         robots: None,
         objective: Objective::SumOfCosts,
+        lookahead: 1,
     };
     let (actions, _, soc) = solve(dims, &goal, options);
     assert_eq!(actions, 10);
@@ -119,6 +121,7 @@ fn one_cube_meets_the_makespan_bound() {
         let options = ScheduleOptions {
             robots: None,
             objective,
+            lookahead: 1,
         };
         let (_, plan, _) = solve(dims, &goal, options);
         assert_eq!(plan.makespan(), 7);
@@ -144,6 +147,7 @@ fn a_limited_fleet_reuses_its_robots() {
         let options = ScheduleOptions {
             robots: Some(2),
             objective,
+            lookahead: 1,
         };
         let (_, plan, _) = solve(dims, &goal, options);
         assert!(plan.robots.len() <= 2);
@@ -163,6 +167,7 @@ fn the_same_input_gives_the_same_plan() {
         let options = ScheduleOptions {
             robots: None,
             objective,
+            lookahead: 1,
         };
         let (_, a, _) = solve(dims, &goal, options);
         let (_, b, _) = solve(dims, &goal, options);
@@ -229,6 +234,7 @@ fn the_sum_of_costs_objective_keeps_its_plan() {
     let options = ScheduleOptions {
         robots: None,
         objective: Objective::SumOfCosts,
+        lookahead: 1,
     };
     let (_, plan, soc) = solve(dims, &goal, options);
     assert_eq!((plan.makespan(), soc, plan.robots_used()), (26, 49, 13));
@@ -241,6 +247,7 @@ fn the_makespan_objective_is_no_slower_than_the_sum_of_costs_one() {
         let options = ScheduleOptions {
             robots: None,
             objective,
+            lookahead: 1,
         };
         solve(dims, &goal, options).1.makespan()
     });

@@ -7,7 +7,8 @@ use crate::pipeline::{
 };
 use crate::report::{SolveReport, Stage, Status};
 use macc_cube::{
-    CubeProblem, ScheduleOptions, SequenceOptions, SequenceOutcome, plan_sequence, schedule,
+    CubeProblem, Objective, PortfolioError, PortfolioOptions, ScheduleOptions, SequenceOptions,
+    SequenceOutcome, plan_makespan_first, plan_sequence, schedule,
 };
 use macc_world::{Profile, Scenario, World};
 use std::time::Instant;
@@ -30,6 +31,9 @@ pub(crate) fn run_stages(
     report.makespan_lower_bound = problem.makespan_lower_bound();
     report.objective = Some(options.objective.name().to_string());
     let start_world = World::empty(scenario.dims);
+    if options.objective == Objective::MakespanThenSumOfCosts {
+        return makespan_first(scenario, options, started, &problem, report);
+    }
 
     let (sequence, secs) = timed(
         info_span!("high_level", seconds = tracing::field::Empty),
@@ -89,6 +93,7 @@ pub(crate) fn run_stages(
                     Robots::Limited(n) => Some(n.get()),
                 },
                 objective: options.objective,
+                lookahead: 1,
             };
             schedule(&problem.columns, &graph, &given, deadline).map_err(|e| Failure {
                 status: match e {
@@ -103,4 +108,61 @@ pub(crate) fn run_stages(
     let plan = plan.map_err(|f| (Stage::LowLevel, f))?;
 
     validation_stage(report, &start_world, &scenario.goal, plan, profile)
+}
+
+/// The makespan-first planner of `macc-cube` (a portfolio of sequences and low-level orders,
+/// [`plan_makespan_first`]), then the validator. Its stage times are summed over the
+/// candidates.
+fn makespan_first(
+    scenario: &Scenario,
+    options: &SolveOptions,
+    started: Instant,
+    problem: &CubeProblem,
+    report: &mut SolveReport,
+) -> Result<(), (Stage, Failure)> {
+    let deadline = started + options.time_limit;
+    let portfolio = PortfolioOptions {
+        robots: match options.robots {
+            Robots::Auto => None,
+            Robots::Limited(n) => Some(n.get()),
+        },
+        ..PortfolioOptions::default()
+    };
+    let chosen = info_span!("makespan_first")
+        .in_scope(|| plan_makespan_first(problem, &portfolio, deadline))
+        .map_err(|e| {
+            let status = match e {
+                PortfolioError::Infeasible { .. } => Status::Infeasible,
+                PortfolioError::TimeLimit(_) => Status::Timeout,
+                PortfolioError::NoPlan(_) => Status::Error,
+            };
+            (
+                Stage::LowLevel,
+                Failure {
+                    status,
+                    reason: e.to_string(),
+                },
+            )
+        })?;
+    report.time_s.high_level = Some(chosen.seconds.high_level);
+    report.time_s.interface = Some(chosen.seconds.interface);
+    report.time_s.low_level = Some(chosen.seconds.low_level);
+    report.high_level_expanded = chosen.expansions;
+    report.abstract_actions = Some(chosen.actions.len());
+    report.scaffold_blocks = Some(scaffold_adds(&chosen.actions, &scenario.goal));
+    record_graph(report, &chosen.graph);
+    report.cube_plan = Some(format!(
+        "{}, lookahead {}; {} candidates",
+        chosen.source,
+        chosen.lookahead,
+        chosen.candidates.len()
+    ));
+    let start_world = World::empty(scenario.dims);
+    validation_stage(
+        report,
+        &start_world,
+        &scenario.goal,
+        chosen.plan,
+        Profile::Macc2020,
+    )
 }

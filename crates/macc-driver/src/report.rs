@@ -222,6 +222,10 @@ pub struct SolveReport {
     /// sum of costs; `soc`: sum of costs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub objective: Option<String>,
+    /// Under `macc2020` with the makespan objective: the sequence and low-level order of the
+    /// chosen plan, and how many candidates competed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cube_plan: Option<String>,
     /// High-level states expanded (A* only).
     pub high_level_expanded: Option<usize>,
     /// Low-level (sub-)rounds solved by CBS, by prioritized planning and sequentially
@@ -289,6 +293,7 @@ impl SolveReport {
             high_level,
             rules: default_rules(),
             objective: None,
+            cube_plan: None,
             high_level_expanded: None,
             rounds_cbs: None,
             rounds_prioritized: None,

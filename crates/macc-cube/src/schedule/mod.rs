@@ -89,10 +89,13 @@ pub struct ScheduleOptions {
     /// back at the depot first.
     pub robots: Option<usize>,
     /// Sum of costs first: tasks in sequence order, chained into tours where that saves cost,
-    /// each tour's cheapest path. Makespan first: tasks one at a time in list order (the ready
-    /// task whose action can come earliest), each on its own trip by the path that returns
-    /// earliest (ties: the cheapest).
+    /// each tour's cheapest path. Makespan first: tasks one at a time, each on its own trip by
+    /// the path that returns earliest (ties: the cheapest), chosen among the next
+    /// `lookahead` ones.
     pub objective: Objective,
+    /// Under the makespan objective: how many of the remaining tasks, in sequence order, each
+    /// choice weighs (1: sequence order; see [`schedule`]'s module docs).
+    pub lookahead: usize,
 }
 
 /// Plans every task of `graph` (a `macc2020` action graph over cubes) and returns the
@@ -109,9 +112,13 @@ pub fn schedule(
     let fleet = options.robots.map(|n| n.max(1));
     match options.objective {
         Objective::SumOfCosts => schedule_tours(timeline, graph, &tasks, fleet, deadline),
-        Objective::MakespanThenSumOfCosts => {
-            schedule_trips(timeline, graph, &tasks, fleet, deadline)
-        }
+        Objective::MakespanThenSumOfCosts => schedule_trips(
+            timeline,
+            graph,
+            &tasks,
+            (fleet, options.lookahead),
+            deadline,
+        ),
     }
 }
 
@@ -263,45 +270,123 @@ fn schedule_tours(
     Ok(Plan::new(robot_actions))
 }
 
-/// The makespan-first low level: list scheduling of single trips. Among the tasks whose
-/// predecessors are all planned, the one in the lowest round of the graph goes next (ties: the
-/// sequence order), on the path that returns to the depot earliest.
+/// The makespan-first low level: greedy list scheduling of single trips. At each choice, of the
+/// first `lookahead` remaining tasks (in sequence order) those that one robot could do next in
+/// the world the committed tasks leave — with the rest still doable in sequence order after
+/// it, so that the schedule never runs into a dead end — get their path that returns earliest
+/// (steps on columns that other remaining tasks change count extra, since those tasks must
+/// come after every visit), and the one whose action comes first is committed (ties: the
+/// earlier return, then the sequence order). Each choice's world is one a single robot reaches
+/// in some order, so the completeness argument of the module docs holds for every task.
 fn schedule_trips(
     mut timeline: Timeline,
     graph: &ActionGraph,
     tasks: &[Task],
-    fleet: Option<usize>,
+    (fleet, lookahead): (Option<usize>, usize),
     deadline: Instant,
 ) -> Result<Plan, ScheduleError> {
+    let cols = timeline.cols;
     let actions = graph.actions();
     let n = actions.len();
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by_key(|&i| (graph.round_of(i), i));
-    let mut action_steps: Vec<Option<u32>> = vec![None; n];
+    let mut heights = timeline.initial.clone();
+    let mut done = vec![false; n];
+    let mut pending = vec![0usize; cols.len()];
+    for task in tasks {
+        pending[task.column] += 1;
+    }
     let mut robot_actions: Vec<Vec<Action>> = Vec::new();
     let mut free_at: Vec<u32> = Vec::new();
-    for (planned, &i) in order.iter().enumerate() {
+    for planned in 0..n {
         if Instant::now() >= deadline {
             return Err(ScheduleError::TimeLimit { planned, tasks: n });
         }
         let robot = next_robot(fleet, &mut robot_actions, &mut free_at);
         let start = free_at[robot];
-        let task = [Task {
-            earliest: earliest(graph, i, &action_steps),
-            ..tasks[i]
-        }];
-        let path = plan_tour(&timeline, &task, start, deadline, PathGoal::EarliestReturn).map_err(
-            |f| {
-                let horizon = search_horizon(&timeline, &task, start);
-                f.into_error(i, actions[i], horizon, (planned, n))
-            },
-        )?;
+        let remaining: Vec<usize> = (0..n).filter(|&i| !done[i]).collect();
+        let mut best: Option<((u32, u32, usize), TourPath)> = None;
+        let mut first_error = None;
+        for (rank, &i) in remaining.iter().take(lookahead.max(1)).enumerate() {
+            // The first remaining task always keeps the rest doable (it is the sequence's next).
+            if rank > 0 && !keeps_order(cols, &heights, tasks, &remaining, i) {
+                continue;
+            }
+            let mut avoid: Vec<bool> = pending.iter().map(|&p| p > 0).collect();
+            avoid[tasks[i].column] = pending[tasks[i].column] > 1;
+            let task = [tasks[i]];
+            match plan_tour(
+                &timeline,
+                &task,
+                start,
+                deadline,
+                PathGoal::EarliestReturn { avoid: &avoid },
+            ) {
+                Ok(path) => {
+                    let back = path.states.last().expect("a path").t;
+                    let key = (path.action_steps[0], back, i);
+                    if best.as_ref().is_none_or(|(k, _)| key < *k) {
+                        best = Some((key, path));
+                    }
+                }
+                Err(f) => {
+                    if first_error.is_none() {
+                        let horizon = search_horizon(&timeline, &task, start);
+                        first_error = Some(f.into_error(i, actions[i], horizon, (planned, n)));
+                    }
+                }
+            }
+        }
+        let Some(((_, _, i), path)) = best else {
+            return Err(first_error.unwrap_or(ScheduleError::TimeLimit { planned, tasks: n }));
+        };
+        let task = [tasks[i]];
         commit(&mut timeline, &task, &path);
-        action_steps[i] = Some(path.action_steps[0]);
         emit(&timeline, &mut robot_actions[robot], &path, &task);
         free_at[robot] = path.states.last().expect("a path").t;
+        done[i] = true;
+        pending[tasks[i].column] -= 1;
+        apply(&mut heights, &tasks[i]);
     }
     Ok(Plan::new(robot_actions))
+}
+
+/// Whether task `i` fits the world of `heights` now (its block's level and one robot's trip,
+/// [`Columns::is_executable`]) and every other task of `remaining` still does after it, in
+/// their order.
+fn keeps_order(
+    cols: &Columns,
+    heights: &[u8],
+    tasks: &[Task],
+    remaining: &[usize],
+    i: usize,
+) -> bool {
+    let fits = |h: &[u8], t: &Task| {
+        let level_ok = if t.deliver {
+            h[t.column] == t.level
+        } else {
+            h[t.column] == t.level + 1
+        };
+        level_ok && cols.is_executable(h, t.column, t.deliver)
+    };
+    let mut h = heights.to_vec();
+    if !fits(&h, &tasks[i]) {
+        return false;
+    }
+    apply(&mut h, &tasks[i]);
+    for &j in remaining {
+        if j == i {
+            continue;
+        }
+        if !fits(&h, &tasks[j]) {
+            return false;
+        }
+        apply(&mut h, &tasks[j]);
+    }
+    true
+}
+
+/// The heights after task `t`'s block action.
+fn apply(heights: &mut [u8], t: &Task) {
+    heights[t.column] = if t.deliver { t.level + 1 } else { t.level };
 }
 
 impl TourFailure {

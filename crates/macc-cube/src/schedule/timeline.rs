@@ -7,7 +7,7 @@ use crate::heights::Columns;
 pub(super) struct Timeline<'a> {
     pub(super) cols: &'a Columns,
     words: usize,
-    initial: Vec<u8>,
+    pub(super) initial: Vec<u8>,
     /// Per column: `(step, height after the step)`, in step order.
     pub(super) changes: Vec<Vec<(u32, u8)>>,
     /// Per step: bitset of the columns swept by committed robots.

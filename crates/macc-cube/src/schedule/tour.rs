@@ -64,12 +64,24 @@ pub(super) fn search_horizon(timeline: &Timeline, tour: &[Task], start: u32) -> 
 
 /// What one tour search optimises.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum PathGoal {
+pub(super) enum PathGoal<'a> {
     /// The lowest cost in the `macc2020` convention; ties: earlier states first.
     Cheapest,
-    /// The earliest return to the depot; ties: the lowest cost.
-    EarliestReturn,
+    /// The earliest return to the depot, where every step ending on a column of `avoid` (one
+    /// that tasks not yet planned change: their actions must come after every visit) counts
+    /// [`AVOID_STEPS`] steps more; ties: the lowest cost.
+    EarliestReturn {
+        /// By column index.
+        avoid: &'a [bool],
+    },
 }
+
+/// What a step onto a column to avoid counts, in steps of the return time.
+pub(super) const AVOID_STEPS: u32 = 2;
+
+/// In the search's `g` under [`PathGoal::EarliestReturn`]: the avoided steps above this unit,
+/// the cost below it.
+const AVOID_UNIT: u32 = 1 << 12;
 
 /// A best path for one tour under `goal`, starting at the depot at time `start`.
 pub(super) fn plan_tour(
@@ -77,7 +89,7 @@ pub(super) fn plan_tour(
     tour: &[Task],
     start: u32,
     deadline: Instant,
-    goal: PathGoal,
+    goal: PathGoal<'_>,
 ) -> Result<TourPath, TourFailure> {
     let cols = timeline.cols;
     let top = cols.dims().z() as u8;
@@ -133,7 +145,10 @@ pub(super) fn plan_tour(
     type Entry = (Reverse<u32>, Reverse<u32>, Reverse<State>, u32);
     let keys = |s: &State, g: u32, estimate: u32| match goal {
         PathGoal::Cheapest => (g + estimate, s.t),
-        PathGoal::EarliestReturn => (s.t + estimate, g + estimate),
+        PathGoal::EarliestReturn { .. } => (
+            s.t + estimate + AVOID_STEPS * (g / AVOID_UNIT),
+            g + estimate,
+        ),
     };
     let mut open: BinaryHeap<Entry> = BinaryHeap::new();
     best_g.insert(start_state, 0);
@@ -250,7 +265,13 @@ pub(super) fn plan_tour(
             if closed.contains(&n) {
                 continue;
             }
-            let g2 = g + cost;
+            let avoided = match (goal, n.place) {
+                (PathGoal::EarliestReturn { avoid }, Place::Column(q)) if avoid[usize::from(q)] => {
+                    AVOID_UNIT
+                }
+                _ => 0,
+            };
+            let g2 = g + cost + avoided;
             if best_g.get(&n).is_some_and(|&old| old <= g2) {
                 continue;
             }
@@ -264,7 +285,8 @@ pub(super) fn plan_tour(
             open.push((Reverse(k1), Reverse(k2), Reverse(n), g2));
         }
     }
-    let (goal, cost) = found.ok_or(TourFailure::NoPath)?;
+    let (goal, g) = found.ok_or(TourFailure::NoPath)?;
+    let cost = g % AVOID_UNIT;
     let mut states = vec![goal];
     let mut cur = goal;
     while let Some(&p) = parent.get(&cur) {

@@ -59,7 +59,14 @@ fn main() {
             Some(roots) => match macc_cube::plan_layers(
                 &problem.columns,
                 &problem.goal,
-                macc_cube::LayerOptions { roots },
+                macc_cube::LayerOptions {
+                    roots,
+                    stairs: if std::env::var("MACC_STAIRS_FIRST").is_ok() {
+                        macc_cube::StairTiming::First
+                    } else {
+                        macc_cube::StairTiming::PerLayer
+                    },
+                },
             ) {
                 macc_cube::LayerOutcome::Solved(actions) => {
                     SequenceOutcome::Solved(macc_cube::CubeSequence {

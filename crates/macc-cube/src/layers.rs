@@ -26,6 +26,19 @@ pub struct LayerOptions {
     /// Roots asked for in every connected part of a layer (staircases are added while the part
     /// has fewer and a column can take one).
     pub roots: usize,
+    /// Where the staircases go in the sequence.
+    pub stairs: StairTiming,
+}
+
+/// Where the staircase cubes go in a layered sequence.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StairTiming {
+    /// Just before the layer that needs them.
+    PerLayer,
+    /// All before the first goal cube, in the same order, when the sequence stays executable
+    /// that way (else as [`StairTiming::PerLayer`]): robots that plan in sequence order then
+    /// find them standing early, before the layers' robots walk over their columns.
+    First,
 }
 
 /// A layered sequence and its single-robot trip cost, or why none was made.
@@ -47,6 +60,10 @@ struct Builder<'a> {
     goal: &'a [u8],
     heights: Vec<u8>,
     actions: Vec<BlockAction>,
+    /// Whether each action of `actions` raises a staircase.
+    stair: Vec<bool>,
+    /// Whether the actions being added raise a staircase.
+    raising: bool,
     top: u8,
 }
 
@@ -69,6 +86,7 @@ impl Builder<'_> {
         if !ok {
             return Err((c, z));
         }
+        self.stair.push(self.raising);
         self.actions.push(if deliver {
             BlockAction::Add(self.cols.cube(c, z))
         } else {
@@ -129,12 +147,43 @@ pub fn plan_layers(cols: &Columns, goal: &[u8], options: LayerOptions) -> LayerO
         goal,
         heights: vec![0; cols.len()],
         actions: Vec::new(),
+        stair: Vec::new(),
+        raising: false,
         top,
     };
-    match build(&mut b, options) {
-        Ok(()) => LayerOutcome::Solved(b.actions),
-        Err((column, level)) => LayerOutcome::Stuck { column, level },
+    if let Err((column, level)) = build(&mut b, options) {
+        return LayerOutcome::Stuck { column, level };
     }
+    if options.stairs == StairTiming::First {
+        let (stairs, rest): (Vec<_>, Vec<_>) = b
+            .actions
+            .iter()
+            .zip(&b.stair)
+            .partition(|(_, is_stair)| **is_stair);
+        let moved: Vec<BlockAction> = stairs.into_iter().chain(rest).map(|(a, _)| *a).collect();
+        if is_executable_in_order(cols, &moved) {
+            return LayerOutcome::Solved(moved);
+        }
+    }
+    LayerOutcome::Solved(b.actions)
+}
+
+/// Whether one robot can do `actions` in order from the empty world
+/// ([`Columns::is_executable`] for each, at its block's level).
+pub(crate) fn is_executable_in_order(cols: &Columns, actions: &[BlockAction]) -> bool {
+    let mut h = vec![0u8; cols.len()];
+    for a in actions {
+        let b = a.block();
+        let c = cols.index(b.centre.x, b.centre.y);
+        let z = b.centre.z as u8;
+        let deliver = matches!(a, BlockAction::Add(_));
+        let level_ok = if deliver { h[c] == z } else { h[c] == z + 1 };
+        if !level_ok || !cols.is_executable(&h, c, deliver) {
+            return false;
+        }
+        h[c] = if deliver { z + 1 } else { z };
+    }
+    true
 }
 
 fn build(b: &mut Builder, options: LayerOptions) -> Result<(), (usize, u8)> {
@@ -209,7 +258,10 @@ fn build(b: &mut Builder, options: LayerOptions) -> Result<(), (usize, u8)> {
                 if roots.contains(&c) && !roots.is_empty() {
                     break;
                 }
-                b.raise(s, k, &in_layer, b.top)?;
+                b.raising = true;
+                let raised = b.raise(s, k, &in_layer, b.top);
+                b.raising = false;
+                raised?;
                 if !roots.contains(&c) {
                     roots.push(c);
                 }

@@ -46,7 +46,7 @@ mod sequence;
 
 pub use bound::EarliestTimes;
 pub use heights::Columns;
-pub use layers::{LayerOptions, LayerOutcome, plan_layers};
+pub use layers::{LayerOptions, LayerOutcome, StairTiming, plan_layers};
 pub use portfolio::{
     CandidateOutcome, Chosen, PortfolioError, PortfolioOptions, SequenceSource, StageSeconds,
     plan_makespan_first,

@@ -1,19 +1,22 @@
 //! The makespan-first planner: a deterministic portfolio of sequences and low-level orders,
 //! the best validated plan by (makespan, sum of costs) kept.
 //!
-//! Sequences: the layered ones of [`crate::plan_layers`] for each asked number of roots, and
+//! Sequences: the layered ones of [`crate::plan_layers`] for each asked number of roots (with
+//! the staircases first, then per layer), and
 //! the heightmap search's ([`crate::plan_sequence`], the sum-of-costs high level). Each goes
 //! through the action dependency graph (`macc_adg::build` under `Profile::Macc2020`) and the
-//! makespan-first low level ([`crate::schedule`]) with each asked lookahead; each plan is
+//! makespan-first low level ([`crate::schedule`]), then, a few times, in the order its plan
+//! does the block actions (when one robot could do them in that order); each plan is
 //! checked by `macc_world::validate_in(Profile::Macc2020, …)`, and only valid plans compete
 //! (ties: the earlier candidate).
 
+use crate::Columns;
 use crate::{
     CubeProblem, LayerOptions, LayerOutcome, Objective, ScheduleOptions, SequenceOptions,
-    SequenceOutcome, plan_layers, plan_sequence, schedule,
+    SequenceOutcome, StairTiming, plan_layers, plan_sequence, schedule,
 };
 use macc_adg::ActionGraph;
-use macc_world::{Block, BlockAction, Plan, Profile, World, validate_in};
+use macc_world::{Action, Block, BlockAction, Plan, Profile, World, validate_in};
 use std::time::{Duration, Instant};
 
 /// Which sequences and orders [`plan_makespan_first`] tries.
@@ -23,10 +26,15 @@ pub struct PortfolioOptions {
     pub layer_roots: Vec<usize>,
     /// The heightmap search, run after the layered sequences (`None`: not run).
     pub search: Option<SequenceOptions>,
-    /// The low level's lookaheads, one plan per sequence each (in order).
-    pub lookaheads: Vec<usize>,
+    /// After a sequence's plan, how many times the sequence is put in the order of the plan's
+    /// block actions and planned again (each plan competes; the planning order of the
+    /// prioritized low level then follows the times the plan found).
+    pub reorders: usize,
     /// `None`: every trip its own robot; `Some(n)`: at most `n` robots.
     pub robots: Option<usize>,
+    /// Wall-clock budget of the whole portfolio (the caller's deadline may cut it shorter):
+    /// no candidate starts after it, and the one running stops at it.
+    pub time_limit: Duration,
 }
 
 impl Default for PortfolioOptions {
@@ -37,8 +45,9 @@ impl Default for PortfolioOptions {
                 time_limit: Duration::from_secs(3),
                 ..SequenceOptions::default()
             }),
-            lookaheads: vec![1, 24],
+            reorders: 3,
             robots: None,
+            time_limit: Duration::from_secs(8),
         }
     }
 }
@@ -46,10 +55,12 @@ impl Default for PortfolioOptions {
 /// Where a candidate's sequence comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SequenceSource {
-    /// [`crate::plan_layers`] with this many roots per part.
+    /// [`crate::plan_layers`] with these options.
     Layers {
         /// Roots asked for per connected part of a layer.
         roots: usize,
+        /// Where the staircases go.
+        stairs: StairTiming,
     },
     /// [`crate::plan_sequence`].
     Search,
@@ -58,7 +69,13 @@ pub enum SequenceSource {
 impl std::fmt::Display for SequenceSource {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            SequenceSource::Layers { roots } => write!(f, "layers ({roots} roots)"),
+            SequenceSource::Layers { roots, stairs } => {
+                let when = match stairs {
+                    StairTiming::PerLayer => "per layer",
+                    StairTiming::First => "first",
+                };
+                write!(f, "layers ({roots} roots, staircases {when})")
+            }
             SequenceSource::Search => f.write_str("search"),
         }
     }
@@ -69,8 +86,8 @@ impl std::fmt::Display for SequenceSource {
 pub struct CandidateOutcome {
     /// The sequence's source.
     pub source: SequenceSource,
-    /// The low level's lookahead (`None` when no sequence reached the low level).
-    pub lookahead: Option<usize>,
+    /// How many times the sequence was put in its plan's time order.
+    pub reorders: usize,
     /// `(makespan, sum of costs)` of a valid plan, or why there is none.
     pub result: Result<(usize, u64), String>,
 }
@@ -97,8 +114,12 @@ pub struct Chosen {
     pub plan: Plan,
     /// Where its sequence comes from.
     pub source: SequenceSource,
-    /// Its lookahead.
-    pub lookahead: usize,
+    /// Its makespan.
+    pub makespan: usize,
+    /// Its sum of costs (`macc2020` convention).
+    pub sum_of_costs: u64,
+    /// How many times its sequence was put in a plan's time order.
+    pub reorders: usize,
     /// Expansions of the heightmap search, when it ran.
     pub expansions: Option<usize>,
     /// Every candidate, in the order they ran.
@@ -131,10 +152,7 @@ pub fn plan_makespan_first(
     deadline: Instant,
 ) -> Result<Chosen, PortfolioError> {
     let cols = &problem.columns;
-    let start = World::empty(cols.dims());
-    let goal: Vec<Block> = (0..cols.len())
-        .flat_map(|c| (0..problem.goal[c]).map(move |z| cols.cube(c, z)))
-        .collect();
+    let deadline = deadline.min(Instant::now() + options.time_limit);
     let mut seconds = StageSeconds::default();
     let mut candidates = Vec::new();
     let mut best: Option<Chosen> = None;
@@ -142,7 +160,10 @@ pub fn plan_makespan_first(
     let mut sources: Vec<SequenceSource> = options
         .layer_roots
         .iter()
-        .map(|&roots| SequenceSource::Layers { roots })
+        .flat_map(|&roots| {
+            [StairTiming::First, StairTiming::PerLayer]
+                .map(|stairs| SequenceSource::Layers { roots, stairs })
+        })
         .collect();
     if options.search.is_some() {
         sources.push(SequenceSource::Search);
@@ -153,8 +174,8 @@ pub fn plan_makespan_first(
         }
         let t0 = Instant::now();
         let sequence = match source {
-            SequenceSource::Layers { roots } => {
-                match plan_layers(cols, &problem.goal, LayerOptions { roots }) {
+            SequenceSource::Layers { roots, stairs } => {
+                match plan_layers(cols, &problem.goal, LayerOptions { roots, stairs }) {
                     LayerOutcome::Solved(actions) => Ok(actions),
                     LayerOutcome::Stuck { column, level } => {
                         let (x, y) = cols.xy(column);
@@ -183,84 +204,55 @@ pub fn plan_makespan_first(
             }
         };
         seconds.high_level += t0.elapsed().as_secs_f64();
-        let actions = match sequence {
+        let mut actions = match sequence {
             Ok(a) => a,
             Err(reason) => {
                 candidates.push(CandidateOutcome {
                     source,
-                    lookahead: None,
+                    reorders: 0,
                     result: Err(reason),
                 });
                 continue;
             }
         };
-        let t1 = Instant::now();
-        let graph = macc_adg::build(
-            &start,
-            &actions,
-            &macc_adg::AdgOptions {
-                profile: Profile::Macc2020,
-                ..macc_adg::AdgOptions::default()
-            },
-        );
-        seconds.interface += t1.elapsed().as_secs_f64();
-        let graph = match graph {
-            Ok(g) => g,
-            Err(e) => {
-                candidates.push(CandidateOutcome {
-                    source,
-                    lookahead: None,
-                    result: Err(e.to_string()),
-                });
-                continue;
-            }
-        };
-        for &lookahead in &options.lookaheads {
-            let t2 = Instant::now();
-            let given = ScheduleOptions {
-                robots: options.robots,
-                objective: Objective::MakespanThenSumOfCosts,
-                lookahead,
-            };
-            let result = schedule(cols, &graph, &given, deadline)
-                .map_err(|e| e.to_string())
-                .and_then(|plan| {
-                    validate_in(Profile::Macc2020, &start, &goal, &plan)
-                        .map(|r| (plan, r.makespan, r.sum_of_costs))
-                        .map_err(|v| format!("invalid plan: {v}"))
-                });
-            seconds.low_level += t2.elapsed().as_secs_f64();
-            let outcome = CandidateOutcome {
+        for reorders in 0..=options.reorders {
+            let evaluated = evaluate(problem, &actions, options.robots, deadline, &mut seconds);
+            candidates.push(CandidateOutcome {
                 source,
-                lookahead: Some(lookahead),
-                result: result
+                reorders,
+                result: evaluated
                     .as_ref()
-                    .map(|(_, m, s)| (*m, *s))
+                    .map(|(_, _, m, s)| (*m, *s))
                     .map_err(Clone::clone),
+            });
+            let Ok((graph, plan, makespan, soc)) = evaluated else {
+                break;
             };
-            candidates.push(outcome);
-            if let Ok((plan, makespan, soc)) = result {
-                let better = best.as_ref().is_none_or(|b| {
-                    let bm = b.plan.makespan();
-                    let bs = Profile::Macc2020.sum_of_costs(&b.plan);
-                    (makespan, soc) < (bm, bs)
+            let next = time_order(cols, &plan);
+            let better = best
+                .as_ref()
+                .is_none_or(|b| (makespan, soc) < (b.makespan, b.sum_of_costs));
+            if better {
+                best = Some(Chosen {
+                    actions: actions.clone(),
+                    graph,
+                    plan,
+                    makespan,
+                    sum_of_costs: soc,
+                    source,
+                    reorders,
+                    expansions: None,
+                    candidates: Vec::new(),
+                    seconds,
                 });
-                if better {
-                    best = Some(Chosen {
-                        actions: actions.clone(),
-                        graph: graph.clone(),
-                        plan,
-                        source,
-                        lookahead,
-                        expansions: None,
-                        candidates: Vec::new(),
-                        seconds,
-                    });
-                }
             }
-            if Instant::now() >= deadline {
+            if Instant::now() >= deadline
+                || next == actions
+                || !crate::layers::is_executable_in_order(cols, &next)
+            {
                 break;
             }
+            actions = next;
         }
     }
     let reasons = || {
@@ -285,4 +277,71 @@ pub fn plan_makespan_first(
         None if Instant::now() >= deadline => Err(PortfolioError::TimeLimit(reasons())),
         None => Err(PortfolioError::NoPlan(reasons())),
     }
+}
+
+/// The graph, plan, makespan and sum of costs of one sequence (the plan validated), or why
+/// there is none; the time spent goes to `seconds`.
+fn evaluate(
+    problem: &CubeProblem,
+    actions: &[BlockAction],
+    robots: Option<usize>,
+    deadline: Instant,
+    seconds: &mut StageSeconds,
+) -> Result<(ActionGraph, Plan, usize, u64), String> {
+    let cols = &problem.columns;
+    let start = World::empty(cols.dims());
+    let goal: Vec<Block> = (0..cols.len())
+        .flat_map(|c| (0..problem.goal[c]).map(move |z| cols.cube(c, z)))
+        .collect();
+    let t1 = Instant::now();
+    let graph = macc_adg::build(
+        &start,
+        actions,
+        &macc_adg::AdgOptions {
+            profile: Profile::Macc2020,
+            ..macc_adg::AdgOptions::default()
+        },
+    );
+    seconds.interface += t1.elapsed().as_secs_f64();
+    let graph = graph.map_err(|e| e.to_string())?;
+    let t2 = Instant::now();
+    let given = ScheduleOptions {
+        robots,
+        objective: Objective::MakespanThenSumOfCosts,
+        lookahead: 1,
+    };
+    let result = schedule(cols, &graph, &given, deadline)
+        .map_err(|e| e.to_string())
+        .and_then(|plan| {
+            validate_in(Profile::Macc2020, &start, &goal, &plan)
+                .map(|r| (plan, r.makespan, r.sum_of_costs))
+                .map_err(|v| format!("invalid plan: {v}"))
+        });
+    seconds.low_level += t2.elapsed().as_secs_f64();
+    let (plan, makespan, soc) = result?;
+    Ok((graph, plan, makespan, soc))
+}
+
+/// The block actions of `plan` in the order they happen (same step: robot order), as abstract
+/// actions of a sequence.
+fn time_order(cols: &Columns, plan: &Plan) -> Vec<BlockAction> {
+    let mut timed: Vec<(usize, usize, BlockAction)> = Vec::new();
+    for (r, robot) in plan.robots.iter().enumerate() {
+        for (step, action) in robot.actions.iter().enumerate() {
+            let block = match action {
+                Action::Place(b) => BlockAction::Add(*b),
+                Action::Pickup(b) => BlockAction::Remove(*b),
+                _ => continue,
+            };
+            let c = block.block().centre;
+            let cube = cols.cube(cols.index(c.x, c.y), c.z as u8);
+            let block = match block {
+                BlockAction::Add(_) => BlockAction::Add(cube),
+                BlockAction::Remove(_) => BlockAction::Remove(cube),
+            };
+            timed.push((step, r, block));
+        }
+    }
+    timed.sort_by_key(|&(step, r, _)| (step, r));
+    timed.into_iter().map(|(_, _, a)| a).collect()
 }

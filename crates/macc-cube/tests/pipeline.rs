@@ -253,3 +253,33 @@ fn the_makespan_objective_is_no_slower_than_the_sum_of_costs_one() {
     });
     assert!(makespan <= soc, "{makespan} > {soc}");
 }
+
+#[test]
+fn the_makespan_portfolio_plans_validly_above_its_bound() {
+    for (dims, goal) in [lone_tower_of_three(), two_towers()] {
+        let problem = CubeProblem::new(dims, &goal).unwrap();
+        let options = macc_cube::PortfolioOptions {
+            search: Some(SequenceOptions {
+                time_limit: Duration::from_secs(2),
+                ..SequenceOptions::default()
+            }),
+            ..macc_cube::PortfolioOptions::default()
+        };
+        let chosen = macc_cube::plan_makespan_first(
+            &problem,
+            &options,
+            Instant::now() + Duration::from_secs(30),
+        )
+        .expect("a plan");
+        let report = validate_in(Profile::Macc2020, &World::empty(dims), &goal, &chosen.plan)
+            .expect("a valid plan");
+        assert_eq!(report.makespan, chosen.makespan);
+        assert!(report.makespan as u64 >= problem.makespan_lower_bound().unwrap());
+        // Every candidate that planned is no better than the chosen one.
+        for c in &chosen.candidates {
+            if let Ok(figures) = c.result {
+                assert!(figures >= (chosen.makespan, chosen.sum_of_costs), "{c:?}");
+            }
+        }
+    }
+}

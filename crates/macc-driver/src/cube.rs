@@ -152,9 +152,9 @@ fn makespan_first(
     report.scaffold_blocks = Some(scaffold_adds(&chosen.actions, &scenario.goal));
     record_graph(report, &chosen.graph);
     report.cube_plan = Some(format!(
-        "{}, lookahead {}; {} candidates",
+        "{}, {} reorders; {} candidates",
         chosen.source,
-        chosen.lookahead,
+        chosen.reorders,
         chosen.candidates.len()
     ));
     let start_world = World::empty(scenario.dims);

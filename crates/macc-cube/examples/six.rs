@@ -1,7 +1,11 @@
 //! Solves heightmaps under `macc2020` and prints one line each: the six MACC structures by
-//! default (`../shared/suites/macc-six`), or the files given. `MACC_ROBOTS=n` limits the fleet.
+//! default (`$MACC_SHARED/suites/macc-six`, `MACC_SHARED` defaulting to `../shared`), or the
+//! files given. `MACC_ROBOTS=n` limits the fleet, `MACC_OBJECTIVE=soc` ranks by sum of costs.
 
-use macc_cube::{CubeProblem, SequenceOptions, SequenceOutcome, plan_sequence, schedule};
+use macc_cube::{
+    CubeProblem, Objective, ScheduleOptions, SequenceOptions, SequenceOutcome, plan_sequence,
+    schedule,
+};
 use macc_world::{Profile, Scenario, World, validate_in};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -9,7 +13,8 @@ use std::time::{Duration, Instant};
 fn main() {
     let args: Vec<PathBuf> = std::env::args().skip(1).map(PathBuf::from).collect();
     let files = if args.is_empty() {
-        let dir = PathBuf::from("../shared/suites/macc-six");
+        let shared = std::env::var("MACC_SHARED").unwrap_or_else(|_| "../shared".to_string());
+        let dir = PathBuf::from(shared).join("suites/macc-six");
         let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
             .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
             .map(|e| e.expect("entry").path())
@@ -23,6 +28,9 @@ fn main() {
     let robots = std::env::var("MACC_ROBOTS")
         .ok()
         .and_then(|s| s.parse().ok());
+    let objective: Objective = std::env::var("MACC_OBJECTIVE")
+        .map(|s| s.parse().expect("makespan or soc"))
+        .unwrap_or_default();
     for file in files {
         let scenario = Scenario::load(&file, None).expect("loads");
         let t0 = Instant::now();
@@ -44,7 +52,37 @@ fn main() {
         if let Some(t) = std::env::var("MACC_TIME").ok().and_then(|t| t.parse().ok()) {
             options.time_limit = Duration::from_secs_f64(t);
         }
-        let outcome = plan_sequence(&problem.columns, &problem.goal, &options);
+        let outcome = match std::env::var("MACC_LAYERS")
+            .ok()
+            .and_then(|r| r.parse().ok())
+        {
+            Some(roots) => match macc_cube::plan_layers(
+                &problem.columns,
+                &problem.goal,
+                macc_cube::LayerOptions {
+                    roots,
+                    stairs: if std::env::var("MACC_STAIRS_FIRST").is_ok() {
+                        macc_cube::StairTiming::First
+                    } else {
+                        macc_cube::StairTiming::PerLayer
+                    },
+                },
+            ) {
+                macc_cube::LayerOutcome::Solved(actions) => {
+                    SequenceOutcome::Solved(macc_cube::CubeSequence {
+                        actions,
+                        trip_cost: 0,
+                        expansions: 0,
+                        weight_tenths: 0,
+                    })
+                }
+                stuck => {
+                    println!("{}: {stuck:?}", scenario.name);
+                    continue;
+                }
+            },
+            None => plan_sequence(&problem.columns, &problem.goal, &options),
+        };
         let hl = t0.elapsed().as_secs_f64();
         let SequenceOutcome::Solved(seq) = outcome else {
             println!("{}: high level {outcome:?}", scenario.name);
@@ -56,23 +94,47 @@ fn main() {
             &seq.actions,
             &macc_adg::AdgOptions {
                 profile: Profile::Macc2020,
+                order: if std::env::var("MACC_REORDER").is_ok() {
+                    macc_adg::SequenceOrder::Reordered
+                } else {
+                    macc_adg::SequenceOrder::AsGiven
+                },
                 ..macc_adg::AdgOptions::default()
             },
         )
         .expect("adg");
         let deadline = Instant::now() + Duration::from_secs(10);
-        let plan = schedule(&problem.columns, &graph, robots, deadline).expect("schedule");
+        let plan = schedule(
+            &problem.columns,
+            &graph,
+            &ScheduleOptions {
+                robots,
+                objective,
+                lookahead: std::env::var("MACC_LOOKAHEAD")
+                    .ok()
+                    .and_then(|s| s.parse().ok())
+                    .unwrap_or(1),
+            },
+            deadline,
+        )
+        .expect("schedule");
         let total = t0.elapsed().as_secs_f64();
+        if let Ok(dir) = std::env::var("MACC_PLAN_DIR") {
+            let out = PathBuf::from(dir).join(format!("{}.json", scenario.name));
+            plan.save(&out).expect("plan saved");
+        }
         let verdict = validate_in(Profile::Macc2020, &start, &scenario.goal, &plan);
         match verdict {
             Ok(r) => println!(
-                "{:<16} actions {:>3} trips {:>4} soc {:>4} (lb {:>4}) makespan {:>3} robots {:>3} expansions {:>6} w{} hl {:.3}s total {:.3}s",
+                "{:<16} rounds {:>3} actions {:>3} trips {:>4} soc {:>4} (lb {:>4}) makespan {:>3} (lb {:>3}) robots {:>3} expansions {:>6} w{} hl {:.3}s total {:.3}s",
                 scenario.name,
+                graph.round_count(),
                 seq.actions.len(),
                 seq.trip_cost,
                 r.sum_of_costs,
                 problem.soc_lower_bound(),
                 r.makespan,
+                problem.makespan_lower_bound().unwrap_or(0),
                 r.robots_used,
                 seq.expansions,
                 seq.weight_tenths,

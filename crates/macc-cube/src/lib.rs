@@ -23,7 +23,10 @@
 //! - [`schedule`]: prioritized space-time planning of every task (one cube action) over the
 //!   timeline of the world's heights, with swept-column reservations and the world-mutation
 //!   rule (module docs of `schedule`); fleets `auto` (one robot per task) or `n` robots.
-//! - [`CubeProblem::soc_lower_bound`]: every goal cube's cheapest conceivable trip.
+//! - [`CubeProblem::soc_lower_bound`]: every goal cube's cheapest conceivable trip;
+//!   [`CubeProblem::makespan_lower_bound`]: the latest goal cube's earliest conceivable
+//!   placement, from the first times of a relaxation ([`EarliestTimes`]) that keeps only the
+//!   staircases, then its way out.
 //!
 //! **What it guarantees.** Deterministic (no hash-order iteration, no time-dependent choice other
 //! than the time limits). Every sequence is executable by one robot in order (each step was
@@ -34,17 +37,68 @@
 
 #![warn(missing_docs)]
 
+pub mod bound;
 mod heights;
+mod layers;
+mod portfolio;
 mod schedule;
 mod sequence;
 
+pub use bound::EarliestTimes;
 pub use heights::Columns;
-pub use schedule::{ScheduleError, schedule};
+pub use layers::{LayerOptions, LayerOutcome, StairTiming, plan_layers};
+pub use portfolio::{
+    CandidateOutcome, Chosen, PortfolioError, PortfolioOptions, SequenceSource, StageSeconds,
+    plan_makespan_first,
+};
+pub use schedule::{ScheduleError, ScheduleOptions, schedule};
 pub use sequence::{
     CubeSequence, SequenceOptions, SequenceOutcome, SequencePass, goal_heights, plan_sequence,
 };
 
 use macc_world::{Block, Dims, Profile, Rule};
+
+/// What the planner minimises first.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Objective {
+    /// RULES.md's order: the makespan, then the sum of costs.
+    #[default]
+    MakespanThenSumOfCosts,
+    /// The sum of costs alone (the 2023 planner's measure); the makespan falls where it may.
+    SumOfCosts,
+}
+
+impl Objective {
+    /// The name on the command line (`--objective`) and in the JSON: `makespan` or `soc`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Objective::MakespanThenSumOfCosts => "makespan",
+            Objective::SumOfCosts => "soc",
+        }
+    }
+}
+
+impl std::fmt::Display for Objective {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An objective name other than `makespan` or `soc`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown objective `{0}` (expected `makespan` or `soc`)")]
+pub struct UnknownObjective(pub String);
+
+impl std::str::FromStr for Objective {
+    type Err = UnknownObjective;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "makespan" => Ok(Objective::MakespanThenSumOfCosts),
+            "soc" => Ok(Objective::SumOfCosts),
+            _ => Err(UnknownObjective(s.to_string())),
+        }
+    }
+}
 
 /// A goal the profile does not allow, or that is not a stack of cubes.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -104,6 +158,12 @@ impl CubeProblem {
             columns,
             goal: heights,
         })
+    }
+
+    /// A lower bound of the makespan: the latest goal cube's earliest conceivable placement
+    /// (given the staircase it needs), its way back to the ring and the exit ([`bound`] proves it), or `None` when some goal cube can never be placed.
+    pub fn makespan_lower_bound(&self) -> Option<u64> {
+        bound::makespan_lower_bound(&self.columns, &self.goal)
     }
 
     /// A lower bound of the sum of costs (profile convention): every goal cube at level `z` on a

@@ -2,7 +2,8 @@
 //! independent validator under `macc2020`.
 
 use macc_cube::{
-    CubeError, CubeProblem, SequenceOptions, SequenceOutcome, plan_sequence, schedule,
+    CubeError, CubeProblem, Objective, ScheduleOptions, SequenceOptions, SequenceOutcome,
+    plan_sequence, schedule,
 };
 use macc_world::{Block, BlockLength, Cell, Dims, Plan, Profile, Rotation, World, validate_in};
 use std::time::{Duration, Instant};
@@ -37,7 +38,9 @@ fn lone_tower_of_three() -> (Dims, Vec<Block>) {
     cubes(&rows)
 }
 
-fn solve(dims: Dims, goal: &[Block], robots: Option<usize>) -> (usize, Plan, u64) {
+const BOTH: [Objective; 2] = [Objective::MakespanThenSumOfCosts, Objective::SumOfCosts];
+
+fn solve(dims: Dims, goal: &[Block], options: ScheduleOptions) -> (usize, Plan, u64) {
     let problem = CubeProblem::new(dims, goal).expect("a cube goal");
     let SequenceOutcome::Solved(seq) =
         plan_sequence(&problem.columns, &problem.goal, &SequenceOptions::default())
@@ -57,22 +60,35 @@ fn solve(dims: Dims, goal: &[Block], robots: Option<usize>) -> (usize, Plan, u64
     let plan = schedule(
         &problem.columns,
         &graph,
-        robots,
+        &options,
         Instant::now() + Duration::from_secs(30),
     )
     .expect("schedule");
     let report = validate_in(Profile::Macc2020, &start, goal, &plan).expect("a valid plan");
     assert!(report.sum_of_costs >= problem.soc_lower_bound());
+    let bound = problem.makespan_lower_bound().expect("a feasible goal");
+    assert!(
+        report.makespan as u64 >= bound,
+        "makespan {} below its bound {bound}",
+        report.makespan
+    );
     (seq.actions.len(), plan, report.sum_of_costs)
 }
 
 #[test]
 fn a_tower_of_three_needs_and_clears_scaffolding() {
     let (dims, goal) = lone_tower_of_three();
-    let (actions, plan, _) = solve(dims, &goal, None);
-    // Three goal cubes and at least one scaffold cube placed and removed.
-    assert!(actions >= 5, "{actions} actions");
-    assert!(plan.robots.len() >= 2);
+    for objective in BOTH {
+        let options = ScheduleOptions {
+            robots: None,
+            objective,
+            lookahead: 1,
+        };
+        let (actions, plan, _) = solve(dims, &goal, options);
+        // Three goal cubes and at least one scaffold cube placed and removed.
+        assert!(actions >= 5, "{actions} actions");
+        assert!(plan.robots.len() >= 2);
+    }
 }
 
 #[test]
@@ -84,10 +100,38 @@ fn a_small_pyramid_needs_no_scaffolding_and_meets_the_bound() {
         &[0, 1, 1, 1, 0],
         &[0, 0, 0, 0, 0],
     ]);
-    let (actions, _, soc) = solve(dims, &goal, None);
+    let options = ScheduleOptions {
+        robots: None,
+        objective: Objective::SumOfCosts,
+        lookahead: 1,
+    };
+    let (actions, _, soc) = solve(dims, &goal, options);
     assert_eq!(actions, 10);
     let bound = CubeProblem::new(dims, &goal).unwrap().soc_lower_bound();
     assert_eq!(soc, bound);
+}
+
+#[test]
+fn one_cube_meets_the_makespan_bound() {
+    let mut rows = [[0u8; 7]; 7];
+    rows[3][3] = 1;
+    let rows: Vec<&[u8]> = rows.iter().map(|r| r.as_slice()).collect();
+    let (dims, goal) = cubes(&rows);
+    for objective in BOTH {
+        let options = ScheduleOptions {
+            robots: None,
+            objective,
+            lookahead: 1,
+        };
+        let (_, plan, _) = solve(dims, &goal, options);
+        assert_eq!(plan.makespan(), 7);
+    }
+    assert_eq!(
+        CubeProblem::new(dims, &goal)
+            .unwrap()
+            .makespan_lower_bound(),
+        Some(7)
+    );
 }
 
 #[test]
@@ -99,8 +143,15 @@ fn a_limited_fleet_reuses_its_robots() {
         &[0, 0, 1, 0, 0, 0],
         &[0, 0, 0, 0, 0, 0],
     ]);
-    let (_, plan, _) = solve(dims, &goal, Some(2));
-    assert!(plan.robots.len() <= 2);
+    for objective in BOTH {
+        let options = ScheduleOptions {
+            robots: Some(2),
+            objective,
+            lookahead: 1,
+        };
+        let (_, plan, _) = solve(dims, &goal, options);
+        assert!(plan.robots.len() <= 2);
+    }
 }
 
 #[test]
@@ -112,9 +163,16 @@ fn the_same_input_gives_the_same_plan() {
         &[0, 0, 0, 2, 0, 0],
         &[0, 0, 0, 0, 0, 0],
     ]);
-    let (_, a, _) = solve(dims, &goal, None);
-    let (_, b, _) = solve(dims, &goal, None);
-    assert_eq!(a.to_json(), b.to_json());
+    for objective in BOTH {
+        let options = ScheduleOptions {
+            robots: None,
+            objective,
+            lookahead: 1,
+        };
+        let (_, a, _) = solve(dims, &goal, options);
+        let (_, b, _) = solve(dims, &goal, options);
+        assert_eq!(a.to_json(), b.to_json());
+    }
 }
 
 #[test]
@@ -158,4 +216,70 @@ fn a_search_over_budget_says_so() {
         matches!(outcome, SequenceOutcome::OutOfBudget { .. }),
         "{outcome:?}"
     );
+}
+
+/// `scenarios/cube/two-towers-8x8.txt`: towers of 2 and 3 with a cube beside each.
+fn two_towers() -> (Dims, Vec<Block>) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/cube/two-towers-8x8.txt");
+    let scenario = macc_world::Scenario::load(&path, None).expect("the scenario loads");
+    (scenario.dims, scenario.goal)
+}
+
+#[test]
+fn the_sum_of_costs_objective_keeps_its_plan() {
+    // The sum-of-costs planner's figures on this structure (tours in sequence order, cheapest
+    // paths): makespan 26, sum of costs 49, 13 robots.
+    let (dims, goal) = two_towers();
+    let options = ScheduleOptions {
+        robots: None,
+        objective: Objective::SumOfCosts,
+        lookahead: 1,
+    };
+    let (_, plan, soc) = solve(dims, &goal, options);
+    assert_eq!((plan.makespan(), soc, plan.robots_used()), (26, 49, 13));
+}
+
+#[test]
+fn the_makespan_objective_is_no_slower_than_the_sum_of_costs_one() {
+    let (dims, goal) = two_towers();
+    let [makespan, soc] = BOTH.map(|objective| {
+        let options = ScheduleOptions {
+            robots: None,
+            objective,
+            lookahead: 1,
+        };
+        solve(dims, &goal, options).1.makespan()
+    });
+    assert!(makespan <= soc, "{makespan} > {soc}");
+}
+
+#[test]
+fn the_makespan_portfolio_plans_validly_above_its_bound() {
+    for (dims, goal) in [lone_tower_of_three(), two_towers()] {
+        let problem = CubeProblem::new(dims, &goal).unwrap();
+        let options = macc_cube::PortfolioOptions {
+            search: Some(SequenceOptions {
+                time_limit: Duration::from_secs(2),
+                ..SequenceOptions::default()
+            }),
+            ..macc_cube::PortfolioOptions::default()
+        };
+        let chosen = macc_cube::plan_makespan_first(
+            &problem,
+            &options,
+            Instant::now() + Duration::from_secs(30),
+        )
+        .expect("a plan");
+        let report = validate_in(Profile::Macc2020, &World::empty(dims), &goal, &chosen.plan)
+            .expect("a valid plan");
+        assert_eq!(report.makespan, chosen.makespan);
+        assert!(report.makespan as u64 >= problem.makespan_lower_bound().unwrap());
+        // Every candidate that planned is no better than the chosen one.
+        for c in &chosen.candidates {
+            if let Ok(figures) = c.result {
+                assert!(figures >= (chosen.makespan, chosen.sum_of_costs), "{c:?}");
+            }
+        }
+    }
 }

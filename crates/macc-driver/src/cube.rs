@@ -6,7 +6,10 @@ use crate::pipeline::{
     Failure, Robots, SolveOptions, record_graph, scaffold_adds, timed, validation_stage,
 };
 use crate::report::{SolveReport, Stage, Status};
-use macc_cube::{CubeProblem, SequenceOptions, SequenceOutcome, plan_sequence, schedule};
+use macc_cube::{
+    CubeProblem, Objective, PortfolioError, PortfolioOptions, ScheduleOptions, SequenceOptions,
+    SequenceOutcome, plan_makespan_first, plan_sequence, schedule,
+};
 use macc_world::{Profile, Scenario, World};
 use std::time::Instant;
 use tracing::info_span;
@@ -25,7 +28,12 @@ pub(crate) fn run_stages(
         )
     })?;
     report.soc_lower_bound = Some(problem.soc_lower_bound());
+    report.makespan_lower_bound = problem.makespan_lower_bound();
+    report.objective = Some(options.objective.name().to_string());
     let start_world = World::empty(scenario.dims);
+    if options.objective == Objective::MakespanThenSumOfCosts {
+        return makespan_first(scenario, options, started, &problem, report);
+    }
 
     let (sequence, secs) = timed(
         info_span!("high_level", seconds = tracing::field::Empty),
@@ -79,11 +87,15 @@ pub(crate) fn run_stages(
     let (plan, secs) = timed(
         info_span!("low_level", robots = %options.robots, seconds = tracing::field::Empty),
         || {
-            let fleet = match options.robots {
-                Robots::Auto => None,
-                Robots::Limited(n) => Some(n.get()),
+            let given = ScheduleOptions {
+                robots: match options.robots {
+                    Robots::Auto => None,
+                    Robots::Limited(n) => Some(n.get()),
+                },
+                objective: options.objective,
+                lookahead: 1,
             };
-            schedule(&problem.columns, &graph, fleet, deadline).map_err(|e| Failure {
+            schedule(&problem.columns, &graph, &given, deadline).map_err(|e| Failure {
                 status: match e {
                     macc_cube::ScheduleError::TimeLimit { .. } => Status::Timeout,
                     _ => Status::Error,
@@ -96,4 +108,61 @@ pub(crate) fn run_stages(
     let plan = plan.map_err(|f| (Stage::LowLevel, f))?;
 
     validation_stage(report, &start_world, &scenario.goal, plan, profile)
+}
+
+/// The makespan-first planner of `macc-cube` (a portfolio of sequences and low-level orders,
+/// [`plan_makespan_first`]), then the validator. Its stage times are summed over the
+/// candidates.
+fn makespan_first(
+    scenario: &Scenario,
+    options: &SolveOptions,
+    started: Instant,
+    problem: &CubeProblem,
+    report: &mut SolveReport,
+) -> Result<(), (Stage, Failure)> {
+    let deadline = started + options.time_limit;
+    let portfolio = PortfolioOptions {
+        robots: match options.robots {
+            Robots::Auto => None,
+            Robots::Limited(n) => Some(n.get()),
+        },
+        ..PortfolioOptions::default()
+    };
+    let chosen = info_span!("makespan_first")
+        .in_scope(|| plan_makespan_first(problem, &portfolio, deadline))
+        .map_err(|e| {
+            let status = match e {
+                PortfolioError::Infeasible { .. } => Status::Infeasible,
+                PortfolioError::TimeLimit(_) => Status::Timeout,
+                PortfolioError::NoPlan(_) => Status::Error,
+            };
+            (
+                Stage::LowLevel,
+                Failure {
+                    status,
+                    reason: e.to_string(),
+                },
+            )
+        })?;
+    report.time_s.high_level = Some(chosen.seconds.high_level);
+    report.time_s.interface = Some(chosen.seconds.interface);
+    report.time_s.low_level = Some(chosen.seconds.low_level);
+    report.high_level_expanded = chosen.expansions;
+    report.abstract_actions = Some(chosen.actions.len());
+    report.scaffold_blocks = Some(scaffold_adds(&chosen.actions, &scenario.goal));
+    record_graph(report, &chosen.graph);
+    report.cube_plan = Some(format!(
+        "{}, {} reorders; {} candidates",
+        chosen.source,
+        chosen.reorders,
+        chosen.candidates.len()
+    ));
+    let start_world = World::empty(scenario.dims);
+    validation_stage(
+        report,
+        &start_world,
+        &scenario.goal,
+        chosen.plan,
+        Profile::Macc2020,
+    )
 }

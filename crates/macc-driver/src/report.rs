@@ -205,8 +205,12 @@ pub struct SolveReport {
     pub sum_of_costs: Option<u64>,
     /// The validator's makespan.
     pub makespan: Option<usize>,
-    /// See [`crate::soc_lower_bound`].
+    /// See [`crate::soc_lower_bound`] (under `macc2020`: `macc_cube::CubeProblem::soc_lower_bound`).
     pub soc_lower_bound: Option<u64>,
+    /// Under `macc2020`: a lower bound of the makespan
+    /// (`macc_cube::CubeProblem::makespan_lower_bound`); not computed under RULES.md's rules.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub makespan_lower_bound: Option<u64>,
     /// The validator's verdict on the emitted plan (`None` when no plan was emitted).
     pub valid: Option<bool>,
     /// Seconds per stage.
@@ -225,6 +229,14 @@ pub struct SolveReport {
     /// its convention.
     #[serde(default = "default_rules")]
     pub rules: String,
+    /// Under `macc2020`: the objective the cube planner ran with (`makespan`: makespan, then
+    /// sum of costs; `soc`: sum of costs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objective: Option<String>,
+    /// Under `macc2020` with the makespan objective: the sequence and low-level order of the
+    /// chosen plan, and how many candidates competed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cube_plan: Option<String>,
     /// High-level states expanded (A* only).
     pub high_level_expanded: Option<usize>,
     /// Low-level (sub-)rounds solved by CBS ...
@@ -284,6 +296,7 @@ impl SolveReport {
             sum_of_costs: None,
             makespan: None,
             soc_lower_bound: None,
+            makespan_lower_bound: None,
             valid: None,
             time_s: StageTimes::default(),
             rounds: None,
@@ -292,6 +305,8 @@ impl SolveReport {
             robots,
             high_level,
             rules: default_rules(),
+            objective: None,
+            cube_plan: None,
             high_level_expanded: None,
             rounds_cbs: None,
             rounds_prioritized: None,

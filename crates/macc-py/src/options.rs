@@ -335,6 +335,7 @@ fn combine(g: Given) -> PyResult<PlannerOptions> {
         },
         refine: g.refine.unwrap_or(0),
         climb: g.climb.unwrap_or(defaults.climb),
+        objective: defaults.objective,
     };
     Ok(PlannerOptions {
         solve,

@@ -486,10 +486,11 @@ fn run_stages(
         record_graph(report, &planned.graph);
         report.refinement = Some(refinement);
     }
-    if let Some([cbs, prioritized, sequential]) = planned.methods {
-        report.rounds_cbs = Some(cbs);
-        report.rounds_prioritized = Some(prioritized);
-        report.rounds_sequential = Some(sequential);
+    if let Some(methods) = planned.methods {
+        report.rounds_cbs = Some(methods.optimal_cbs + methods.bounded_cbs);
+        report.rounds_prioritized = Some(methods.prioritized);
+        report.rounds_sequential = Some(methods.sequential);
+        report.low_level_rounds = Some(methods);
     }
     let plan = planned.plan;
 
@@ -741,7 +742,7 @@ pub(crate) fn low_level(
     robots: Robots,
     remaining: Duration,
     effort: Effort,
-    methods: &mut Option<[usize; 3]>,
+    methods: &mut Option<macc_lowlevel::RoundMethods>,
 ) -> Result<Plan, Failure> {
     if robots == Robots::ONE {
         return macc_highlevel::single_robot_plan(start, graph.actions()).map_err(|e| {
@@ -763,11 +764,7 @@ pub(crate) fn low_level(
     };
     match lowlevel::run(start, graph, fleet, remaining, effort) {
         LowLevelResult::Solved(ll) => {
-            *methods = Some([
-                ll.stats.rounds_cbs,
-                ll.stats.rounds_prioritized,
-                ll.stats.rounds_sequential,
-            ]);
+            *methods = Some(ll.round_methods());
             Ok(ll.plan)
         }
         LowLevelResult::Infeasible(reason) => Err(Failure {

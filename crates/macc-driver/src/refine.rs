@@ -40,8 +40,8 @@ pub(crate) struct Planned {
     pub(crate) actions: Vec<BlockAction>,
     pub(crate) graph: ActionGraph,
     pub(crate) plan: Plan,
-    /// Rounds solved by CBS, prioritized planning and sequentially.
-    pub(crate) methods: Option<[usize; 3]>,
+    /// How the low level solved the plan's rounds (multi-robot low level only).
+    pub(crate) methods: Option<macc_lowlevel::RoundMethods>,
 }
 
 /// What the refinement spent, by stage.
@@ -82,7 +82,7 @@ struct Seen {
     /// The quick plan's key (`None` inside: the quick low level failed).
     quick: Option<Option<Key>>,
     /// The full low level's validated plan (`None` inside: it failed or did not validate).
-    full: Option<Option<(Plan, Option<[usize; 3]>)>>,
+    full: Option<Option<(Plan, Option<macc_lowlevel::RoundMethods>)>>,
 }
 
 /// Climbs from `first`, in turns: a climb in the objective's order (makespan, then sum of
@@ -242,7 +242,7 @@ pub(crate) fn refine(
                         actions,
                         graph,
                         plan: plan.clone(),
-                        methods: *methods,
+                        methods: methods.clone(),
                     },
                     moves,
                 );

@@ -216,11 +216,17 @@ pub struct SolveReport {
     pub rules: String,
     /// High-level states expanded (A* only).
     pub high_level_expanded: Option<usize>,
-    /// Low-level (sub-)rounds solved by CBS, by prioritized planning and sequentially
-    /// (multi-robot low level only).
+    /// Low-level (sub-)rounds of the returned plan solved by CBS (optimal or bounded), by
+    /// prioritized planning and sequentially (multi-robot low level only; a task-by-task plan
+    /// has one prioritized (sub-)round per task).
     pub rounds_cbs: Option<usize>,
     pub rounds_prioritized: Option<usize>,
     pub rounds_sequential: Option<usize>,
+    /// Multi-robot low level: which of its first plans the returned plan was made from, and
+    /// how each of that plan's (sub-)rounds was solved (optimal CBS, bounded CBS with its
+    /// factor, prioritized, sequential).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub low_level_rounds: Option<macc_lowlevel::RoundMethods>,
     /// When the tree high level had to enlarge the world for its ramps: the input's world (the
     /// plan and `world` are in the enlarged one) ...
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -283,6 +289,7 @@ impl SolveReport {
             rounds_cbs: None,
             rounds_prioritized: None,
             rounds_sequential: None,
+            low_level_rounds: None,
             world_enlarged_from: None,
             goal_shift: None,
             note: None,

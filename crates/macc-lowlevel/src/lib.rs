@@ -18,11 +18,14 @@
 //! - A returned plan has passed the independent [`macc_world::validate()`] from `start` to the
 //!   graph's final world (checked inside [`plan`] before the post-optimisation, and after each
 //!   change it keeps; a plan that fails it is never returned).
-//! - Every round gets solved: CBS first; if CBS hits a limit, prioritized planning (one agent at
-//!   a time against the ones already planned); if one agent still fails, it runs its ADG trip
-//!   once everything planned so far is finished ("sequential"), which is valid because the ADG
-//!   trip of an action is valid in any world reached by a topological prefix. Each
-//!   [`RoundReport`] names the method.
+//! - Every round gets solved: optimal CBS first; if it hits a limit, bounded-suboptimal CBS
+//!   ([`BoundedTier`], EECBS with `w = 1.1` by default: the round's weighted cost is at most
+//!   `w` times the lower bound it proves); if that hits a limit too, prioritized planning (one
+//!   agent at a time against the ones already planned); if one agent still fails, it runs its
+//!   ADG trip once everything planned so far is finished ("sequential"), which is valid because
+//!   the ADG trip of an action is valid in any world reached by a topological prefix. Each
+//!   [`RoundReport`] names the method (with the factor, the weighted cost and the lower bound
+//!   of a CBS tier), and [`LowLevelPlan::round_methods`] sums them up for the returned plan.
 //! - The time limit holds (up to one validation, and one single-agent search step): from 80 %
 //!   of it on no search starts — the first plan's remaining tasks are sequentialised (cheap:
 //!   one order, no snapshots, the committed timeline is rebuilt only from the new change on),
@@ -43,7 +46,7 @@
 //! time. With a limited fleet a round larger than the fleet is split into sub-rounds (earliest
 //! estimated tasks first).
 //!
-//! A round is solved by [`macc_cbs::cbs`] on a construction domain (`domain/`): states are
+//! A round is solved by [`macc_cbs::search`] on a construction domain (`domain/`): states are
 //! (depot | pose, action done), the world changes over time by the committed rounds' block
 //! actions (a timeline of worlds, `timeline.rs`), the other round agents' actions are pending
 //! ("maybe valid" edges, Defs. 16–20), the committed robots' swept cells are Cell-Set
@@ -66,6 +69,38 @@
 //! number of actions; CBS minimises the sum over the round. This gives shorter overall
 //! makespans than minimising each round's own (makespan, sum of costs), at some cost in sum
 //! of costs.
+//!
+//! ## The reasoning of a round's CBS ([`RoundSearch`])
+//!
+//! Of the CBS engine's reasoning, the construction domain gets what stays sound when the
+//! world changes over time:
+//!
+//! - **Bypassing** (on): a child of the same cost with fewer conflicts replaces its parent's
+//!   paths; sound in any domain.
+//! - **Conflict classification** with MDDs, cardinal conflicts split first (on,
+//!   [`RoundReasoning::Classified`]): an agent's MDD depends only on its own constraints and
+//!   cost, which holds here because the other round agents enter an agent's search only as
+//!   *pending* actions, never through their paths.
+//! - **The CG heuristic** (on, the minimum vertex cover of the cardinal conflicts): admissible
+//!   because every split's branches together admit every valid joint plan (the world
+//!   conflicts' branches are built so) and costs are integers.
+//! - **Bounded-suboptimal search** (EECBS, the middle tier, [`BoundedTier::Eecbs`]): its bound
+//!   holds for any domain.
+//!
+//! And not what is unsound here:
+//!
+//! - **DG and WDG** (pairwise sub-problems): whether a block action is supported depends on
+//!   the action steps of every round agent whose block is below it, so whether two agents'
+//!   paths conflict can depend on a third agent's path; a two-agent sub-problem can then see a
+//!   conflict that no joint plan has and overestimate the pair's cost. The domain gives no
+//!   pairwise conflicts, so the engine does without them.
+//! - **Rectangle and corridor reasoning**: their barrier constraints assume that symmetric
+//!   paths through a region cost the same and stay open; here passability follows the world
+//!   timeline and the pending actions, robots carrying a block occupy several cells, turns
+//!   sweep squares, and the weighted costs price the step of the block action first, so the
+//!   barriers could cut off valid joint plans.
+//! - **Target reasoning**: agents end at the depot, outside the world, where nothing
+//!   conflicts; there is nothing to reason about.
 //!
 //! ## Three first plans (`first_plan/`)
 //!
@@ -148,11 +183,13 @@ mod trip_replanning;
 
 pub use chain::chain_estimate;
 pub use options::{
-    Fleet, LastSteps, LowLevelLimits, LowLevelOptions, MovedMerges, PostOptimisation, TripBoosts,
+    BoundedTier, Fleet, LastSteps, LowLevelLimits, LowLevelOptions, MovedMerges, PostOptimisation,
+    RoundReasoning, RoundSearch, TripBoosts,
 };
 pub use report::{
-    Alternative, CbsFallback, ConflictCounts, LowLevelError, LowLevelPlan, LowLevelStats, PlanKey,
-    PostOptimisationStats, RoundMethod, RoundReport, RoundStats, Unfinished,
+    Alternative, CbsFallback, ConflictCounts, KeptPlan, LowLevelError, LowLevelPlan, LowLevelStats,
+    PlanKey, PostOptimisationStats, RoundMethod, RoundMethodEntry, RoundMethods, RoundReport,
+    RoundStats, Unfinished,
 };
 
 use first_plan::{Deadlines, FirstPlanMode, Run, SEARCH_SHARE};

@@ -1,6 +1,7 @@
-//! The options of [`crate::plan`]: the fleet, the search limits, and the post-optimisation
-//! (off, or what it does).
+//! The options of [`crate::plan`]: the fleet, the search limits, how a round's agents are
+//! searched jointly, and the post-optimisation (off, or what it does).
 
+use macc_cbs::Suboptimality;
 use std::num::NonZeroUsize;
 use std::time::Duration;
 
@@ -16,12 +17,14 @@ pub enum Fleet {
 }
 
 /// Options of [`crate::plan`].
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct LowLevelOptions {
     /// How many robots may be used.
     pub fleet: Fleet,
     /// The limits of the searches (and of the whole low level's time).
     pub limits: LowLevelLimits,
+    /// How the agents of a round are searched together before they are planned one at a time.
+    pub round_search: RoundSearch,
     /// What is done to the first plans (see the crate documentation); `None`: the
     /// round-by-round plan is returned as it is.
     pub post: Option<PostOptimisation>,
@@ -42,6 +45,70 @@ pub struct LowLevelLimits {
     /// neighbours is mostly one under constraints that leave no good path, in a CBS that then
     /// runs out of nodes anyway.
     pub round_expansions_per_cell: usize,
+    /// Bytes of its own data (constraint tree, paths, MDDs) one CBS search of a round may hold
+    /// before it gives up.
+    pub cbs_memory_bytes: u64,
+}
+
+/// How the agents of a (sub-)round are planned together: optimal CBS with the reasoning that
+/// is sound in the construction domain, then, if that hits a limit, bounded-suboptimal CBS,
+/// and only then prioritized planning.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoundSearch {
+    /// The reasoning of the optimal CBS.
+    pub reasoning: RoundReasoning,
+    /// The tier between optimal CBS and prioritized planning.
+    pub bounded: BoundedTier,
+}
+
+/// The reasoning of a round's optimal CBS (bypassing is always on).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RoundReasoning {
+    /// Plain CBS: the first conflict is split, no high-level heuristic.
+    Plain,
+    /// Conflicts classified with MDDs (cardinal first) and the CG heuristic (the minimum vertex
+    /// cover of the cardinal conflicts). Both are sound with a mutating world: they only need
+    /// each agent's cost to depend on its own constraints, and every split to admit every valid
+    /// joint plan (see the crate documentation).
+    Classified,
+}
+
+/// The bounded-suboptimal tier of a round, tried when its optimal CBS hits a limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BoundedTier {
+    /// Straight to prioritized planning.
+    Off,
+    /// EECBS with the factor `suboptimality`: the round's sum of weighted path costs is at
+    /// most that times its proven lower bound.
+    Eecbs {
+        /// The factor `w ≥ 1`.
+        suboptimality: Suboptimality,
+        /// Constraint-tree nodes before it gives up (its single-agent searches have the same
+        /// expansion cap as the optimal tier's).
+        max_nodes: usize,
+    },
+}
+
+impl Default for RoundSearch {
+    fn default() -> Self {
+        RoundSearch {
+            reasoning: RoundReasoning::Classified,
+            bounded: BoundedTier::Eecbs {
+                suboptimality: Suboptimality::new(1.1).expect("1.1 >= 1"),
+                max_nodes: 32,
+            },
+        }
+    }
+}
+
+impl RoundSearch {
+    /// Plain optimal CBS (no classification, no heuristic), then prioritized planning.
+    pub fn plain() -> Self {
+        RoundSearch {
+            reasoning: RoundReasoning::Plain,
+            bounded: BoundedTier::Off,
+        }
+    }
 }
 
 /// The post-optimisation: which of the three first plans get it, how many rounds of it, the
@@ -109,6 +176,7 @@ impl Default for LowLevelLimits {
             cbs_nodes_per_round: 8,
             expansions_per_search: 200_000,
             round_expansions_per_cell: 10,
+            cbs_memory_bytes: 256 << 20,
         }
     }
 }
@@ -157,6 +225,7 @@ impl Default for LowLevelOptions {
         LowLevelOptions {
             fleet: Fleet::Auto,
             limits: LowLevelLimits::default(),
+            round_search: RoundSearch::default(),
             post: Some(PostOptimisation::default()),
         }
     }

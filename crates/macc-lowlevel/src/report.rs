@@ -1,9 +1,9 @@
 //! What [`crate::plan`] returns: the validated plan with its reports and counters, or why
 //! there is none.
 
-use macc_cbs::Limit;
+use macc_cbs::Exhausted;
 use macc_world::{Plan, Violation};
-use serde::{Serialize, Serializer};
+use serde::{Deserialize, Serialize, Serializer};
 use std::fmt;
 use std::time::Duration;
 
@@ -99,12 +99,17 @@ impl PlanKey {
 }
 
 /// How a (sub-)round was solved.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RoundMethod {
-    /// CBS over the round's agents (optimal for the agents' weighted costs within the domain).
-    Cbs,
-    /// CBS hit a limit; agents planned one at a time.
+    /// Optimal CBS over the round's agents (optimal for the agents' weighted costs within the
+    /// domain).
+    OptimalCbs,
+    /// Bounded-suboptimal CBS (EECBS) over the round's agents, after optimal CBS hit a limit:
+    /// the round's weighted cost is at most [`RoundReport::suboptimality`] times
+    /// [`RoundReport::lower_bound`].
+    BoundedCbs,
+    /// CBS hit its limits (or was not run); agents planned one at a time.
     Prioritized,
     /// Some agent ran its ADG trip after everything before it had finished.
     Sequential,
@@ -121,12 +126,21 @@ pub struct RoundReport {
     pub start_time: u64,
     /// The time by which every robot of the round is back at the depot.
     pub end_time: u64,
-    /// CBS constraint-tree nodes generated.
+    /// CBS constraint-tree nodes generated (both CBS tiers).
     pub cbs_nodes: usize,
     /// Wall-clock seconds spent on the round (allocation and search).
     pub seconds: f64,
     /// How the round was planned.
     pub method: RoundMethod,
+    /// The factor `w` of [`RoundMethod::BoundedCbs`] (`None` for the other methods).
+    pub suboptimality: Option<f64>,
+    /// The sum of the round agents' weighted path costs (the domain's objective, not the
+    /// plan's sum of costs) when a CBS tier solved the round.
+    pub cost: Option<u64>,
+    /// The largest lower bound on the round's optimal weighted cost that its CBS searches
+    /// proved (equal to [`RoundReport::cost`] under [`RoundMethod::OptimalCbs`]); `None` when
+    /// no CBS ran.
+    pub lower_bound: Option<u64>,
     /// Why CBS did not solve the round, if it did not.
     pub fallback_reason: Option<CbsFallback>,
 }
@@ -139,8 +153,8 @@ pub enum CbsFallback {
     SequentialReplan,
     /// CBS proved that the round has no joint plan in the domain.
     NoJointPlan,
-    /// CBS hit one of its limits.
-    Limit(Limit),
+    /// CBS hit one of its limits (the last tier tried).
+    Limit(Exhausted),
     /// The search share of the time limit had passed before the round.
     TimeLimit,
 }
@@ -164,11 +178,12 @@ impl Serialize for CbsFallback {
     }
 }
 
-fn limit_name(l: Limit) -> &'static str {
+fn limit_name(l: Exhausted) -> &'static str {
     match l {
-        Limit::HighLevelNodes => "constraint-tree nodes",
-        Limit::Time => "time",
-        Limit::LowLevelExpansions => "single-agent expansions",
+        Exhausted::HighLevelNodes => "constraint-tree nodes",
+        Exhausted::Time => "time",
+        Exhausted::Memory => "memory",
+        Exhausted::LowLevelExpansions => "single-agent expansions",
     }
 }
 
@@ -183,6 +198,81 @@ pub enum Alternative {
     TimedOrder,
 }
 
+/// Which of the three first plans a returned plan was made from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KeptPlan {
+    /// The round-by-round plan (CBS per round).
+    RoundByRound,
+    /// The task-by-task plan of [`Alternative::CriticalOrder`].
+    CriticalOrder,
+    /// The task-by-task plan of [`Alternative::TimedOrder`].
+    TimedOrder,
+}
+
+/// How the (sub-)rounds of a returned plan were solved ([`LowLevelPlan::round_methods`]): the
+/// plan it was made from, one entry per (sub-)round of that plan (a task-by-task plan has one
+/// per task), and the count of each method over them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RoundMethods {
+    /// The first plan the returned plan was made from.
+    pub kept_plan: KeptPlan,
+    /// (Sub-)rounds solved by optimal CBS ...
+    pub optimal_cbs: usize,
+    /// ... by bounded-suboptimal CBS ...
+    pub bounded_cbs: usize,
+    /// ... planned one agent at a time ...
+    pub prioritized: usize,
+    /// ... with some agent sequentialised.
+    pub sequential: usize,
+    /// Each (sub-)round in the order it was planned.
+    pub per_round: Vec<RoundMethodEntry>,
+}
+
+/// One (sub-)round in [`RoundMethods`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RoundMethodEntry {
+    /// Its number of tasks.
+    pub tasks: usize,
+    /// How it was solved.
+    pub method: RoundMethod,
+    /// See [`RoundReport::suboptimality`].
+    pub suboptimality: Option<f64>,
+    /// See [`RoundReport::cost`].
+    pub cost: Option<u64>,
+    /// See [`RoundReport::lower_bound`].
+    pub lower_bound: Option<u64>,
+}
+
+impl LowLevelPlan {
+    /// How the rounds of the plan were solved, and which first plan it was made from.
+    pub fn round_methods(&self) -> RoundMethods {
+        let count = |m: RoundMethod| self.rounds.iter().filter(|r| r.method == m).count();
+        RoundMethods {
+            kept_plan: match self.stats.alternative {
+                None => KeptPlan::RoundByRound,
+                Some(Alternative::CriticalOrder) => KeptPlan::CriticalOrder,
+                Some(Alternative::TimedOrder) => KeptPlan::TimedOrder,
+            },
+            optimal_cbs: count(RoundMethod::OptimalCbs),
+            bounded_cbs: count(RoundMethod::BoundedCbs),
+            prioritized: count(RoundMethod::Prioritized),
+            sequential: count(RoundMethod::Sequential),
+            per_round: self
+                .rounds
+                .iter()
+                .map(|r| RoundMethodEntry {
+                    tasks: r.tasks.len(),
+                    method: r.method,
+                    suboptimality: r.suboptimality,
+                    cost: r.cost,
+                    lower_bound: r.lower_bound,
+                })
+                .collect(),
+        }
+    }
+}
+
 /// Counters of the whole low level.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct LowLevelStats {
@@ -190,10 +280,15 @@ pub struct LowLevelStats {
     pub low_level_expansions: u64,
     pub allocation_seconds: f64,
     pub cbs_seconds: f64,
+    /// (Sub-)rounds solved by a CBS tier (optimal or bounded) ...
     pub rounds_cbs: usize,
+    /// ... of them by the bounded tier ([`RoundMethod::BoundedCbs`]) ...
+    pub rounds_bounded_cbs: usize,
+    /// ... and those planned one agent at a time, and with some agent sequentialised.
     pub rounds_prioritized: usize,
     pub rounds_sequential: usize,
-    /// Conflicts CBS split on, by kind.
+    /// Conflicts CBS asked the branches of (to split on them, or to classify them with MDDs
+    /// before it chose one), by kind.
     pub conflicts: ConflictCounts,
     /// Per (sub-)round: CBS nodes, low-level expansions, allocation and search seconds.
     pub per_round: Vec<RoundStats>,
@@ -229,7 +324,7 @@ pub struct PostOptimisationStats {
     pub moved_merge_seconds: f64,
 }
 
-/// Conflicts split on, by kind (paper Defs. 21–23, then robot-robot).
+/// Conflicts CBS asked the branches of (split on or classified), by kind (paper Defs. 21–23, then robot-robot).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct ConflictCounts {
     pub action_world: u64,

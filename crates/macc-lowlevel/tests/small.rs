@@ -25,7 +25,7 @@ fn two_independent_blocks_run_in_parallel() {
         sequential_makespan(&graph)
     );
     assert_eq!(p.rounds.len(), 1);
-    assert_eq!(p.rounds[0].method, RoundMethod::Cbs);
+    assert_eq!(p.rounds[0].method, RoundMethod::OptimalCbs);
 }
 
 /// A wall-less world without a second level: carried blocks are above the top and never collide.
@@ -85,7 +85,7 @@ fn robots_sharing_a_corridor_are_separated() {
     let goal: Vec<_> = graph.final_world().blocks().copied().collect();
     macc_world::validate(&start, &goal, &p.plan).expect("valid");
     assert_eq!(p.stats.invalid_first_plan, None);
-    assert_eq!(p.rounds[0].method, RoundMethod::Cbs);
+    assert_eq!(p.rounds[0].method, RoundMethod::OptimalCbs);
     assert!(p.rounds[0].cbs_nodes > 1, "a conflict had to be resolved");
     assert!(p.stats.conflicts.vertex + p.stats.conflicts.edge > 0);
     let longest = graph.trips().iter().map(|t| t.actions.len()).max().unwrap();
@@ -109,7 +109,7 @@ fn same_round_block_in_a_path_is_resolved() {
     assert_eq!(graph.rounds().len(), 1, "independent actions");
     // The ADG trip of action 1 avoids the cell (3, 1, 0) and is longer than the straight one.
     assert!(graph.trips()[1].actions.len() > 5);
-    assert_eq!(p.rounds[0].method, RoundMethod::Cbs);
+    assert_eq!(p.rounds[0].method, RoundMethod::OptimalCbs);
     // The optimum lets robot 1 detour rather than delay robot 0; what matters here is that the
     // pending block was planned around in time and the validator accepted the result. The
     // world-conflict branches themselves are unit-tested in `domain/` and exercised on the

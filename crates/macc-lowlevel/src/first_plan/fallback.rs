@@ -5,7 +5,7 @@
 use super::{FirstPlanMode, Run};
 use crate::domain::{RoundDomain, TaskSpec};
 use crate::{RoundMethod, RoundStats};
-use macc_cbs::{Outcome, Time};
+use macc_cbs::{Bound, SearchOutcome, Time};
 use std::time::Instant;
 
 impl Run<'_> {
@@ -99,14 +99,15 @@ impl Run<'_> {
             let spec = self.spec(tasks[i], robots[i]);
             let mut done = false;
             if self.mode == FirstPlanMode::Search
-                && let Some(config) = self.cbs_config(1, self.limits.expansions_per_search)
+                && let Some(config) =
+                    self.search_config(Bound::Optimal, 1, self.limits.expansions_per_search)
             {
                 let mut domain = RoundDomain::new(&self.committed, &[spec]);
                 domain.weighted = true;
                 domain.future = self.future_cells(tasks);
-                let result = macc_cbs::cbs(&domain, &config);
+                let result = macc_cbs::search(&domain, &config);
                 stats.low_level_expansions += result.stats.low_level_expansions;
-                if let Outcome::Solved(solution) = result.outcome {
+                if let SearchOutcome::Solved(solution) = result.outcome {
                     let p = &solution.paths[0];
                     let actions = domain.actions(0, p);
                     let start = p.start_time;

@@ -2,17 +2,20 @@
 //! prioritized and sequential fallbacks) and the task-by-task plans in critical orders. A [`Run`]
 //! holds the fleet, the committed timeline and the reports while one plan is made.
 //!
-//! The parts: [`rounds`] (allocation and CBS per (sub-)round), [`fallback`] (prioritized
-//! planning in an order and its reverse, and the sequential trip when a search fails),
-//! [`ordered`] (the task-by-task plans).
+//! The parts: [`rounds`] (allocation per (sub-)round), [`tiers`] (its optimal and bounded
+//! CBS), [`fallback`] (prioritized planning in an order and its reverse, and the sequential
+//! trip when a search fails), [`ordered`] (the task-by-task plans).
 
 mod fallback;
 mod ordered;
 mod rounds;
+mod tiers;
 
 use crate::domain::TaskSpec;
 use crate::timeline::Committed;
-use crate::{Fleet, LowLevelLimits, LowLevelOptions, LowLevelPlan, LowLevelStats, RoundReport};
+use crate::{
+    Fleet, LowLevelLimits, LowLevelOptions, LowLevelPlan, LowLevelStats, RoundReport, RoundSearch,
+};
 use macc_adg::ActionGraph;
 use macc_cbs::Time;
 use macc_world::{Action, Plan, World};
@@ -45,6 +48,7 @@ pub(crate) struct Run<'g> {
     graph: &'g ActionGraph,
     fleet: Fleet,
     limits: LowLevelLimits,
+    round_search: RoundSearch,
     deadlines: Deadlines,
     committed: Committed,
     robots: Vec<Robot>,
@@ -88,6 +92,7 @@ impl<'g> Run<'g> {
             graph,
             fleet: options.fleet,
             limits: options.limits,
+            round_search: options.round_search,
             deadlines,
             committed: Committed::new(start),
             robots,

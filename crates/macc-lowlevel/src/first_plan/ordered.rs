@@ -51,8 +51,8 @@ impl Run<'_> {
             self.stats.low_level_expansions += stats.low_level_expansions;
             self.stats.cbs_seconds += stats.cbs_seconds;
             match method {
-                RoundMethod::Cbs | RoundMethod::Prioritized => self.stats.rounds_prioritized += 1,
                 RoundMethod::Sequential => self.stats.rounds_sequential += 1,
+                _ => self.stats.rounds_prioritized += 1,
             }
             self.stats.per_round.push(stats);
             let actions = &self.robots[r].actions;
@@ -67,6 +67,9 @@ impl Run<'_> {
                 cbs_nodes: 0,
                 seconds: began.elapsed().as_secs_f64(),
                 method,
+                suboptimality: None,
+                cost: None,
+                lower_bound: None,
                 fallback_reason: None,
             });
             for s in self.graph.successors(k) {

@@ -1,10 +1,10 @@
 //! The round-by-round plan: each (sub-)round's tasks get robots by a min-max assignment on
-//! their estimated completion times, then CBS plans the round on the construction domain.
+//! their estimated completion times, then the round is planned by its CBS tiers (`tiers`) on
+//! the construction domain.
 
-use super::{FirstPlanMode, Robot, Run};
-use crate::domain::{RoundDomain, TaskSpec};
-use crate::{CbsFallback, Fleet, LowLevelPlan, RoundMethod, RoundReport, RoundStats};
-use macc_cbs::{CbsConfig, Limits, Objective, Outcome, Time};
+use super::{Robot, Run};
+use crate::{Fleet, LowLevelPlan, RoundMethod, RoundReport, RoundStats};
+use macc_cbs::Time;
 use macc_world::Action;
 use std::time::Instant;
 
@@ -75,18 +75,22 @@ impl Run<'_> {
             ..RoundStats::default()
         };
         let searched = Instant::now();
-        let (method, cbs_nodes, fallback_reason) =
-            self.solve_group(&chosen, &robot_of, &mut round_stats);
+        let solved = self.solve_group(&chosen, &robot_of, &mut round_stats);
         round_stats.cbs_seconds = searched.elapsed().as_secs_f64();
         self.stats.allocation_seconds += allocation_seconds;
         self.stats.cbs_seconds += round_stats.cbs_seconds;
         self.stats.cbs_nodes += round_stats.cbs_nodes;
         self.stats.low_level_expansions += round_stats.low_level_expansions;
-        match method {
-            RoundMethod::Cbs => self.stats.rounds_cbs += 1,
+        match solved.method {
+            RoundMethod::OptimalCbs => self.stats.rounds_cbs += 1,
+            RoundMethod::BoundedCbs => {
+                self.stats.rounds_cbs += 1;
+                self.stats.rounds_bounded_cbs += 1;
+            }
             RoundMethod::Prioritized => self.stats.rounds_prioritized += 1,
             RoundMethod::Sequential => self.stats.rounds_sequential += 1,
         }
+        let round_stats_nodes = round_stats.cbs_nodes;
         self.stats.per_round.push(round_stats);
         let start_time = robot_of
             .iter()
@@ -109,89 +113,14 @@ impl Run<'_> {
             robots: robot_of,
             start_time,
             end_time,
-            cbs_nodes: cbs_nodes as usize,
+            cbs_nodes: round_stats_nodes as usize,
             seconds: began.elapsed().as_secs_f64(),
-            method,
-            fallback_reason,
+            method: solved.method,
+            suboptimality: solved.suboptimality,
+            cost: solved.cost,
+            lower_bound: solved.lower_bound,
+            fallback_reason: solved.fallback_reason,
         });
         rest
-    }
-
-    /// The expansion cap of one search in a round's CBS (at most the general one).
-    fn round_expansions(&self) -> usize {
-        let cells = self.committed.dims().cell_count();
-        self.limits
-            .round_expansions_per_cell
-            .saturating_mul(cells)
-            .min(self.limits.expansions_per_search)
-    }
-
-    pub(super) fn cbs_config(&self, max_nodes: usize, max_expansions: usize) -> Option<CbsConfig> {
-        let left = self
-            .deadlines
-            .search
-            .checked_duration_since(Instant::now())?;
-        Some(CbsConfig {
-            // The domain's weighted costs: earliest block action, then earliest return.
-            objective: Objective::SumOfCosts,
-            limits: Limits {
-                max_nodes: Some(max_nodes as u64),
-                time: Some(left),
-                low_level_expansions: Some(max_expansions as u64),
-            },
-            bypass: true,
-            prioritize_conflicts: false,
-        })
-    }
-
-    /// Solves and commits tasks `tasks` with robots `robots`; returns the method, the CBS nodes
-    /// and why CBS did not do it.
-    fn solve_group(
-        &mut self,
-        tasks: &[usize],
-        robots: &[usize],
-        stats: &mut RoundStats,
-    ) -> (RoundMethod, u64, Option<CbsFallback>) {
-        let specs: Vec<TaskSpec> = tasks
-            .iter()
-            .zip(robots)
-            .map(|(&k, &r)| self.spec(k, r))
-            .collect();
-        let reason;
-        if self.mode == FirstPlanMode::Sequential {
-            reason = Some(CbsFallback::SequentialReplan);
-        } else if let Some(config) =
-            self.cbs_config(self.limits.cbs_nodes_per_round, self.round_expansions())
-        {
-            let mut domain = RoundDomain::new(&self.committed, &specs);
-            domain.weighted = true;
-            domain.future = self.future_cells(tasks);
-            let result = macc_cbs::cbs(&domain, &config);
-            self.stats.conflicts.add(domain.splits());
-            stats.cbs_nodes += result.stats.high_level_generated;
-            stats.low_level_expansions += result.stats.low_level_expansions;
-            match result.outcome {
-                Outcome::Solved(solution) => {
-                    let planned: Vec<(Time, Vec<Action>)> = solution
-                        .paths
-                        .iter()
-                        .enumerate()
-                        .map(|(a, p)| (p.start_time, domain.actions(a, p)))
-                        .collect();
-                    drop(domain);
-                    for (i, (start, actions)) in planned.into_iter().enumerate() {
-                        self.commit(tasks[i], robots[i], start, actions);
-                    }
-                    return (RoundMethod::Cbs, stats.cbs_nodes, None);
-                }
-                Outcome::Infeasible => reason = Some(CbsFallback::NoJointPlan),
-                Outcome::LimitReached { which } => reason = Some(CbsFallback::Limit(which)),
-            }
-        } else {
-            self.stats.time_limit_reached = true;
-            reason = Some(CbsFallback::TimeLimit);
-        }
-        let method = self.fallback(tasks, robots, &specs, stats);
-        (method, stats.cbs_nodes, reason)
     }
 }

@@ -1,7 +1,9 @@
 //! The multi-robot low level (`macc-lowlevel`) behind one small interface.
 
 use macc_adg::ActionGraph;
-use macc_lowlevel::{Fleet, LowLevelError, LowLevelOptions, LowLevelPlan, PostOptimisation};
+use macc_lowlevel::{
+    Fleet, LowLevelError, LowLevelOptions, LowLevelPlan, PostOptimisation, RoundSearch,
+};
 use macc_world::World;
 use std::num::NonZeroUsize;
 use std::time::Duration;
@@ -17,7 +19,8 @@ pub(crate) enum LowLevelResult {
 /// How much the low level works on a plan.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Effort {
-    /// The first plan only, without post-optimisation: for screening candidates.
+    /// The first plan only, without post-optimisation, with plain CBS
+    /// ([`RoundSearch::plain`]): for screening candidates.
     Quick,
     /// [`PostOptimisation::default`].
     Default,
@@ -52,6 +55,12 @@ pub(crate) fn run(
             Effort::Quick => None,
             Effort::Default => Some(PostOptimisation::default()),
             Effort::Thorough => Some(PostOptimisation::thorough()),
+        },
+        // The screening of candidates compares graphs by their first plans: plain CBS and
+        // prioritized planning make them fastest.
+        round_search: match effort {
+            Effort::Quick => RoundSearch::plain(),
+            Effort::Default | Effort::Thorough => RoundSearch::default(),
         },
         ..LowLevelOptions::default()
     };

@@ -1,11 +1,14 @@
-//! The job board: making the three first plans and post-optimising the chosen ones, on one
-//! thread or two.
+//! The job board: making the first plans and post-optimising the chosen ones, on one thread or
+//! two.
 //!
 //! The work is fixed: make plan 0 (round by round) and the two alternatives (1: critical order,
-//! 2: timed order), validate them, choose the plans to post-optimise by the rule of
-//! [`crate::plan`] (the valid ones sorted by (makespan, sum of costs), plan index on ties; the
-//! best one, or the best two when the best is long), post-optimise those, return the best
-//! result. What one thread does does not depend on the other, so the result is the same with
+//! 2: timed order), and, when the round search has more than plain CBS, plan 3 (round by round
+//! with plain CBS and prioritized planning, [`crate::RoundSearch::plain`]); validate them,
+//! choose the plans to post-optimise by the rule of [`crate::plan`] (the valid ones sorted by
+//! (makespan, sum of costs), plan index on ties; the best one, or the best two when the best is
+//! long), and by the same rule over plans 3, 1 and 2 (the choice the low level makes without
+//! the round search's reasoning), post-optimise those, return the best result. So the result is
+//! never worse than without that reasoning, as long as the time limit cuts nothing short. What one thread does does not depend on the other, so the result is the same with
 //! one thread or two; only the order changes. A [`Board`] (behind a mutex) hands out the jobs:
 //! an unmade plan first; then a chosen plan's post-optimisation; before the choice is known,
 //! the post-optimisation of a plan that is among the best so far (speculatively: cancelled if
@@ -19,8 +22,19 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Condvar, Mutex, MutexGuard};
 use std::time::Duration;
 
-/// The number of plans made: the round-by-round one and two alternatives.
-pub(crate) const PLANS: usize = 3;
+/// The number of plans made: the round-by-round one, two alternatives and the plain
+/// round-by-round one.
+pub(crate) const PLANS: usize = 4;
+
+/// The index of the plain round-by-round plan.
+pub(crate) const PLAIN: usize = 3;
+
+/// Whether the plain round-by-round plan is made (not when plan 0 already is that plan).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum PlainPlan {
+    Made,
+    NotMade,
+}
 
 /// What the threads can do with a plan; `make(i)` gives plan `i` (`None`: the time limit
 /// came first), `validate` its violation if it is invalid (and how long it took), `post` the
@@ -51,9 +65,14 @@ pub(crate) enum Ended {
 
 /// Runs the work on this thread, and with [`Threads::Two`] on one more. On one thread every
 /// plan is made before any is post-optimised, so nothing is speculated.
-pub(crate) fn run(work: &Work, post: &PostOptimisation, threads: Threads) -> Ended {
+pub(crate) fn run(
+    work: &Work,
+    post: &PostOptimisation,
+    plain: PlainPlan,
+    threads: Threads,
+) -> Ended {
     let shared = Shared {
-        board: Mutex::new((Board::new(post), Store::default())),
+        board: Mutex::new((Board::new(post, plain), Store::default())),
         wake: Condvar::new(),
         idle: [AtomicBool::new(false), AtomicBool::new(false)],
         cancel: std::array::from_fn(|_| AtomicBool::new(false)),
@@ -194,6 +213,8 @@ pub(crate) enum Made {
     Making,
     /// Not made: the time limit came first.
     Missing,
+    /// Not to be made ([`PlainPlan::NotMade`]).
+    NotWanted,
     /// Made, but it failed the validator.
     Invalid,
     Valid(PlanKey),
@@ -241,9 +262,13 @@ pub(crate) struct Board {
 }
 
 impl Board {
-    pub(crate) fn new(post: &PostOptimisation) -> Self {
+    pub(crate) fn new(post: &PostOptimisation, plain: PlainPlan) -> Self {
+        let mut made = [Made::Unclaimed; PLANS];
+        if plain == PlainPlan::NotMade {
+            made[PLAIN] = Made::NotWanted;
+        }
         Board {
-            made: [Made::Unclaimed; PLANS],
+            made,
             post: [Post::NotStarted; PLANS],
             chosen: None,
             cancelled: [false; PLANS],
@@ -265,17 +290,18 @@ impl Board {
         n.min(2)
     }
 
-    /// The valid plans among `candidates`, best first (ties: the lower index).
+    /// The valid plans among `candidates`, best first (ties: the earlier in `candidates`).
     fn best_of(&self, candidates: impl Iterator<Item = usize>) -> Vec<usize> {
-        let mut valid: Vec<(PlanKey, usize)> = candidates
-            .filter_map(|i| match self.made[i] {
-                Made::Valid(k) => Some((k, i)),
+        let mut valid: Vec<(PlanKey, usize, usize)> = candidates
+            .enumerate()
+            .filter_map(|(rank, i)| match self.made[i] {
+                Made::Valid(k) => Some((k, rank, i)),
                 _ => None,
             })
             .collect();
         valid.sort();
-        let n = valid.first().map_or(0, |&(top, _)| self.wanted(top));
-        valid.into_iter().take(n).map(|(_, i)| i).collect()
+        let n = valid.first().map_or(0, |&(top, _, _)| self.wanted(top));
+        valid.into_iter().take(n).map(|(_, _, i)| i).collect()
     }
 
     pub(crate) fn made(&mut self, i: usize, made: Made) {
@@ -312,7 +338,15 @@ impl Board {
             }
             None => PLANS,
         };
-        let chosen = self.best_of(0..kept);
+        let mut chosen = self.best_of(0..kept);
+        // The choice without the round search's reasoning: the plain plan in plan 0's place.
+        if self.made[PLAIN] != Made::NotWanted {
+            for i in self.best_of(std::iter::once(PLAIN).chain(1..kept.min(PLAIN))) {
+                if !chosen.contains(&i) {
+                    chosen.push(i);
+                }
+            }
+        }
         for i in 0..PLANS {
             if !chosen.contains(&i) {
                 self.cancelled[i] = true;
@@ -366,7 +400,7 @@ mod tests {
     }
 
     fn board() -> Board {
-        Board::new(&PostOptimisation::default())
+        Board::new(&PostOptimisation::default(), PlainPlan::NotMade)
     }
 
     #[test]
@@ -387,7 +421,7 @@ mod tests {
         assert_eq!(b.chosen, Some(vec![1]));
         assert!(b.posted(1));
         assert_eq!(b.next_job(), Job::Exit);
-        assert_eq!(b.cancelled, [true, false, true]);
+        assert_eq!(b.cancelled, [true, false, true, true]);
     }
 
     #[test]
@@ -410,7 +444,7 @@ mod tests {
     #[test]
     fn long_plans_get_two_post_optimisations_at_once() {
         let mut b = board();
-        for i in 0..PLANS {
+        for i in 0..PLAIN {
             assert_eq!(b.next_job(), Job::Make(i));
         }
         b.made(0, Made::Valid(key(65, 300)));
@@ -423,6 +457,37 @@ mod tests {
         assert_eq!(b.next_job(), Job::Wait);
         assert!(b.posted(0));
         assert_eq!(b.next_job(), Job::Exit);
+    }
+
+    #[test]
+    fn the_plain_plan_is_made_last_and_its_choice_is_post_optimised_too() {
+        let mut b = Board::new(&PostOptimisation::default(), PlainPlan::Made);
+        for i in 0..PLANS {
+            assert_eq!(b.next_job(), Job::Make(i));
+        }
+        b.made(0, Made::Valid(key(30, 200)));
+        b.made(1, Made::Valid(key(31, 150)));
+        b.made(2, Made::Valid(key(32, 150)));
+        b.made(PLAIN, Made::Valid(key(31, 150)));
+        // Plan 0 is the best of all; without the reasoning, plan 3 ties with plan 1 and comes
+        // first (it stands in plan 0's place).
+        assert_eq!(b.next_job(), Job::Post(0));
+        assert_eq!(b.chosen, Some(vec![0, PLAIN]));
+        assert_eq!(b.next_job(), Job::Post(PLAIN));
+        assert_eq!(b.cancelled, [false, true, true, false]);
+
+        let mut b = Board::new(&PostOptimisation::default(), PlainPlan::Made);
+        for _ in 0..PLANS {
+            b.next_job();
+        }
+        b.made(0, Made::Valid(key(30, 200)));
+        b.made(1, Made::Valid(key(29, 150)));
+        b.made(2, Made::Valid(key(32, 150)));
+        b.made(PLAIN, Made::Valid(key(31, 150)));
+        // Plan 1 is the best both ways: one post-optimisation.
+        assert_eq!(b.next_job(), Job::Post(1));
+        assert_eq!(b.chosen, Some(vec![1]));
+        assert_eq!(b.next_job(), Job::Wait);
     }
 
     #[test]

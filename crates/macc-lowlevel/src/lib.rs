@@ -102,14 +102,19 @@
 //! - **Target reasoning**: agents end at the depot, outside the world, where nothing
 //!   conflicts; there is nothing to reason about.
 //!
-//! ## Three first plans (`first_plan/`)
+//! ## Four first plans (`first_plan/`)
 //!
 //! Besides the round-by-round plan, two more plans are made task by task (prioritized, one
 //! single-agent search each) in topological orders that take first the task with the longest
 //! chain of dependent tasks ([`Alternative::CriticalOrder`]), or the longest estimated time
-//! from its block action to the end ([`Alternative::TimedOrder`]). The one of the three with
-//! the lowest (makespan, sum of costs) (or the best [`PostOptimisation::plans`]) is
-//! post-optimised, and the best result is returned.
+//! from its block action to the end ([`Alternative::TimedOrder`]), and one more round by round
+//! with plain CBS and prioritized planning ([`Alternative::PlainRoundByRound`],
+//! [`RoundSearch::plain`]; not when the round search is plain anyway). The one with the lowest
+//! (makespan, sum of costs) (or the best [`PostOptimisation::plans`]) is post-optimised, and so
+//! is the one that would be chosen from the plain round-by-round plan and the two task-by-task
+//! ones; the best result is returned. So the round search's reasoning never makes a plan worse
+//! unless the time limit cuts something short, and a round-by-round plan is returned whenever
+//! its tiers made it better.
 //!
 //! ## Post-optimisation (`post_optimise/`, `trip_replanning/`; [`LowLevelOptions::post`])
 //!
@@ -131,11 +136,12 @@
 //! [`PostOptimisation::rounds`] repeats the whole sequence. [`PostOptimisation::thorough`]
 //! sets everything to its most thorough (`macc solve --thorough`).
 //!
-//! **Two threads** (`job_board.rs`) share this work: the three plans are made first (one
-//! thread makes the round-by-round plan, the other the two alternatives, which usually take
-//! about as long together), then the chosen plans are post-optimised (two at once when two
-//! are wanted). A thread with nothing left to make post-optimises the best plan known so far
-//! *speculatively*: if the choice, once all three are known, takes it, its result is used as
+//! **Two threads** (`job_board.rs`) share this work: the first plans are made first (one
+//! thread makes the round-by-round plan, the other the two alternatives, then whichever is
+//! free the plain round-by-round plan), then the chosen plans are post-optimised (two at once
+//! when two or more are wanted). A thread with nothing left to make post-optimises the best
+//! plan known so far *speculatively*: if the choice, once all are known, takes it, its result
+//! is used as
 //! it is (the passes give the same result whenever they run), otherwise it is cancelled. A
 //! thread with nothing to do leaves its core to the other's trip re-planning helper. The work
 //! done is the same as on one thread, so is the plan; only the order changes.
@@ -267,14 +273,36 @@ pub fn plan(
         };
     };
     // Plan 0 is the round-by-round plan; plans 1 and 2 are made task by task in critical
-    // orders. Past the search deadline an alternative would only be sequentialised, so it is
-    // not started.
+    // orders; plan 3 is the round-by-round plan with plain CBS. Past the search deadline an
+    // alternative would only be sequentialised, so it is not started.
+    let plain_options = LowLevelOptions {
+        round_search: RoundSearch::plain(),
+        ..options.clone()
+    };
+    let plain = if options.round_search == RoundSearch::plain() {
+        job_board::PlainPlan::NotMade
+    } else {
+        job_board::PlainPlan::Made
+    };
     let make = |i: usize| -> Option<LowLevelPlan> {
         if i == 0 {
             return first_plan();
         }
         if Instant::now() >= deadlines.search {
             return None;
+        }
+        if i == job_board::PLAIN {
+            let _span = tracing::info_span!("plain_first_plan").entered();
+            let run = Run::new(
+                start,
+                graph,
+                &plain_options,
+                deadlines,
+                FirstPlanMode::Search,
+            );
+            let mut plain = run.solve()?;
+            plain.stats.alternative = Some(Alternative::PlainRoundByRound);
+            return Some(plain);
         }
         let kind = [Alternative::CriticalOrder, Alternative::TimedOrder][i - 1];
         let _span = tracing::info_span!("alternative", kind = ?kind).entered();
@@ -307,7 +335,7 @@ pub fn plan(
     } else {
         job_board::Threads::One
     };
-    match job_board::run(&work, post, threads) {
+    match job_board::run(&work, post, plain, threads) {
         job_board::Ended::Solved { mut best, cut } => {
             best.stats.time_limit_reached |= cut;
             let ends = post_optimise::LastStepsRun {

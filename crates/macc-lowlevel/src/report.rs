@@ -196,6 +196,9 @@ pub enum Alternative {
     CriticalOrder,
     /// Task by task, the longest estimated time from the task's block action to the end first.
     TimedOrder,
+    /// Round by round with plain optimal CBS, then prioritized planning
+    /// ([`crate::RoundSearch::plain`]).
+    PlainRoundByRound,
 }
 
 /// Which of the three first plans a returned plan was made from.
@@ -208,6 +211,8 @@ pub enum KeptPlan {
     CriticalOrder,
     /// The task-by-task plan of [`Alternative::TimedOrder`].
     TimedOrder,
+    /// The round-by-round plan of [`Alternative::PlainRoundByRound`].
+    PlainRoundByRound,
 }
 
 /// How the (sub-)rounds of a returned plan were solved ([`LowLevelPlan::round_methods`]): the
@@ -253,6 +258,7 @@ impl LowLevelPlan {
                 None => KeptPlan::RoundByRound,
                 Some(Alternative::CriticalOrder) => KeptPlan::CriticalOrder,
                 Some(Alternative::TimedOrder) => KeptPlan::TimedOrder,
+                Some(Alternative::PlainRoundByRound) => KeptPlan::PlainRoundByRound,
             },
             optimal_cbs: count(RoundMethod::OptimalCbs),
             bounded_cbs: count(RoundMethod::BoundedCbs),

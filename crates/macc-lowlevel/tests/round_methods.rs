@@ -7,7 +7,8 @@ mod common;
 use common::*;
 use macc_cbs::Suboptimality;
 use macc_lowlevel::{
-    BoundedTier, Fleet, KeptPlan, LowLevelOptions, LowLevelPlan, RoundMethod, RoundSearch,
+    Alternative, BoundedTier, Fleet, KeptPlan, LowLevelOptions, LowLevelPlan, RoundMethod,
+    RoundSearch,
 };
 use macc_world::{BlockAction, Dims, Scenario};
 use std::path::PathBuf;
@@ -58,6 +59,17 @@ fn check(name: &str, p: &LowLevelPlan, tasks: usize, options: &LowLevelOptions) 
     assert_eq!(s.rounds_sequential, m.sequential, "{name}");
     match m.kept_plan {
         KeptPlan::RoundByRound => assert_eq!(s.alternative, None, "{name}"),
+        KeptPlan::PlainRoundByRound => {
+            assert_eq!(
+                s.alternative,
+                Some(Alternative::PlainRoundByRound),
+                "{name}"
+            );
+            assert_eq!(
+                m.bounded_cbs, 0,
+                "{name}: the plain plan has no bounded tier"
+            );
+        }
         KeptPlan::CriticalOrder | KeptPlan::TimedOrder => {
             assert!(s.alternative.is_some(), "{name}");
             for r in &m.per_round {
@@ -105,7 +117,10 @@ fn check(name: &str, p: &LowLevelPlan, tasks: usize, options: &LowLevelOptions) 
             RoundMethod::Prioritized | RoundMethod::Sequential => {
                 assert_eq!(r.suboptimality, None, "{name} round {i}");
                 assert_eq!(r.cost, None, "{name} round {i}");
-                if m.kept_plan == KeptPlan::RoundByRound {
+                if matches!(
+                    m.kept_plan,
+                    KeptPlan::RoundByRound | KeptPlan::PlainRoundByRound
+                ) {
                     assert!(report.fallback_reason.is_some(), "{name} round {i}");
                 }
             }

@@ -18,11 +18,14 @@
 //! - A returned plan has passed the independent [`macc_world::validate()`] from `start` to the
 //!   graph's final world (checked inside [`plan`] before the post-optimisation, and after each
 //!   change it keeps; a plan that fails it is never returned).
-//! - Every round gets solved: CBS first; if CBS hits a limit, prioritized planning (one agent at
-//!   a time against the ones already planned); if one agent still fails, it runs its ADG trip
-//!   once everything planned so far is finished ("sequential"), which is valid because the ADG
-//!   trip of an action is valid in any world reached by a topological prefix. Each
-//!   [`RoundReport`] names the method.
+//! - Every round gets solved: optimal CBS first; if it hits a limit, bounded-suboptimal CBS
+//!   ([`BoundedTier`], EECBS with `w = 1.1` by default: the round's weighted cost is at most
+//!   `w` times the lower bound it proves); if that hits a limit too, prioritized planning (one
+//!   agent at a time against the ones already planned); if one agent still fails, it runs its
+//!   ADG trip once everything planned so far is finished ("sequential"), which is valid because
+//!   the ADG trip of an action is valid in any world reached by a topological prefix. Each
+//!   [`RoundReport`] names the method (with the factor, the weighted cost and the lower bound
+//!   of a CBS tier), and [`LowLevelPlan::round_methods`] sums them up for the returned plan.
 //! - The time limit holds (up to one validation, and one single-agent search step): from 80 %
 //!   of it on no search starts — the first plan's remaining tasks are sequentialised (cheap:
 //!   one order, no snapshots, the committed timeline is rebuilt only from the new change on),
@@ -43,7 +46,7 @@
 //! time. With a limited fleet a round larger than the fleet is split into sub-rounds (earliest
 //! estimated tasks first).
 //!
-//! A round is solved by [`macc_cbs::cbs`] on a construction domain (`domain/`): states are
+//! A round is solved by [`macc_cbs::search`] on a construction domain (`domain/`): states are
 //! (depot | pose, action done), the world changes over time by the committed rounds' block
 //! actions (a timeline of worlds, `timeline.rs`), the other round agents' actions are pending
 //! ("maybe valid" edges, Defs. 16–20), the committed robots' swept cells are Cell-Set
@@ -67,14 +70,51 @@
 //! makespans than minimising each round's own (makespan, sum of costs), at some cost in sum
 //! of costs.
 //!
-//! ## Three first plans (`first_plan/`)
+//! ## The reasoning of a round's CBS ([`RoundSearch`])
+//!
+//! Of the CBS engine's reasoning, the construction domain gets what stays sound when the
+//! world changes over time:
+//!
+//! - **Bypassing** (on): a child of the same cost with fewer conflicts replaces its parent's
+//!   paths; sound in any domain.
+//! - **Conflict classification** with MDDs, cardinal conflicts split first (on,
+//!   [`RoundReasoning::Classified`]): an agent's MDD depends only on its own constraints and
+//!   cost, which holds here because the other round agents enter an agent's search only as
+//!   *pending* actions, never through their paths.
+//! - **The CG heuristic** (on, the minimum vertex cover of the cardinal conflicts): admissible
+//!   because every split's branches together admit every valid joint plan (the world
+//!   conflicts' branches are built so) and costs are integers.
+//! - **Bounded-suboptimal search** (EECBS, the middle tier, [`BoundedTier::Eecbs`]): its bound
+//!   holds for any domain.
+//!
+//! And not what is unsound here:
+//!
+//! - **DG and WDG** (pairwise sub-problems): whether a block action is supported depends on
+//!   the action steps of every round agent whose block is below it, so whether two agents'
+//!   paths conflict can depend on a third agent's path; a two-agent sub-problem can then see a
+//!   conflict that no joint plan has and overestimate the pair's cost. The domain gives no
+//!   pairwise conflicts, so the engine does without them.
+//! - **Rectangle and corridor reasoning**: their barrier constraints assume that symmetric
+//!   paths through a region cost the same and stay open; here passability follows the world
+//!   timeline and the pending actions, robots carrying a block occupy several cells, turns
+//!   sweep squares, and the weighted costs price the step of the block action first, so the
+//!   barriers could cut off valid joint plans.
+//! - **Target reasoning**: agents end at the depot, outside the world, where nothing
+//!   conflicts; there is nothing to reason about.
+//!
+//! ## Four first plans (`first_plan/`)
 //!
 //! Besides the round-by-round plan, two more plans are made task by task (prioritized, one
 //! single-agent search each) in topological orders that take first the task with the longest
 //! chain of dependent tasks ([`Alternative::CriticalOrder`]), or the longest estimated time
-//! from its block action to the end ([`Alternative::TimedOrder`]). The one of the three with
-//! the lowest (makespan, sum of costs) (or the best [`PostOptimisation::plans`]) is
-//! post-optimised, and the best result is returned.
+//! from its block action to the end ([`Alternative::TimedOrder`]), and one more round by round
+//! with plain CBS and prioritized planning ([`Alternative::PlainRoundByRound`],
+//! [`RoundSearch::plain`]; not when the round search is plain anyway). The one with the lowest
+//! (makespan, sum of costs) (or the best [`PostOptimisation::plans`]) is post-optimised, and so
+//! is the one that would be chosen from the plain round-by-round plan and the two task-by-task
+//! ones; the best result is returned. So the round search's reasoning never makes a plan worse
+//! unless the time limit cuts something short, and a round-by-round plan is returned whenever
+//! its tiers made it better.
 //!
 //! ## Post-optimisation (`post_optimise/`, `trip_replanning/`; [`LowLevelOptions::post`])
 //!
@@ -96,11 +136,12 @@
 //! [`PostOptimisation::rounds`] repeats the whole sequence. [`PostOptimisation::thorough`]
 //! sets everything to its most thorough (`macc solve --thorough`).
 //!
-//! **Two threads** (`job_board.rs`) share this work: the three plans are made first (one
-//! thread makes the round-by-round plan, the other the two alternatives, which usually take
-//! about as long together), then the chosen plans are post-optimised (two at once when two
-//! are wanted). A thread with nothing left to make post-optimises the best plan known so far
-//! *speculatively*: if the choice, once all three are known, takes it, its result is used as
+//! **Two threads** (`job_board.rs`) share this work: the first plans are made first (one
+//! thread makes the round-by-round plan, the other the two alternatives, then whichever is
+//! free the plain round-by-round plan), then the chosen plans are post-optimised (two at once
+//! when two or more are wanted). A thread with nothing left to make post-optimises the best
+//! plan known so far *speculatively*: if the choice, once all are known, takes it, its result
+//! is used as
 //! it is (the passes give the same result whenever they run), otherwise it is cancelled. A
 //! thread with nothing to do leaves its core to the other's trip re-planning helper. The work
 //! done is the same as on one thread, so is the plan; only the order changes.
@@ -148,11 +189,13 @@ mod trip_replanning;
 
 pub use chain::chain_estimate;
 pub use options::{
-    Fleet, LastSteps, LowLevelLimits, LowLevelOptions, MovedMerges, PostOptimisation, TripBoosts,
+    BoundedTier, Fleet, LastSteps, LowLevelLimits, LowLevelOptions, MovedMerges, PostOptimisation,
+    RoundReasoning, RoundSearch, TripBoosts,
 };
 pub use report::{
-    Alternative, CbsFallback, ConflictCounts, LowLevelError, LowLevelPlan, LowLevelStats, PlanKey,
-    PostOptimisationStats, RoundMethod, RoundReport, RoundStats, Unfinished,
+    Alternative, CbsFallback, ConflictCounts, KeptPlan, LowLevelError, LowLevelPlan, LowLevelStats,
+    PlanKey, PostOptimisationStats, RoundMethod, RoundMethodEntry, RoundMethods, RoundReport,
+    RoundStats, Unfinished,
 };
 
 use first_plan::{Deadlines, FirstPlanMode, Run, SEARCH_SHARE};
@@ -230,14 +273,36 @@ pub fn plan(
         };
     };
     // Plan 0 is the round-by-round plan; plans 1 and 2 are made task by task in critical
-    // orders. Past the search deadline an alternative would only be sequentialised, so it is
-    // not started.
+    // orders; plan 3 is the round-by-round plan with plain CBS. Past the search deadline an
+    // alternative would only be sequentialised, so it is not started.
+    let plain_options = LowLevelOptions {
+        round_search: RoundSearch::plain(),
+        ..options.clone()
+    };
+    let plain = if options.round_search == RoundSearch::plain() {
+        job_board::PlainPlan::NotMade
+    } else {
+        job_board::PlainPlan::Made
+    };
     let make = |i: usize| -> Option<LowLevelPlan> {
         if i == 0 {
             return first_plan();
         }
         if Instant::now() >= deadlines.search {
             return None;
+        }
+        if i == job_board::PLAIN {
+            let _span = tracing::info_span!("plain_first_plan").entered();
+            let run = Run::new(
+                start,
+                graph,
+                &plain_options,
+                deadlines,
+                FirstPlanMode::Search,
+            );
+            let mut plain = run.solve()?;
+            plain.stats.alternative = Some(Alternative::PlainRoundByRound);
+            return Some(plain);
         }
         let kind = [Alternative::CriticalOrder, Alternative::TimedOrder][i - 1];
         let _span = tracing::info_span!("alternative", kind = ?kind).entered();
@@ -270,7 +335,7 @@ pub fn plan(
     } else {
         job_board::Threads::One
     };
-    match job_board::run(&work, post, threads) {
+    match job_board::run(&work, post, plain, threads) {
         job_board::Ended::Solved { mut best, cut } => {
             best.stats.time_limit_reached |= cut;
             let ends = post_optimise::LastStepsRun {

@@ -60,7 +60,7 @@ pub(crate) fn run(
         // prioritized planning make them fastest.
         round_search: match effort {
             Effort::Quick => RoundSearch::plain(),
-            Effort::Default | Effort::Thorough => RoundSearch::default(),
+            Effort::Standard | Effort::Thorough => RoundSearch::default(),
         },
         ..LowLevelOptions::default()
     };

@@ -1,10 +1,13 @@
 //! The `macc2020` cube pipeline on the six MACC structures: the heightmap high level, the ADG
-//! under the profile, and the prioritized low level with tours.
+//! under the profile, and the prioritized low level with tours (the sum-of-costs objective).
 //!
 //! Run with `cargo bench -p macc-suite --bench cube`. The structures are read from
 //! `../shared/suites/macc-six` (or `MACC_SHARED`); without them nothing runs and a line says so.
 
-use macc_cube::{CubeProblem, SequenceOptions, SequenceOutcome, plan_sequence, schedule};
+use macc_cube::{
+    CubeProblem, Objective, ScheduleOptions, SequenceOptions, SequenceOutcome, plan_sequence,
+    schedule,
+};
 use macc_world::{BlockAction, Profile, Scenario, World};
 use std::sync::LazyLock;
 use std::time::{Duration, Instant};
@@ -74,7 +77,11 @@ fn interface_and_low_level(name: &str) -> usize {
     let plan = schedule(
         &problem.columns,
         &graph,
-        None,
+        &ScheduleOptions {
+            robots: None,
+            objective: Objective::SumOfCosts,
+            lookahead: 1,
+        },
         Instant::now() + Duration::from_secs(60),
     )
     .expect("a schedule");

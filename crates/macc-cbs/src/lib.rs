@@ -11,12 +11,14 @@
 //! positive or any other kind: the engine only collects each agent's constraints along the
 //! constraint tree and hands them back to [`Domain::transition_allowed`] and
 //! [`Domain::is_goal`]. Optional hooks with defaults: [`Domain::pair_conflicts`] (for the DG and
-//! WDG heuristics), [`Domain::earliest_end`] (goal-time reasoning in the low level). And a
+//! WDG heuristics), [`Domain::earliest_end`] (goal-time reasoning in the low level),
+//! [`Domain::symmetry_conflict`] (rectangle and corridor reasoning, shown a [`NodeView`]). And a
 //! [`SearchConfig`]: the [`Objective`] (sum of costs, or makespan then sum of costs), the
 //! [`Bound`] (optimal, ECBS or EECBS with a [`Suboptimality`] factor), [`SearchLimits`]
 //! (high-level nodes, wall-clock time, memory of the search's data, expansions of one low-level
 //! search), and the typed switches [`Bypass`], [`ConflictSelection`] and
-//! [`HighLevelHeuristic`] (all on by default). [`CbsConfig`] with [`cbs`] is plain CBS (no
+//! [`HighLevelHeuristic`], and [`SymmetryReasoning`] ([`RectangleReasoning`],
+//! [`CorridorReasoning`]) (all on by default). [`CbsConfig`] with [`cbs`] is plain CBS (no
 //! heuristic, no memory budget) on the same engine.
 //!
 //! # What it returns
@@ -63,11 +65,13 @@
 //! # The MAPF domain
 //!
 //! [`mapf`] implements classic MAPF on 4-connected grids (vertex and swap conflicts, agents stay
-//! at their goals, cost = last arrival time) with target reasoning, a MovingAI `.map`/`.scen`
+//! at their goals, cost = last arrival time) with target, rectangle and corridor reasoning, a MovingAI `.map`/`.scen`
 //! loader and the entry point [`mapf::solve_mapf_files`] returning a serialisable
 //! [`mapf::MapfReport`].
 //!
 //! See the crate README for a complete small domain of one's own.
+
+#![warn(missing_docs)]
 
 mod cbs;
 mod domain;

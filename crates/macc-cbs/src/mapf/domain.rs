@@ -1,11 +1,12 @@
 //! The classic MAPF domain: successors, goal test, heuristic, horizon, conflict detection,
 //! branching and the conflict avoidance table.
 
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use hashbrown::HashMap;
 
 use super::instance::joint_reachable;
+use super::symmetry::ArrivalCache;
 use super::{Cell, MapfConflict, MapfConstraint, MapfInstance};
 use crate::domain::{AgentId, Cost, Domain, NodeView, Path, Time, Unsupported};
 use crate::search::config::{CorridorReasoning, RectangleReasoning, SymmetryReasoning};
@@ -49,6 +50,10 @@ pub struct MapfDomain {
     goal_dist: Vec<Vec<u32>>,
     /// `start_dist[a][cell index]`: distance from agent `a`'s start to the cell.
     pub(super) start_dist: Vec<Vec<u32>>,
+    /// The same as times: agent `a`'s earliest arrivals without constraints.
+    pub(super) start_arrivals: Vec<Arc<Vec<Time>>>,
+    /// Earliest arrivals under constraints (rectangle and corridor reasoning).
+    pub(super) arrival_cache: Mutex<ArrivalCache>,
     free_cells: Time,
     target_reasoning: TargetReasoning,
     /// Grid distances from an agent's start to a corridor end without the move into it from
@@ -56,13 +61,34 @@ pub struct MapfDomain {
     pub(super) bypass_cache: Mutex<HashMap<(AgentId, Cell, Cell), u32>>,
 }
 
+/// Grid distances as arrival times (`Time::MAX` where unreachable).
+fn arrivals_of(dist: &[Vec<u32>]) -> Vec<Arc<Vec<Time>>> {
+    dist.iter()
+        .map(|d| {
+            Arc::new(
+                d.iter()
+                    .map(|&x| {
+                        if x == u32::MAX {
+                            Time::MAX
+                        } else {
+                            Time::from(x)
+                        }
+                    })
+                    .collect(),
+            )
+        })
+        .collect()
+}
+
 impl Clone for MapfDomain {
-    /// A copy with an empty bypass cache.
+    /// A copy with empty caches.
     fn clone(&self) -> Self {
         MapfDomain {
             instance: self.instance.clone(),
             goal_dist: self.goal_dist.clone(),
             start_dist: self.start_dist.clone(),
+            start_arrivals: self.start_arrivals.clone(),
+            arrival_cache: Mutex::new(HashMap::new()),
             free_cells: self.free_cells,
             target_reasoning: self.target_reasoning,
             bypass_cache: Mutex::new(HashMap::new()),
@@ -78,16 +104,19 @@ impl MapfDomain {
             .iter()
             .map(|&g| instance.grid.distances_from(g))
             .collect();
-        let start_dist = instance
+        let start_dist: Vec<Vec<u32>> = instance
             .starts
             .iter()
             .map(|&s| instance.grid.distances_from(s))
             .collect();
         let free_cells = instance.grid.free_cells() as Time;
+        let start_arrivals = arrivals_of(&start_dist);
         MapfDomain {
             instance,
             goal_dist,
             start_dist,
+            start_arrivals,
+            arrival_cache: Mutex::new(HashMap::new()),
             free_cells,
             target_reasoning: TargetReasoning::On,
             bypass_cache: Mutex::new(HashMap::new()),

@@ -7,8 +7,12 @@ mod rectangle;
 
 use std::collections::VecDeque;
 
-use super::{Cell, Grid};
-use crate::domain::{Path, Time};
+use std::sync::Arc;
+
+use hashbrown::HashMap;
+
+use super::{Cell, Grid, MapfConstraint, MapfDomain};
+use crate::domain::{AgentId, Domain, Path, Time};
 
 /// The cell of `path` at `time` (its start before it, its goal after its end).
 fn at(path: &Path<Cell>, time: Time) -> Cell {
@@ -39,30 +43,65 @@ fn distances_without_move(grid: &Grid, from: Cell, forbidden: (Cell, Cell)) -> V
     dist
 }
 
-impl super::MapfDomain {
-    /// The earliest time `agent` can be in each cell under `constraints`, for times up to
-    /// `until` (`until + 1` for cells it cannot reach by then), by cell index. A lower bound of
-    /// the agent's time at any cell in every plan that keeps its constraints.
+/// The most earliest-arrival tables the domain keeps (beyond it, the cache starts over).
+const ARRIVAL_CACHE_ENTRIES: usize = 2048;
+
+/// Earliest-arrival tables by (agent, its constraints that matter): the time they are exact up
+/// to, and the table.
+pub(in crate::mapf) type ArrivalCache =
+    HashMap<(AgentId, Vec<MapfConstraint>), (Time, Arc<Vec<Time>>)>;
+
+impl MapfDomain {
+    /// The earliest time `agent` can be in each cell under `constraints`, exact for times up to
+    /// `until` at least (later or unreachable cells get a larger value), by cell index. A lower
+    /// bound of the agent's time at the cell in every plan that keeps its constraints.
     pub(super) fn earliest_arrivals(
         &self,
-        agent: crate::domain::AgentId,
-        constraints: &[super::MapfConstraint],
+        agent: AgentId,
+        constraints: &[MapfConstraint],
         until: Time,
-    ) -> Vec<Time> {
-        use crate::domain::Domain;
-        let grid = &self.instance().grid;
-        let relevant: Vec<super::MapfConstraint> = constraints
+    ) -> Arc<Vec<Time>> {
+        let relevant: Vec<MapfConstraint> = constraints
             .iter()
             .filter(|c| matters_by(c, until))
             .copied()
             .collect();
-        let static_dist = &self.start_dist[agent];
         if relevant.is_empty() {
-            return static_dist
-                .iter()
-                .map(|&d| Time::from(d).min(until + 1))
-                .collect();
+            return Arc::clone(&self.start_arrivals[agent]);
         }
+        let key = (agent, relevant);
+        {
+            let cache = self.lock_arrivals();
+            if let Some((exact, table)) = cache.get(&key)
+                && *exact >= until
+            {
+                return Arc::clone(table);
+            }
+        }
+        let table = Arc::new(self.layered_arrivals(agent, &key.1, until));
+        let mut cache = self.lock_arrivals();
+        if cache.len() >= ARRIVAL_CACHE_ENTRIES {
+            cache.clear();
+        }
+        cache.insert(key, (until, Arc::clone(&table)));
+        table
+    }
+
+    fn lock_arrivals(&self) -> std::sync::MutexGuard<'_, ArrivalCache> {
+        self.arrival_cache
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// Earliest arrivals by a breadth-first search over time layers `0..=until` under
+    /// `constraints`; `until + 1` for cells not reached by then.
+    fn layered_arrivals(
+        &self,
+        agent: AgentId,
+        constraints: &[MapfConstraint],
+        until: Time,
+    ) -> Vec<Time> {
+        let grid = &self.instance().grid;
         let mut earliest = vec![until + 1; grid.free.len()];
         let start = self.instance().starts[agent];
         earliest[grid.index(start)] = 0;
@@ -74,7 +113,7 @@ impl super::MapfDomain {
             for &c in &layer {
                 for n in std::iter::once(c).chain(grid.neighbours(c)) {
                     let i = grid.index(n);
-                    if seen[i] == t || !self.transition_allowed(agent, &c, &n, t, &relevant) {
+                    if seen[i] == t || !self.transition_allowed(agent, &c, &n, t, constraints) {
                         continue;
                     }
                     seen[i] = t;
@@ -92,8 +131,8 @@ impl super::MapfDomain {
 }
 
 /// Whether constraint `c` can forbid a state at a time up to `until` (or a move into one).
-fn matters_by(c: &super::MapfConstraint, until: Time) -> bool {
-    use super::MapfConstraint as C;
+fn matters_by(c: &MapfConstraint, until: Time) -> bool {
+    use MapfConstraint as C;
     match *c {
         C::Vertex { time, .. } | C::AvoidFrom { time, .. } => time <= until,
         C::Edge { time, .. } | C::FinishBy { time } => time < until,

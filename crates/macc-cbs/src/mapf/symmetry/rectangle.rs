@@ -124,11 +124,11 @@ impl MapfDomain {
         }
         let rect = Rectangle { sx, sy, rs, rg, t0 };
         let (w, h) = (self.instance().grid.width, self.instance().grid.height);
-        for (v, hz) in [(a, b), (b, a)] {
-            let until = rect.tau(rg) as Time + 1;
-            let ev = self.earliest_arrivals(v, &node.constraints(v), until);
-            let eh = self.earliest_arrivals(hz, &node.constraints(hz), until);
-            if !self.crosses(&rect, (v, &ev), (hz, &eh)) {
+        let until = rect.tau(rg) as Time + 1;
+        let ea = self.earliest_arrivals(a, &node.constraints(a), until);
+        let eb = self.earliest_arrivals(b, &node.constraints(b), until);
+        for ((v, ev), (hz, eh)) in [((a, &ea), (b, &eb)), ((b, &eb), (a, &ea))] {
+            if !self.crosses(&rect, (v, ev), (hz, eh)) {
                 continue;
             }
             let barrier_v = rect.barrier((rs.0, rg.1), rg, w, h)?;
@@ -160,7 +160,7 @@ impl MapfDomain {
         let late = |agent: AgentId, p: Point, t: i64| match rect.cell(p, w, ht) {
             Some(c) if grid.is_free(c) => {
                 let earliest = if agent == v { ev } else { eh };
-                earliest[grid.index(c)] as i64 >= t
+                t <= 0 || earliest[grid.index(c)] >= t as Time
             }
             _ => true,
         };

@@ -1,6 +1,7 @@
 //! Symmetry reasoning of the MAPF domain: rectangle conflicts (`rectangle`) and corridor
-//! conflicts (`corridor`), both built on lower bounds of the agents' arrival times (grid
-//! distances from their starts, which no constraint can shorten).
+//! conflicts (`corridor`), both built on lower bounds of the agents' arrival times: their
+//! earliest arrivals under their constraints (cached per agent and constraint set), and grid
+//! distances, which no constraint can shorten.
 
 mod corridor;
 mod rectangle;

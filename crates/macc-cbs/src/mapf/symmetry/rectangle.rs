@@ -3,18 +3,19 @@
 //!
 //! Coordinates are mirrored so that both agents move towards growing `X` and `Y` in the
 //! rectangle `R = [X0, X1] × [Y0, Y1]`, and `τ(c) = τ0 + (X - X0) + (Y - Y0)` is the time at
-//! which the conflict puts them at `c`. Let `d_i` be agent `i`'s grid distance from its start,
-//! a lower bound of its arrival time at any cell whatever its constraints. If `d_i(c) ≥ τ(c)`
+//! which the conflict puts them at `c`. Let `d_i` be agent `i`'s earliest arrival time at each
+//! cell under its constraints at the node, a lower bound of its time there in every plan that
+//! keeps them (and so in every plan below the node). If `d_i(c) ≥ τ(c)`
 //! on `R`, an agent at `c ∈ R` at `τ(c)` came from the cell below or to the left of `c` at
 //! `τ(c) - 1`, or from outside `R`. Agent `v` (bottom to top) may come from outside only through
-//! the bottom row: its grid distance to every other neighbour of `R` (left of the left column,
+//! the bottom row: its earliest arrival at every other neighbour of `R` (left of the left column,
 //! right of the right column, above the top row, corners of the bottom row excepted) is at
 //! least the `τ` of the cell it touches. Agent `h` (left to right) likewise through the left
 //! column. Then `v` on the top row at its `τ` has crossed `R` from the bottom row on time, `h` on
 //! the right column at its `τ` has crossed it from the left column on time, and two such paths
 //! share a cell at the same time. So every conflict-free plan keeps `v` off the top row at its
-//! times or `h` off the right column at its times: the two barrier constraints. Nothing here
-//! depends on the agents' constraints, and the agents need not start or end in `R`.
+//! times or `h` off the right column at its times: the two barrier constraints. The agents need
+//! not start or end in `R`, and an agent delayed by its constraints still counts as on time.
 
 use super::at;
 use crate::domain::{AgentId, NodeView, Path, Time};
@@ -145,9 +146,9 @@ impl MapfDomain {
         None
     }
 
-    /// Whether, by the agents' earliest arrival times `ev` and `eh`, `v` can be on `rect`'s top row at
-    /// its `τ` only by crossing it from the bottom row on time, and `h` on its right column only
-    /// by crossing it from the left column on time.
+    /// Whether, by the agents' earliest arrival times `ev` and `eh`, `v` can be on `rect`'s top
+    /// row at its `τ` only by crossing it from the bottom row on time, and `h` on its right
+    /// column only by crossing it from the left column on time.
     fn crosses(
         &self,
         rect: &Rectangle,

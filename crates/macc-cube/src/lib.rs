@@ -9,9 +9,11 @@
 //! The structure is a heightmap, so this crate plans over heights instead of general block sets:
 //!
 //! **What it takes.** World sizes and a goal of cubes ([`CubeProblem::new`], which rejects
-//! anything the profile forbids), [`SequenceOptions`] for the high level, and for the low level
-//! the action dependency graph that `macc_adg::build` (under `Profile::Macc2020`) builds from the
-//! high level's sequence.
+//! anything the profile forbids), the [`Objective`] (makespan then sum of costs, RULES.md's
+//! order and the default; or the sum of costs alone), [`SequenceOptions`] for the heightmap
+//! search, [`LayerOptions`] for the layered sequences, and for the low level the action
+//! dependency graph that `macc_adg::build` (under `Profile::Macc2020`) builds from a sequence
+//! ([`ScheduleOptions`]: fleet, objective, lookahead).
 //!
 //! **What it returns.**
 //! - [`plan_sequence`]: a best-first search over heightmaps (deliveries and pick-ups of cubes,
@@ -20,9 +22,17 @@
 //!   still needed and the scaffold cubes a staircase needs; a deterministic portfolio of weights
 //!   with expansion budgets, the cheapest sequence kept. Outcome: solved, infeasible, out of
 //!   budget.
+//! - [`plan_layers`]: the makespan-first high level, a sequence that builds layer by layer from
+//!   the farthest columns in, with staircases spread around each part of a layer so that
+//!   several robots climb at once; [`LayerOutcome`] says where it got stuck otherwise.
 //! - [`schedule`]: prioritized space-time planning of every task (one cube action) over the
 //!   timeline of the world's heights, with swept-column reservations and the world-mutation
-//!   rule (module docs of `schedule`); fleets `auto` (one robot per task) or `n` robots.
+//!   rule (module docs of `schedule`): tours of cheapest paths under the sum of costs, single
+//!   trips that return earliest under the makespan; fleets `auto` (one robot per task) or `n`.
+//! - [`plan_makespan_first`]: the makespan-first planner, a deterministic portfolio (layered
+//!   sequences, the heightmap search's, each replanned in its plan's time order) whose plans
+//!   are validated and ranked by (makespan, sum of costs) ([`Chosen`], every
+//!   [`CandidateOutcome`]); [`PortfolioError`] when none plans.
 //! - [`CubeProblem::soc_lower_bound`]: every goal cube's cheapest conceivable trip;
 //!   [`CubeProblem::makespan_lower_bound`]: the latest goal cube's earliest conceivable
 //!   placement, from the first times of a relaxation ([`EarliestTimes`]) that keeps only the
@@ -161,7 +171,8 @@ impl CubeProblem {
     }
 
     /// A lower bound of the makespan: the latest goal cube's earliest conceivable placement
-    /// (given the staircase it needs), its way back to the ring and the exit ([`bound`] proves it), or `None` when some goal cube can never be placed.
+    /// (given the staircase it needs), its way back to the ring and the exit ([`bound`] proves
+    /// it), or `None` when some goal cube can never be placed.
     pub fn makespan_lower_bound(&self) -> Option<u64> {
         bound::makespan_lower_bound(&self.columns, &self.goal)
     }

@@ -1,9 +1,13 @@
 //! The low level under `macc2020`: prioritized space-time planning over a world timeline.
 //!
-//! Tasks (the sequence's cube actions) are planned one at a time in sequence order, which is a
-//! topological order of the action dependency graph. Each task's robot gets a cheapest path
-//! (depot → parking column → the block action → ring → depot) against everything committed
-//! before it:
+//! Tasks (the sequence's cube actions) are planned one at a time. Under the sum-of-costs
+//! objective they go in sequence order, which is a topological order of the action dependency
+//! graph, and each task's robot gets a cheapest path (depot → parking column → the block action
+//! → ring → depot); under the makespan objective each task's robot gets the path that returns
+//! earliest (steps on columns that tasks not yet planned change count extra, since those tasks
+//! must come after every visit), in sequence order or, with a lookahead, the task whose action
+//! comes first among the next few that keep the rest doable. Every path is planned against
+//! everything committed before it:
 //! - the **timeline** of column heights made by the committed block actions, so every state of
 //!   the new path stands on the column's height at that time;
 //! - the committed robots' **swept columns** per step (robot columns before and after the step,
@@ -14,11 +18,13 @@
 //! - the **world-mutation** rule: a new block action on column `c` at step `τ` comes after every
 //!   committed visit of `c` and after every committed action on `c`, so no committed path ever
 //!   sees a height it did not plan for;
-//! - the dependency graph: an action comes after its predecessors' actions.
+//! - under the sum-of-costs objective, the dependency graph: an action comes after its
+//!   predecessors' actions (the timeline alone already keeps every plan valid).
 //!
 //! After the last committed robot leaves, the world stands still and equals the world after the
-//! earlier tasks in a topological order, where the task's single-robot trip is executable; so
-//! every task gets a path within a bounded horizon (complete, terminating).
+//! earlier tasks in an order one robot can do (a topological order of the graph; under the
+//! makespan objective an order checked task by task), where the task's single-robot trip is
+//! executable; so every task gets a path within a bounded horizon (complete, terminating).
 //!
 //! **Tours.** A robot that has just delivered a cube is empty-handed and may go straight on to a
 //! pick-up; one that has just picked up a scaffold cube may carry it straight to a delivery

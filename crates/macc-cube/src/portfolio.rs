@@ -8,7 +8,8 @@
 //! makespan-first low level ([`crate::schedule`]), then, a few times, in the order its plan
 //! does the block actions (when one robot could do them in that order); each plan is
 //! checked by `macc_world::validate_in(Profile::Macc2020, …)`, and only valid plans compete
-//! (ties: the earlier candidate).
+//! (ties: the earlier candidate). A sequence equal to an earlier candidate's is not planned
+//! again.
 
 use crate::Columns;
 use crate::{
@@ -40,7 +41,7 @@ pub struct PortfolioOptions {
 impl Default for PortfolioOptions {
     fn default() -> Self {
         Self {
-            layer_roots: vec![1, 2, 4],
+            layer_roots: vec![1, 2, 4, 6],
             search: Some(SequenceOptions {
                 time_limit: Duration::from_secs(3),
                 ..SequenceOptions::default()
@@ -156,6 +157,9 @@ pub fn plan_makespan_first(
     let mut seconds = StageSeconds::default();
     let mut candidates = Vec::new();
     let mut best: Option<Chosen> = None;
+    // Sequences planned already (a layered sequence whose staircases cannot go first is the
+    // same as the one with staircases per layer).
+    let mut seen: Vec<Vec<BlockAction>> = Vec::new();
     let mut expansions = None;
     let mut sources: Vec<SequenceSource> = options
         .layer_roots
@@ -205,6 +209,14 @@ pub fn plan_makespan_first(
         };
         seconds.high_level += t0.elapsed().as_secs_f64();
         let mut actions = match sequence {
+            Ok(a) if seen.contains(&a) => {
+                candidates.push(CandidateOutcome {
+                    source,
+                    reorders: 0,
+                    result: Err("the same sequence as an earlier candidate".to_string()),
+                });
+                continue;
+            }
             Ok(a) => a,
             Err(reason) => {
                 candidates.push(CandidateOutcome {
@@ -215,6 +227,7 @@ pub fn plan_makespan_first(
                 continue;
             }
         };
+        seen.push(actions.clone());
         for reorders in 0..=options.reorders {
             let evaluated = evaluate(problem, &actions, options.robots, deadline, &mut seconds);
             candidates.push(CandidateOutcome {

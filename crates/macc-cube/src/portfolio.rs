@@ -2,7 +2,7 @@
 //! the best validated plan by (makespan, sum of costs) kept.
 //!
 //! Sequences: the layered ones of [`crate::plan_layers`] for each asked number of roots (with
-//! the staircases first, then per layer), and
+//! the staircases per layer, then first), and
 //! the heightmap search's ([`crate::plan_sequence`], the sum-of-costs high level). Each goes
 //! through the action dependency graph (`macc_adg::build` under `Profile::Macc2020`) and the
 //! makespan-first low level ([`crate::schedule`]), then, a few times, in the order its plan
@@ -165,7 +165,7 @@ pub fn plan_makespan_first(
         .layer_roots
         .iter()
         .flat_map(|&roots| {
-            [StairTiming::First, StairTiming::PerLayer]
+            [StairTiming::PerLayer, StairTiming::First]
                 .map(|stairs| SequenceSource::Layers { roots, stairs })
         })
         .collect();

@@ -7,8 +7,10 @@
 //! choose the plans to post-optimise by the rule of [`crate::plan`] (the valid ones sorted by
 //! (makespan, sum of costs), plan index on ties; the best one, or the best two when the best is
 //! long), and by the same rule over plans 3, 1 and 2 (the choice the low level makes without
-//! the round search's reasoning), post-optimise those, return the best result. So the result is
-//! never worse than without that reasoning, as long as the time limit cuts nothing short. What one thread does does not depend on the other, so the result is the same with
+//! the round search's reasoning), post-optimise those, return the best result and the best
+//! result of that second choice (the last steps, on the plans to be returned, follow). So the
+//! result is never worse than without that reasoning, as long as the time limit cuts nothing
+//! short. What one thread does does not depend on the other, so the result is the same with
 //! one thread or two; only the order changes. A [`Board`] (behind a mutex) hands out the jobs:
 //! an unmade plan first; then a chosen plan's post-optimisation; before the choice is known,
 //! the post-optimisation of a plan that is among the best so far (speculatively: cancelled if
@@ -55,8 +57,14 @@ pub(crate) enum Threads {
 
 /// How the two threads ended.
 pub(crate) enum Ended {
-    /// The best post-optimised plan; `cut`: an alternative was not made in time.
-    Solved { best: Box<LowLevelPlan>, cut: bool },
+    /// The best post-optimised plan; the best one of the plain choice if that is another plan
+    /// (the last steps may still make it the better one); `cut`: an alternative was not made
+    /// in time.
+    Solved {
+        best: Box<LowLevelPlan>,
+        plain_best: Option<Box<LowLevelPlan>>,
+        cut: bool,
+    },
     /// The first plan was not made in time.
     NoFirstPlan,
     /// The first plan failed the validator (the violation).
@@ -98,13 +106,19 @@ pub(crate) fn run(
     }
     let chosen = board.chosen.unwrap_or_default();
     // The better result; ties: the better start (chosen in that order).
-    let best = chosen
-        .iter()
-        .filter_map(|&i| store.results[i].take())
-        .min_by_key(LowLevelPlan::key);
-    match best {
+    let pick = |set: &[usize], store: &Store| {
+        set.iter()
+            .copied()
+            .filter(|&i| store.results[i].is_some())
+            .min_by_key(|&i| store.results[i].as_ref().map(LowLevelPlan::key))
+    };
+    let best = pick(&chosen, &store);
+    let plain = pick(&board.plain_chosen, &store).filter(|&p| Some(p) != best);
+    let plain_best = plain.and_then(|p| store.results[p].take()).map(Box::new);
+    match best.and_then(|b| store.results[b].take()) {
         Some(best) => Ended::Solved {
             best: Box::new(best),
+            plain_best,
             cut: board.cut,
         },
         // Only if a thread panicked (the scope has re-raised it by then) or nothing was valid.
@@ -251,6 +265,8 @@ pub(crate) struct Board {
     post: [Post; PLANS],
     /// The plans to post-optimise, best first, once every plan is made.
     chosen: Option<Vec<usize>>,
+    /// Of them, the choice with the plain plan in plan 0's place (empty without it).
+    plain_chosen: Vec<usize>,
     /// Post-optimisations no longer wanted.
     cancelled: [bool; PLANS],
     /// An alternative was not made in time (it and the ones after it are left out).
@@ -271,6 +287,7 @@ impl Board {
             made,
             post: [Post::NotStarted; PLANS],
             chosen: None,
+            plain_chosen: Vec::new(),
             cancelled: [false; PLANS],
             cut: false,
             failed: None,
@@ -341,7 +358,8 @@ impl Board {
         let mut chosen = self.best_of(0..kept);
         // The choice without the round search's reasoning: the plain plan in plan 0's place.
         if self.made[PLAIN] != Made::NotWanted {
-            for i in self.best_of(std::iter::once(PLAIN).chain(1..kept.min(PLAIN))) {
+            self.plain_chosen = self.best_of(std::iter::once(PLAIN).chain(1..kept.min(PLAIN)));
+            for &i in &self.plain_chosen {
                 if !chosen.contains(&i) {
                     chosen.push(i);
                 }

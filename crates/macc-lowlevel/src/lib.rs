@@ -112,7 +112,7 @@
 //! [`RoundSearch::plain`]; not when the round search is plain anyway). The one with the lowest
 //! (makespan, sum of costs) (or the best [`PostOptimisation::plans`]) is post-optimised, and so
 //! is the one that would be chosen from the plain round-by-round plan and the two task-by-task
-//! ones; the best result is returned. So the round search's reasoning never makes a plan worse
+//! ones; the last steps run on the best result of each choice, and the better is returned. So the round search's reasoning never makes a plan worse
 //! unless the time limit cuts something short, and a round-by-round plan is returned whenever
 //! its tiers made it better.
 //!
@@ -158,7 +158,8 @@
 //! are far above it, mostly from robots and changing worlds in each other's way, not from the
 //! dependencies).
 //!
-//! Last, on the plan to be returned only ([`PostOptimisation::last_steps`]), *groups of trips*
+//! Last, on the plan to be returned only (and on the best one of the plain choice, see above;
+//! [`PostOptimisation::last_steps`]), *groups of trips*
 //! are re-planned together ([`LastSteps::trip_groups`]): a trip longer than any trip to its
 //! block can be, and the trips of up to two robots that come near it in the same steps,
 //! re-planned one after another in every order (each around everything but the group's trips
@@ -176,6 +177,8 @@
 //! validator checks the other robots against the moved actions. Then one plain pass.
 //!
 //! Measurements of these steps are in `docs/benchmarks.md`.
+
+#![warn(missing_docs)]
 
 mod chain;
 mod domain;
@@ -336,7 +339,11 @@ pub fn plan(
         job_board::Threads::One
     };
     match job_board::run(&work, post, plain, threads) {
-        job_board::Ended::Solved { mut best, cut } => {
+        job_board::Ended::Solved {
+            mut best,
+            plain_best,
+            cut,
+        } => {
             best.stats.time_limit_reached |= cut;
             let ends = post_optimise::LastStepsRun {
                 start,
@@ -345,7 +352,17 @@ pub fn plan(
                 hard: deadlines.hard,
                 threads,
             };
-            Ok(last_steps(*best, &ends))
+            let mut returned = last_steps(*best, &ends);
+            // The last steps on the plain choice's best too: without the round search's
+            // reasoning it would have been returned.
+            if let Some(mut other) = plain_best {
+                other.stats.time_limit_reached |= cut;
+                let other = last_steps(*other, &ends);
+                if other.key() < returned.key() {
+                    returned = other;
+                }
+            }
+            Ok(returned)
         }
         job_board::Ended::NoFirstPlan => Err(out_of_time(Unfinished::FirstPlan)),
         job_board::Ended::InvalidFirstPlan(violation) => safety_net(violation),

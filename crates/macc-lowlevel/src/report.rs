@@ -19,7 +19,9 @@ pub enum LowLevelError {
         limit.as_secs_f64()
     )]
     OutOfTime {
+        /// The low level's time limit ([`crate::LowLevelLimits::time`]).
         limit: Duration,
+        /// The plan that was not complete.
         unfinished: Unfinished,
     },
     /// The first plan failed the validator, and so did its sequential re-plan (a bug).
@@ -28,7 +30,9 @@ pub enum LowLevelError {
          sequential one ({sequential})"
     )]
     InvalidPlans {
+        /// The first plan's violation.
         first: Box<Violation>,
+        /// The sequential re-plan's violation.
         sequential: Box<Violation>,
     },
 }
@@ -282,16 +286,21 @@ impl LowLevelPlan {
 /// Counters of the whole low level.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct LowLevelStats {
+    /// CBS constraint-tree nodes generated over all rounds.
     pub cbs_nodes: u64,
+    /// Single-agent search expansions of the first plan's searches.
     pub low_level_expansions: u64,
+    /// Seconds spent allocating tasks to robots.
     pub allocation_seconds: f64,
+    /// Seconds spent in the rounds' searches (CBS, prioritized planning).
     pub cbs_seconds: f64,
     /// (Sub-)rounds solved by a CBS tier (optimal or bounded) ...
     pub rounds_cbs: usize,
     /// ... of them by the bounded tier ([`RoundMethod::BoundedCbs`]) ...
     pub rounds_bounded_cbs: usize,
-    /// ... and those planned one agent at a time, and with some agent sequentialised.
+    /// ... and those planned one agent at a time ...
     pub rounds_prioritized: usize,
+    /// ... and with some agent sequentialised.
     pub rounds_sequential: usize,
     /// Conflicts CBS asked the branches of (to split on them, or to classify them with MDDs
     /// before it chose one), by kind.
@@ -300,7 +309,8 @@ pub struct LowLevelStats {
     pub per_round: Vec<RoundStats>,
     /// What the post-optimisation did.
     pub post: PostOptimisationStats,
-    /// Which alternative plan was returned, if not the first (round by round, weighted).
+    /// Which alternative plan was returned, if not the first (round by round with the round
+    /// search's tiers).
     pub alternative: Option<Alternative>,
     /// The time limit cut a search short: some tasks were sequentialised, an alternative plan
     /// was not made, or the post-optimisation stopped early.
@@ -313,30 +323,41 @@ pub struct LowLevelStats {
 /// Counters of the post-optimisation.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct PostOptimisationStats {
-    /// Trips re-planned, changes kept, and the searches' expansions.
+    /// Trips re-planned ...
     pub trips_replanned: u64,
+    /// ... changes kept ...
     pub changes: u64,
+    /// ... and the searches' expansions.
     pub expansions: u64,
     /// The (makespan, sum of costs) before it, if it changed the plan.
     pub before: Option<PlanKey>,
-    /// The last step but one, groups of trips re-planned together: groups looked at, orders
-    /// of them re-planned, groups kept, and its seconds.
+    /// The last step but one, groups of trips re-planned together: groups looked at ...
     pub trip_groups: u64,
+    /// ... orders of them re-planned ...
     pub trip_group_orders: u64,
+    /// ... groups kept ...
     pub trip_groups_kept: u64,
+    /// ... and its seconds.
     pub trip_group_seconds: f64,
-    /// The last step ([`crate::LastSteps::moved_merges`]): trip merges kept, and its seconds.
+    /// The last step ([`crate::LastSteps::moved_merges`]): trip merges kept ...
     pub moved_merges: u64,
+    /// ... and its seconds.
     pub moved_merge_seconds: f64,
 }
 
-/// Conflicts CBS asked the branches of (split on or classified), by kind (paper Defs. 21–23, then robot-robot).
+/// Conflicts CBS asked the branches of (split on or classified), by kind (paper Defs. 21–23,
+/// then robot-robot).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct ConflictCounts {
+    /// A block action against the world (Def. 21).
     pub action_world: u64,
+    /// A robot's cells against the world (Def. 22).
     pub robot_world: u64,
+    /// A turn's swept square against the world (Def. 23).
     pub edge_world: u64,
+    /// Two robots' occupied cells.
     pub vertex: u64,
+    /// Two robots' swept cells.
     pub edge: u64,
 }
 
@@ -353,8 +374,12 @@ impl ConflictCounts {
 /// Counters of one (sub-)round.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct RoundStats {
+    /// CBS constraint-tree nodes generated (both tiers).
     pub cbs_nodes: u64,
+    /// Single-agent search expansions.
     pub low_level_expansions: u64,
+    /// Seconds of the allocation.
     pub allocation_seconds: f64,
+    /// Seconds of the searches.
     pub cbs_seconds: f64,
 }

@@ -35,7 +35,8 @@ pub struct LowLevelOptions {
 pub struct LowLevelLimits {
     /// Wall-clock limit for the whole low level.
     pub time: Duration,
-    /// CBS constraint-tree nodes per round before falling back to prioritized planning.
+    /// Constraint-tree nodes of a round's optimal CBS before the bounded tier
+    /// ([`RoundSearch::bounded`]) or prioritized planning takes over.
     pub cbs_nodes_per_round: usize,
     /// Expansions of one single-agent search before it gives up.
     pub expansions_per_search: usize,

@@ -43,7 +43,11 @@
 //!   cheapest pose climb to a block of the level with the others placed — exceeds the pose
 //!   estimate of the level by two cubes or more and the stage's first pass fails; otherwise the
 //!   stage is planned as before.
-//! - Deterministic: no hash-order iteration influences the result (time limits aside).
+//! - Deterministic: no hash-order iteration influences the result, and the search is one thread
+//!   whatever the caller's thread count. Budgets are counts of expansions except the wall-clock
+//!   time limit, which stops a search, caps the improvement steps at half of it, and lets a large
+//!   goal's failed clean-ups be merged with earlier stages only in its first half: under a tight
+//!   limit on a loaded machine, those may change the outcome.
 //! - Every search ends: node, time and memory budgets give `OutOfBudget`.
 //!
 //! **Parts.** `problem` (the goal, outcome, counters) and `options` are the vocabulary; the A*

@@ -4,12 +4,10 @@
 
 mod common;
 
-use common::{oracle_soc, validate};
+use common::{oracle_soc, random_instances, validate};
 use std::cell::Cell as Counter;
 
-use macc_cbs::mapf::{
-    Cell, Grid, MapfDomain, MapfInstance, MapfStatus, TargetReasoning, solve_mapf,
-};
+use macc_cbs::mapf::{Cell, MapfDomain, MapfInstance, MapfStatus, TargetReasoning, solve_mapf};
 use macc_cbs::{
     Bound, Bypass, ConflictSelection, HighLevelHeuristic, SearchConfig, SearchLimits,
     SearchOutcome, Suboptimality, search,
@@ -18,34 +16,7 @@ use proptest::prelude::*;
 use proptest::test_runner::{RngSeed, TestRunner};
 
 fn instance() -> impl Strategy<Value = MapfInstance> {
-    (2u32..=5, 2u32..=4, 2usize..=4)
-        .prop_flat_map(|(w, h, k)| {
-            let n = (w * h) as usize;
-            (
-                Just((w, h)),
-                proptest::collection::vec(proptest::bool::weighted(0.8), n),
-                proptest::sample::subsequence((0..n).collect::<Vec<_>>(), k.min(n)),
-                proptest::sample::subsequence((0..n).collect::<Vec<_>>(), k.min(n)).prop_shuffle(),
-            )
-        })
-        .prop_filter_map(
-            "agents need free distinct starts",
-            |((w, h), mut free, starts, goals)| {
-                let cell = |i: usize| Cell::new(i as u32 % w, i as u32 / w);
-                for &i in starts.iter().chain(&goals) {
-                    free[i] = true;
-                }
-                let agents: Vec<(Cell, Cell)> = starts
-                    .iter()
-                    .zip(&goals)
-                    .map(|(&s, &g)| (cell(s), cell(g)))
-                    .collect();
-                if agents.len() < 2 {
-                    return None;
-                }
-                MapfInstance::new(Grid::new(w, h, free).ok()?, &agents).ok()
-            },
-        )
+    random_instances((2u32..=5, 2u32..=4, 2usize..=4, Just(0.8)))
 }
 
 const NODE_BUDGET: u64 = 5_000;

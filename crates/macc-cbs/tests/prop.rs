@@ -2,43 +2,16 @@
 
 mod common;
 
-use common::{oracle_makespan, oracle_soc, validate};
+use common::{oracle_makespan, oracle_soc, random_instances, validate};
 use std::cell::Cell as Counter;
 
-use macc_cbs::mapf::{Cell, Grid, MapfDomain, MapfInstance, MapfStatus, solve_mapf};
+use macc_cbs::mapf::{MapfDomain, MapfInstance, MapfStatus, solve_mapf};
 use macc_cbs::{CbsConfig, Limits, Objective, Outcome, cbs};
 use proptest::prelude::*;
 use proptest::test_runner::{RngSeed, TestRunner};
 
 fn instance() -> impl Strategy<Value = MapfInstance> {
-    (2u32..=5, 1u32..=5, 2usize..=3)
-        .prop_flat_map(|(w, h, k)| {
-            let n = (w * h) as usize;
-            (
-                Just((w, h)),
-                proptest::collection::vec(proptest::bool::weighted(0.75), n),
-                proptest::sample::subsequence((0..n).collect::<Vec<_>>(), k.min(n)),
-                proptest::sample::subsequence((0..n).collect::<Vec<_>>(), k.min(n)).prop_shuffle(),
-            )
-        })
-        .prop_filter_map(
-            "agents need free distinct starts",
-            |((w, h), mut free, starts, goals)| {
-                let cell = |i: usize| Cell::new(i as u32 % w, i as u32 / w);
-                for &i in starts.iter().chain(&goals) {
-                    free[i] = true;
-                }
-                let agents: Vec<(Cell, Cell)> = starts
-                    .iter()
-                    .zip(&goals)
-                    .map(|(&s, &g)| (cell(s), cell(g)))
-                    .collect();
-                if agents.len() < 2 {
-                    return None;
-                }
-                MapfInstance::new(Grid::new(w, h, free).ok()?, &agents).ok()
-            },
-        )
+    random_instances((2u32..=5, 1u32..=5, 2usize..=3, Just(0.75)))
 }
 
 /// The node budget of one CBS run. CBS is exponential in the worst case: a few random "puzzle"

@@ -5,10 +5,10 @@
 
 mod common;
 
-use common::{grid, oracle_soc, validate};
+use common::{grid, oracle_soc, random_instances, validate};
 use std::cell::Cell as Counter;
 
-use macc_cbs::mapf::{Cell, Grid, MapfDomain, MapfInstance};
+use macc_cbs::mapf::{Cell, MapfDomain, MapfInstance};
 use macc_cbs::{
     Bound, Bypass, ConflictSelection, CorridorReasoning, HighLevelHeuristic, RectangleReasoning,
     SearchConfig, SearchLimits, SearchOutcome, Suboptimality, SymmetryReasoning, search,
@@ -20,34 +20,7 @@ const NODE_BUDGET: u64 = 20_000;
 
 /// Grids of 4–8 × 3–7 cells, from mostly open to corridor-like, with 2–5 agents.
 fn instance() -> impl Strategy<Value = MapfInstance> {
-    (4u32..=8, 3u32..=7, 2usize..=5, 0.6f64..0.95)
-        .prop_flat_map(|(w, h, k, p)| {
-            let n = (w * h) as usize;
-            (
-                Just((w, h)),
-                proptest::collection::vec(proptest::bool::weighted(p), n),
-                proptest::sample::subsequence((0..n).collect::<Vec<_>>(), k.min(n)),
-                proptest::sample::subsequence((0..n).collect::<Vec<_>>(), k.min(n)).prop_shuffle(),
-            )
-        })
-        .prop_filter_map(
-            "free distinct starts",
-            |((w, h), mut free, starts, goals)| {
-                let cell = |i: usize| Cell::new(i as u32 % w, i as u32 / w);
-                for &i in starts.iter().chain(&goals) {
-                    free[i] = true;
-                }
-                let agents: Vec<(Cell, Cell)> = starts
-                    .iter()
-                    .zip(&goals)
-                    .map(|(&s, &g)| (cell(s), cell(g)))
-                    .collect();
-                if agents.len() < 2 {
-                    return None;
-                }
-                MapfInstance::new(Grid::new(w, h, free).ok()?, &agents).ok()
-            },
-        )
+    random_instances((4u32..=8, 3u32..=7, 2usize..=5, 0.6f64..0.95))
 }
 
 fn symmetry(rectangle: RectangleReasoning, corridor: CorridorReasoning) -> SymmetryReasoning {

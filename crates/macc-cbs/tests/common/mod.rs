@@ -1,5 +1,5 @@
 //! Helpers shared by the integration tests: the shared data folder, an independent plan
-//! validator and a joint-state optimal oracle.
+//! validator, a joint-state optimal oracle and random small instances.
 #![allow(dead_code)]
 
 use std::cmp::Reverse;
@@ -7,6 +7,43 @@ use std::collections::{BinaryHeap, HashMap};
 use std::path::PathBuf;
 
 use macc_cbs::mapf::{Cell, Grid, MapfInstance};
+use proptest::prelude::*;
+
+/// Random instances from `shape` = (width, height, agents, p): a `width × height` grid whose
+/// cells are free with probability `p`, and up to `agents` agents (at least two) with distinct
+/// starts and distinct goals, their cells freed.
+pub fn random_instances(
+    shape: impl Strategy<Value = (u32, u32, usize, f64)>,
+) -> impl Strategy<Value = MapfInstance> {
+    shape
+        .prop_flat_map(|(w, h, k, p)| {
+            let n = (w * h) as usize;
+            (
+                Just((w, h)),
+                proptest::collection::vec(proptest::bool::weighted(p), n),
+                proptest::sample::subsequence((0..n).collect::<Vec<_>>(), k.min(n)),
+                proptest::sample::subsequence((0..n).collect::<Vec<_>>(), k.min(n)).prop_shuffle(),
+            )
+        })
+        .prop_filter_map(
+            "agents need free distinct starts",
+            |((w, h), mut free, starts, goals)| {
+                let cell = |i: usize| Cell::new(i as u32 % w, i as u32 / w);
+                for &i in starts.iter().chain(&goals) {
+                    free[i] = true;
+                }
+                let agents: Vec<(Cell, Cell)> = starts
+                    .iter()
+                    .zip(&goals)
+                    .map(|(&s, &g)| (cell(s), cell(g)))
+                    .collect();
+                if agents.len() < 2 {
+                    return None;
+                }
+                MapfInstance::new(Grid::new(w, h, free).ok()?, &agents).ok()
+            },
+        )
+}
 
 /// The published MAPF data: `shared/mapf` in the nearest ancestor of the crate that has one
 /// (`../shared/mapf` beside the repository), or a panic saying it is absent.

@@ -2,6 +2,7 @@
 //! remembered per thread: the heuristics of the round searches and of trip re-planning.
 
 use super::*;
+use macc_world::motion::{OUTSIDE, move_targets};
 
 /// The maybe-view of a world for one agent: surely and possibly filled cells.
 #[derive(Clone, Debug)]
@@ -104,7 +105,7 @@ pub(crate) fn relaxed_field(
 }
 
 /// The relaxed motion graph of one view and carry: whether each pose is legal, and its
-/// neighbours (its legal moves and its turn) in compressed rows. The
+/// neighbours (its legal moves, read from [`move_targets`], and its turn) in compressed rows. The
 /// fields of one view and carry (from the depot, to the action, the heuristic) share it, so a
 /// pose's legality and turn are worked out once for all of them.
 struct MotionGraph {
@@ -134,13 +135,9 @@ impl MotionGraph {
         offsets.push(0);
         for (i, &p) in all_poses.iter().enumerate() {
             debug_assert_eq!(p.index(dims), Some(i));
-            for flat in p.drive_neighbours() {
-                for dz in [0, 1, -1] {
-                    if let Some(qi) = Pose::new(flat.offset(0, 0, dz), p.rotation).index(dims)
-                        && legal[qi]
-                    {
-                        targets.push(qi as u32);
-                    }
+            for q in move_targets(dims, p) {
+                if q != OUTSIDE && legal[q as usize] {
+                    targets.push(q);
                 }
             }
             // The turn: the same cell, the other rotation (pose index `i ^ 1`).

@@ -14,7 +14,7 @@ use crate::rules::{
 use std::collections::VecDeque;
 
 mod table;
-pub use table::{OUTSIDE, PoseTable};
+pub use table::{OUTSIDE, PoseTable, move_targets};
 
 /// The in-world motions (moves and the turn) from a legal state, in a fixed order, as
 /// `(action, end pose)`. Enter and exit are handled by the callers, at boundary cells.

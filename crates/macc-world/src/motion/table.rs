@@ -10,6 +10,23 @@ use crate::rules::{robot_cells, turn_square};
 /// The index of no pose and no cell: outside the world.
 pub const OUTSIDE: u32 = u32::MAX;
 
+/// The poses the six moves from `pose` lead to: the drive neighbours in
+/// [`Pose::drive_neighbours`] order, each at `dz = 0, +1, -1` (the order of [`crate::motions`]),
+/// as pose indices, `OUTSIDE` where a move leaves the world. This is the adjacency of the motion
+/// graph that [`PoseTable`] tabulates and the low level's per-view graphs read; whether a move
+/// is legal depends on the occupancy.
+#[inline]
+pub fn move_targets(dims: Dims, pose: Pose) -> [u32; 6] {
+    let mut moves = [OUTSIDE; 6];
+    for (k, flat) in pose.drive_neighbours().into_iter().enumerate() {
+        for (m, dz) in [0, 1, -1].into_iter().enumerate() {
+            let to = Pose::new(flat.offset(0, 0, dz), pose.rotation);
+            moves[3 * k + m] = to.index(dims).map_or(OUTSIDE, |i| i as u32);
+        }
+    }
+    moves
+}
+
 /// For every pose of a world size and one carried length (RULES.md's rules,
 /// [`Profile::Cuboid`]): the poses its moves reach, the cell below it, its robot cells and its
 /// turning square, as dense indices ([`Pose::index`], [`Dims::index`]).
@@ -55,13 +72,7 @@ impl PoseTable {
         };
         for i in 0..poses {
             let p = Pose::from_index(dims, i);
-            let mut moves = [OUTSIDE; 6];
-            for (k, flat) in p.drive_neighbours().into_iter().enumerate() {
-                for (m, dz) in [0, 1, -1].into_iter().enumerate() {
-                    moves[3 * k + m] = pose_index(Pose::new(flat.offset(0, 0, dz), p.rotation));
-                }
-            }
-            table.moves.push(moves);
+            table.moves.push(move_targets(dims, p));
             table.below.push(if p.cell.z == 0 {
                 OUTSIDE
             } else {

@@ -66,7 +66,20 @@ pub use sequence::{
     CubeSequence, SequenceOptions, SequenceOutcome, SequencePass, goal_heights, plan_sequence,
 };
 
-use macc_world::{Block, Dims, Profile, Rule};
+use macc_world::{Block, BlockAction, Dims, Profile, Rule, World};
+
+/// The action dependency graph of a cube sequence from `start`: [`macc_adg::build`] under
+/// [`Profile::Macc2020`], its other options at their defaults. What [`schedule`] takes.
+pub fn action_graph(
+    start: &World,
+    actions: &[BlockAction],
+) -> Result<macc_adg::ActionGraph, macc_adg::AdgError> {
+    let options = macc_adg::AdgOptions {
+        profile: Profile::Macc2020,
+        ..macc_adg::AdgOptions::default()
+    };
+    macc_adg::build(start, actions, &options)
+}
 
 /// What the planner minimises first.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]

@@ -307,14 +307,7 @@ fn evaluate(
         .flat_map(|c| (0..problem.goal[c]).map(move |z| cols.cube(c, z)))
         .collect();
     let t1 = Instant::now();
-    let graph = macc_adg::build(
-        &start,
-        actions,
-        &macc_adg::AdgOptions {
-            profile: Profile::Macc2020,
-            ..macc_adg::AdgOptions::default()
-        },
-    );
+    let graph = crate::action_graph(&start, actions);
     seconds.interface += t1.elapsed().as_secs_f64();
     let graph = graph.map_err(|e| e.to_string())?;
     let t2 = Instant::now();

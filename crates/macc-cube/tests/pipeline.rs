@@ -48,15 +48,7 @@ fn solve(dims: Dims, goal: &[Block], options: ScheduleOptions) -> (usize, Plan, 
         panic!("the high level should solve it");
     };
     let start = World::empty(dims);
-    let graph = macc_adg::build(
-        &start,
-        &seq.actions,
-        &macc_adg::AdgOptions {
-            profile: Profile::Macc2020,
-            ..macc_adg::AdgOptions::default()
-        },
-    )
-    .expect("graph");
+    let graph = macc_cube::action_graph(&start, &seq.actions).expect("graph");
     let plan = schedule(
         &problem.columns,
         &graph,

@@ -49,15 +49,7 @@ fn both_objectives_plan_the_six_validly() {
         else {
             panic!("{name}: no sequence");
         };
-        let graph = macc_adg::build(
-            &start,
-            &seq.actions,
-            &macc_adg::AdgOptions {
-                profile: Profile::Macc2020,
-                ..macc_adg::AdgOptions::default()
-            },
-        )
-        .expect("graph");
+        let graph = macc_cube::action_graph(&start, &seq.actions).expect("graph");
         let options = ScheduleOptions {
             robots: None,
             objective: Objective::SumOfCosts,

@@ -8,7 +8,7 @@ use macc_cube::{
     CubeProblem, Objective, ScheduleOptions, SequenceOptions, SequenceOutcome, plan_sequence,
     schedule,
 };
-use macc_world::{BlockAction, Profile, Scenario, World};
+use macc_world::{BlockAction, Scenario, World};
 use std::sync::LazyLock;
 use std::time::{Duration, Instant};
 
@@ -69,11 +69,7 @@ fn high_level(name: &str) -> usize {
 fn interface_and_low_level(name: &str) -> usize {
     let (scenario, problem, actions) = find(name);
     let start = World::empty(scenario.dims);
-    let options = macc_adg::AdgOptions {
-        profile: Profile::Macc2020,
-        ..macc_adg::AdgOptions::default()
-    };
-    let graph = macc_adg::build(&start, actions, &options).expect("graph");
+    let graph = macc_cube::action_graph(&start, actions).expect("graph");
     let plan = schedule(
         &problem.columns,
         &graph,

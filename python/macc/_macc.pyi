@@ -278,6 +278,7 @@ def solve(
     robots: Optional[Robots] = None,
     time_limit: float = 60.0,
     rules: Rules = "cuboid",
+    objective: Literal["makespan", "soc"] = "makespan",
     heuristic: Heuristic = "staircase",
     also_heuristics: Sequence[Heuristic] = (),
     high_level: Literal["astar", "tree"] = "astar",
@@ -301,6 +302,7 @@ def batch(
     robots: Optional[Robots] = None,
     time_limit: float = 60.0,
     rules: Rules = "cuboid",
+    objective: Literal["makespan", "soc"] = "makespan",
     heuristic: Heuristic = "staircase",
     also_heuristics: Sequence[Heuristic] = (),
     high_level: Literal["astar", "tree"] = "astar",
@@ -351,13 +353,20 @@ def mapf(
     agents: int,
     time_limit: float = 60.0,
     objective: Literal["soc", "makespan"] = "soc",
+    *,
+    suboptimality: float = 1.0,
+    memory_limit_mib: Optional[int] = None,
 ) -> MapfResult:
-    """Plain MAPF with CBS on MovingAI files (``macc mapf``)."""
+    """Plain MAPF with CBS on MovingAI files (``macc mapf``); ``suboptimality`` above 1 runs
+    EECBS with ``sum_of_costs <= suboptimality * lower_bound``."""
 
 def mapf_grid(
     rows: Sequence[str],
     agents: Sequence[Tuple[Tuple[int, int], Tuple[int, int]]],
     time_limit: float = 60.0,
     objective: Literal["soc", "makespan"] = "soc",
+    *,
+    suboptimality: float = 1.0,
+    memory_limit_mib: Optional[int] = None,
 ) -> MapfResult:
     """Plain MAPF on a grid of text rows (``.`` free) and ``((sx, sy), (gx, gy))`` agents."""

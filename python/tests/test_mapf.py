@@ -57,3 +57,34 @@ def test_movingai_files_give_the_same_answer(tmp_path):
     by_makespan = macc.mapf(tmp_path / "open.map", tmp_path / "open.scen", agents=2, objective="makespan")
     assert (by_makespan.makespan, by_makespan.sum_of_costs) == (4, 6)
     assert macc.mapf(tmp_path / "open.map", tmp_path / "open.scen", agents=1).sum_of_costs == 2
+
+
+# Eight agents crossing a 5x5 grid with a wall in the middle row but for two gaps: enough
+# conflicts for the bounded search to have a choice.
+CROWD_GRID = [".....", ".....", "#.#.#", ".....", "....."]
+CROWD = [((x, 0), (4 - x, 4)) for x in range(4)] + [((x, 4), (4 - x, 0)) for x in range(1, 5)]
+
+
+def test_bounded_search_stays_within_its_factor_of_the_lower_bound():
+    optimal = macc.mapf_grid(CROWD_GRID, CROWD)
+    assert optimal.solved and optimal.lower_bound == optimal.sum_of_costs
+    check_paths(optimal, CROWD)
+    for w in (1.1, 1.5, 3.0):
+        bounded = macc.mapf_grid(CROWD_GRID, CROWD, suboptimality=w)
+        assert bounded.solved
+        check_paths(bounded, CROWD)
+        assert bounded.lower_bound <= optimal.sum_of_costs <= bounded.sum_of_costs
+        assert bounded.sum_of_costs <= w * bounded.lower_bound
+
+
+def test_bad_bounded_keywords_are_value_errors():
+    import pytest
+
+    with pytest.raises(ValueError, match="suboptimality"):
+        macc.mapf_grid(GRID, SWAP, suboptimality=0.5)
+    with pytest.raises(ValueError, match="sum of costs only"):
+        macc.mapf_grid(GRID, SWAP, suboptimality=1.2, objective="makespan")
+    with pytest.raises(ValueError, match="memory_limit_mib"):
+        macc.mapf_grid(GRID, SWAP, memory_limit_mib=0)
+    with pytest.raises(TypeError, match="suboptimalty"):
+        macc.mapf_grid(GRID, SWAP, suboptimalty=1.2)

@@ -100,6 +100,14 @@ def test_options_reach_the_planner():
     cube = macc.solve(path, rules="macc2020")
     assert cube.solved and cube.rules == "macc2020"
     assert macc.validate(path, cube.plan, rules="macc2020").valid
+    assert json.loads(cube.report_json())["objective"] == "makespan"
+    by_soc = macc.solve(path, rules="macc2020", objective="soc")
+    assert by_soc.solved and json.loads(by_soc.report_json())["objective"] == "soc"
+    assert macc.validate(path, by_soc.plan, rules="macc2020").valid
+    with pytest.raises(ValueError, match="macc2020"):
+        macc.solve(path, objective="soc")
+    with pytest.raises(ValueError, match="objective"):
+        macc.solve(path, rules="macc2020", objective="fast")
 
 
 def test_abstract_sequence_and_graph():

@@ -5,9 +5,10 @@
 use crate::errors::MapfError;
 use crate::values::to_py;
 use macc_cbs::mapf::{Cell, Grid, MapfInstance, MapfReport, solve_mapf, solve_mapf_files};
-use macc_cbs::{Objective, SearchConfig, SearchLimits};
-use pyo3::exceptions::PyValueError;
+use macc_cbs::{Bound as SearchBound, Objective, SearchConfig, SearchLimits, Suboptimality};
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -98,13 +99,61 @@ impl MapfResult {
     }
 }
 
-fn config(time_limit: f64, objective: &str) -> PyResult<SearchConfig> {
-    if !(0.0..1e9).contains(&time_limit) {
+/// The MAPF keywords of `mapf` and `mapf_grid`, as `macc mapf` takes them.
+struct MapfKeywords<'a> {
+    time_limit: f64,
+    objective: &'a str,
+    suboptimality: f64,
+    memory_limit_mib: Option<u64>,
+}
+
+impl<'a> MapfKeywords<'a> {
+    /// The keyword-only `suboptimality` (default 1) and `memory_limit_mib` (default none) of
+    /// `bounds`; any other keyword is a `TypeError` naming it.
+    fn read(
+        time_limit: f64,
+        objective: &'a str,
+        bounds: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let mut keywords = MapfKeywords {
+            time_limit,
+            objective,
+            suboptimality: 1.0,
+            memory_limit_mib: None,
+        };
+        for (key, value) in bounds.into_iter().flat_map(|d| d.iter()) {
+            let key: String = key.extract()?;
+            match key.as_str() {
+                "suboptimality" => {
+                    keywords.suboptimality = value
+                        .extract()
+                        .map_err(|_| PyTypeError::new_err("suboptimality must be a number"))?;
+                }
+                "memory_limit_mib" if value.is_none() => {}
+                "memory_limit_mib" => {
+                    keywords.memory_limit_mib = Some(value.extract().map_err(|_| {
+                        PyTypeError::new_err("memory_limit_mib must be a whole number of MiB")
+                    })?);
+                }
+                other => {
+                    return Err(PyTypeError::new_err(format!(
+                        "unexpected keyword argument {other:?} (the MAPF keywords are: time_limit, objective, suboptimality, memory_limit_mib)"
+                    )));
+                }
+            }
+        }
+        Ok(keywords)
+    }
+}
+
+fn config(k: &MapfKeywords<'_>) -> PyResult<SearchConfig> {
+    if !(0.0..1e9).contains(&k.time_limit) {
         return Err(PyValueError::new_err(format!(
-            "time_limit={time_limit} is not a number of seconds between 0 and 1e9"
+            "time_limit={} is not a number of seconds between 0 and 1e9",
+            k.time_limit
         )));
     }
-    let objective = match objective {
+    let objective = match k.objective {
         "soc" => Objective::SumOfCosts,
         "makespan" => Objective::MakespanThenSumOfCosts,
         other => {
@@ -113,22 +162,47 @@ fn config(time_limit: f64, objective: &str) -> PyResult<SearchConfig> {
             )));
         }
     };
+    let w = Suboptimality::new(k.suboptimality).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "suboptimality={} must be a number of at least 1",
+            k.suboptimality
+        ))
+    })?;
+    let bound = if w.factor() > 1.0 {
+        if objective != Objective::SumOfCosts {
+            return Err(PyValueError::new_err(
+                "suboptimality applies to the sum of costs only (objective=\"soc\")",
+            ));
+        }
+        SearchBound::Eecbs(w)
+    } else {
+        SearchBound::Optimal
+    };
+    if k.memory_limit_mib == Some(0) {
+        return Err(PyValueError::new_err(
+            "memory_limit_mib: the memory budget must be at least 1 MiB",
+        ));
+    }
     Ok(SearchConfig {
         objective,
+        bound,
         limits: SearchLimits {
-            time: Some(Duration::from_secs_f64(time_limit)),
+            time: Some(Duration::from_secs_f64(k.time_limit)),
+            memory_bytes: k.memory_limit_mib.map(|m| m.saturating_mul(1 << 20)),
             ..SearchLimits::default()
         },
         ..SearchConfig::default()
     })
 }
 
-/// `macc.mapf(map_path, scen_path, agents, time_limit=60.0, objective="soc")`: the first
-/// `agents` agents of a MovingAI scenario on its map, solved optimally by CBS (4-connected
-/// moves and waits, vertex and swap conflicts, agents stay at their goals), as `macc mapf`.
-/// Raises `macc.MapfError` for unreadable or malformed files and too few agents.
+/// `macc.mapf(map_path, scen_path, agents, time_limit=60.0, objective="soc",
+/// suboptimality=1.0, memory_limit_mib=None)`: the first `agents` agents of a MovingAI
+/// scenario on its map, solved by CBS (4-connected moves and waits, vertex and swap conflicts,
+/// agents stay at their goals), as `macc mapf`: optimally, or with `suboptimality` W above 1
+/// by EECBS with `sum_of_costs <= W * lower_bound`. Raises `macc.MapfError` for unreadable or
+/// malformed files and too few agents.
 #[pyfunction]
-#[pyo3(signature = (map_path, scen_path, agents, time_limit = 60.0, objective = "soc"))]
+#[pyo3(signature = (map_path, scen_path, agents, time_limit = 60.0, objective = "soc", **bounds))]
 pub fn mapf(
     py: Python<'_>,
     map_path: PathBuf,
@@ -136,33 +210,36 @@ pub fn mapf(
     agents: usize,
     time_limit: f64,
     objective: &str,
+    bounds: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<MapfResult> {
     if agents == 0 {
         return Err(PyValueError::new_err("agents must be at least 1"));
     }
-    let config = config(time_limit, objective)?;
+    let config = config(&MapfKeywords::read(time_limit, objective, bounds)?)?;
     py.detach(|| solve_mapf_files(&map_path, &scen_path, agents, &config))
         .map(|report| MapfResult { report })
         .map_err(|e| MapfError::new_err(e.to_string()))
 }
 
-/// `macc.mapf_grid(rows, agents, time_limit=60.0, objective="soc")`: MAPF on a grid given as
+/// `macc.mapf_grid(rows, agents, time_limit=60.0, objective="soc", suboptimality=1.0,
+/// memory_limit_mib=None)`: MAPF (as [`mapf`]) on a grid given as
 /// text rows (`.` free, anything else blocked; `(x, y)` = (column, row), `(0, 0)` top left) and
 /// agents as `((start_x, start_y), (goal_x, goal_y))` pairs. Raises `macc.MapfError` for a
 /// start or goal off the grid or on an obstacle, or two agents sharing a start.
 #[pyfunction]
-#[pyo3(signature = (rows, agents, time_limit = 60.0, objective = "soc"))]
+#[pyo3(signature = (rows, agents, time_limit = 60.0, objective = "soc", **bounds))]
 pub fn mapf_grid(
     py: Python<'_>,
     rows: Vec<String>,
     agents: Vec<((u32, u32), (u32, u32))>,
     time_limit: f64,
     objective: &str,
+    bounds: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<MapfResult> {
     if agents.is_empty() {
         return Err(PyValueError::new_err("agents must hold at least one agent"));
     }
-    let config = config(time_limit, objective)?;
+    let config = config(&MapfKeywords::read(time_limit, objective, bounds)?)?;
     let rows: Vec<&str> = rows.iter().map(String::as_str).collect();
     let grid = Grid::from_rows(&rows);
     let agents: Vec<(Cell, Cell)> = agents

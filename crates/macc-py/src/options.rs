@@ -5,6 +5,7 @@
 //! Options arrive as `**kwargs` so that an unknown or misspelt keyword is a `TypeError` naming
 //! it, and a bad value a `ValueError` saying what was expected.
 
+use macc_cube::Objective;
 use macc_driver::{HighLevel, LowLevelEffort, Robots, SolveOptions};
 use macc_highlevel::{HeuristicKind, SearchMode};
 use macc_tree::TreeMethod;
@@ -16,10 +17,11 @@ use std::num::NonZeroUsize;
 use std::time::Duration;
 
 /// The keywords [`planner_options`] knows, in the order the stubs list them.
-pub const SOLVE_KEYWORDS: [&str; 14] = [
+pub const SOLVE_KEYWORDS: [&str; 15] = [
     "robots",
     "time_limit",
     "rules",
+    "objective",
     "heuristic",
     "also_heuristics",
     "high_level",
@@ -162,6 +164,7 @@ struct Given {
     robots: Option<Robots>,
     time_limit: Option<Duration>,
     rules: Option<Profile>,
+    objective: Option<Objective>,
     heuristic: Option<HeuristicKind>,
     also: Vec<HeuristicKind>,
     tree: Option<bool>,
@@ -198,6 +201,12 @@ fn read_keyword(g: &mut Given, key: &str, value: &Bound<'_, PyAny>) -> PyResult<
         "robots" => g.robots = Some(robots(value)?),
         "time_limit" => g.time_limit = Some(seconds(key, value)?),
         "rules" => g.rules = Some(rules_arg(&text(key, value)?)?),
+        "objective" => {
+            let name = text(key, value)?;
+            g.objective = Some(name.parse::<Objective>().map_err(|_| {
+                PyValueError::new_err(format!("objective {name:?} is not \"makespan\" or \"soc\""))
+            })?);
+        }
         "heuristic" => g.heuristic = Some(heuristic(&text(key, value)?)?),
         "also_heuristics" => {
             if value.extract::<String>().is_ok() {
@@ -289,6 +298,11 @@ fn combine(g: Given) -> PyResult<PlannerOptions> {
             "refine and thorough are for the cuboid low level, not rules=\"macc2020\"",
         ));
     }
+    if rules == Profile::Cuboid && g.objective.is_some_and(|o| o != Objective::default()) {
+        return Err(PyValueError::new_err(
+            "objective=\"soc\" is for rules=\"macc2020\" (RULES.md's rules rank by makespan, then sum of costs)",
+        ));
+    }
     if rules == Profile::Macc2020 && tree {
         return Err(PyValueError::new_err(
             "high_level=\"tree\" is not available with rules=\"macc2020\" (the cube planner has its own high level)",
@@ -335,7 +349,7 @@ fn combine(g: Given) -> PyResult<PlannerOptions> {
         },
         refine: g.refine.unwrap_or(0),
         climb: g.climb.unwrap_or(defaults.climb),
-        objective: defaults.objective,
+        objective: g.objective.unwrap_or(defaults.objective),
     };
     Ok(PlannerOptions {
         solve,
@@ -395,5 +409,22 @@ mod tests {
             ..Given::default()
         };
         assert!(combine(tree_also).is_err());
+        let cuboid_soc = Given {
+            objective: Some(Objective::SumOfCosts),
+            ..Given::default()
+        };
+        assert!(combine(cuboid_soc).is_err());
+        let cube_soc = Given {
+            rules: Some(Profile::Macc2020),
+            objective: Some(Objective::SumOfCosts),
+            ..Given::default()
+        };
+        assert_eq!(
+            combine(cube_soc)
+                .expect("the cube rules take soc")
+                .solve
+                .objective,
+            Objective::SumOfCosts
+        );
     }
 }

@@ -313,7 +313,8 @@ pub fn solve_guarded(scenario: &Scenario, options: &SolveOptions) -> Result<Solv
 /// `macc.solve(structure, world=None, **options)`: the whole pipeline on one structure (a
 /// `Structure` or a file path; `world` for an `.npy` path). Options as `macc solve`'s flags:
 /// `robots` ("auto" or N; default the structure's own fleet, else "auto"), `time_limit`
-/// (seconds, 60), `rules` ("cuboid" | "macc2020"), `heuristic`, `also_heuristics`,
+/// (seconds, 60), `rules` ("cuboid" | "macc2020"), `objective` ("makespan" | "soc", the
+/// latter for "macc2020" only), `heuristic`, `also_heuristics`,
 /// `high_level` ("astar" | "tree"), `tree_method`, `search` ("portfolio" | "astar" |
 /// "greedy"), `weight`, `max_nodes`, `memory_limit_mib`, `refine`, `climb`, `thorough`.
 /// The GIL is released while it plans, on the calling thread (handing the work to another

@@ -85,6 +85,21 @@ impl<'a, S, C> NodeView<'a, S, C> {
     }
 }
 
+/// How the conflicts of a joint plan relate to the conflicts of its pairs of agents
+/// ([`Domain::conflict_detection`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ConflictDetection {
+    /// The conflicts of a joint plan are the domain's own business: the engine rescans the
+    /// whole joint plan of every node (the default).
+    #[default]
+    Joint,
+    /// [`Domain::conflicts`] reports exactly the conflicts that [`Domain::pair_conflicts`]
+    /// reports over all pairs of agents, and each conflict involves just the two agents of its
+    /// pair: the engine then keeps a node's conflicts as its parent's that do not involve the
+    /// replanned agents, plus the pairwise conflicts of the replanned agents.
+    Pairwise,
+}
+
 /// A planning domain: what the engine needs to know about the agents, their moves and their
 /// conflicts.
 ///
@@ -239,6 +254,14 @@ pub trait Domain {
         0
     }
 
+    /// The rank of `conflict` among conflicts of the same class (cardinal, semi-cardinal,
+    /// non-cardinal): of two conflicts of one class, the engine splits the one of higher rank
+    /// first, then the one the domain lists first. The default ranks all conflicts alike.
+    fn conflict_rank(&self, conflict: &Self::Conflict) -> u32 {
+        let _ = conflict;
+        0
+    }
+
     /// A symmetry conflict that resolves `conflict` of the node `node` in one split where the
     /// conflict itself would need many (a rectangle or a corridor conflict, per `reasoning`),
     /// or `None` (the default: no symmetry reasoning).
@@ -255,6 +278,14 @@ pub trait Domain {
     ) -> Option<Self::Conflict> {
         let _ = (conflict, reasoning, node);
         None
+    }
+
+    /// Whether the conflicts of a joint plan are those of its pairs of agents
+    /// ([`ConflictDetection::Pairwise`], which needs [`pair_conflicts`](Domain::pair_conflicts)),
+    /// so that the engine can update them incrementally. The default is
+    /// [`ConflictDetection::Joint`].
+    fn conflict_detection(&self) -> ConflictDetection {
+        ConflictDetection::Joint
     }
 
     /// Appends to `out` the conflicts between agent `a` following `path_a` and agent `b`

@@ -81,7 +81,7 @@ mod mdd;
 mod search;
 
 pub use cbs::{CbsConfig, CbsResult, Limit, Limits, Objective, Outcome, Solution, Stats, cbs};
-pub use domain::{AgentId, Cost, Domain, NodeView, Path, Time, Unsupported};
+pub use domain::{AgentId, ConflictDetection, Cost, Domain, NodeView, Path, Time, Unsupported};
 pub use lowlevel::{LowLevelOutcome, LowLevelQuery, LowLevelResult, plan_agent};
 pub use search::config::{
     Bound, Bypass, ConflictSelection, CorridorReasoning, Exhausted, HighLevelHeuristic,

@@ -8,7 +8,9 @@ use hashbrown::HashMap;
 use super::instance::joint_reachable;
 use super::symmetry::ArrivalCache;
 use super::{Cell, MapfConflict, MapfConstraint, MapfInstance};
-use crate::domain::{AgentId, Cost, Domain, NodeView, Path, Time, Unsupported};
+use crate::domain::{
+    AgentId, ConflictDetection, Cost, Domain, NodeView, Path, Time, Unsupported,
+};
 use crate::search::config::{CorridorReasoning, RectangleReasoning, SymmetryReasoning};
 
 /// Which agent (plus one; 0 for none) occupies each cell at each time, over the other agents'
@@ -199,25 +201,33 @@ impl MapfDomain {
     }
 
     /// Appends the conflicts at time `t` (vertex conflicts at `t`, edge conflicts between `t` and
-    /// `t + 1`), using `occupant` (all zero, one entry per cell) as scratch space.
+    /// `t + 1`) of every pair of agents, using `scratch` (all clear) as scratch space.
     fn conflicts_at(
         &self,
         paths: &[&Path<Cell>],
         t: Time,
-        occupant: &mut [u16],
+        scratch: &mut ScanScratch,
         out: &mut Vec<MapfConflict>,
     ) {
         let grid = &self.instance.grid;
         let at = |p: &Path<Cell>, t: Time| *p.state_at(t).unwrap_or(&p.states[0]);
+        let ScanScratch { head, next, found } = scratch;
+        // `head[cell]` is the last agent (plus one) seen in the cell at `t`, `next[b]` the one
+        // seen there before `b`: the occupants of a cell, latest first.
         for (b, pb) in paths.iter().enumerate() {
             let cell = at(pb, t);
-            let slot = &mut occupant[grid.index(cell)];
-            if *slot == 0 {
-                *slot = b as u16 + 1;
-                continue;
+            let slot = &mut head[grid.index(cell)];
+            next[b] = *slot;
+            *slot = b as u16 + 1;
+            found.clear();
+            let mut occ = next[b];
+            while occ != 0 {
+                found.push(usize::from(occ - 1));
+                occ = next[usize::from(occ - 1)];
             }
-            let a = usize::from(*slot - 1);
-            out.push(self.cell_conflict((a, paths[a]), (b, pb), cell, t));
+            for &a in found.iter().rev() {
+                out.push(self.cell_conflict((a, paths[a]), (b, pb), cell, t));
+            }
         }
         // Edge conflicts: `b` moves into the cell `a` occupied at `t` while `a` moves into `b`'s.
         for (b, pb) in paths.iter().enumerate() {
@@ -225,12 +235,16 @@ impl MapfDomain {
             if from == to {
                 continue;
             }
-            let occ = occupant[grid.index(to)];
-            if occ == 0 {
-                continue;
+            found.clear();
+            let mut occ = head[grid.index(to)];
+            while occ != 0 {
+                let a = usize::from(occ - 1);
+                if a < b && at(paths[a], t + 1) == from {
+                    found.push(a);
+                }
+                occ = next[a];
             }
-            let a = usize::from(occ - 1);
-            if a < b && at(paths[a], t + 1) == from {
+            for &a in found.iter().rev() {
                 out.push(MapfConflict::Edge {
                     a,
                     b,
@@ -241,9 +255,16 @@ impl MapfDomain {
             }
         }
         for p in paths {
-            occupant[grid.index(at(p, t))] = 0;
+            head[grid.index(at(p, t))] = 0;
         }
     }
+}
+
+/// The scratch space of the conflict scan: one entry per cell, one per agent.
+struct ScanScratch {
+    head: Vec<u16>,
+    next: Vec<u16>,
+    found: Vec<usize>,
 }
 
 impl Domain for MapfDomain {
@@ -371,9 +392,13 @@ impl Domain for MapfDomain {
 
     fn conflicts(&self, paths: &[&Path<Cell>], out: &mut Vec<MapfConflict>) {
         let end = paths.iter().map(|p| p.end_time()).max().unwrap_or(0);
-        let mut occupant = vec![0u16; self.instance.grid.free.len()];
+        let mut scratch = ScanScratch {
+            head: vec![0; self.instance.grid.free.len()],
+            next: vec![0; paths.len()],
+            found: Vec::new(),
+        };
         for t in 0..=end {
-            self.conflicts_at(paths, t, &mut occupant, out);
+            self.conflicts_at(paths, t, &mut scratch, out);
         }
     }
 
@@ -496,6 +521,17 @@ impl Domain for MapfDomain {
         n
     }
 
+    /// Target conflicts first, then corridor, then rectangle conflicts, then vertex and edge
+    /// conflicts: the symmetric kinds resolve in one split what the others need many for.
+    fn conflict_rank(&self, conflict: &MapfConflict) -> u32 {
+        match conflict {
+            MapfConflict::Target { .. } => 3,
+            MapfConflict::Corridor { .. } => 2,
+            MapfConflict::Rectangle { .. } => 1,
+            MapfConflict::Vertex { .. } | MapfConflict::Edge { .. } => 0,
+        }
+    }
+
     /// Corridor conflicts for vertex and edge conflicts on a corridor cell, else rectangle
     /// conflicts for vertex conflicts (see [`MapfConflict::Corridor`] and
     /// [`MapfConflict::Rectangle`]); target conflicts stay as they are.
@@ -529,6 +565,12 @@ impl Domain for MapfDomain {
             } if corridor => self.corridor_conflict((a, b), &[from, to], time, node),
             _ => None,
         }
+    }
+
+    /// [`conflicts`](Domain::conflicts) reports every pair's conflicts, as
+    /// [`pair_conflicts`](Domain::pair_conflicts) does.
+    fn conflict_detection(&self) -> ConflictDetection {
+        ConflictDetection::Pairwise
     }
 
     fn pair_conflicts(

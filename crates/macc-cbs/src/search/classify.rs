@@ -110,27 +110,25 @@ impl<D: Domain> Engine<'_, D> {
         }
     }
 
-    /// The conflict of the node to split: the first cardinal one, else the first semi-cardinal
-    /// one, else the first one, each replaced by the domain's symmetry conflict where it gives
-    /// one (rectangle, corridor). Without cardinal-first selection, the first conflict (or its
-    /// symmetry conflict). Stops classifying at the deadline (then the best so far).
+    /// The conflict of the node to split: the best by (class, the domain's
+    /// [`conflict_rank`](Domain::conflict_rank)), the first in the domain's order among equals,
+    /// each conflict replaced by the domain's symmetry conflict where it gives one (rectangle,
+    /// corridor). Without cardinal-first selection, the first conflict (or its symmetry
+    /// conflict). Stops classifying at the deadline (then the best so far).
     pub(crate) fn choose_conflict(&mut self, node: &Expansion<D>, classify: bool) -> D::Conflict {
         if !classify {
             return self.refined(node, &node.conflicts[0]);
         }
-        let mut best: Option<(ConflictClass, D::Conflict)> = None;
+        let mut best: Option<((ConflictClass, u32), D::Conflict)> = None;
         for ci in 0..node.conflicts.len() {
             if self.past_deadline() {
                 break;
             }
             let conflict = self.refined(node, &node.conflicts[ci]);
             let class = self.classify(node, &conflict);
-            let cardinal = class == ConflictClass::Cardinal;
-            if best.as_ref().is_none_or(|(c, _)| class > *c) {
-                best = Some((class, conflict));
-            }
-            if cardinal {
-                break;
+            let key = (class, self.domain.conflict_rank(&conflict));
+            if best.as_ref().is_none_or(|(k, _)| key > *k) {
+                best = Some((key, conflict));
             }
         }
         match best {

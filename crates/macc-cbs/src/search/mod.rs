@@ -15,7 +15,7 @@ mod tree;
 use std::rc::Rc;
 use std::time::Instant;
 
-use crate::domain::{AgentId, Cost, Domain, Path, Time};
+use crate::domain::{AgentId, ConflictDetection, Cost, Domain, Path, Time};
 use crate::lowlevel::{LowLevelOutcome, LowLevelQuery, plan_agent};
 use crate::{Objective, Solution, Stats};
 
@@ -88,6 +88,8 @@ pub(crate) struct Expansion<D: Domain> {
     pub(crate) id: u32,
     pub(crate) plan: JointPlan<D::State>,
     pub(crate) conflicts: Vec<D::Conflict>,
+    /// The two agents of each conflict under [`ConflictDetection::Pairwise`] (else empty).
+    pub(crate) pairs: Vec<[AgentId; 2]>,
 }
 
 /// A child before it joins the tree.
@@ -96,6 +98,7 @@ pub(crate) struct Child<D: Domain> {
     pub(crate) replanned: Vec<Replanned<D::State>>,
     pub(crate) plan: JointPlan<D::State>,
     pub(crate) conflicts: Vec<D::Conflict>,
+    pub(crate) pairs: Vec<[AgentId; 2]>,
     pub(crate) g: Cost,
     pub(crate) lower_bound: Cost,
     pub(crate) makespan: Time,
@@ -177,6 +180,63 @@ impl<'d, D: Domain> Engine<'d, D> {
         conflicts
     }
 
+    /// The conflicts of the joint plan `paths` and, under [`ConflictDetection::Pairwise`],
+    /// the pair of each: those of `parent` (conflicts and pairs) not involving an agent of
+    /// `changed`, plus the pairwise conflicts of the agents of `changed`; without a parent or
+    /// pairwise detection, a scan of the whole plan.
+    pub(crate) fn detect(
+        &self,
+        paths: &[Rc<Path<D::State>>],
+        parent: Option<(&[D::Conflict], &[[AgentId; 2]])>,
+        changed: &[AgentId],
+    ) -> (Vec<D::Conflict>, Vec<[AgentId; 2]>) {
+        if self.domain.conflict_detection() != ConflictDetection::Pairwise {
+            return (self.conflicts_of(paths), Vec::new());
+        }
+        let n = paths.len();
+        let mut conflicts = Vec::new();
+        let mut pairs = Vec::new();
+        let mut is_changed = vec![false; n];
+        match parent {
+            Some((found, found_pairs)) if found.len() == found_pairs.len() => {
+                for &a in changed {
+                    is_changed[a] = true;
+                }
+                for (c, &[a, b]) in found.iter().zip(found_pairs) {
+                    if !is_changed[a] && !is_changed[b] {
+                        conflicts.push(c.clone());
+                        pairs.push([a, b]);
+                    }
+                }
+            }
+            _ => is_changed.fill(true),
+        }
+        let mut out = Vec::new();
+        for a in 0..n {
+            if !is_changed[a] {
+                continue;
+            }
+            for b in 0..n {
+                // A pair of two changed agents is scanned once, from its lower agent.
+                if b == a || (is_changed[b] && b < a) {
+                    continue;
+                }
+                let (x, y) = (a.min(b), a.max(b));
+                out.clear();
+                if self
+                    .domain
+                    .pair_conflicts(x, &paths[x], y, &paths[y], &mut out)
+                    .is_err()
+                {
+                    return (self.conflicts_of(paths), Vec::new());
+                }
+                pairs.extend(std::iter::repeat_n([x, y], out.len()));
+                conflicts.append(&mut out);
+            }
+        }
+        (conflicts, pairs)
+    }
+
     /// Plans the root; `Err` with the outcome if the search ends there.
     pub(crate) fn plan_root(&mut self) -> Result<u32, SearchOutcome<D::State>> {
         let n = self.domain.num_agents();
@@ -198,7 +258,7 @@ impl<'d, D: Domain> Engine<'d, D> {
             self.relax_to_makespan(None, &[], &mut paths, makespan)
                 .map_err(|which| SearchOutcome::LimitReached { which })?;
         }
-        let conflicts = self.conflicts_of(&paths);
+        let (conflicts, pairs) = self.detect(&paths, None, &[]);
         let node = Node {
             parent: ROOT_PARENT,
             added: Vec::new(),
@@ -218,6 +278,8 @@ impl<'d, D: Domain> Engine<'d, D> {
             h: 0,
             h_computed: false,
             conflicts: conflicts.len() as u32,
+            found: conflicts,
+            pairs,
         };
         self.stats.high_level_generated = 1;
         let id = self.tree.push(node);
@@ -229,11 +291,12 @@ impl<'d, D: Domain> Engine<'d, D> {
     /// The joint plan and conflicts of node `id`.
     pub(crate) fn expansion(&self, id: u32) -> Expansion<D> {
         let plan = self.tree.joint_plan(id, self.domain.num_agents());
-        let conflicts = self.conflicts_of(&plan.paths);
+        let node = &self.tree.nodes[id as usize];
         Expansion {
             id,
             plan,
-            conflicts,
+            conflicts: node.found.clone(),
+            pairs: node.pairs.clone(),
         }
     }
 
@@ -325,8 +388,12 @@ impl<'d, D: Domain> Engine<'d, D> {
                 path: Rc::clone(&paths[agent]),
                 lower_bound: lower_bounds[agent],
             })
-            .collect();
-        let conflicts = self.conflicts_of(&paths);
+            .collect::<Vec<_>>();
+        let (conflicts, pairs) = self.detect(
+            &paths,
+            Some((&parent.conflicts, &parent.pairs)),
+            &replanned.iter().map(|r: &Replanned<D::State>| r.agent).collect::<Vec<_>>(),
+        );
         Ok(Some(Child {
             added: branch,
             replanned,
@@ -338,6 +405,7 @@ impl<'d, D: Domain> Engine<'d, D> {
                 lower_bounds,
             },
             conflicts,
+            pairs,
         }))
     }
 
@@ -353,6 +421,8 @@ impl<'d, D: Domain> Engine<'d, D> {
             h,
             h_computed: false,
             conflicts: child.conflicts.len() as u32,
+            found: child.conflicts,
+            pairs: child.pairs,
         })
     }
 
@@ -364,6 +434,10 @@ impl<'d, D: Domain> Engine<'d, D> {
         node.g = child.g;
         node.makespan = child.makespan;
         node.conflicts = child.conflicts.len() as u32;
+        node.found = child.conflicts.clone();
+        node.pairs = child.pairs.clone();
+        self.tree.bytes += (child.conflicts.len() * size_of::<D::Conflict>()
+            + child.pairs.len() * size_of::<[AgentId; 2]>()) as u64;
         // The parent's lower bounds stay: they bound its own (weaker) constraints.
         let replanned = child
             .replanned
@@ -376,6 +450,7 @@ impl<'d, D: Domain> Engine<'d, D> {
         self.tree.adopt(parent.id, replanned);
         parent.plan.paths = child.plan.paths;
         parent.conflicts = child.conflicts;
+        parent.pairs = child.pairs;
     }
 
     /// The solution of the node being expanded (conflict-free).

@@ -568,7 +568,9 @@ impl Domain for MapfDomain {
     }
 
     /// [`conflicts`](Domain::conflicts) reports every pair's conflicts, as
-    /// [`pair_conflicts`](Domain::pair_conflicts) does.
+    /// [`pair_conflicts`](Domain::pair_conflicts) does (when the goals are distinct; two agents
+    /// parked on one goal conflict forever, which the joint scan reports up to the last
+    /// arrival of all agents and the pairwise one up to the later of the two).
     fn conflict_detection(&self) -> ConflictDetection {
         ConflictDetection::Pairwise
     }

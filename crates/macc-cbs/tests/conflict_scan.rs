@@ -27,7 +27,9 @@ fn pairwise(domain: &MapfDomain, paths: &[&Path<Cell>]) -> Vec<MapfConflict> {
     let mut out = Vec::new();
     for a in 0..paths.len() {
         for b in a + 1..paths.len() {
-            domain.pair_conflicts(a, paths[a], b, paths[b], &mut out).unwrap();
+            domain
+                .pair_conflicts(a, paths[a], b, paths[b], &mut out)
+                .unwrap();
         }
     }
     out

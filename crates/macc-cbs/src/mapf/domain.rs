@@ -8,25 +8,33 @@ use hashbrown::HashMap;
 use super::instance::joint_reachable;
 use super::symmetry::ArrivalCache;
 use super::{Cell, MapfConflict, MapfConstraint, MapfInstance};
-use crate::domain::{
-    AgentId, ConflictDetection, Cost, Domain, NodeView, Path, Time, Unsupported,
-};
+use crate::domain::{AgentId, ConflictDetection, Cost, Domain, NodeView, Path, Time, Unsupported};
 use crate::search::config::{CorridorReasoning, RectangleReasoning, SymmetryReasoning};
 
-/// Which agent (plus one; 0 for none) occupies each cell at each time, over the other agents'
-/// plans; after the last arrival, everyone stays put.
+/// Which agent occupies each cell at each time over the other agents' plans, after its last
+/// arrival an agent staying at its goal forever: per cell, its visits (time, agent) and its
+/// parked agent (from its arrival on), in a table of the visited cells only.
 #[derive(Debug, Clone, Default)]
 pub struct OccupancyTable {
-    cells: usize,
-    last: Time,
+    /// `first[c]..first[c + 1]` are the entries of cell index `c`.
+    first: Vec<u32>,
+    /// (time, agent, parked): the agent is in the cell at `time`, or from `time` on if parked.
+    entries: Vec<(u32, u16, bool)>,
     width: usize,
-    occupant: Vec<u16>,
 }
 
 impl OccupancyTable {
+    /// The agent plus one in `c` at `t` (0 for none).
     fn at(&self, c: &Cell, t: Time) -> u16 {
-        let t = t.min(self.last) as usize;
-        self.occupant[t * self.cells + c.y as usize * self.width + c.x as usize]
+        let i = c.y as usize * self.width + c.x as usize;
+        let (lo, hi) = (self.first[i] as usize, self.first[i + 1] as usize);
+        for &(time, agent, parked) in &self.entries[lo..hi] {
+            let time = Time::from(time);
+            if time == t || (parked && t >= time) {
+                return agent + 1;
+            }
+        }
+        0
     }
 }
 
@@ -473,30 +481,38 @@ impl Domain for MapfDomain {
     }
 
     fn conflict_table(&self, agent: AgentId, paths: &[&Path<Cell>]) -> OccupancyTable {
-        let cells = self.instance.grid.free.len();
-        let last = paths
-            .iter()
-            .enumerate()
-            .filter(|&(b, _)| b != agent)
-            .map(|(_, p)| p.end_time())
-            .max()
-            .unwrap_or(0);
-        let mut occupant = vec![0u16; (last as usize + 1) * cells];
+        let grid = &self.instance.grid;
+        let cells = grid.free.len();
+        // Counting sort of the visits by cell: count, offsets, fill.
+        let mut first = vec![0u32; cells + 1];
+        for (b, p) in paths.iter().enumerate() {
+            if b != agent {
+                for c in &p.states {
+                    first[grid.index(*c) + 1] += 1;
+                }
+            }
+        }
+        for i in 0..cells {
+            first[i + 1] += first[i];
+        }
+        let mut fill: Vec<u32> = first[..cells].to_vec();
+        let mut entries = vec![(0u32, 0u16, false); first[cells] as usize];
         for (b, p) in paths.iter().enumerate() {
             if b == agent {
                 continue;
             }
-            for t in 0..=last {
-                if let Some(&c) = p.state_at(t) {
-                    occupant[t as usize * cells + self.instance.grid.index(c)] = b as u16 + 1;
-                }
+            let last = p.states.len() - 1;
+            for (i, c) in p.states.iter().enumerate() {
+                let slot = &mut fill[grid.index(*c)];
+                let t = p.start_time + i as Time;
+                entries[*slot as usize] = (t.min(Time::from(u32::MAX)) as u32, b as u16, i == last);
+                *slot += 1;
             }
         }
         OccupancyTable {
-            cells,
-            last,
-            width: self.instance.grid.width as usize,
-            occupant,
+            first,
+            entries,
+            width: grid.width as usize,
         }
     }
 
@@ -507,7 +523,7 @@ impl Domain for MapfDomain {
         to: &Cell,
         time: Time,
     ) -> u32 {
-        if table.occupant.is_empty() {
+        if table.entries.is_empty() {
             return 0;
         }
         let at = |c: &Cell, t: Time| table.at(c, t);

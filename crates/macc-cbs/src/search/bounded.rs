@@ -222,11 +222,9 @@ fn tighten<D: Domain>(engine: &mut Engine<'_, D>, node: &Expansion<D>) -> Result
         paths[r.agent] = r.path.clone();
     }
     let changed: Vec<_> = replanned.iter().map(|r| r.agent).collect();
-    let (found, pairs) = engine.detect(&paths, Some((&node.conflicts, &node.pairs)), &changed);
+    let (found, _) = engine.detect(&paths, Some((&node.conflicts, &node.pairs)), &changed);
     let conflicts = found.len() as u32;
     let n = &mut engine.tree.nodes[node.id as usize];
-    n.found = found;
-    n.pairs = pairs;
     for r in &replanned {
         n.g = n.g - node.plan.paths[r.agent].cost + r.path.cost;
         n.lower_bound = n.lower_bound - node.plan.lower_bounds[r.agent] + r.lower_bound;

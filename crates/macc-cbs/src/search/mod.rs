@@ -183,7 +183,7 @@ impl<'d, D: Domain> Engine<'d, D> {
     /// The conflicts of the joint plan `paths` and, under [`ConflictDetection::Pairwise`],
     /// the pair of each: those of `parent` (conflicts and pairs) not involving an agent of
     /// `changed`, plus the pairwise conflicts of the agents of `changed`; without a parent or
-    /// pairwise detection, a scan of the whole plan.
+    /// pairwise detection, a scan of the whole plan (and no pairs without pairwise detection).
     pub(crate) fn detect(
         &self,
         paths: &[Rc<Path<D::State>>],
@@ -209,7 +209,18 @@ impl<'d, D: Domain> Engine<'d, D> {
                     }
                 }
             }
-            _ => is_changed.fill(true),
+            _ => {
+                // The whole plan: one joint scan, each conflict's pair from its branches.
+                let conflicts = self.conflicts_of(paths);
+                let mut pairs = Vec::with_capacity(conflicts.len());
+                for c in &conflicts {
+                    match classify::conflict_agents(self.domain, c)[..] {
+                        [a, b] => pairs.push([a, b]),
+                        _ => return (conflicts, Vec::new()),
+                    }
+                }
+                return (conflicts, pairs);
+            }
         }
         let mut out = Vec::new();
         for a in 0..n {
@@ -258,7 +269,7 @@ impl<'d, D: Domain> Engine<'d, D> {
             self.relax_to_makespan(None, &[], &mut paths, makespan)
                 .map_err(|which| SearchOutcome::LimitReached { which })?;
         }
-        let (conflicts, pairs) = self.detect(&paths, None, &[]);
+        let conflicts = self.conflicts_of(&paths);
         let node = Node {
             parent: ROOT_PARENT,
             added: Vec::new(),
@@ -278,8 +289,6 @@ impl<'d, D: Domain> Engine<'d, D> {
             h: 0,
             h_computed: false,
             conflicts: conflicts.len() as u32,
-            found: conflicts,
-            pairs,
         };
         self.stats.high_level_generated = 1;
         let id = self.tree.push(node);
@@ -291,12 +300,12 @@ impl<'d, D: Domain> Engine<'d, D> {
     /// The joint plan and conflicts of node `id`.
     pub(crate) fn expansion(&self, id: u32) -> Expansion<D> {
         let plan = self.tree.joint_plan(id, self.domain.num_agents());
-        let node = &self.tree.nodes[id as usize];
+        let (conflicts, pairs) = self.detect(&plan.paths, None, &[]);
         Expansion {
             id,
             plan,
-            conflicts: node.found.clone(),
-            pairs: node.pairs.clone(),
+            conflicts,
+            pairs,
         }
     }
 
@@ -392,7 +401,10 @@ impl<'d, D: Domain> Engine<'d, D> {
         let (conflicts, pairs) = self.detect(
             &paths,
             Some((&parent.conflicts, &parent.pairs)),
-            &replanned.iter().map(|r: &Replanned<D::State>| r.agent).collect::<Vec<_>>(),
+            &replanned
+                .iter()
+                .map(|r: &Replanned<D::State>| r.agent)
+                .collect::<Vec<_>>(),
         );
         Ok(Some(Child {
             added: branch,
@@ -421,8 +433,6 @@ impl<'d, D: Domain> Engine<'d, D> {
             h,
             h_computed: false,
             conflicts: child.conflicts.len() as u32,
-            found: child.conflicts,
-            pairs: child.pairs,
         })
     }
 
@@ -434,10 +444,6 @@ impl<'d, D: Domain> Engine<'d, D> {
         node.g = child.g;
         node.makespan = child.makespan;
         node.conflicts = child.conflicts.len() as u32;
-        node.found = child.conflicts.clone();
-        node.pairs = child.pairs.clone();
-        self.tree.bytes += (child.conflicts.len() * size_of::<D::Conflict>()
-            + child.pairs.len() * size_of::<[AgentId; 2]>()) as u64;
         // The parent's lower bounds stay: they bound its own (weaker) constraints.
         let replanned = child
             .replanned

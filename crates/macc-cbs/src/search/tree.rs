@@ -36,10 +36,6 @@ pub(crate) struct Node<D: Domain> {
     pub(crate) h_computed: bool,
     /// The number of conflicts of the joint plan.
     pub(crate) conflicts: u32,
-    /// The conflicts of the joint plan.
-    pub(crate) found: Vec<D::Conflict>,
-    /// The two agents of each conflict under pairwise detection (else empty).
-    pub(crate) pairs: Vec<[AgentId; 2]>,
 }
 
 /// The joint plan of a node, rebuilt from the tree.
@@ -72,10 +68,7 @@ impl<D: Domain> Tree<D> {
     }
 
     fn node_bytes(node: &Node<D>) -> u64 {
-        let own = size_of::<Node<D>>()
-            + node.added.len() * size_of::<(AgentId, D::Constraint)>()
-            + node.found.len() * size_of::<D::Conflict>()
-            + node.pairs.len() * size_of::<[AgentId; 2]>();
+        let own = size_of::<Node<D>>() + node.added.len() * size_of::<(AgentId, D::Constraint)>();
         own as u64
             + node
                 .replanned

@@ -2,16 +2,20 @@
 //! two ends.
 //!
 //! Let `C` be the chain (cells with exactly two free neighbours), `k = |C|`, agent `p` heading
-//! for the end `X` and agent `q` for the other end `Y`, neither starting in `C`. If `p` first
-//! reaches `X` before any path of `p` avoiding the move into `X` from `C` could (`bypass_p`), it
-//! came through the whole corridor; likewise `q`. Two such traversals in opposite directions
-//! that overlap in time meet (a vertex or a swap conflict), so in a conflict-free plan one agent
-//! passes first and the other reaches its end at least `k` steps after the first could have:
-//! either `p` is not at `X` up to `min(bypass_p, earliest_q(Y) + k) - 1`, or `q` is not at `Y`
-//! up to `min(bypass_q, earliest_p(X) + k) - 1`. Any lower bounds of these times keep the
-//! argument: the earliest arrivals are exact under the agents' constraints at the node (so a
-//! corridor conflict that comes back after a split gets later ends), the bypass times are grid
-//! distances without the move into the end.
+//! for the end `X` and agent `q` for the other end `Y`. If `p` first reaches `X` before any
+//! path of `p` avoiding the move into `X` from `C` could (`bypass_p`), its last stay in `C`
+//! before that ends at `X`; it began at `p`'s start (inside `C`) or at `Y`; likewise `q`. Two
+//! such stays in opposite directions that overlap in time meet (a vertex or a swap conflict)
+//! when one of them crosses `C` whole, or when both start in `C`, each on the other's side
+//! (they cannot pass each other; the agent that gives way leaves `C` and crosses it whole
+//! later). So in a conflict-free plan one agent passes first and the other reaches its end at
+//! least `k` steps after the first did: either `p` is not at `X` up to
+//! `min(bypass_p, earliest_q(Y) + k) - 1`, or `q` is not at `Y` up to
+//! `min(bypass_q, earliest_p(X) + k) - 1`. Any lower bounds of these times keep the argument:
+//! the earliest arrivals are exact under the agents' constraints at the node (so a corridor
+//! conflict that comes back after a split gets later ends), the bypass times are grid
+//! distances without the move into the end. Agents whose goal lies in `C` stay in it for good
+//! and are left out.
 
 use hashbrown::HashSet;
 
@@ -98,14 +102,19 @@ impl MapfDomain {
         let cell = cells.iter().copied().find(|&c| degree(grid, c) == 2)?;
         let (chain, ends) = corridor_of(grid, cell)?;
         let inside: HashSet<Cell> = chain.iter().copied().collect();
-        let (start_a, start_b) = (inst.starts[a], inst.starts[b]);
-        if inside.contains(&start_a) || inside.contains(&start_b) {
-            return None;
-        }
         let exit_a = exit(node.path(a), time, &inside)?;
         let exit_b = exit(node.path(b), time, &inside)?;
         if exit_a == exit_b {
             return None;
+        }
+        // Two agents starting in the corridor need not meet unless each starts on the other's
+        // side (then one of them leaves it to let the other pass, and crosses it whole later).
+        let position = |c: Cell| chain.iter().position(|&x| x == c);
+        if let (Some(pa), Some(pb)) = (position(inst.starts[a]), position(inst.starts[b])) {
+            let a_heads_to_last = exit_a == ends[1];
+            if (a_heads_to_last && pa > pb) || (!a_heads_to_last && pa < pb) {
+                return None;
+            }
         }
         let k = chain.len() as Time;
         // The corridor cell next to each end.

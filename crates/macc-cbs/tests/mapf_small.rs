@@ -204,20 +204,35 @@ fn invalid_instances_are_errors() {
     ));
 }
 
-fn temp_files(name: &str, map: &str, scen: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+/// A directory of test files, removed when dropped (also when the test fails and unwinds).
+struct TempDir(std::path::PathBuf);
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Writes `map` and `scen` into a fresh directory; the files live as long as the guard.
+fn temp_files(
+    name: &str,
+    map: &str,
+    scen: &str,
+) -> (TempDir, std::path::PathBuf, std::path::PathBuf) {
     let dir = std::env::temp_dir().join(format!("macc-cbs-test-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
+    let guard = TempDir(dir.clone());
     let (m, s) = (dir.join("a.map"), dir.join("a.scen"));
     std::fs::write(&m, map).unwrap();
     std::fs::write(&s, scen).unwrap();
-    (m, s)
+    (guard, m, s)
 }
 
 #[test]
 fn loader_errors_name_file_and_line() {
     let map = "type octile\nheight 2\nwidth 5\nmap\n.....\n@@.@@\n";
     let scen = "version 1\n0\ta.map\t5\t2\t0\t0\t4\t0\t4\n0\ta.map\t5\t2\t1\t0\t3\t0\t2\n";
-    let (m, s) = temp_files("ok", map, scen);
+    let (_dir, m, s) = temp_files("ok", map, scen);
     let r = solve_mapf_files(&m, &s, 2, &SearchConfig::default()).unwrap();
     assert_eq!(r.sum_of_costs, Some(8));
     let json = serde_json::to_value(&r).unwrap();
@@ -238,7 +253,7 @@ fn loader_errors_name_file_and_line() {
         "{err}"
     );
 
-    let (m2, s2) = temp_files(
+    let (_dir2, m2, s2) = temp_files(
         "obstacle",
         map,
         "version 1\n0\ta.map\t5\t2\t0\t0\t4\t0\t4\n0\ta.map\t5\t2\t0\t1\t3\t0\t2\n",
@@ -249,11 +264,11 @@ fn loader_errors_name_file_and_line() {
         "{err}"
     );
 
-    let (m3, s3) = temp_files("size", map, "version 1\n0\ta.map\t6\t2\t0\t0\t4\t0\t4\n");
+    let (_dir3, m3, s3) = temp_files("size", map, "version 1\n0\ta.map\t6\t2\t0\t0\t4\t0\t4\n");
     let err = load_instance(&m3, &s3, 1).unwrap_err().to_string();
     assert!(err.contains("a.scen:2:") && err.contains("6x2"), "{err}");
 
-    let (m4, s4) = temp_files(
+    let (_dir4, m4, s4) = temp_files(
         "badmap",
         "type octile\nheight 2\nwidth 5\nmap\n.....\n",
         scen,

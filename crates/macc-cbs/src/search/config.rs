@@ -54,8 +54,9 @@ pub enum Bypass {
 pub enum ConflictSelection {
     /// The first conflict in the domain's order.
     First,
-    /// The first cardinal conflict, else the first semi-cardinal one, else the first one,
-    /// classified with MDDs (optimal search under the sum of costs only).
+    /// The best conflict by class (cardinal, then semi-cardinal, then non-cardinal, classified
+    /// with MDDs), then by the domain's [`conflict_rank`](crate::Domain::conflict_rank), then
+    /// the first (optimal and bounded search under the sum of costs only).
     #[default]
     CardinalFirst,
 }

@@ -92,6 +92,9 @@ pub(crate) struct Expansion<D: Domain> {
     pub(crate) pairs: Vec<[AgentId; 2]>,
 }
 
+/// A node's conflicts and the two agents of each (see [`Engine::detect`]).
+pub(crate) type Found<'a, D> = (&'a [<D as Domain>::Conflict], &'a [[AgentId; 2]]);
+
 /// A child before it joins the tree.
 pub(crate) struct Child<D: Domain> {
     pub(crate) added: Vec<(AgentId, D::Constraint)>,
@@ -187,7 +190,7 @@ impl<'d, D: Domain> Engine<'d, D> {
     pub(crate) fn detect(
         &self,
         paths: &[Rc<Path<D::State>>],
-        parent: Option<(&[D::Conflict], &[[AgentId; 2]])>,
+        parent: Option<Found<'_, D>>,
         changed: &[AgentId],
     ) -> (Vec<D::Conflict>, Vec<[AgentId; 2]>) {
         if self.domain.conflict_detection() != ConflictDetection::Pairwise {
@@ -227,9 +230,9 @@ impl<'d, D: Domain> Engine<'d, D> {
             if !is_changed[a] {
                 continue;
             }
-            for b in 0..n {
+            for (b, &b_changed) in is_changed.iter().enumerate() {
                 // A pair of two changed agents is scanned once, from its lower agent.
-                if b == a || (is_changed[b] && b < a) {
+                if b == a || (b_changed && b < a) {
                     continue;
                 }
                 let (x, y) = (a.min(b), a.max(b));

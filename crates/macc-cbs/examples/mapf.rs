@@ -1,7 +1,7 @@
 //! Solves a MovingAI MAPF instance with CBS.
 //!
 //! `cargo run -p macc-cbs --release --example mapf -- MAP SCEN --agents K [--json]
-//!  [--makespan] [--max-nodes N] [--time-limit SECONDS] [--suboptimality W]`
+//!  [--makespan] [--max-nodes N] [--time-limit SECONDS]`
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -9,9 +9,10 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use macc_cbs::mapf::{MapfReport, MapfStatus, solve_mapf_files};
-use macc_cbs::{Bound, Objective, SearchConfig, SearchLimits, Suboptimality};
+use macc_cbs::{Objective, SearchConfig, SearchLimits};
 
-const USAGE: &str = "usage: mapf MAP SCEN --agents K [--json] [--makespan] [--max-nodes N] [--time-limit SECONDS] [--suboptimality W]";
+const USAGE: &str =
+    "usage: mapf MAP SCEN --agents K [--json] [--makespan] [--max-nodes N] [--time-limit SECONDS]";
 
 fn main() -> ExitCode {
     let mut files = Vec::new();
@@ -19,7 +20,6 @@ fn main() -> ExitCode {
     let mut json = false;
     let mut objective = Objective::SumOfCosts;
     let mut limits = SearchLimits::default();
-    let mut bound = Bound::Optimal;
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         let mut value = |name: &str| args.next().ok_or_else(|| format!("{name} needs a value"));
@@ -40,17 +40,6 @@ fn main() -> ExitCode {
                     .and_then(|s| Duration::try_from_secs_f64(s).ok())
                     .map(|d| limits.time = Some(d))
                     .ok_or_else(|| format!("bad --time-limit {v:?}"))
-            }),
-            "--suboptimality" => value("--suboptimality").and_then(|v| {
-                v.parse::<f64>()
-                    .ok()
-                    .and_then(Suboptimality::new)
-                    .map(|w| {
-                        if w.factor() > 1.0 {
-                            bound = Bound::Eecbs(w);
-                        }
-                    })
-                    .ok_or_else(|| format!("bad --suboptimality {v:?}"))
             }),
             "--json" => {
                 json = true;
@@ -85,7 +74,6 @@ fn main() -> ExitCode {
     };
     let config = SearchConfig {
         objective,
-        bound,
         limits,
         ..SearchConfig::default()
     };

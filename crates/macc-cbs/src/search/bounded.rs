@@ -11,7 +11,7 @@
 
 use std::collections::BTreeSet;
 
-use super::config::{Bound, Bypass, ConflictSelection, Exhausted, SearchOutcome, Suboptimality};
+use super::config::{Bound, Bypass, Exhausted, SearchOutcome, Suboptimality};
 use super::tree::Replanned;
 use super::{Engine, Expansion, Replan};
 use crate::domain::{Cost, Domain};
@@ -246,8 +246,7 @@ fn expand<D: Domain>(
             insert(engine, lists, estimate, node.id);
             return Ok(());
         }
-        let classify = engine.config.conflict_selection == ConflictSelection::CardinalFirst;
-        let conflict = engine.choose_conflict(node, classify);
+        let conflict = engine.choose_conflict(node, false);
         let mut children = Vec::new();
         for branch in engine.domain.branches(&conflict) {
             if !engine.node_budget_left() {

@@ -131,15 +131,6 @@ impl<D: Domain> Engine<'_, D> {
                 best = Some((key, conflict));
             }
         }
-        if std::env::var_os("MACC_CBS_TRACE").is_some() {
-            eprintln!(
-                "node {} g {} n {} best {:?}",
-                node.id,
-                self.tree.nodes[node.id as usize].g,
-                node.conflicts.len(),
-                best
-            );
-        }
         match best {
             Some((_, c)) => c,
             None => node.conflicts[0].clone(),

@@ -56,7 +56,7 @@ pub enum ConflictSelection {
     First,
     /// The best conflict by class (cardinal, then semi-cardinal, then non-cardinal, classified
     /// with MDDs), then by the domain's [`conflict_rank`](crate::Domain::conflict_rank), then
-    /// the first (optimal and bounded search under the sum of costs only).
+    /// the first (optimal search under the sum of costs only).
     #[default]
     CardinalFirst,
 }

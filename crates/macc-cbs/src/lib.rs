@@ -12,7 +12,10 @@
 //! constraint tree and hands them back to [`Domain::transition_allowed`] and
 //! [`Domain::is_goal`]. Optional hooks with defaults: [`Domain::pair_conflicts`] (for the DG and
 //! WDG heuristics), [`Domain::earliest_end`] (goal-time reasoning in the low level),
-//! [`Domain::symmetry_conflict`] (rectangle and corridor reasoning, shown a [`NodeView`]). And a
+//! [`Domain::symmetry_conflict`] (rectangle and corridor reasoning, shown a [`NodeView`]),
+//! [`Domain::conflict_rank`] (which of a node's conflicts of one class is split first),
+//! [`Domain::conflict_detection`] ([`ConflictDetection::Pairwise`]: a child's conflicts are
+//! updated from its parent's for its replanned agents only). And a
 //! [`SearchConfig`]: the [`Objective`] (sum of costs, or makespan then sum of costs), the
 //! [`Bound`] (optimal, ECBS or EECBS with a [`Suboptimality`] factor), [`SearchLimits`]
 //! (high-level nodes, wall-clock time, memory of the search's data, expansions of one low-level

@@ -8,23 +8,33 @@ use hashbrown::HashMap;
 use super::instance::joint_reachable;
 use super::symmetry::ArrivalCache;
 use super::{Cell, MapfConflict, MapfConstraint, MapfInstance};
-use crate::domain::{AgentId, Cost, Domain, NodeView, Path, Time, Unsupported};
+use crate::domain::{AgentId, ConflictDetection, Cost, Domain, NodeView, Path, Time, Unsupported};
 use crate::search::config::{CorridorReasoning, RectangleReasoning, SymmetryReasoning};
 
-/// Which agent (plus one; 0 for none) occupies each cell at each time, over the other agents'
-/// plans; after the last arrival, everyone stays put.
+/// Which agent occupies each cell at each time over the other agents' plans, after its last
+/// arrival an agent staying at its goal forever: per cell, its visits (time, agent) and its
+/// parked agent (from its arrival on), in a table of the visited cells only.
 #[derive(Debug, Clone, Default)]
 pub struct OccupancyTable {
-    cells: usize,
-    last: Time,
+    /// `first[c]..first[c + 1]` are the entries of cell index `c`.
+    first: Vec<u32>,
+    /// (time, agent, parked): the agent is in the cell at `time`, or from `time` on if parked.
+    entries: Vec<(u32, u16, bool)>,
     width: usize,
-    occupant: Vec<u16>,
 }
 
 impl OccupancyTable {
+    /// The agent plus one in `c` at `t` (0 for none).
     fn at(&self, c: &Cell, t: Time) -> u16 {
-        let t = t.min(self.last) as usize;
-        self.occupant[t * self.cells + c.y as usize * self.width + c.x as usize]
+        let i = c.y as usize * self.width + c.x as usize;
+        let (lo, hi) = (self.first[i] as usize, self.first[i + 1] as usize);
+        for &(time, agent, parked) in &self.entries[lo..hi] {
+            let time = Time::from(time);
+            if time == t || (parked && t >= time) {
+                return agent + 1;
+            }
+        }
+        0
     }
 }
 
@@ -199,25 +209,33 @@ impl MapfDomain {
     }
 
     /// Appends the conflicts at time `t` (vertex conflicts at `t`, edge conflicts between `t` and
-    /// `t + 1`), using `occupant` (all zero, one entry per cell) as scratch space.
+    /// `t + 1`) of every pair of agents, using `scratch` (all clear) as scratch space.
     fn conflicts_at(
         &self,
         paths: &[&Path<Cell>],
         t: Time,
-        occupant: &mut [u16],
+        scratch: &mut ScanScratch,
         out: &mut Vec<MapfConflict>,
     ) {
         let grid = &self.instance.grid;
         let at = |p: &Path<Cell>, t: Time| *p.state_at(t).unwrap_or(&p.states[0]);
+        let ScanScratch { head, next, found } = scratch;
+        // `head[cell]` is the last agent (plus one) seen in the cell at `t`, `next[b]` the one
+        // seen there before `b`: the occupants of a cell, latest first.
         for (b, pb) in paths.iter().enumerate() {
             let cell = at(pb, t);
-            let slot = &mut occupant[grid.index(cell)];
-            if *slot == 0 {
-                *slot = b as u16 + 1;
-                continue;
+            let slot = &mut head[grid.index(cell)];
+            next[b] = *slot;
+            *slot = b as u16 + 1;
+            found.clear();
+            let mut occ = next[b];
+            while occ != 0 {
+                found.push(usize::from(occ - 1));
+                occ = next[usize::from(occ - 1)];
             }
-            let a = usize::from(*slot - 1);
-            out.push(self.cell_conflict((a, paths[a]), (b, pb), cell, t));
+            for &a in found.iter().rev() {
+                out.push(self.cell_conflict((a, paths[a]), (b, pb), cell, t));
+            }
         }
         // Edge conflicts: `b` moves into the cell `a` occupied at `t` while `a` moves into `b`'s.
         for (b, pb) in paths.iter().enumerate() {
@@ -225,12 +243,16 @@ impl MapfDomain {
             if from == to {
                 continue;
             }
-            let occ = occupant[grid.index(to)];
-            if occ == 0 {
-                continue;
+            found.clear();
+            let mut occ = head[grid.index(to)];
+            while occ != 0 {
+                let a = usize::from(occ - 1);
+                if a < b && at(paths[a], t + 1) == from {
+                    found.push(a);
+                }
+                occ = next[a];
             }
-            let a = usize::from(occ - 1);
-            if a < b && at(paths[a], t + 1) == from {
+            for &a in found.iter().rev() {
                 out.push(MapfConflict::Edge {
                     a,
                     b,
@@ -241,9 +263,16 @@ impl MapfDomain {
             }
         }
         for p in paths {
-            occupant[grid.index(at(p, t))] = 0;
+            head[grid.index(at(p, t))] = 0;
         }
     }
+}
+
+/// The scratch space of the conflict scan: one entry per cell, one per agent.
+struct ScanScratch {
+    head: Vec<u16>,
+    next: Vec<u16>,
+    found: Vec<usize>,
 }
 
 impl Domain for MapfDomain {
@@ -371,9 +400,13 @@ impl Domain for MapfDomain {
 
     fn conflicts(&self, paths: &[&Path<Cell>], out: &mut Vec<MapfConflict>) {
         let end = paths.iter().map(|p| p.end_time()).max().unwrap_or(0);
-        let mut occupant = vec![0u16; self.instance.grid.free.len()];
+        let mut scratch = ScanScratch {
+            head: vec![0; self.instance.grid.free.len()],
+            next: vec![0; paths.len()],
+            found: Vec::new(),
+        };
         for t in 0..=end {
-            self.conflicts_at(paths, t, &mut occupant, out);
+            self.conflicts_at(paths, t, &mut scratch, out);
         }
     }
 
@@ -448,30 +481,38 @@ impl Domain for MapfDomain {
     }
 
     fn conflict_table(&self, agent: AgentId, paths: &[&Path<Cell>]) -> OccupancyTable {
-        let cells = self.instance.grid.free.len();
-        let last = paths
-            .iter()
-            .enumerate()
-            .filter(|&(b, _)| b != agent)
-            .map(|(_, p)| p.end_time())
-            .max()
-            .unwrap_or(0);
-        let mut occupant = vec![0u16; (last as usize + 1) * cells];
+        let grid = &self.instance.grid;
+        let cells = grid.free.len();
+        // Counting sort of the visits by cell: count, offsets, fill.
+        let mut first = vec![0u32; cells + 1];
+        for (b, p) in paths.iter().enumerate() {
+            if b != agent {
+                for c in &p.states {
+                    first[grid.index(*c) + 1] += 1;
+                }
+            }
+        }
+        for i in 0..cells {
+            first[i + 1] += first[i];
+        }
+        let mut fill: Vec<u32> = first[..cells].to_vec();
+        let mut entries = vec![(0u32, 0u16, false); first[cells] as usize];
         for (b, p) in paths.iter().enumerate() {
             if b == agent {
                 continue;
             }
-            for t in 0..=last {
-                if let Some(&c) = p.state_at(t) {
-                    occupant[t as usize * cells + self.instance.grid.index(c)] = b as u16 + 1;
-                }
+            let last = p.states.len() - 1;
+            for (i, c) in p.states.iter().enumerate() {
+                let slot = &mut fill[grid.index(*c)];
+                let t = p.start_time + i as Time;
+                entries[*slot as usize] = (t.min(Time::from(u32::MAX)) as u32, b as u16, i == last);
+                *slot += 1;
             }
         }
         OccupancyTable {
-            cells,
-            last,
-            width: self.instance.grid.width as usize,
-            occupant,
+            first,
+            entries,
+            width: grid.width as usize,
         }
     }
 
@@ -482,7 +523,7 @@ impl Domain for MapfDomain {
         to: &Cell,
         time: Time,
     ) -> u32 {
-        if table.occupant.is_empty() {
+        if table.entries.is_empty() {
             return 0;
         }
         let at = |c: &Cell, t: Time| table.at(c, t);
@@ -494,6 +535,17 @@ impl Domain for MapfDomain {
             }
         }
         n
+    }
+
+    /// Target conflicts first, then corridor, then rectangle conflicts, then vertex and edge
+    /// conflicts: the symmetric kinds resolve in one split what the others need many for.
+    fn conflict_rank(&self, conflict: &MapfConflict) -> u32 {
+        match conflict {
+            MapfConflict::Target { .. } => 3,
+            MapfConflict::Corridor { .. } => 2,
+            MapfConflict::Rectangle { .. } => 1,
+            MapfConflict::Vertex { .. } | MapfConflict::Edge { .. } => 0,
+        }
     }
 
     /// Corridor conflicts for vertex and edge conflicts on a corridor cell, else rectangle
@@ -529,6 +581,14 @@ impl Domain for MapfDomain {
             } if corridor => self.corridor_conflict((a, b), &[from, to], time, node),
             _ => None,
         }
+    }
+
+    /// [`conflicts`](Domain::conflicts) reports every pair's conflicts, as
+    /// [`pair_conflicts`](Domain::pair_conflicts) does (when the goals are distinct; two agents
+    /// parked on one goal conflict forever, which the joint scan reports up to the last
+    /// arrival of all agents and the pairwise one up to the later of the two).
+    fn conflict_detection(&self) -> ConflictDetection {
+        ConflictDetection::Pairwise
     }
 
     fn pair_conflicts(

@@ -15,7 +15,7 @@ mod tree;
 use std::rc::Rc;
 use std::time::Instant;
 
-use crate::domain::{AgentId, Cost, Domain, Path, Time};
+use crate::domain::{AgentId, ConflictDetection, Cost, Domain, Path, Time};
 use crate::lowlevel::{LowLevelOutcome, LowLevelQuery, plan_agent};
 use crate::{Objective, Solution, Stats};
 
@@ -88,7 +88,12 @@ pub(crate) struct Expansion<D: Domain> {
     pub(crate) id: u32,
     pub(crate) plan: JointPlan<D::State>,
     pub(crate) conflicts: Vec<D::Conflict>,
+    /// The two agents of each conflict under [`ConflictDetection::Pairwise`] (else empty).
+    pub(crate) pairs: Vec<[AgentId; 2]>,
 }
+
+/// A node's conflicts and the two agents of each (see [`Engine::detect`]).
+pub(crate) type Found<'a, D> = (&'a [<D as Domain>::Conflict], &'a [[AgentId; 2]]);
 
 /// A child before it joins the tree.
 pub(crate) struct Child<D: Domain> {
@@ -96,6 +101,7 @@ pub(crate) struct Child<D: Domain> {
     pub(crate) replanned: Vec<Replanned<D::State>>,
     pub(crate) plan: JointPlan<D::State>,
     pub(crate) conflicts: Vec<D::Conflict>,
+    pub(crate) pairs: Vec<[AgentId; 2]>,
     pub(crate) g: Cost,
     pub(crate) lower_bound: Cost,
     pub(crate) makespan: Time,
@@ -177,6 +183,74 @@ impl<'d, D: Domain> Engine<'d, D> {
         conflicts
     }
 
+    /// The conflicts of the joint plan `paths` and, under [`ConflictDetection::Pairwise`],
+    /// the pair of each: those of `parent` (conflicts and pairs) not involving an agent of
+    /// `changed`, plus the pairwise conflicts of the agents of `changed`; without a parent or
+    /// pairwise detection, a scan of the whole plan (and no pairs without pairwise detection).
+    pub(crate) fn detect(
+        &self,
+        paths: &[Rc<Path<D::State>>],
+        parent: Option<Found<'_, D>>,
+        changed: &[AgentId],
+    ) -> (Vec<D::Conflict>, Vec<[AgentId; 2]>) {
+        if self.domain.conflict_detection() != ConflictDetection::Pairwise {
+            return (self.conflicts_of(paths), Vec::new());
+        }
+        let n = paths.len();
+        let mut conflicts = Vec::new();
+        let mut pairs = Vec::new();
+        let mut is_changed = vec![false; n];
+        match parent {
+            Some((found, found_pairs)) if found.len() == found_pairs.len() => {
+                for &a in changed {
+                    is_changed[a] = true;
+                }
+                for (c, &[a, b]) in found.iter().zip(found_pairs) {
+                    if !is_changed[a] && !is_changed[b] {
+                        conflicts.push(c.clone());
+                        pairs.push([a, b]);
+                    }
+                }
+            }
+            _ => {
+                // The whole plan: one joint scan, each conflict's pair from its branches.
+                let conflicts = self.conflicts_of(paths);
+                let mut pairs = Vec::with_capacity(conflicts.len());
+                for c in &conflicts {
+                    match classify::conflict_agents(self.domain, c)[..] {
+                        [a, b] => pairs.push([a, b]),
+                        _ => return (conflicts, Vec::new()),
+                    }
+                }
+                return (conflicts, pairs);
+            }
+        }
+        let mut out = Vec::new();
+        for a in 0..n {
+            if !is_changed[a] {
+                continue;
+            }
+            for (b, &b_changed) in is_changed.iter().enumerate() {
+                // A pair of two changed agents is scanned once, from its lower agent.
+                if b == a || (b_changed && b < a) {
+                    continue;
+                }
+                let (x, y) = (a.min(b), a.max(b));
+                out.clear();
+                if self
+                    .domain
+                    .pair_conflicts(x, &paths[x], y, &paths[y], &mut out)
+                    .is_err()
+                {
+                    return (self.conflicts_of(paths), Vec::new());
+                }
+                pairs.extend(std::iter::repeat_n([x, y], out.len()));
+                conflicts.append(&mut out);
+            }
+        }
+        (conflicts, pairs)
+    }
+
     /// Plans the root; `Err` with the outcome if the search ends there.
     pub(crate) fn plan_root(&mut self) -> Result<u32, SearchOutcome<D::State>> {
         let n = self.domain.num_agents();
@@ -229,11 +303,12 @@ impl<'d, D: Domain> Engine<'d, D> {
     /// The joint plan and conflicts of node `id`.
     pub(crate) fn expansion(&self, id: u32) -> Expansion<D> {
         let plan = self.tree.joint_plan(id, self.domain.num_agents());
-        let conflicts = self.conflicts_of(&plan.paths);
+        let (conflicts, pairs) = self.detect(&plan.paths, None, &[]);
         Expansion {
             id,
             plan,
             conflicts,
+            pairs,
         }
     }
 
@@ -325,8 +400,15 @@ impl<'d, D: Domain> Engine<'d, D> {
                 path: Rc::clone(&paths[agent]),
                 lower_bound: lower_bounds[agent],
             })
-            .collect();
-        let conflicts = self.conflicts_of(&paths);
+            .collect::<Vec<_>>();
+        let (conflicts, pairs) = self.detect(
+            &paths,
+            Some((&parent.conflicts, &parent.pairs)),
+            &replanned
+                .iter()
+                .map(|r: &Replanned<D::State>| r.agent)
+                .collect::<Vec<_>>(),
+        );
         Ok(Some(Child {
             added: branch,
             replanned,
@@ -338,6 +420,7 @@ impl<'d, D: Domain> Engine<'d, D> {
                 lower_bounds,
             },
             conflicts,
+            pairs,
         }))
     }
 
@@ -376,6 +459,7 @@ impl<'d, D: Domain> Engine<'d, D> {
         self.tree.adopt(parent.id, replanned);
         parent.plan.paths = child.plan.paths;
         parent.conflicts = child.conflicts;
+        parent.pairs = child.pairs;
     }
 
     /// The solution of the node being expanded (conflict-free).

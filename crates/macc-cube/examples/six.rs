@@ -35,6 +35,38 @@ fn main() {
         let scenario = Scenario::load(&file, None).expect("loads");
         let t0 = Instant::now();
         let problem = CubeProblem::new(scenario.dims, &scenario.goal).expect("a cube goal");
+        // MACC_PORTFOLIO=moves: the makespan-first portfolio with that many polish moves, its
+        // candidates listed.
+        if let Some(moves) = std::env::var("MACC_PORTFOLIO")
+            .ok()
+            .and_then(|m| m.parse().ok())
+        {
+            let mut options = macc_cube::PortfolioOptions {
+                robots,
+                ..macc_cube::PortfolioOptions::default()
+            };
+            options.polish.moves = moves;
+            let chosen = macc_cube::plan_makespan_first(
+                &problem,
+                &options,
+                Instant::now() + Duration::from_secs(60),
+            )
+            .expect("a plan");
+            for c in &chosen.candidates {
+                println!("  {} ({} reorders): {:?}", c.source, c.reorders, c.result);
+            }
+            println!(
+                "{:<16} makespan {:>3} (lb {:>3}) soc {:>4} from {} polished {} in {:.2}s",
+                scenario.name,
+                chosen.makespan,
+                problem.makespan_lower_bound().unwrap_or(0),
+                chosen.sum_of_costs,
+                chosen.source,
+                chosen.polished,
+                t0.elapsed().as_secs_f64()
+            );
+            continue;
+        }
         let mut options = SequenceOptions::default();
         // MACC_PASSES="w:exp,w:exp" (weights in tenths) and MACC_TIME override the defaults.
         if let Ok(passes) = std::env::var("MACC_PASSES") {
@@ -114,6 +146,7 @@ fn main() {
                     .ok()
                     .and_then(|s| s.parse().ok())
                     .unwrap_or(1),
+                visit_penalty: macc_cube::VISIT_PENALTY,
             },
             deadline,
         )

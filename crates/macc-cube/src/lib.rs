@@ -58,10 +58,10 @@ pub use bound::EarliestTimes;
 pub use heights::Columns;
 pub use layers::{LayerOptions, LayerOutcome, StairTiming, plan_layers};
 pub use portfolio::{
-    CandidateOutcome, Chosen, PortfolioError, PortfolioOptions, SequenceSource, StageSeconds,
-    plan_makespan_first,
+    CandidateOutcome, Chosen, PolishOptions, PortfolioError, PortfolioOptions, SequenceSource,
+    StageSeconds, plan_makespan_first,
 };
-pub use schedule::{ScheduleError, ScheduleOptions, schedule};
+pub use schedule::{ScheduleError, ScheduleOptions, VISIT_PENALTY, schedule};
 pub use sequence::{
     CubeSequence, SequenceOptions, SequenceOutcome, SequencePass, goal_heights, plan_sequence,
 };

@@ -33,6 +33,12 @@ pub struct PortfolioOptions {
     pub reorders: usize,
     /// `None`: every trip its own robot; `Some(n)`: at most `n` robots.
     pub robots: Option<usize>,
+    /// The visit penalties of the low level ([`ScheduleOptions::visit_penalty`]): the first
+    /// for every candidate, the others for the best few candidates afterwards
+    /// ([`PolishOptions::rivals`]).
+    pub visit_penalties: Vec<u32>,
+    /// The local search over the best candidate's order, after the candidates.
+    pub polish: PolishOptions,
     /// Wall-clock budget of the whole portfolio (the caller's deadline may cut it shorter):
     /// no candidate starts after it, and the one running stops at it.
     pub time_limit: Duration,
@@ -48,7 +54,39 @@ impl Default for PortfolioOptions {
             }),
             reorders: 3,
             robots: None,
+            visit_penalties: vec![crate::VISIT_PENALTY, 0, 1],
+            polish: PolishOptions::default(),
             time_limit: Duration::from_secs(8),
+        }
+    }
+}
+
+/// What follows the candidates: the best few candidate sequences planned with the other visit
+/// penalties, then a local search over orders: moves of one action of the best
+/// sequence to another place (within `window` places, drawn by a seeded generator), each
+/// kept when the sequence stays executable by one robot in order and its plan is valid and no
+/// worse by (makespan, sum of costs). The order decides the priorities of the low level and the
+/// edges of the graph, so a move can let a robot go earlier or a scaffold cube come off sooner.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PolishOptions {
+    /// How many of the best distinct candidate sequences are planned again with the other
+    /// visit penalties of [`PortfolioOptions::visit_penalties`], before the moves.
+    pub rivals: usize,
+    /// How many moves are tried (at most one evaluation each); 0: no local search.
+    pub moves: usize,
+    /// How many places one move may shift an action.
+    pub window: usize,
+    /// The seed of the move generator.
+    pub seed: u64,
+}
+
+impl Default for PolishOptions {
+    fn default() -> Self {
+        Self {
+            rivals: 3,
+            moves: 150,
+            window: 12,
+            seed: 0x9e37_79b9_7f4a_7c15,
         }
     }
 }
@@ -121,6 +159,10 @@ pub struct Chosen {
     pub sum_of_costs: u64,
     /// How many times its sequence was put in a plan's time order.
     pub reorders: usize,
+    /// How many moves of the local search ([`PolishOptions`]) improved it.
+    pub polished: usize,
+    /// The low level's visit penalty of its plan ([`ScheduleOptions::visit_penalty`]).
+    pub visit_penalty: u32,
     /// Expansions of the heightmap search, when it ran.
     pub expansions: Option<usize>,
     /// Every candidate, in the order they ran.
@@ -161,6 +203,13 @@ pub fn plan_makespan_first(
     // same as the one with staircases per layer).
     let mut seen: Vec<Vec<BlockAction>> = Vec::new();
     let mut expansions = None;
+    let penalty = options
+        .visit_penalties
+        .first()
+        .copied()
+        .unwrap_or(crate::VISIT_PENALTY);
+    // Every sequence that planned.
+    let mut planned: Vec<Planned> = Vec::new();
     let mut sources: Vec<SequenceSource> = options
         .layer_roots
         .iter()
@@ -229,7 +278,13 @@ pub fn plan_makespan_first(
         };
         seen.push(actions.clone());
         for reorders in 0..=options.reorders {
-            let evaluated = evaluate(problem, &actions, options.robots, deadline, &mut seconds);
+            let evaluated = evaluate(
+                problem,
+                &actions,
+                (options.robots, penalty),
+                deadline,
+                &mut seconds,
+            );
             candidates.push(CandidateOutcome {
                 source,
                 reorders,
@@ -241,6 +296,7 @@ pub fn plan_makespan_first(
             let Ok((graph, plan, makespan, soc)) = evaluated else {
                 break;
             };
+            planned.push(((makespan, soc), (source, reorders), actions.clone()));
             let next = time_order(cols, &plan);
             let better = best
                 .as_ref()
@@ -254,6 +310,8 @@ pub fn plan_makespan_first(
                     sum_of_costs: soc,
                     source,
                     reorders,
+                    polished: 0,
+                    visit_penalty: penalty,
                     expansions: None,
                     candidates: Vec::new(),
                     seconds,
@@ -280,6 +338,10 @@ pub fn plan_makespan_first(
             .collect::<Vec<_>>()
             .join("; ")
     };
+    if let Some(chosen) = best.as_mut() {
+        rivals(problem, options, deadline, planned, chosen, &mut seconds);
+        polish(problem, options, deadline, chosen, &mut seconds);
+    }
     match best {
         Some(mut chosen) => {
             chosen.expansions = expansions;
@@ -292,12 +354,123 @@ pub fn plan_makespan_first(
     }
 }
 
+/// A sequence that planned: its `(makespan, sum of costs)`, source and reorders, and actions.
+type Planned = ((usize, u64), (SequenceSource, usize), Vec<BlockAction>);
+
+/// The best [`PolishOptions::rivals`] distinct sequences of `planned` under the other visit
+/// penalties; `chosen` becomes any better plan.
+fn rivals(
+    problem: &CubeProblem,
+    options: &PortfolioOptions,
+    deadline: Instant,
+    mut planned: Vec<Planned>,
+    chosen: &mut Chosen,
+    seconds: &mut StageSeconds,
+) {
+    // Stable: ties keep the candidates' order.
+    planned.sort_by_key(|(figures, _, _)| *figures);
+    let mut distinct: Vec<((SequenceSource, usize), Vec<BlockAction>)> = Vec::new();
+    for (_, source, actions) in planned {
+        if distinct.len() < options.polish.rivals && !distinct.iter().any(|(_, a)| *a == actions) {
+            distinct.push((source, actions));
+        }
+    }
+    for &penalty in options.visit_penalties.iter().skip(1) {
+        for ((source, reorders), actions) in &distinct {
+            if Instant::now() >= deadline {
+                return;
+            }
+            let Ok((graph, plan, makespan, soc)) = evaluate(
+                problem,
+                actions,
+                (options.robots, penalty),
+                deadline,
+                seconds,
+            ) else {
+                continue;
+            };
+            if (makespan, soc) < (chosen.makespan, chosen.sum_of_costs) {
+                chosen.actions = actions.clone();
+                chosen.source = *source;
+                chosen.reorders = *reorders;
+                chosen.graph = graph;
+                chosen.plan = plan;
+                chosen.makespan = makespan;
+                chosen.sum_of_costs = soc;
+                chosen.visit_penalty = penalty;
+            }
+        }
+    }
+}
+
+/// The local search of [`PolishOptions`] from `chosen`, which it replaces by every accepted
+/// sequence (counted in `polished`).
+fn polish(
+    problem: &CubeProblem,
+    options: &PortfolioOptions,
+    deadline: Instant,
+    chosen: &mut Chosen,
+    seconds: &mut StageSeconds,
+) {
+    let cols = &problem.columns;
+    let n = chosen.actions.len();
+    let window = options.polish.window.max(1);
+    if n < 2 {
+        return;
+    }
+    let mut state = options.polish.seed | 1;
+    let mut draw = |bound: usize| -> usize {
+        // xorshift64*
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 33) as usize % bound
+    };
+    for _ in 0..options.polish.moves {
+        if Instant::now() >= deadline {
+            break;
+        }
+        let from = draw(n);
+        let lo = from.saturating_sub(window);
+        let hi = (from + window).min(n - 1);
+        let to = lo + draw(hi - lo + 1);
+        if to == from {
+            continue;
+        }
+        let mut actions = chosen.actions.clone();
+        let a = actions.remove(from);
+        actions.insert(to, a);
+        if !crate::layers::is_executable_in_order(cols, &actions) {
+            continue;
+        }
+        let Ok((graph, plan, makespan, soc)) = evaluate(
+            problem,
+            &actions,
+            (options.robots, chosen.visit_penalty),
+            deadline,
+            seconds,
+        ) else {
+            continue;
+        };
+        if (makespan, soc) <= (chosen.makespan, chosen.sum_of_costs) {
+            if (makespan, soc) < (chosen.makespan, chosen.sum_of_costs) {
+                chosen.polished += 1;
+            }
+            chosen.actions = actions;
+            chosen.graph = graph;
+            chosen.plan = plan;
+            chosen.makespan = makespan;
+            chosen.sum_of_costs = soc;
+        }
+    }
+}
+
 /// The graph, plan, makespan and sum of costs of one sequence (the plan validated), or why
 /// there is none; the time spent goes to `seconds`.
 fn evaluate(
     problem: &CubeProblem,
     actions: &[BlockAction],
-    robots: Option<usize>,
+    (robots, visit_penalty): (Option<usize>, u32),
     deadline: Instant,
     seconds: &mut StageSeconds,
 ) -> Result<(ActionGraph, Plan, usize, u64), String> {
@@ -315,6 +488,7 @@ fn evaluate(
         robots,
         objective: Objective::MakespanThenSumOfCosts,
         lookahead: 1,
+        visit_penalty,
     };
     let result = schedule(cols, &graph, &given, deadline)
         .map_err(|e| e.to_string())

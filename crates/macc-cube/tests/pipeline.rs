@@ -75,6 +75,7 @@ fn a_tower_of_three_needs_and_clears_scaffolding() {
             robots: None,
             objective,
             lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
         };
         let (actions, plan, _) = solve(dims, &goal, options);
         // Three goal cubes and at least one scaffold cube placed and removed.
@@ -96,6 +97,7 @@ fn a_small_pyramid_needs_no_scaffolding_and_meets_the_bound() {
         robots: None,
         objective: Objective::SumOfCosts,
         lookahead: 1,
+        visit_penalty: macc_cube::VISIT_PENALTY,
     };
     let (actions, _, soc) = solve(dims, &goal, options);
     assert_eq!(actions, 10);
@@ -114,6 +116,7 @@ fn one_cube_meets_the_makespan_bound() {
             robots: None,
             objective,
             lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
         };
         let (_, plan, _) = solve(dims, &goal, options);
         assert_eq!(plan.makespan(), 7);
@@ -140,6 +143,7 @@ fn a_limited_fleet_reuses_its_robots() {
             robots: Some(2),
             objective,
             lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
         };
         let (_, plan, _) = solve(dims, &goal, options);
         assert!(plan.robots.len() <= 2);
@@ -160,6 +164,7 @@ fn the_same_input_gives_the_same_plan() {
             robots: None,
             objective,
             lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
         };
         let (_, a, _) = solve(dims, &goal, options);
         let (_, b, _) = solve(dims, &goal, options);
@@ -227,6 +232,7 @@ fn the_sum_of_costs_objective_keeps_its_plan() {
         robots: None,
         objective: Objective::SumOfCosts,
         lookahead: 1,
+        visit_penalty: macc_cube::VISIT_PENALTY,
     };
     let (_, plan, soc) = solve(dims, &goal, options);
     assert_eq!((plan.makespan(), soc, plan.robots_used()), (26, 49, 13));
@@ -240,6 +246,7 @@ fn the_makespan_objective_is_no_slower_than_the_sum_of_costs_one() {
             robots: None,
             objective,
             lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
         };
         solve(dims, &goal, options).1.makespan()
     });

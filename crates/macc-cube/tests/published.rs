@@ -54,6 +54,7 @@ fn both_objectives_plan_the_six_validly() {
             robots: None,
             objective: Objective::SumOfCosts,
             lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
         };
         let plan = schedule(
             &problem.columns,

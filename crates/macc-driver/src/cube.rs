@@ -94,6 +94,7 @@ pub(crate) fn run_stages(
                 },
                 objective: options.objective,
                 lookahead: 1,
+                visit_penalty: macc_cube::VISIT_PENALTY,
             };
             schedule(&problem.columns, &graph, &given, deadline).map_err(|e| Failure {
                 status: match e {
@@ -152,9 +153,11 @@ fn makespan_first(
     report.scaffold_blocks = Some(scaffold_adds(&chosen.actions, &scenario.goal));
     record_graph(report, &chosen.graph);
     report.cube_plan = Some(format!(
-        "{}, {} reorders; {} candidates",
+        "{}, {} reorders, visit penalty {}, {} improving moves; {} candidates",
         chosen.source,
         chosen.reorders,
+        chosen.visit_penalty,
+        chosen.polished,
         chosen.candidates.len()
     ));
     let start_world = World::empty(scenario.dims);

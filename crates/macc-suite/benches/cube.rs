@@ -77,6 +77,7 @@ fn interface_and_low_level(name: &str) -> usize {
             robots: None,
             objective: Objective::SumOfCosts,
             lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
         },
         Instant::now() + Duration::from_secs(60),
     )

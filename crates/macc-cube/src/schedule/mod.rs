@@ -102,7 +102,15 @@ pub struct ScheduleOptions {
     /// Under the makespan objective: how many of the remaining tasks, in sequence order, each
     /// choice weighs (1: sequence order; see [`schedule`]'s module docs).
     pub lookahead: usize,
+    /// Under the makespan objective: how many steps of a robot's return time a step onto a
+    /// column that a task not yet planned changes counts in its path search, on top of the step
+    /// itself (0: the plain earliest return; more keeps robots off the columns still to change,
+    /// at the price of detours). [`VISIT_PENALTY`] by default.
+    pub visit_penalty: u32,
 }
+
+/// The default [`ScheduleOptions::visit_penalty`].
+pub const VISIT_PENALTY: u32 = 2;
 
 /// Plans every task of `graph` (a `macc2020` action graph over cubes) and returns the
 /// multi-robot plan (not yet validated: the caller validates).
@@ -122,7 +130,7 @@ pub fn schedule(
             timeline,
             graph,
             &tasks,
-            (fleet, options.lookahead),
+            (fleet, options.lookahead, options.visit_penalty),
             deadline,
         ),
     }
@@ -280,15 +288,15 @@ fn schedule_tours(
 /// first `lookahead` remaining tasks (in sequence order) those that one robot could do next in
 /// the world the committed tasks leave — with the rest still doable in sequence order after
 /// it, so that the schedule never runs into a dead end — get their path that returns earliest
-/// (steps on columns that other remaining tasks change count extra, since those tasks must
-/// come after every visit), and the one whose action comes first is committed (ties: the
+/// (steps on columns that other remaining tasks change count `penalty` steps extra, since those
+/// tasks must come after every visit), and the one whose action comes first is committed (ties: the
 /// earlier return, then the sequence order). Each choice's world is one a single robot reaches
 /// in some order, so the completeness argument of the module docs holds for every task.
 fn schedule_trips(
     mut timeline: Timeline,
     graph: &ActionGraph,
     tasks: &[Task],
-    (fleet, lookahead): (Option<usize>, usize),
+    (fleet, lookahead, penalty): (Option<usize>, usize, u32),
     deadline: Instant,
 ) -> Result<Plan, ScheduleError> {
     let cols = timeline.cols;
@@ -324,7 +332,10 @@ fn schedule_trips(
                 &task,
                 start,
                 deadline,
-                PathGoal::EarliestReturn { avoid: &avoid },
+                PathGoal::EarliestReturn {
+                    avoid: &avoid,
+                    penalty,
+                },
             ) {
                 Ok(path) => {
                     let back = path.states.last().expect("a path").t;

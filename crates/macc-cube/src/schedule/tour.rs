@@ -69,15 +69,14 @@ pub(super) enum PathGoal<'a> {
     Cheapest,
     /// The earliest return to the depot, where every step ending on a column of `avoid` (one
     /// that tasks not yet planned change: their actions must come after every visit) counts
-    /// [`AVOID_STEPS`] steps more; ties: the lowest cost.
+    /// `penalty` steps more; ties: the lowest cost.
     EarliestReturn {
         /// By column index.
         avoid: &'a [bool],
+        /// Steps of the return time one step onto a column of `avoid` counts.
+        penalty: u32,
     },
 }
-
-/// What a step onto a column to avoid counts, in steps of the return time.
-pub(super) const AVOID_STEPS: u32 = 2;
 
 /// In the search's `g` under [`PathGoal::EarliestReturn`]: the avoided steps above this unit,
 /// the cost below it.
@@ -145,10 +144,9 @@ pub(super) fn plan_tour(
     type Entry = (Reverse<u32>, Reverse<u32>, Reverse<State>, u32);
     let keys = |s: &State, g: u32, estimate: u32| match goal {
         PathGoal::Cheapest => (g + estimate, s.t),
-        PathGoal::EarliestReturn { .. } => (
-            s.t + estimate + AVOID_STEPS * (g / AVOID_UNIT),
-            g + estimate,
-        ),
+        PathGoal::EarliestReturn { penalty, .. } => {
+            (s.t + estimate + penalty * (g / AVOID_UNIT), g + estimate)
+        }
     };
     let mut open: BinaryHeap<Entry> = BinaryHeap::new();
     best_g.insert(start_state, 0);
@@ -266,7 +264,9 @@ pub(super) fn plan_tour(
                 continue;
             }
             let avoided = match (goal, n.place) {
-                (PathGoal::EarliestReturn { avoid }, Place::Column(q)) if avoid[usize::from(q)] => {
+                (PathGoal::EarliestReturn { avoid, .. }, Place::Column(q))
+                    if avoid[usize::from(q)] =>
+                {
                     AVOID_UNIT
                 }
                 _ => 0,

@@ -53,15 +53,21 @@ fn main() {
             )
             .expect("a plan");
             for c in &chosen.candidates {
-                println!("  {} ({} reorders): {:?}", c.source, c.reorders, c.result);
+                println!(
+                    "  {}, {} ({} reorders): {:?}",
+                    c.source, c.order, c.reorders, c.result
+                );
             }
             println!(
-                "{:<16} makespan {:>3} (lb {:>3}) soc {:>4} from {} polished {} in {:.2}s",
+                "{:<16} makespan {:>3} (lb {:>3}) soc {:>4} from {}, {}, penalty {}, parked {}, polished {} in {:.2}s",
                 scenario.name,
                 chosen.makespan,
                 problem.makespan_lower_bound().unwrap_or(0),
                 chosen.sum_of_costs,
                 chosen.source,
+                chosen.order,
+                chosen.visit_penalty,
+                chosen.parked_robots,
                 chosen.polished,
                 t0.elapsed().as_secs_f64()
             );
@@ -147,6 +153,10 @@ fn main() {
                     .and_then(|s| s.parse().ok())
                     .unwrap_or(1),
                 visit_penalty: macc_cube::VISIT_PENALTY,
+                parked_robots: std::env::var("MACC_PARKED")
+                    .ok()
+                    .and_then(|s| s.parse().ok())
+                    .unwrap_or(0),
             },
             deadline,
         )

@@ -28,10 +28,15 @@
 //! - [`schedule`]: prioritized space-time planning of every task (one cube action) over the
 //!   timeline of the world's heights, with swept-column reservations and the world-mutation
 //!   rule (module docs of `schedule`): tours of cheapest paths under the sum of costs, single
-//!   trips that return earliest under the makespan; fleets `auto` (one robot per task) or `n`.
+//!   trips that return earliest under the makespan (a step onto a column still to change
+//!   counting [`ScheduleOptions::visit_penalty`] steps more), optionally with robots parked in
+//!   the world after their block action, their returns planned after later tasks
+//!   ([`ScheduleOptions::parked_robots`]); fleets `auto` (one robot per task) or `n`.
 //! - [`plan_makespan_first`]: the makespan-first planner, a deterministic portfolio (layered
-//!   sequences, the heightmap search's, each replanned in its plan's time order) whose plans
-//!   are validated and ranked by (makespan, sum of costs) ([`Chosen`], every
+//!   sequences, the heightmap search's, each replanned in its plan's time order; then the best
+//!   three again under other visit penalties, parked robots and a critical-first order
+//!   ([`PlanningOrder`]), then a seeded local search over the order ([`PolishOptions`])) whose
+//!   plans are validated and ranked by (makespan, sum of costs) ([`Chosen`], every
 //!   [`CandidateOutcome`]); [`PortfolioError`] when none plans.
 //! - [`CubeProblem::soc_lower_bound`]: every goal cube's cheapest conceivable trip;
 //!   [`CubeProblem::makespan_lower_bound`]: the latest goal cube's earliest conceivable
@@ -50,6 +55,7 @@
 pub mod bound;
 mod heights;
 mod layers;
+mod order;
 mod portfolio;
 mod schedule;
 mod sequence;
@@ -58,8 +64,8 @@ pub use bound::EarliestTimes;
 pub use heights::Columns;
 pub use layers::{LayerOptions, LayerOutcome, StairTiming, plan_layers};
 pub use portfolio::{
-    CandidateOutcome, Chosen, PolishOptions, PortfolioError, PortfolioOptions, SequenceSource,
-    StageSeconds, plan_makespan_first,
+    CandidateOutcome, Chosen, PlanningOrder, PolishOptions, PortfolioError, PortfolioOptions,
+    SequenceSource, StageSeconds, plan_makespan_first,
 };
 pub use schedule::{ScheduleError, ScheduleOptions, VISIT_PENALTY, schedule};
 pub use sequence::{

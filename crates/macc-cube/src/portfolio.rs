@@ -10,6 +10,14 @@
 //! checked by `macc_world::validate_in(Profile::Macc2020, …)`, and only valid plans compete
 //! (ties: the earlier candidate). A sequence equal to an earlier candidate's is not planned
 //! again.
+//!
+//! Then the best three distinct sequences that planned, each also in its critical-first order
+//! ([`PlanningOrder::CriticalFirst`]), are planned under every other combination of visit
+//! penalty and parked robots ([`PortfolioOptions::visit_penalties`],
+//! [`PortfolioOptions::parked_robots`]), and a seeded local search moves single actions of
+//! the best sequence ([`PolishOptions`]). Both stop at the portfolio's time limit, so on a
+//! loaded machine fewer of them run: the plan is deterministic for a given amount of work,
+//! and the work done within the budget depends on the machine.
 
 use crate::Columns;
 use crate::{
@@ -25,6 +33,8 @@ use std::time::{Duration, Instant};
 pub struct PortfolioOptions {
     /// Roots per connected part of a layer, one layered sequence each (in order).
     pub layer_roots: Vec<usize>,
+    /// The orders each sequence is planned in (each then reordered by its plans' times).
+    pub orders: Vec<PlanningOrder>,
     /// The heightmap search, run after the layered sequences (`None`: not run).
     pub search: Option<SequenceOptions>,
     /// After a sequence's plan, how many times the sequence is put in the order of the plan's
@@ -37,6 +47,9 @@ pub struct PortfolioOptions {
     /// for every candidate, the others for the best few candidates afterwards
     /// ([`PolishOptions::rivals`]).
     pub visit_penalties: Vec<u32>,
+    /// The parked robots of the low level ([`ScheduleOptions::parked_robots`]) for the best few
+    /// candidates afterwards, with each visit penalty (every candidate is planned with 0).
+    pub parked_robots: Vec<usize>,
     /// The local search over the best candidate's order, after the candidates.
     pub polish: PolishOptions,
     /// Wall-clock budget of the whole portfolio (the caller's deadline may cut it shorter):
@@ -48,6 +61,7 @@ impl Default for PortfolioOptions {
     fn default() -> Self {
         Self {
             layer_roots: vec![1, 2, 4, 6],
+            orders: vec![PlanningOrder::AsGiven],
             search: Some(SequenceOptions {
                 time_limit: Duration::from_secs(3),
                 ..SequenceOptions::default()
@@ -55,6 +69,7 @@ impl Default for PortfolioOptions {
             reorders: 3,
             robots: None,
             visit_penalties: vec![crate::VISIT_PENALTY, 0, 1],
+            parked_robots: vec![0, 4],
             polish: PolishOptions::default(),
             time_limit: Duration::from_secs(8),
         }
@@ -62,7 +77,7 @@ impl Default for PortfolioOptions {
 }
 
 /// What follows the candidates: the best few candidate sequences planned with the other visit
-/// penalties, then a local search over orders: moves of one action of the best
+/// penalties and parked robots, then a local search over orders: moves of one action of the best
 /// sequence to another place (within `window` places, drawn by a seeded generator), each
 /// kept when the sequence stays executable by one robot in order and its plan is valid and no
 /// worse by (makespan, sum of costs). The order decides the priorities of the low level and the
@@ -88,6 +103,25 @@ impl Default for PolishOptions {
             window: 12,
             seed: 0x9e37_79b9_7f4a_7c15,
         }
+    }
+}
+
+/// The order in which a sequence's actions go to the low level (its priorities).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlanningOrder {
+    /// The sequence's own order.
+    AsGiven,
+    /// A topological order of its graph, the longest remaining chain of dependants first,
+    /// kept executable by one robot (the module `order`).
+    CriticalFirst,
+}
+
+impl std::fmt::Display for PlanningOrder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            PlanningOrder::AsGiven => "as given",
+            PlanningOrder::CriticalFirst => "critical first",
+        })
     }
 }
 
@@ -125,6 +159,8 @@ impl std::fmt::Display for SequenceSource {
 pub struct CandidateOutcome {
     /// The sequence's source.
     pub source: SequenceSource,
+    /// The order it was first planned in.
+    pub order: PlanningOrder,
     /// How many times the sequence was put in its plan's time order.
     pub reorders: usize,
     /// `(makespan, sum of costs)` of a valid plan, or why there is none.
@@ -153,6 +189,8 @@ pub struct Chosen {
     pub plan: Plan,
     /// Where its sequence comes from.
     pub source: SequenceSource,
+    /// The order its sequence was first planned in.
+    pub order: PlanningOrder,
     /// Its makespan.
     pub makespan: usize,
     /// Its sum of costs (`macc2020` convention).
@@ -163,6 +201,8 @@ pub struct Chosen {
     pub polished: usize,
     /// The low level's visit penalty of its plan ([`ScheduleOptions::visit_penalty`]).
     pub visit_penalty: u32,
+    /// The low level's parked robots of its plan ([`ScheduleOptions::parked_robots`]).
+    pub parked_robots: usize,
     /// Expansions of the heightmap search, when it ran.
     pub expansions: Option<usize>,
     /// Every candidate, in the order they ran.
@@ -257,10 +297,11 @@ pub fn plan_makespan_first(
             }
         };
         seconds.high_level += t0.elapsed().as_secs_f64();
-        let mut actions = match sequence {
+        let actions = match sequence {
             Ok(a) if seen.contains(&a) => {
                 candidates.push(CandidateOutcome {
                     source,
+                    order: PlanningOrder::AsGiven,
                     reorders: 0,
                     result: Err("the same sequence as an earlier candidate".to_string()),
                 });
@@ -270,6 +311,7 @@ pub fn plan_makespan_first(
             Err(reason) => {
                 candidates.push(CandidateOutcome {
                     source,
+                    order: PlanningOrder::AsGiven,
                     reorders: 0,
                     result: Err(reason),
                 });
@@ -277,53 +319,91 @@ pub fn plan_makespan_first(
             }
         };
         seen.push(actions.clone());
-        for reorders in 0..=options.reorders {
-            let evaluated = evaluate(
-                problem,
-                &actions,
-                (options.robots, penalty),
-                deadline,
-                &mut seconds,
-            );
-            candidates.push(CandidateOutcome {
-                source,
-                reorders,
-                result: evaluated
-                    .as_ref()
-                    .map(|(_, _, m, s)| (*m, *s))
-                    .map_err(Clone::clone),
-            });
-            let Ok((graph, plan, makespan, soc)) = evaluated else {
-                break;
+        let mut variants: Vec<(PlanningOrder, Vec<BlockAction>)> = Vec::new();
+        for &order in &options.orders {
+            let variant = match order {
+                PlanningOrder::AsGiven => Ok(actions.clone()),
+                PlanningOrder::CriticalFirst => {
+                    let t1 = Instant::now();
+                    let graph = crate::action_graph(&World::empty(cols.dims()), &actions);
+                    seconds.interface += t1.elapsed().as_secs_f64();
+                    match graph {
+                        Ok(graph) => crate::order::critical_first(cols, &graph)
+                            .ok_or_else(|| "no critical-first order".to_string()),
+                        Err(e) => Err(e.to_string()),
+                    }
+                }
             };
-            planned.push(((makespan, soc), (source, reorders), actions.clone()));
-            let next = time_order(cols, &plan);
-            let better = best
-                .as_ref()
-                .is_none_or(|b| (makespan, soc) < (b.makespan, b.sum_of_costs));
-            if better {
-                best = Some(Chosen {
-                    actions: actions.clone(),
-                    graph,
-                    plan,
-                    makespan,
-                    sum_of_costs: soc,
+            match variant {
+                Ok(v) if variants.iter().any(|(_, w)| *w == v) => {
+                    candidates.push(CandidateOutcome {
+                        source,
+                        order,
+                        reorders: 0,
+                        result: Err("the same order as an earlier candidate".to_string()),
+                    })
+                }
+                Ok(v) => variants.push((order, v)),
+                Err(reason) => candidates.push(CandidateOutcome {
                     source,
+                    order,
+                    reorders: 0,
+                    result: Err(reason),
+                }),
+            }
+        }
+        for (order, mut actions) in variants {
+            for reorders in 0..=options.reorders {
+                let evaluated = evaluate(
+                    problem,
+                    &actions,
+                    (options.robots, penalty, 0),
+                    deadline,
+                    &mut seconds,
+                );
+                candidates.push(CandidateOutcome {
+                    source,
+                    order,
                     reorders,
-                    polished: 0,
-                    visit_penalty: penalty,
-                    expansions: None,
-                    candidates: Vec::new(),
-                    seconds,
+                    result: evaluated
+                        .as_ref()
+                        .map(|(_, _, m, s)| (*m, *s))
+                        .map_err(Clone::clone),
                 });
+                let Ok((graph, plan, makespan, soc)) = evaluated else {
+                    break;
+                };
+                planned.push(((makespan, soc), (source, order, reorders), actions.clone()));
+                let next = time_order(cols, &plan);
+                let better = best
+                    .as_ref()
+                    .is_none_or(|b| (makespan, soc) < (b.makespan, b.sum_of_costs));
+                if better {
+                    best = Some(Chosen {
+                        actions: actions.clone(),
+                        graph,
+                        plan,
+                        makespan,
+                        sum_of_costs: soc,
+                        source,
+                        order,
+                        reorders,
+                        polished: 0,
+                        visit_penalty: penalty,
+                        parked_robots: 0,
+                        expansions: None,
+                        candidates: Vec::new(),
+                        seconds,
+                    });
+                }
+                if Instant::now() >= deadline
+                    || next == actions
+                    || !crate::layers::is_executable_in_order(cols, &next)
+                {
+                    break;
+                }
+                actions = next;
             }
-            if Instant::now() >= deadline
-                || next == actions
-                || !crate::layers::is_executable_in_order(cols, &next)
-            {
-                break;
-            }
-            actions = next;
         }
     }
     let reasons = || {
@@ -354,8 +434,13 @@ pub fn plan_makespan_first(
     }
 }
 
-/// A sequence that planned: its `(makespan, sum of costs)`, source and reorders, and actions.
-type Planned = ((usize, u64), (SequenceSource, usize), Vec<BlockAction>);
+/// A sequence that planned: its `(makespan, sum of costs)`, source, order and reorders, and
+/// actions.
+type Planned = (
+    (usize, u64),
+    (SequenceSource, PlanningOrder, usize),
+    Vec<BlockAction>,
+);
 
 /// The best [`PolishOptions::rivals`] distinct sequences of `planned` under the other visit
 /// penalties; `chosen` becomes any better plan.
@@ -369,21 +454,50 @@ fn rivals(
 ) {
     // Stable: ties keep the candidates' order.
     planned.sort_by_key(|(figures, _, _)| *figures);
-    let mut distinct: Vec<((SequenceSource, usize), Vec<BlockAction>)> = Vec::new();
+    let mut distinct: Vec<((SequenceSource, PlanningOrder, usize), Vec<BlockAction>)> = Vec::new();
     for (_, source, actions) in planned {
         if distinct.len() < options.polish.rivals && !distinct.iter().any(|(_, a)| *a == actions) {
             distinct.push((source, actions));
         }
     }
-    for &penalty in options.visit_penalties.iter().skip(1) {
-        for ((source, reorders), actions) in &distinct {
+    // Each with its critical-first order too (when it differs), as a rival of its own.
+    let firsts: Vec<((SequenceSource, PlanningOrder, usize), Vec<BlockAction>)> = distinct
+        .iter()
+        .filter(|((_, order, _), _)| *order != PlanningOrder::CriticalFirst)
+        .filter_map(|((source, _, _), actions)| {
+            let graph = crate::action_graph(&World::empty(problem.columns.dims()), actions).ok()?;
+            let first = crate::order::critical_first(&problem.columns, &graph)?;
+            Some(((*source, PlanningOrder::CriticalFirst, 0), first))
+        })
+        .collect();
+    let mut tried: Vec<Vec<BlockAction>> = Vec::new();
+    for (key, actions) in firsts {
+        if !distinct.iter().any(|(_, a)| *a == actions) && !tried.contains(&actions) {
+            tried.push(actions.clone());
+            distinct.push((key, actions));
+        }
+    }
+    let first_penalty = options.visit_penalties.first().copied();
+    // Every penalty without parking first, then with each parking.
+    let settings = options.parked_robots.iter().flat_map(|&parked| {
+        options
+            .visit_penalties
+            .iter()
+            .map(move |&penalty| (penalty, parked))
+    });
+    for (penalty, parked) in settings {
+        for ((source, order, reorders), actions) in &distinct {
+            let planned_already = *order != PlanningOrder::CriticalFirst || *reorders > 0;
+            if Some(penalty) == first_penalty && parked == 0 && planned_already {
+                continue;
+            }
             if Instant::now() >= deadline {
                 return;
             }
             let Ok((graph, plan, makespan, soc)) = evaluate(
                 problem,
                 actions,
-                (options.robots, penalty),
+                (options.robots, penalty, parked),
                 deadline,
                 seconds,
             ) else {
@@ -392,12 +506,14 @@ fn rivals(
             if (makespan, soc) < (chosen.makespan, chosen.sum_of_costs) {
                 chosen.actions = actions.clone();
                 chosen.source = *source;
+                chosen.order = *order;
                 chosen.reorders = *reorders;
                 chosen.graph = graph;
                 chosen.plan = plan;
                 chosen.makespan = makespan;
                 chosen.sum_of_costs = soc;
                 chosen.visit_penalty = penalty;
+                chosen.parked_robots = parked;
             }
         }
     }
@@ -446,7 +562,7 @@ fn polish(
         let Ok((graph, plan, makespan, soc)) = evaluate(
             problem,
             &actions,
-            (options.robots, chosen.visit_penalty),
+            (options.robots, chosen.visit_penalty, chosen.parked_robots),
             deadline,
             seconds,
         ) else {
@@ -470,7 +586,7 @@ fn polish(
 fn evaluate(
     problem: &CubeProblem,
     actions: &[BlockAction],
-    (robots, visit_penalty): (Option<usize>, u32),
+    (robots, visit_penalty, parked_robots): (Option<usize>, u32, usize),
     deadline: Instant,
     seconds: &mut StageSeconds,
 ) -> Result<(ActionGraph, Plan, usize, u64), String> {
@@ -489,6 +605,7 @@ fn evaluate(
         objective: Objective::MakespanThenSumOfCosts,
         lookahead: 1,
         visit_penalty,
+        parked_robots,
     };
     let result = schedule(cols, &graph, &given, deadline)
         .map_err(|e| e.to_string())

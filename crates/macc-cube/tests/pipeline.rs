@@ -5,7 +5,9 @@ use macc_cube::{
     CubeError, CubeProblem, Objective, ScheduleOptions, SequenceOptions, SequenceOutcome,
     plan_sequence, schedule,
 };
-use macc_world::{Block, BlockLength, Cell, Dims, Plan, Profile, Rotation, World, validate_in};
+use macc_world::{
+    Action, Block, BlockLength, Cell, Dims, Plan, Profile, Rotation, World, validate_in,
+};
 use std::time::{Duration, Instant};
 
 fn cubes(heights: &[&[u8]]) -> (Dims, Vec<Block>) {
@@ -76,6 +78,7 @@ fn a_tower_of_three_needs_and_clears_scaffolding() {
             objective,
             lookahead: 1,
             visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
         };
         let (actions, plan, _) = solve(dims, &goal, options);
         // Three goal cubes and at least one scaffold cube placed and removed.
@@ -98,6 +101,7 @@ fn a_small_pyramid_needs_no_scaffolding_and_meets_the_bound() {
         objective: Objective::SumOfCosts,
         lookahead: 1,
         visit_penalty: macc_cube::VISIT_PENALTY,
+        parked_robots: 0,
     };
     let (actions, _, soc) = solve(dims, &goal, options);
     assert_eq!(actions, 10);
@@ -117,6 +121,7 @@ fn one_cube_meets_the_makespan_bound() {
             objective,
             lookahead: 1,
             visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
         };
         let (_, plan, _) = solve(dims, &goal, options);
         assert_eq!(plan.makespan(), 7);
@@ -144,6 +149,7 @@ fn a_limited_fleet_reuses_its_robots() {
             objective,
             lookahead: 1,
             visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
         };
         let (_, plan, _) = solve(dims, &goal, options);
         assert!(plan.robots.len() <= 2);
@@ -165,6 +171,7 @@ fn the_same_input_gives_the_same_plan() {
             objective,
             lookahead: 1,
             visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
         };
         let (_, a, _) = solve(dims, &goal, options);
         let (_, b, _) = solve(dims, &goal, options);
@@ -233,6 +240,7 @@ fn the_sum_of_costs_objective_keeps_its_plan() {
         objective: Objective::SumOfCosts,
         lookahead: 1,
         visit_penalty: macc_cube::VISIT_PENALTY,
+        parked_robots: 0,
     };
     let (_, plan, soc) = solve(dims, &goal, options);
     assert_eq!((plan.makespan(), soc, plan.robots_used()), (26, 49, 13));
@@ -247,6 +255,7 @@ fn the_makespan_objective_is_no_slower_than_the_sum_of_costs_one() {
             objective,
             lookahead: 1,
             visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
         };
         solve(dims, &goal, options).1.makespan()
     });
@@ -281,4 +290,71 @@ fn the_makespan_portfolio_plans_validly_above_its_bound() {
             }
         }
     }
+}
+
+/// A 2x2 column three high in the middle of an 8x8 world.
+fn column_of_four() -> (Dims, Vec<Block>) {
+    let mut rows = [[0u8; 8]; 8];
+    for row in rows.iter_mut().skip(3).take(2) {
+        row[3] = 3;
+        row[4] = 3;
+    }
+    let rows: Vec<&[u8]> = rows.iter().map(|r| r.as_slice()).collect();
+    cubes(&rows)
+}
+
+#[test]
+fn parked_robots_plan_validly_and_wait_in_the_world() {
+    let mut waited_after_acting = false;
+    let mut differs = false;
+    for (dims, goal) in [lone_tower_of_three(), two_towers(), column_of_four()] {
+        let problem = CubeProblem::new(dims, &goal).unwrap();
+        let macc_cube::LayerOutcome::Solved(actions) = macc_cube::plan_layers(
+            &problem.columns,
+            &problem.goal,
+            macc_cube::LayerOptions {
+                roots: 1,
+                stairs: macc_cube::StairTiming::PerLayer,
+            },
+        ) else {
+            panic!("a layered sequence");
+        };
+        let start = World::empty(dims);
+        let graph = macc_cube::action_graph(&start, &actions).expect("graph");
+        let mut whole_trips = None;
+        for parked_robots in [0, 1, 4, 8] {
+            let options = ScheduleOptions {
+                robots: None,
+                objective: Objective::MakespanThenSumOfCosts,
+                lookahead: 1,
+                visit_penalty: macc_cube::VISIT_PENALTY,
+                parked_robots,
+            };
+            let plan = schedule(
+                &problem.columns,
+                &graph,
+                &options,
+                Instant::now() + Duration::from_secs(30),
+            )
+            .expect("schedule");
+            let report = validate_in(Profile::Macc2020, &start, &goal, &plan).expect("valid");
+            assert!(report.makespan as u64 >= problem.makespan_lower_bound().unwrap());
+            if parked_robots == 0 {
+                whole_trips = Some(plan);
+                continue;
+            }
+            differs |= whole_trips.as_ref() != Some(&plan);
+            // One trip per robot; a parked robot waits in the world between its block action
+            // and its exit.
+            for robot in &plan.robots {
+                let acted = robot
+                    .actions
+                    .iter()
+                    .position(|a| matches!(a, Action::Place(_) | Action::Pickup(_)))
+                    .expect("every robot handles a cube");
+                waited_after_acting |= robot.actions[acted..].contains(&Action::Wait);
+            }
+        }
+    }
+    assert!(waited_after_acting && differs, "no robot was ever parked");
 }

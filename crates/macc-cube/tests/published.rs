@@ -55,6 +55,7 @@ fn both_objectives_plan_the_six_validly() {
             objective: Objective::SumOfCosts,
             lookahead: 1,
             visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
         };
         let plan = schedule(
             &problem.columns,

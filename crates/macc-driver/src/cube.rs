@@ -95,6 +95,7 @@ pub(crate) fn run_stages(
                 objective: options.objective,
                 lookahead: 1,
                 visit_penalty: macc_cube::VISIT_PENALTY,
+                parked_robots: 0,
             };
             schedule(&problem.columns, &graph, &given, deadline).map_err(|e| Failure {
                 status: match e {
@@ -153,10 +154,12 @@ fn makespan_first(
     report.scaffold_blocks = Some(scaffold_adds(&chosen.actions, &scenario.goal));
     record_graph(report, &chosen.graph);
     report.cube_plan = Some(format!(
-        "{}, {} reorders, visit penalty {}, {} improving moves; {} candidates",
+        "{}, {}, {} reorders, visit penalty {}, {} parked robots, {} improving moves; {} candidates",
         chosen.source,
+        chosen.order,
         chosen.reorders,
         chosen.visit_penalty,
+        chosen.parked_robots,
         chosen.polished,
         chosen.candidates.len()
     ));

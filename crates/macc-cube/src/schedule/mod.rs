@@ -33,6 +33,7 @@
 //! task joins a tour only when all its predecessors are planned or in the tour, so the planning
 //! order stays a topological order of the graph.
 
+mod parked;
 mod timeline;
 mod tour;
 
@@ -43,8 +44,8 @@ use macc_world::{Action, BlockAction, BlockLength, Plan};
 use std::time::Instant;
 use timeline::Timeline;
 use tour::{
-    MAX_TOUR, MAX_TOUR_STATES, PathGoal, TOUR_WINDOW, Task, TourFailure, TourPath, commit, emit,
-    plan_tour, search_horizon,
+    Leg, MAX_TOUR, MAX_TOUR_STATES, PathGoal, TOUR_WINDOW, Task, TourFailure, TourPath, commit,
+    emit, plan_tour, search_horizon,
 };
 
 /// Why the low level stopped without a plan.
@@ -107,6 +108,10 @@ pub struct ScheduleOptions {
     /// itself (0: the plain earliest return; more keeps robots off the columns still to change,
     /// at the price of detours). [`VISIT_PENALTY`] by default.
     pub visit_penalty: u32,
+    /// Under the makespan objective with a fleet of one robot per task: how many robots may
+    /// wait in the world after their block action at once, their returns planned after later
+    /// tasks (the module `parked`); 0 plans every trip whole.
+    pub parked_robots: usize,
 }
 
 /// The default [`ScheduleOptions::visit_penalty`].
@@ -126,6 +131,15 @@ pub fn schedule(
     let fleet = options.robots.map(|n| n.max(1));
     match options.objective {
         Objective::SumOfCosts => schedule_tours(timeline, graph, &tasks, fleet, deadline),
+        Objective::MakespanThenSumOfCosts if fleet.is_none() && options.parked_robots > 0 => {
+            parked::schedule_parked(
+                timeline,
+                graph,
+                &tasks,
+                (options.parked_robots, options.visit_penalty),
+                deadline,
+            )
+        }
         Objective::MakespanThenSumOfCosts => schedule_trips(
             timeline,
             graph,
@@ -229,11 +243,17 @@ fn schedule_tours(
             earliest: earliest(i, &action_steps),
             ..tasks[i]
         }];
-        let mut best = plan_tour(&timeline, &task_list, start, deadline, PathGoal::Cheapest)
-            .map_err(|f| {
-                let horizon = search_horizon(&timeline, &task_list, start);
-                f.into_error(i, actions[i], horizon, (planned, n))
-            })?;
+        let mut best = plan_tour(
+            &timeline,
+            &task_list,
+            Leg::whole(start),
+            deadline,
+            PathGoal::Cheapest,
+        )
+        .map_err(|f| {
+            let horizon = search_horizon(&timeline, &task_list, start);
+            f.into_error(i, actions[i], horizon, (planned, n))
+        })?;
         // Greedy chaining: add the later task that saves most, while one saves anything.
         while tour.len() < MAX_TOUR {
             let last = *tour.last().expect("a task");
@@ -256,7 +276,13 @@ fn schedule_tours(
                     earliest: earliest(j, &action_steps),
                     ..tasks[j]
                 });
-                if let Ok(path) = plan_tour(&timeline, &list, start, deadline, PathGoal::Cheapest) {
+                if let Ok(path) = plan_tour(
+                    &timeline,
+                    &list,
+                    Leg::whole(start),
+                    deadline,
+                    PathGoal::Cheapest,
+                ) {
                     let saving = i64::from(best.cost) + i64::from(alone[j]) - i64::from(path.cost);
                     if saving > 0 && choice.as_ref().is_none_or(|c| saving > c.0) {
                         choice = Some((saving, j, path));
@@ -330,7 +356,7 @@ fn schedule_trips(
             match plan_tour(
                 &timeline,
                 &task,
-                start,
+                Leg::whole(start),
                 deadline,
                 PathGoal::EarliestReturn {
                     avoid: &avoid,

@@ -4,6 +4,7 @@
 use crate::heights::Columns;
 
 /// The committed world: heights over time, swept columns per step, last visits and actions.
+#[derive(Clone)]
 pub(super) struct Timeline<'a> {
     pub(super) cols: &'a Columns,
     words: usize,
@@ -16,6 +17,9 @@ pub(super) struct Timeline<'a> {
     pub(super) last_action: Vec<Option<u32>>,
     /// The last time any committed robot is in the world, or acts.
     pub(super) horizon: u32,
+    /// Per column: the time from which a committed robot waits there for good (its return not
+    /// planned yet): the column counts as swept from then on and takes no block action.
+    pub(super) parked: Vec<Option<u32>>,
 }
 
 impl<'a> Timeline<'a> {
@@ -30,6 +34,7 @@ impl<'a> Timeline<'a> {
             last_visit: vec![None; n],
             last_action: vec![None; n],
             horizon: 0,
+            parked: vec![None; n],
         }
     }
 
@@ -47,9 +52,24 @@ impl<'a> Timeline<'a> {
     }
 
     pub(super) fn is_swept(&self, step: u32, c: usize) -> bool {
-        self.swept
-            .get(step as usize)
-            .is_some_and(|w| w[c >> 6] >> (c & 63) & 1 == 1)
+        self.parked[c].is_some_and(|from| step >= from)
+            || self
+                .swept
+                .get(step as usize)
+                .is_some_and(|w| w[c >> 6] >> (c & 63) & 1 == 1)
+    }
+
+    /// Whether no committed robot or block action touches column `c` at step `t` or later.
+    pub(super) fn free_from(&self, c: usize, t: u32) -> bool {
+        self.parked[c].is_none()
+            && (t as usize..self.swept.len()).all(|step| !self.is_swept(step as u32, c))
+    }
+
+    /// The heights after every committed block action.
+    pub(super) fn final_heights(&self) -> Vec<u8> {
+        (0..self.initial.len())
+            .map(|c| self.changes[c].last().map_or(self.initial[c], |&(_, h)| h))
+            .collect()
     }
 
     pub(super) fn sweep(&mut self, step: u32, c: usize) {

@@ -62,6 +62,47 @@ pub(super) fn search_horizon(timeline: &Timeline, tour: &[Task], start: u32) -> 
         + 16
 }
 
+/// Which part of a robot's trip one search plans: from the depot, or from the column where the
+/// robot waits after its block actions; back to the depot, or to a column where it can wait
+/// for good after its block actions (its return planned later, from there).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Leg {
+    pub(super) from: Start,
+    pub(super) to: End,
+}
+
+impl Leg {
+    /// The whole trip, from the depot at time `start` back to it.
+    pub(super) const fn whole(start: u32) -> Self {
+        Self {
+            from: Start::Depot(start),
+            to: End::Depot,
+        }
+    }
+}
+
+/// Where a search starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Start {
+    /// At the depot at this time, no block action done.
+    Depot(u32),
+    /// On this column from this time, every block action of the tour done (and committed).
+    Parked { column: usize, t: u32 },
+}
+
+/// Where a search ends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum End {
+    /// Back at the depot.
+    Depot,
+    /// Right after the last block action.
+    Acted,
+    /// After the block actions, on a column that no committed robot or action touches from
+    /// then on and, under [`PathGoal::EarliestReturn`], that no task still to plan changes
+    /// (the robot waits there until its return is planned).
+    Park,
+}
+
 /// What one tour search optimises.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum PathGoal<'a> {
@@ -86,11 +127,17 @@ const AVOID_UNIT: u32 = 1 << 12;
 pub(super) fn plan_tour(
     timeline: &Timeline,
     tour: &[Task],
-    start: u32,
+    leg: Leg,
     deadline: Instant,
     goal: PathGoal<'_>,
 ) -> Result<TourPath, TourFailure> {
     let cols = timeline.cols;
+    let start = match leg.from {
+        Start::Depot(t) | Start::Parked { t, .. } => t,
+    };
+    // From a parked start the tour's own changes are in the timeline already.
+    let own_changes_pending = matches!(leg.from, Start::Depot(_));
+    let stops_inside = leg.to != End::Depot;
     let top = cols.dims().z() as u8;
     let len = tour.len() as u8;
     let limit = search_horizon(timeline, tour, start);
@@ -113,6 +160,9 @@ pub(super) fn plan_tour(
     let estimate = |s: &State, height: u8| -> u32 {
         let phase = usize::from(s.phase);
         if phase == tour.len() {
+            if stops_inside {
+                return 0;
+            }
             return match s.place {
                 Place::Depot => 0,
                 Place::Column(p) => {
@@ -132,10 +182,17 @@ pub(super) fn plan_tour(
         };
         to_park + (tour.len() - phase) as u32 + between_from[phase] + back_from_last + 1
     };
-    let start_state = State {
-        place: Place::Depot,
-        phase: 0,
-        t: start,
+    let start_state = match leg.from {
+        Start::Depot(t) => State {
+            place: Place::Depot,
+            phase: 0,
+            t,
+        },
+        Start::Parked { column, t } => State {
+            place: Place::Column(column as u16),
+            phase: len,
+            t,
+        },
     };
     let mut parent: HashMap<State, State> = HashMap::new();
     let mut best_g: HashMap<State, u32> = HashMap::new();
@@ -163,7 +220,20 @@ pub(super) fn plan_tour(
         if closed.len().is_multiple_of(4096) && Instant::now() >= deadline {
             return Err(TourFailure::TimeLimit);
         }
-        if s.place == Place::Depot && s.phase == len {
+        let arrived = match (leg.to, s.place) {
+            (End::Depot, Place::Depot) => s.phase == len,
+            (End::Acted, Place::Column(_)) => s.phase == len,
+            (End::Park, Place::Column(p)) => {
+                let p = usize::from(p);
+                let settled = match goal {
+                    PathGoal::EarliestReturn { avoid, .. } => !avoid[p],
+                    PathGoal::Cheapest => true,
+                };
+                s.phase == len && settled && timeline.free_from(p, s.t)
+            }
+            (End::Acted | End::Park, Place::Depot) | (End::Depot, Place::Column(_)) => false,
+        };
+        if arrived {
             found = Some((s, g));
             break;
         }
@@ -208,7 +278,9 @@ pub(super) fn plan_tour(
                     for &m in cols.neighbours(p) {
                         // After its own block actions the robot keeps off the changed columns:
                         // the timeline does not hold those changes yet.
-                        if tour[..usize::from(s.phase)].iter().any(|k| k.column == m) {
+                        if own_changes_pending
+                            && tour[..usize::from(s.phase)].iter().any(|k| k.column == m)
+                        {
                             continue;
                         }
                         let hm = timeline.height(m, t + 1);
@@ -236,6 +308,7 @@ pub(super) fn plan_tour(
                             && hp == task.level
                             && timeline.last_visit[c].is_none_or(|v| v < t)
                             && timeline.last_action[c].is_none_or(|a| a < t)
+                            && timeline.parked[c].is_none()
                             && !timeline.is_swept(t, c)
                         {
                             let hc = timeline.height(c, t);
@@ -299,7 +372,7 @@ pub(super) fn plan_tour(
         .iter()
         .position(|s| s.place != Place::Depot)
         .expect("a path enters the world");
-    let states = states[first_enter - 1..].to_vec();
+    let states = states[first_enter.saturating_sub(1)..].to_vec();
     let action_steps = states
         .windows(2)
         .filter(|w| w[1].phase > w[0].phase)

@@ -1,6 +1,10 @@
 //! Solves heightmaps under `macc2020` and prints one line each: the six MACC structures by
 //! default (`$MACC_SHARED/suites/macc-six`, `MACC_SHARED` defaulting to `../shared`), or the
-//! files given. `MACC_ROBOTS=n` limits the fleet, `MACC_OBJECTIVE=soc` ranks by sum of costs.
+//! files given. `MACC_ROBOTS=n` limits the fleet, `MACC_OBJECTIVE=soc` ranks by sum of costs,
+//! `MACC_LAYERS=r` plans the layered sequence with `r` roots instead of the heightmap search's,
+//! `MACC_LOOKAHEAD=k` and `MACC_PARKED=p` set the makespan-first low level's lookahead and parked
+//! robots, and `MACC_PORTFOLIO=moves` runs the whole makespan-first portfolio instead (with that
+//! many local-search moves) and lists its candidates.
 
 use macc_cube::{
     CubeProblem, Objective, ScheduleOptions, SequenceOptions, SequenceOutcome, plan_sequence,

@@ -167,8 +167,17 @@ fn release(
     deadline: Instant,
 ) -> Result<(), ScheduleError> {
     let columns: Vec<usize> = parked.iter().map(|p| p.column).collect();
-    let order = leave_order(timeline.cols, &timeline.final_heights(), &columns)
-        .expect("parked robots are kept only when they can leave in some order");
+    // Robots are parked only while they can leave in some order, and no block action comes
+    // between the last parking and the release, so an order exists; a missing one is reported
+    // as the first parked robot's missing path.
+    let Some(order) = leave_order(timeline.cols, &timeline.final_heights(), &columns) else {
+        let first = &parked[0];
+        return Err(ScheduleError::NoPath {
+            task: first.task,
+            action: timeline_action(tasks, first.task, timeline),
+            horizon: super::tour::search_horizon(timeline, &[tasks[first.task]], first.since),
+        });
+    };
     let avoid: Vec<bool> = pending.iter().map(|&p| p > 0).collect();
     for k in order {
         let p = &parked[k];

@@ -161,6 +161,10 @@ fn main() {
                     .ok()
                     .and_then(|s| s.parse().ok())
                     .unwrap_or(0),
+                chained_pickups: std::env::var("MACC_CHAIN")
+                    .ok()
+                    .and_then(|s| s.parse().ok())
+                    .unwrap_or(0),
             },
             deadline,
         )

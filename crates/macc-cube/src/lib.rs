@@ -31,7 +31,9 @@
 //!   trips that return earliest under the makespan (a step onto a column still to change
 //!   counting [`ScheduleOptions::visit_penalty`] steps more), optionally with robots parked in
 //!   the world after their block action, their returns planned after later tasks
-//!   ([`ScheduleOptions::parked_robots`]); fleets `auto` (one robot per task) or `n`.
+//!   ([`ScheduleOptions::parked_robots`]), and a delivering robot picking up a later cube on
+//!   its way out when that trip ends no later than the two would
+//!   ([`ScheduleOptions::chained_pickups`]); fleets `auto` (one robot per task) or `n`.
 //! - [`plan_makespan_first`]: the makespan-first planner, a deterministic portfolio (layered
 //!   sequences, the heightmap search's, each replanned in its plan's time order; then the best
 //!   three again under other visit penalties, parked robots and a critical-first order

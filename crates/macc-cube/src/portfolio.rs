@@ -50,6 +50,9 @@ pub struct PortfolioOptions {
     /// The parked robots of the low level ([`ScheduleOptions::parked_robots`]) for the best few
     /// candidates afterwards, with each visit penalty (every candidate is planned with 0).
     pub parked_robots: Vec<usize>,
+    /// The low level's chained pick-ups ([`ScheduleOptions::chained_pickups`]) of every plan
+    /// without parked robots.
+    pub chained_pickups: usize,
     /// The local search over the best candidate's order, after the candidates.
     pub polish: PolishOptions,
     /// Wall-clock budget of the whole portfolio (the caller's deadline may cut it shorter):
@@ -70,6 +73,7 @@ impl Default for PortfolioOptions {
             robots: None,
             visit_penalties: vec![crate::VISIT_PENALTY, 0, 1],
             parked_robots: vec![0, 4],
+            chained_pickups: 3,
             polish: PolishOptions::default(),
             time_limit: Duration::from_secs(8),
         }
@@ -357,7 +361,7 @@ pub fn plan_makespan_first(
                 let evaluated = evaluate(
                     problem,
                     &actions,
-                    (options.robots, penalty, 0),
+                    (options.robots, penalty, 0, options.chained_pickups),
                     deadline,
                     &mut seconds,
                 );
@@ -497,7 +501,7 @@ fn rivals(
             let Ok((graph, plan, makespan, soc)) = evaluate(
                 problem,
                 actions,
-                (options.robots, penalty, parked),
+                (options.robots, penalty, parked, options.chained_pickups),
                 deadline,
                 seconds,
             ) else {
@@ -562,7 +566,12 @@ fn polish(
         let Ok((graph, plan, makespan, soc)) = evaluate(
             problem,
             &actions,
-            (options.robots, chosen.visit_penalty, chosen.parked_robots),
+            (
+                options.robots,
+                chosen.visit_penalty,
+                chosen.parked_robots,
+                options.chained_pickups,
+            ),
             deadline,
             seconds,
         ) else {
@@ -586,7 +595,7 @@ fn polish(
 fn evaluate(
     problem: &CubeProblem,
     actions: &[BlockAction],
-    (robots, visit_penalty, parked_robots): (Option<usize>, u32, usize),
+    (robots, visit_penalty, parked_robots, chained_pickups): (Option<usize>, u32, usize, usize),
     deadline: Instant,
     seconds: &mut StageSeconds,
 ) -> Result<(ActionGraph, Plan, usize, u64), String> {
@@ -606,6 +615,11 @@ fn evaluate(
         lookahead: 1,
         visit_penalty,
         parked_robots,
+        chained_pickups: if parked_robots == 0 {
+            chained_pickups
+        } else {
+            0
+        },
     };
     let result = schedule(cols, &graph, &given, deadline)
         .map_err(|e| e.to_string())

@@ -79,6 +79,7 @@ fn a_tower_of_three_needs_and_clears_scaffolding() {
             lookahead: 1,
             visit_penalty: macc_cube::VISIT_PENALTY,
             parked_robots: 0,
+            chained_pickups: 0,
         };
         let (actions, plan, _) = solve(dims, &goal, options);
         // Three goal cubes and at least one scaffold cube placed and removed.
@@ -102,6 +103,7 @@ fn a_small_pyramid_needs_no_scaffolding_and_meets_the_bound() {
         lookahead: 1,
         visit_penalty: macc_cube::VISIT_PENALTY,
         parked_robots: 0,
+        chained_pickups: 0,
     };
     let (actions, _, soc) = solve(dims, &goal, options);
     assert_eq!(actions, 10);
@@ -122,6 +124,7 @@ fn one_cube_meets_the_makespan_bound() {
             lookahead: 1,
             visit_penalty: macc_cube::VISIT_PENALTY,
             parked_robots: 0,
+            chained_pickups: 0,
         };
         let (_, plan, _) = solve(dims, &goal, options);
         assert_eq!(plan.makespan(), 7);
@@ -150,6 +153,7 @@ fn a_limited_fleet_reuses_its_robots() {
             lookahead: 1,
             visit_penalty: macc_cube::VISIT_PENALTY,
             parked_robots: 0,
+            chained_pickups: 0,
         };
         let (_, plan, _) = solve(dims, &goal, options);
         assert!(plan.robots.len() <= 2);
@@ -172,6 +176,7 @@ fn the_same_input_gives_the_same_plan() {
             lookahead: 1,
             visit_penalty: macc_cube::VISIT_PENALTY,
             parked_robots: 0,
+            chained_pickups: 0,
         };
         let (_, a, _) = solve(dims, &goal, options);
         let (_, b, _) = solve(dims, &goal, options);
@@ -241,6 +246,7 @@ fn the_sum_of_costs_objective_keeps_its_plan() {
         lookahead: 1,
         visit_penalty: macc_cube::VISIT_PENALTY,
         parked_robots: 0,
+        chained_pickups: 0,
     };
     let (_, plan, soc) = solve(dims, &goal, options);
     assert_eq!((plan.makespan(), soc, plan.robots_used()), (26, 49, 13));
@@ -256,6 +262,7 @@ fn the_makespan_objective_is_no_slower_than_the_sum_of_costs_one() {
             lookahead: 1,
             visit_penalty: macc_cube::VISIT_PENALTY,
             parked_robots: 0,
+            chained_pickups: 0,
         };
         solve(dims, &goal, options).1.makespan()
     });
@@ -329,6 +336,7 @@ fn parked_robots_plan_validly_and_wait_in_the_world() {
                 lookahead: 1,
                 visit_penalty: macc_cube::VISIT_PENALTY,
                 parked_robots,
+                chained_pickups: 0,
             };
             let plan = schedule(
                 &problem.columns,
@@ -357,4 +365,62 @@ fn parked_robots_plan_validly_and_wait_in_the_world() {
         }
     }
     assert!(waited_after_acting && differs, "no robot was ever parked");
+}
+
+#[test]
+fn a_delivering_robot_picks_up_a_scaffold_cube_on_its_way_out() {
+    let (dims, goal) = lone_tower_of_three();
+    let problem = CubeProblem::new(dims, &goal).unwrap();
+    let macc_cube::LayerOutcome::Solved(actions) = macc_cube::plan_layers(
+        &problem.columns,
+        &problem.goal,
+        macc_cube::LayerOptions {
+            roots: 1,
+            stairs: macc_cube::StairTiming::PerLayer,
+        },
+    ) else {
+        panic!("a layered sequence");
+    };
+    let start = World::empty(dims);
+    let graph = macc_cube::action_graph(&start, &actions).expect("graph");
+    let plan_with = |chained_pickups| {
+        let options = ScheduleOptions {
+            robots: None,
+            objective: Objective::MakespanThenSumOfCosts,
+            lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
+            chained_pickups,
+        };
+        let plan = schedule(
+            &problem.columns,
+            &graph,
+            &options,
+            Instant::now() + Duration::from_secs(30),
+        )
+        .expect("schedule");
+        let report = validate_in(Profile::Macc2020, &start, &goal, &plan).expect("valid");
+        (plan, report.makespan, report.sum_of_costs)
+    };
+    let (single, single_makespan, single_soc) = plan_with(0);
+    let (chained, makespan, soc) = plan_with(3);
+    let handles = |robot: &macc_world::RobotPlan| {
+        robot
+            .actions
+            .iter()
+            .filter(|a| matches!(a, Action::Place(_) | Action::Pickup(_)))
+            .count()
+    };
+    assert!(single.robots.iter().all(|r| handles(r) == 1));
+    // Some robot places a cube, then picks one up before it leaves; fewer robots, no later.
+    assert!(chained.robots.iter().any(|r| {
+        let first = r.actions.iter().position(|a| matches!(a, Action::Place(_)));
+        let pick = r
+            .actions
+            .iter()
+            .position(|a| matches!(a, Action::Pickup(_)));
+        matches!((first, pick), (Some(p), Some(q)) if p < q)
+    }));
+    assert!(chained.robots.len() < single.robots.len());
+    assert!((makespan, soc) <= (single_makespan, single_soc));
 }

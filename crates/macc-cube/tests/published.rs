@@ -56,6 +56,7 @@ fn both_objectives_plan_the_six_validly() {
             lookahead: 1,
             visit_penalty: macc_cube::VISIT_PENALTY,
             parked_robots: 0,
+            chained_pickups: 0,
         };
         let plan = schedule(
             &problem.columns,

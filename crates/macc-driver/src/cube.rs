@@ -96,6 +96,7 @@ pub(crate) fn run_stages(
                 lookahead: 1,
                 visit_penalty: macc_cube::VISIT_PENALTY,
                 parked_robots: 0,
+                chained_pickups: 0,
             };
             schedule(&problem.columns, &graph, &given, deadline).map_err(|e| Failure {
                 status: match e {

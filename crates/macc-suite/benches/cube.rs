@@ -79,6 +79,7 @@ fn interface_and_low_level(name: &str) -> usize {
             lookahead: 1,
             visit_penalty: macc_cube::VISIT_PENALTY,
             parked_robots: 0,
+            chained_pickups: 0,
         },
         Instant::now() + Duration::from_secs(60),
     )

@@ -26,6 +26,14 @@
 //! makespan objective an order checked task by task), where the task's single-robot trip is
 //! executable; so every task gets a path within a bounded horizon (complete, terminating).
 //!
+//! **Chained pick-ups** (makespan first, [`ScheduleOptions::chained_pickups`]): the robot of a
+//! delivery may pick up a later cube on the same trip — one of the first few pick-ups whose
+//! predecessors are all planned (or the delivery), that one robot could do right after the
+//! delivery with the rest still doable in sequence order — when that trip returns no later than
+//! the delivery's own trip and the pick-up's trip planned after it would. A robot on top of a
+//! staircase then takes the staircase's top cube down with it, instead of a new robot climbing
+//! up for it once it has left.
+//!
 //! **Tours.** A robot that has just delivered a cube is empty-handed and may go straight on to a
 //! pick-up; one that has just picked up a scaffold cube may carry it straight to a delivery
 //! (cubes are all alike). So a task may be chained with later tasks of alternating kind into one
@@ -112,6 +120,10 @@ pub struct ScheduleOptions {
     /// wait in the world after their block action at once, their returns planned after later
     /// tasks (the module `parked`); 0 plans every trip whole.
     pub parked_robots: usize,
+    /// Under the makespan objective without parked robots: how many later pick-ups are tried
+    /// as the second block action of a delivering robot's trip (kept when that trip returns no
+    /// later than the two trips would); 0: one block action per trip.
+    pub chained_pickups: usize,
 }
 
 /// The default [`ScheduleOptions::visit_penalty`].
@@ -144,7 +156,12 @@ pub fn schedule(
             timeline,
             graph,
             &tasks,
-            (fleet, options.lookahead, options.visit_penalty),
+            (
+                fleet,
+                options.lookahead,
+                options.visit_penalty,
+                options.chained_pickups,
+            ),
             deadline,
         ),
     }
@@ -322,7 +339,7 @@ fn schedule_trips(
     mut timeline: Timeline,
     graph: &ActionGraph,
     tasks: &[Task],
-    (fleet, lookahead, penalty): (Option<usize>, usize, u32),
+    (fleet, lookahead, penalty, chain): (Option<usize>, usize, u32, usize),
     deadline: Instant,
 ) -> Result<Plan, ScheduleError> {
     let cols = timeline.cols;
@@ -336,7 +353,8 @@ fn schedule_trips(
     }
     let mut robot_actions: Vec<Vec<Action>> = Vec::new();
     let mut free_at: Vec<u32> = Vec::new();
-    for planned in 0..n {
+    let mut planned = 0;
+    while planned < n {
         if Instant::now() >= deadline {
             return Err(ScheduleError::TimeLimit { planned, tasks: n });
         }
@@ -381,15 +399,118 @@ fn schedule_trips(
         let Some(((_, _, i), path)) = best else {
             return Err(first_error.unwrap_or(ScheduleError::TimeLimit { planned, tasks: n }));
         };
-        let task = [tasks[i]];
-        commit(&mut timeline, &task, &path);
-        emit(&timeline, &mut robot_actions[robot], &path, &task);
+        let chained = if chain > 0 && tasks[i].deliver {
+            let world = Chaining {
+                graph,
+                tasks,
+                done: &done,
+                heights: &heights,
+                pending: &pending,
+            };
+            chain_pickup(
+                &timeline,
+                &world,
+                (i, &path),
+                (start, chain, penalty),
+                deadline,
+            )
+        } else {
+            None
+        };
+        let (tour, path): (Vec<usize>, TourPath) = match chained {
+            Some((j, tour_path)) => (vec![i, j], tour_path),
+            None => (vec![i], path),
+        };
+        let list: Vec<Task> = tour.iter().map(|&k| tasks[k]).collect();
+        commit(&mut timeline, &list, &path);
+        emit(&timeline, &mut robot_actions[robot], &path, &list);
         free_at[robot] = path.states.last().expect("a path").t;
-        done[i] = true;
-        pending[tasks[i].column] -= 1;
-        apply(&mut heights, &tasks[i]);
+        for &k in &tour {
+            done[k] = true;
+            pending[tasks[k].column] -= 1;
+            apply(&mut heights, &tasks[k]);
+        }
+        planned += tour.len();
     }
     Ok(Plan::new(robot_actions))
+}
+
+/// What [`chain_pickup`] reads of the makespan-first schedule's state.
+struct Chaining<'a> {
+    graph: &'a ActionGraph,
+    tasks: &'a [Task],
+    done: &'a [bool],
+    /// The heights after the committed tasks.
+    heights: &'a [u8],
+    /// Per column, the tasks not yet committed that change it.
+    pending: &'a [usize],
+}
+
+/// A later pick-up `j` that the robot of delivery `i` (whose own trip is `alone`) does on the
+/// same trip, when that trip returns no later than the two trips would ( `i`'s, then `j`'s
+/// planned after it): the first `tries` pick-ups (in sequence order) whose predecessors are all
+/// committed or `i`, on another column, that one robot could do right after `i` with the rest
+/// still doable in sequence order; the earliest such trip (ties: the cheapest, then the
+/// sequence order), or `None`.
+fn chain_pickup(
+    timeline: &Timeline,
+    world: &Chaining<'_>,
+    (i, alone): (usize, &TourPath),
+    (start, tries, penalty): (u32, usize, u32),
+    deadline: Instant,
+) -> Option<(usize, TourPath)> {
+    let tasks = world.tasks;
+    let cols = timeline.cols;
+    let n = tasks.len();
+    let mut after_i = world.heights.to_vec();
+    apply(&mut after_i, &tasks[i]);
+    let remaining: Vec<usize> = (0..n).filter(|&k| !world.done[k] && k != i).collect();
+    let candidates: Vec<usize> = remaining
+        .iter()
+        .copied()
+        .filter(|&j| !tasks[j].deliver && tasks[j].column != tasks[i].column)
+        .filter(|&j| {
+            world
+                .graph
+                .predecessors(j)
+                .iter()
+                .all(|&p| world.done[p] || p == i)
+        })
+        .filter(|&j| keeps_order(cols, &after_i, tasks, &remaining, j))
+        .take(tries)
+        .collect();
+    let back = |p: &TourPath| p.states.last().expect("a path").t;
+    let mut best: Option<((u32, u32, usize), TourPath)> = None;
+    for j in candidates {
+        let mut avoid: Vec<bool> = world.pending.iter().map(|&p| p > 0).collect();
+        avoid[tasks[i].column] = world.pending[tasks[i].column] > 1;
+        avoid[tasks[j].column] = world.pending[tasks[j].column] > 1;
+        let goal = PathGoal::EarliestReturn {
+            avoid: &avoid,
+            penalty,
+        };
+        let Ok(tour) = plan_tour(
+            timeline,
+            &[tasks[i], tasks[j]],
+            Leg::whole(start),
+            deadline,
+            goal,
+        ) else {
+            continue;
+        };
+        // The two trips: `i`'s committed on a copy, then `j`'s.
+        let mut trial = timeline.clone();
+        commit(&mut trial, &[tasks[i]], alone);
+        let separate = match plan_tour(&trial, &[tasks[j]], Leg::whole(start), deadline, goal) {
+            Ok(p) => back(alone).max(back(&p)),
+            Err(_) => u32::MAX,
+        };
+        let key = (back(&tour), tour.cost, j);
+        if back(&tour) <= separate && best.as_ref().is_none_or(|(k, _)| key < *k) {
+            best = Some((key, tour));
+        }
+    }
+    best.map(|((_, _, j), tour)| (j, tour))
 }
 
 /// Whether task `i` fits the world of `heights` now (its block's level and one robot's trip,

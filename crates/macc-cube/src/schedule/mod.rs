@@ -447,7 +447,7 @@ struct Chaining<'a> {
 }
 
 /// A later pick-up `j` that the robot of delivery `i` (whose own trip is `alone`) does on the
-/// same trip, when that trip returns no later than the two trips would ( `i`'s, then `j`'s
+/// same trip, when that trip returns no later than the two trips would (`i`'s, then `j`'s
 /// planned after it): the first `tries` pick-ups (in sequence order) whose predecessors are all
 /// committed or `i`, on another column, that one robot could do right after `i` with the rest
 /// still doable in sequence order; the earliest such trip (ties: the cheapest, then the

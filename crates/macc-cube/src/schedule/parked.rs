@@ -174,7 +174,7 @@ fn release(
         let first = &parked[0];
         return Err(ScheduleError::NoPath {
             task: first.task,
-            action: timeline_action(tasks, first.task, timeline),
+            action: block_action(tasks, first.task, timeline),
             horizon: super::tour::search_horizon(timeline, &[tasks[first.task]], first.since),
         });
     };
@@ -196,7 +196,7 @@ fn release(
         };
         let path: TourPath = plan_tour(timeline, &task, leg, deadline, goal).map_err(|f| {
             let horizon = super::tour::search_horizon(timeline, &task, p.since);
-            let action = timeline_action(tasks, p.task, timeline);
+            let action = block_action(tasks, p.task, timeline);
             f.into_error(p.task, action, horizon, (p.task, tasks.len()))
         })?;
         commit(timeline, &[], &path);
@@ -207,7 +207,7 @@ fn release(
 }
 
 /// The block action of task `i`, for an error message.
-fn timeline_action(tasks: &[Task], i: usize, timeline: &Timeline) -> macc_world::BlockAction {
+fn block_action(tasks: &[Task], i: usize, timeline: &Timeline) -> macc_world::BlockAction {
     let t = tasks[i];
     let cube = timeline.cols.cube(t.column, t.level);
     if t.deliver {

@@ -1,6 +1,10 @@
 //! Solves heightmaps under `macc2020` and prints one line each: the six MACC structures by
 //! default (`$MACC_SHARED/suites/macc-six`, `MACC_SHARED` defaulting to `../shared`), or the
-//! files given. `MACC_ROBOTS=n` limits the fleet, `MACC_OBJECTIVE=soc` ranks by sum of costs.
+//! files given. `MACC_ROBOTS=n` limits the fleet, `MACC_OBJECTIVE=soc` ranks by sum of costs,
+//! `MACC_LAYERS=r` plans the layered sequence with `r` roots instead of the heightmap search's,
+//! `MACC_LOOKAHEAD=k` and `MACC_PARKED=p` set the makespan-first low level's lookahead and parked
+//! robots, and `MACC_PORTFOLIO=moves` runs the whole makespan-first portfolio instead (with that
+//! many local-search moves) and lists its candidates.
 
 use macc_cube::{
     CubeProblem, Objective, ScheduleOptions, SequenceOptions, SequenceOutcome, plan_sequence,
@@ -35,6 +39,44 @@ fn main() {
         let scenario = Scenario::load(&file, None).expect("loads");
         let t0 = Instant::now();
         let problem = CubeProblem::new(scenario.dims, &scenario.goal).expect("a cube goal");
+        // MACC_PORTFOLIO=moves: the makespan-first portfolio with that many polish moves, its
+        // candidates listed.
+        if let Some(moves) = std::env::var("MACC_PORTFOLIO")
+            .ok()
+            .and_then(|m| m.parse().ok())
+        {
+            let mut options = macc_cube::PortfolioOptions {
+                robots,
+                ..macc_cube::PortfolioOptions::default()
+            };
+            options.polish.moves = moves;
+            let chosen = macc_cube::plan_makespan_first(
+                &problem,
+                &options,
+                Instant::now() + Duration::from_secs(60),
+            )
+            .expect("a plan");
+            for c in &chosen.candidates {
+                println!(
+                    "  {}, {} ({} reorders): {:?}",
+                    c.source, c.order, c.reorders, c.result
+                );
+            }
+            println!(
+                "{:<16} makespan {:>3} (lb {:>3}) soc {:>4} from {}, {}, penalty {}, parked {}, polished {} in {:.2}s",
+                scenario.name,
+                chosen.makespan,
+                problem.makespan_lower_bound().unwrap_or(0),
+                chosen.sum_of_costs,
+                chosen.source,
+                chosen.order,
+                chosen.visit_penalty,
+                chosen.parked_robots,
+                chosen.polished,
+                t0.elapsed().as_secs_f64()
+            );
+            continue;
+        }
         let mut options = SequenceOptions::default();
         // MACC_PASSES="w:exp,w:exp" (weights in tenths) and MACC_TIME override the defaults.
         if let Ok(passes) = std::env::var("MACC_PASSES") {
@@ -114,6 +156,15 @@ fn main() {
                     .ok()
                     .and_then(|s| s.parse().ok())
                     .unwrap_or(1),
+                visit_penalty: macc_cube::VISIT_PENALTY,
+                parked_robots: std::env::var("MACC_PARKED")
+                    .ok()
+                    .and_then(|s| s.parse().ok())
+                    .unwrap_or(0),
+                chained_pickups: std::env::var("MACC_CHAIN")
+                    .ok()
+                    .and_then(|s| s.parse().ok())
+                    .unwrap_or(0),
             },
             deadline,
         )

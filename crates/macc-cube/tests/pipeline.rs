@@ -5,7 +5,9 @@ use macc_cube::{
     CubeError, CubeProblem, Objective, ScheduleOptions, SequenceOptions, SequenceOutcome,
     plan_sequence, schedule,
 };
-use macc_world::{Block, BlockLength, Cell, Dims, Plan, Profile, Rotation, World, validate_in};
+use macc_world::{
+    Action, Block, BlockLength, Cell, Dims, Plan, Profile, Rotation, World, validate_in,
+};
 use std::time::{Duration, Instant};
 
 fn cubes(heights: &[&[u8]]) -> (Dims, Vec<Block>) {
@@ -75,6 +77,9 @@ fn a_tower_of_three_needs_and_clears_scaffolding() {
             robots: None,
             objective,
             lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
+            chained_pickups: 0,
         };
         let (actions, plan, _) = solve(dims, &goal, options);
         // Three goal cubes and at least one scaffold cube placed and removed.
@@ -96,6 +101,9 @@ fn a_small_pyramid_needs_no_scaffolding_and_meets_the_bound() {
         robots: None,
         objective: Objective::SumOfCosts,
         lookahead: 1,
+        visit_penalty: macc_cube::VISIT_PENALTY,
+        parked_robots: 0,
+        chained_pickups: 0,
     };
     let (actions, _, soc) = solve(dims, &goal, options);
     assert_eq!(actions, 10);
@@ -114,6 +122,9 @@ fn one_cube_meets_the_makespan_bound() {
             robots: None,
             objective,
             lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
+            chained_pickups: 0,
         };
         let (_, plan, _) = solve(dims, &goal, options);
         assert_eq!(plan.makespan(), 7);
@@ -140,6 +151,9 @@ fn a_limited_fleet_reuses_its_robots() {
             robots: Some(2),
             objective,
             lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
+            chained_pickups: 0,
         };
         let (_, plan, _) = solve(dims, &goal, options);
         assert!(plan.robots.len() <= 2);
@@ -160,6 +174,9 @@ fn the_same_input_gives_the_same_plan() {
             robots: None,
             objective,
             lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
+            chained_pickups: 0,
         };
         let (_, a, _) = solve(dims, &goal, options);
         let (_, b, _) = solve(dims, &goal, options);
@@ -227,6 +244,9 @@ fn the_sum_of_costs_objective_keeps_its_plan() {
         robots: None,
         objective: Objective::SumOfCosts,
         lookahead: 1,
+        visit_penalty: macc_cube::VISIT_PENALTY,
+        parked_robots: 0,
+        chained_pickups: 0,
     };
     let (_, plan, soc) = solve(dims, &goal, options);
     assert_eq!((plan.makespan(), soc, plan.robots_used()), (26, 49, 13));
@@ -240,6 +260,9 @@ fn the_makespan_objective_is_no_slower_than_the_sum_of_costs_one() {
             robots: None,
             objective,
             lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
+            chained_pickups: 0,
         };
         solve(dims, &goal, options).1.makespan()
     });
@@ -274,4 +297,130 @@ fn the_makespan_portfolio_plans_validly_above_its_bound() {
             }
         }
     }
+}
+
+/// A 2x2 column three high in the middle of an 8x8 world.
+fn column_of_four() -> (Dims, Vec<Block>) {
+    let mut rows = [[0u8; 8]; 8];
+    for row in rows.iter_mut().skip(3).take(2) {
+        row[3] = 3;
+        row[4] = 3;
+    }
+    let rows: Vec<&[u8]> = rows.iter().map(|r| r.as_slice()).collect();
+    cubes(&rows)
+}
+
+#[test]
+fn parked_robots_plan_validly_and_wait_in_the_world() {
+    let mut waited_after_acting = false;
+    let mut differs = false;
+    for (dims, goal) in [lone_tower_of_three(), two_towers(), column_of_four()] {
+        let problem = CubeProblem::new(dims, &goal).unwrap();
+        let macc_cube::LayerOutcome::Solved(actions) = macc_cube::plan_layers(
+            &problem.columns,
+            &problem.goal,
+            macc_cube::LayerOptions {
+                roots: 1,
+                stairs: macc_cube::StairTiming::PerLayer,
+            },
+        ) else {
+            panic!("a layered sequence");
+        };
+        let start = World::empty(dims);
+        let graph = macc_cube::action_graph(&start, &actions).expect("graph");
+        let mut whole_trips = None;
+        for parked_robots in [0, 1, 4, 8] {
+            let options = ScheduleOptions {
+                robots: None,
+                objective: Objective::MakespanThenSumOfCosts,
+                lookahead: 1,
+                visit_penalty: macc_cube::VISIT_PENALTY,
+                parked_robots,
+                chained_pickups: 0,
+            };
+            let plan = schedule(
+                &problem.columns,
+                &graph,
+                &options,
+                Instant::now() + Duration::from_secs(30),
+            )
+            .expect("schedule");
+            let report = validate_in(Profile::Macc2020, &start, &goal, &plan).expect("valid");
+            assert!(report.makespan as u64 >= problem.makespan_lower_bound().unwrap());
+            if parked_robots == 0 {
+                whole_trips = Some(plan);
+                continue;
+            }
+            differs |= whole_trips.as_ref() != Some(&plan);
+            // One trip per robot; a parked robot waits in the world between its block action
+            // and its exit.
+            for robot in &plan.robots {
+                let acted = robot
+                    .actions
+                    .iter()
+                    .position(|a| matches!(a, Action::Place(_) | Action::Pickup(_)))
+                    .expect("every robot handles a cube");
+                waited_after_acting |= robot.actions[acted..].contains(&Action::Wait);
+            }
+        }
+    }
+    assert!(waited_after_acting && differs, "no robot was ever parked");
+}
+
+#[test]
+fn a_delivering_robot_picks_up_a_scaffold_cube_on_its_way_out() {
+    let (dims, goal) = lone_tower_of_three();
+    let problem = CubeProblem::new(dims, &goal).unwrap();
+    let macc_cube::LayerOutcome::Solved(actions) = macc_cube::plan_layers(
+        &problem.columns,
+        &problem.goal,
+        macc_cube::LayerOptions {
+            roots: 1,
+            stairs: macc_cube::StairTiming::PerLayer,
+        },
+    ) else {
+        panic!("a layered sequence");
+    };
+    let start = World::empty(dims);
+    let graph = macc_cube::action_graph(&start, &actions).expect("graph");
+    let plan_with = |chained_pickups| {
+        let options = ScheduleOptions {
+            robots: None,
+            objective: Objective::MakespanThenSumOfCosts,
+            lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
+            chained_pickups,
+        };
+        let plan = schedule(
+            &problem.columns,
+            &graph,
+            &options,
+            Instant::now() + Duration::from_secs(30),
+        )
+        .expect("schedule");
+        let report = validate_in(Profile::Macc2020, &start, &goal, &plan).expect("valid");
+        (plan, report.makespan, report.sum_of_costs)
+    };
+    let (single, single_makespan, single_soc) = plan_with(0);
+    let (chained, makespan, soc) = plan_with(3);
+    let handles = |robot: &macc_world::RobotPlan| {
+        robot
+            .actions
+            .iter()
+            .filter(|a| matches!(a, Action::Place(_) | Action::Pickup(_)))
+            .count()
+    };
+    assert!(single.robots.iter().all(|r| handles(r) == 1));
+    // Some robot places a cube, then picks one up before it leaves; fewer robots, no later.
+    assert!(chained.robots.iter().any(|r| {
+        let first = r.actions.iter().position(|a| matches!(a, Action::Place(_)));
+        let pick = r
+            .actions
+            .iter()
+            .position(|a| matches!(a, Action::Pickup(_)));
+        matches!((first, pick), (Some(p), Some(q)) if p < q)
+    }));
+    assert!(chained.robots.len() < single.robots.len());
+    assert!((makespan, soc) <= (single_makespan, single_soc));
 }

@@ -77,6 +77,9 @@ fn interface_and_low_level(name: &str) -> usize {
             robots: None,
             objective: Objective::SumOfCosts,
             lookahead: 1,
+            visit_penalty: macc_cube::VISIT_PENALTY,
+            parked_robots: 0,
+            chained_pickups: 0,
         },
         Instant::now() + Duration::from_secs(60),
     )

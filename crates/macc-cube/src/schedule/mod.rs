@@ -26,6 +26,14 @@
 //! makespan objective an order checked task by task), where the task's single-robot trip is
 //! executable; so every task gets a path within a bounded horizon (complete, terminating).
 //!
+//! **Chained pick-ups** (makespan first, [`ScheduleOptions::chained_pickups`]): the robot of a
+//! delivery may pick up a later cube on the same trip — one of the first few pick-ups whose
+//! predecessors are all planned (or the delivery), that one robot could do right after the
+//! delivery with the rest still doable in sequence order — when that trip returns no later than
+//! the delivery's own trip and the pick-up's trip planned after it would. A robot on top of a
+//! staircase then takes the staircase's top cube down with it, instead of a new robot climbing
+//! up for it once it has left.
+//!
 //! **Tours.** A robot that has just delivered a cube is empty-handed and may go straight on to a
 //! pick-up; one that has just picked up a scaffold cube may carry it straight to a delivery
 //! (cubes are all alike). So a task may be chained with later tasks of alternating kind into one
@@ -33,6 +41,7 @@
 //! task joins a tour only when all its predecessors are planned or in the tour, so the planning
 //! order stays a topological order of the graph.
 
+mod parked;
 mod timeline;
 mod tour;
 
@@ -43,8 +52,8 @@ use macc_world::{Action, BlockAction, BlockLength, Plan};
 use std::time::Instant;
 use timeline::Timeline;
 use tour::{
-    MAX_TOUR, MAX_TOUR_STATES, PathGoal, TOUR_WINDOW, Task, TourFailure, TourPath, commit, emit,
-    plan_tour, search_horizon,
+    Leg, MAX_TOUR, MAX_TOUR_STATES, PathGoal, TOUR_WINDOW, Task, TourFailure, TourPath, commit,
+    emit, plan_tour, search_horizon,
 };
 
 /// Why the low level stopped without a plan.
@@ -102,7 +111,23 @@ pub struct ScheduleOptions {
     /// Under the makespan objective: how many of the remaining tasks, in sequence order, each
     /// choice weighs (1: sequence order; see [`schedule`]'s module docs).
     pub lookahead: usize,
+    /// Under the makespan objective: how many steps of a robot's return time a step onto a
+    /// column that a task not yet planned changes counts in its path search, on top of the step
+    /// itself (0: the plain earliest return; more keeps robots off the columns still to change,
+    /// at the price of detours). [`VISIT_PENALTY`] by default.
+    pub visit_penalty: u32,
+    /// Under the makespan objective with a fleet of one robot per task: how many robots may
+    /// wait in the world after their block action at once, their returns planned after later
+    /// tasks (the module `parked`); 0 plans every trip whole.
+    pub parked_robots: usize,
+    /// Under the makespan objective without parked robots: how many later pick-ups are tried
+    /// as the second block action of a delivering robot's trip (kept when that trip returns no
+    /// later than the two trips would); 0: one block action per trip.
+    pub chained_pickups: usize,
 }
+
+/// The default [`ScheduleOptions::visit_penalty`].
+pub const VISIT_PENALTY: u32 = 2;
 
 /// Plans every task of `graph` (a `macc2020` action graph over cubes) and returns the
 /// multi-robot plan (not yet validated: the caller validates).
@@ -118,11 +143,25 @@ pub fn schedule(
     let fleet = options.robots.map(|n| n.max(1));
     match options.objective {
         Objective::SumOfCosts => schedule_tours(timeline, graph, &tasks, fleet, deadline),
+        Objective::MakespanThenSumOfCosts if fleet.is_none() && options.parked_robots > 0 => {
+            parked::schedule_parked(
+                timeline,
+                graph,
+                &tasks,
+                (options.parked_robots, options.visit_penalty),
+                deadline,
+            )
+        }
         Objective::MakespanThenSumOfCosts => schedule_trips(
             timeline,
             graph,
             &tasks,
-            (fleet, options.lookahead),
+            (
+                fleet,
+                options.lookahead,
+                options.visit_penalty,
+                options.chained_pickups,
+            ),
             deadline,
         ),
     }
@@ -221,11 +260,17 @@ fn schedule_tours(
             earliest: earliest(i, &action_steps),
             ..tasks[i]
         }];
-        let mut best = plan_tour(&timeline, &task_list, start, deadline, PathGoal::Cheapest)
-            .map_err(|f| {
-                let horizon = search_horizon(&timeline, &task_list, start);
-                f.into_error(i, actions[i], horizon, (planned, n))
-            })?;
+        let mut best = plan_tour(
+            &timeline,
+            &task_list,
+            Leg::whole(start),
+            deadline,
+            PathGoal::Cheapest,
+        )
+        .map_err(|f| {
+            let horizon = search_horizon(&timeline, &task_list, start);
+            f.into_error(i, actions[i], horizon, (planned, n))
+        })?;
         // Greedy chaining: add the later task that saves most, while one saves anything.
         while tour.len() < MAX_TOUR {
             let last = *tour.last().expect("a task");
@@ -248,7 +293,13 @@ fn schedule_tours(
                     earliest: earliest(j, &action_steps),
                     ..tasks[j]
                 });
-                if let Ok(path) = plan_tour(&timeline, &list, start, deadline, PathGoal::Cheapest) {
+                if let Ok(path) = plan_tour(
+                    &timeline,
+                    &list,
+                    Leg::whole(start),
+                    deadline,
+                    PathGoal::Cheapest,
+                ) {
                     let saving = i64::from(best.cost) + i64::from(alone[j]) - i64::from(path.cost);
                     if saving > 0 && choice.as_ref().is_none_or(|c| saving > c.0) {
                         choice = Some((saving, j, path));
@@ -280,15 +331,15 @@ fn schedule_tours(
 /// first `lookahead` remaining tasks (in sequence order) those that one robot could do next in
 /// the world the committed tasks leave — with the rest still doable in sequence order after
 /// it, so that the schedule never runs into a dead end — get their path that returns earliest
-/// (steps on columns that other remaining tasks change count extra, since those tasks must
-/// come after every visit), and the one whose action comes first is committed (ties: the
+/// (steps on columns that other remaining tasks change count `penalty` steps extra, since those
+/// tasks must come after every visit), and the one whose action comes first is committed (ties: the
 /// earlier return, then the sequence order). Each choice's world is one a single robot reaches
 /// in some order, so the completeness argument of the module docs holds for every task.
 fn schedule_trips(
     mut timeline: Timeline,
     graph: &ActionGraph,
     tasks: &[Task],
-    (fleet, lookahead): (Option<usize>, usize),
+    (fleet, lookahead, penalty, chain): (Option<usize>, usize, u32, usize),
     deadline: Instant,
 ) -> Result<Plan, ScheduleError> {
     let cols = timeline.cols;
@@ -302,7 +353,8 @@ fn schedule_trips(
     }
     let mut robot_actions: Vec<Vec<Action>> = Vec::new();
     let mut free_at: Vec<u32> = Vec::new();
-    for planned in 0..n {
+    let mut planned = 0;
+    while planned < n {
         if Instant::now() >= deadline {
             return Err(ScheduleError::TimeLimit { planned, tasks: n });
         }
@@ -322,9 +374,12 @@ fn schedule_trips(
             match plan_tour(
                 &timeline,
                 &task,
-                start,
+                Leg::whole(start),
                 deadline,
-                PathGoal::EarliestReturn { avoid: &avoid },
+                PathGoal::EarliestReturn {
+                    avoid: &avoid,
+                    penalty,
+                },
             ) {
                 Ok(path) => {
                     let back = path.states.last().expect("a path").t;
@@ -344,15 +399,118 @@ fn schedule_trips(
         let Some(((_, _, i), path)) = best else {
             return Err(first_error.unwrap_or(ScheduleError::TimeLimit { planned, tasks: n }));
         };
-        let task = [tasks[i]];
-        commit(&mut timeline, &task, &path);
-        emit(&timeline, &mut robot_actions[robot], &path, &task);
+        let chained = if chain > 0 && tasks[i].deliver {
+            let world = Chaining {
+                graph,
+                tasks,
+                done: &done,
+                heights: &heights,
+                pending: &pending,
+            };
+            chain_pickup(
+                &timeline,
+                &world,
+                (i, &path),
+                (start, chain, penalty),
+                deadline,
+            )
+        } else {
+            None
+        };
+        let (tour, path): (Vec<usize>, TourPath) = match chained {
+            Some((j, tour_path)) => (vec![i, j], tour_path),
+            None => (vec![i], path),
+        };
+        let list: Vec<Task> = tour.iter().map(|&k| tasks[k]).collect();
+        commit(&mut timeline, &list, &path);
+        emit(&timeline, &mut robot_actions[robot], &path, &list);
         free_at[robot] = path.states.last().expect("a path").t;
-        done[i] = true;
-        pending[tasks[i].column] -= 1;
-        apply(&mut heights, &tasks[i]);
+        for &k in &tour {
+            done[k] = true;
+            pending[tasks[k].column] -= 1;
+            apply(&mut heights, &tasks[k]);
+        }
+        planned += tour.len();
     }
     Ok(Plan::new(robot_actions))
+}
+
+/// What [`chain_pickup`] reads of the makespan-first schedule's state.
+struct Chaining<'a> {
+    graph: &'a ActionGraph,
+    tasks: &'a [Task],
+    done: &'a [bool],
+    /// The heights after the committed tasks.
+    heights: &'a [u8],
+    /// Per column, the tasks not yet committed that change it.
+    pending: &'a [usize],
+}
+
+/// A later pick-up `j` that the robot of delivery `i` (whose own trip is `alone`) does on the
+/// same trip, when that trip returns no later than the two trips would (`i`'s, then `j`'s
+/// planned after it): the first `tries` pick-ups (in sequence order) whose predecessors are all
+/// committed or `i`, on another column, that one robot could do right after `i` with the rest
+/// still doable in sequence order; the earliest such trip (ties: the cheapest, then the
+/// sequence order), or `None`.
+fn chain_pickup(
+    timeline: &Timeline,
+    world: &Chaining<'_>,
+    (i, alone): (usize, &TourPath),
+    (start, tries, penalty): (u32, usize, u32),
+    deadline: Instant,
+) -> Option<(usize, TourPath)> {
+    let tasks = world.tasks;
+    let cols = timeline.cols;
+    let n = tasks.len();
+    let mut after_i = world.heights.to_vec();
+    apply(&mut after_i, &tasks[i]);
+    let remaining: Vec<usize> = (0..n).filter(|&k| !world.done[k] && k != i).collect();
+    let candidates: Vec<usize> = remaining
+        .iter()
+        .copied()
+        .filter(|&j| !tasks[j].deliver && tasks[j].column != tasks[i].column)
+        .filter(|&j| {
+            world
+                .graph
+                .predecessors(j)
+                .iter()
+                .all(|&p| world.done[p] || p == i)
+        })
+        .filter(|&j| keeps_order(cols, &after_i, tasks, &remaining, j))
+        .take(tries)
+        .collect();
+    let back = |p: &TourPath| p.states.last().expect("a path").t;
+    let mut best: Option<((u32, u32, usize), TourPath)> = None;
+    for j in candidates {
+        let mut avoid: Vec<bool> = world.pending.iter().map(|&p| p > 0).collect();
+        avoid[tasks[i].column] = world.pending[tasks[i].column] > 1;
+        avoid[tasks[j].column] = world.pending[tasks[j].column] > 1;
+        let goal = PathGoal::EarliestReturn {
+            avoid: &avoid,
+            penalty,
+        };
+        let Ok(tour) = plan_tour(
+            timeline,
+            &[tasks[i], tasks[j]],
+            Leg::whole(start),
+            deadline,
+            goal,
+        ) else {
+            continue;
+        };
+        // The two trips: `i`'s committed on a copy, then `j`'s.
+        let mut trial = timeline.clone();
+        commit(&mut trial, &[tasks[i]], alone);
+        let separate = match plan_tour(&trial, &[tasks[j]], Leg::whole(start), deadline, goal) {
+            Ok(p) => back(alone).max(back(&p)),
+            Err(_) => u32::MAX,
+        };
+        let key = (back(&tour), tour.cost, j);
+        if back(&tour) <= separate && best.as_ref().is_none_or(|(k, _)| key < *k) {
+            best = Some((key, tour));
+        }
+    }
+    best.map(|((_, _, j), tour)| (j, tour))
 }
 
 /// Whether task `i` fits the world of `heights` now (its block's level and one robot's trip,

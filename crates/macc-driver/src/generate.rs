@@ -38,6 +38,14 @@ pub enum GenerateError {
         /// The world size.
         dims: Dims,
     },
+    #[error("a {from} structure does not fit in a {to} world")]
+    /// The world to centre a structure in is smaller than the structure's own.
+    WorldTooSmall {
+        /// The structure's world.
+        from: Dims,
+        /// The world asked for.
+        to: Dims,
+    },
     #[error("the number of blocks must be at least 1")]
     /// Zero blocks were asked for.
     NoBlocks,
@@ -104,6 +112,34 @@ pub fn structure(
     })
 }
 
+/// `s` moved into the larger world `dims`, centred: every block shifted by
+/// `((X − x) / 2, (Y − y) / 2, 0)` (integer division), named `<name>_in_<X>x<Y>x<Z>`. For the
+/// cost of planning one structure in worlds of growing size (`macc generate --centre-in`).
+pub fn centred_in(s: &Scenario, dims: Dims) -> Result<Scenario, GenerateError> {
+    let small = s.dims;
+    if dims.x() < small.x() || dims.y() < small.y() || dims.z() < small.z() {
+        return Err(GenerateError::WorldTooSmall {
+            from: small,
+            to: dims,
+        });
+    }
+    let (dx, dy) = ((dims.x() - small.x()) / 2, (dims.y() - small.y()) / 2);
+    Ok(Scenario {
+        name: format!("{}_in_{dims}", s.name),
+        dims,
+        goal: s
+            .goal
+            .iter()
+            .map(|b| Block::new(b.length, b.rotation, b.centre.offset(dx, dy, 0)))
+            .collect(),
+        description: s
+            .description
+            .as_ref()
+            .map(|d| format!("{d}, centred in a {dims} world")),
+        robots: s.robots,
+    })
+}
+
 /// The scenario in the project's RON format (RULES.md §5).
 pub fn to_ron(s: &Scenario) -> String {
     let mut out = String::new();
@@ -136,13 +172,15 @@ pub fn to_ron(s: &Scenario) -> String {
     out
 }
 
-/// Writes structures `0..count` of `seed` into `dir` (created if needed); returns their paths.
+/// Writes structures `0..count` of `seed` into `dir` (created if needed), each centred in the
+/// world `centre_in` when it is given ([`centred_in`]); returns their paths.
 pub fn write_suite(
     dir: &Path,
     dims: Dims,
     blocks: usize,
     seed: u64,
     count: u64,
+    centre_in: Option<Dims>,
 ) -> Result<Vec<PathBuf>, GenerateError> {
     std::fs::create_dir_all(dir).map_err(|source| GenerateError::Io {
         path: dir.to_path_buf(),
@@ -150,7 +188,10 @@ pub fn write_suite(
     })?;
     let mut paths = Vec::new();
     for index in 0..count {
-        let s = structure(dims, blocks, seed, index)?;
+        let mut s = structure(dims, blocks, seed, index)?;
+        if let Some(big) = centre_in {
+            s = centred_in(&s, big)?;
+        }
         let path = dir.join(format!("{}.ron", s.name));
         std::fs::write(&path, to_ron(&s)).map_err(|source| GenerateError::Io {
             path: path.clone(),
@@ -176,6 +217,27 @@ mod tests {
         let back = Scenario::from_ron(&to_ron(&a), None).unwrap();
         assert_eq!(back, a);
         assert!(a.goal.iter().all(|b| [1, 3, 5].contains(&b.length.get())));
+    }
+
+    #[test]
+    fn centred_in_a_larger_world() {
+        let dims = Dims::new(10, 10, 5).unwrap();
+        let s = structure(dims, 15, 1, 0).unwrap();
+        let big = Dims::new(200, 200, 20).unwrap();
+        let c = centred_in(&s, big).unwrap();
+        assert_eq!(c.name, "random_10x10x5_15block_s1_n0_in_200x200x20");
+        assert_eq!(c.dims, big);
+        for (a, b) in s.goal.iter().zip(&c.goal) {
+            assert_eq!(b.centre, a.centre.offset(95, 95, 0));
+        }
+        // It still loads: inside the world, disjoint, supported.
+        assert_eq!(Scenario::from_ron(&to_ron(&c), None).unwrap(), c);
+        let small = Dims::new(9, 40, 5).unwrap();
+        let e = centred_in(&s, small).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "a 10x10x5 structure does not fit in a 9x40x5 world"
+        );
     }
 
     #[test]

@@ -42,10 +42,12 @@
 pub mod batch;
 pub mod bound;
 mod cube;
+mod fleet;
 pub mod generate;
 mod lowlevel;
 mod pipeline;
 mod refine;
+pub mod region;
 mod report;
 pub mod runs;
 pub mod timeline;

@@ -1,16 +1,15 @@
 //! [`solve`]: high level → ADG → low level (or the one-robot planner) → independent validation.
 
 use crate::bound::soc_lower_bound;
+pub use crate::fleet::Robots;
 use crate::lowlevel::{self, Effort, LowLevelResult};
 use crate::refine::Planned;
+use crate::region::RegionPolicy;
 use crate::report::{Candidate, SolveReport, Stage, StageTimes, Status, one_line};
 use macc_highlevel::{Budget, HeuristicKind, Limit, Outcome, SearchMode, SearchOptions, Strategy};
 use macc_tree::TreeMethod;
 use macc_world::{Block, BlockAction, Plan, Profile, Scenario, World, validate_in};
-use std::fmt;
-use std::num::NonZeroUsize;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::str::FromStr;
 use std::time::{Duration, Instant};
 use tracing::{Span, info_span};
 
@@ -23,42 +22,6 @@ pub enum LowLevelEffort {
     /// [`macc_lowlevel::PostOptimisation::thorough`]: better plans, about 1.7 times the low
     /// level's time.
     Thorough,
-}
-
-/// The fleet: `--robots N` or `--robots auto` (RULES.md §4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Robots {
-    /// Every task may have its own robot, as in the published planner.
-    Auto,
-    /// At most this many robots; one robot runs the one-robot planner of the high level.
-    Limited(NonZeroUsize),
-}
-
-impl Robots {
-    /// One robot.
-    pub const ONE: Robots = Robots::Limited(NonZeroUsize::MIN);
-}
-
-impl fmt::Display for Robots {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Robots::Auto => f.write_str("auto"),
-            Robots::Limited(n) => write!(f, "{n}"),
-        }
-    }
-}
-
-impl FromStr for Robots {
-    type Err = String;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        if s.eq_ignore_ascii_case("auto") {
-            return Ok(Robots::Auto);
-        }
-        s.parse::<NonZeroUsize>()
-            .map(Robots::Limited)
-            .map_err(|_| format!("`{s}` is not a positive number of robots or `auto`"))
-    }
 }
 
 /// Which high level produces the abstract ADD/REMOVE sequence.
@@ -141,6 +104,8 @@ pub struct SolveOptions {
     /// Under `macc2020`: what the cube planner minimises first (RULES.md's makespan, then sum of
     /// costs, by default; or the sum of costs). RULES.md's rules ignore it.
     pub objective: macc_cube::Objective,
+    /// Whether a structure small in a large world is planned in a region around it.
+    pub region: RegionPolicy,
 }
 
 impl Default for SolveOptions {
@@ -156,6 +121,7 @@ impl Default for SolveOptions {
             refine: 0,
             climb: macc_adg::CLIMB_BUILDS,
             objective: macc_cube::Objective::default(),
+            region: RegionPolicy::Auto,
         }
     }
 }
@@ -178,6 +144,9 @@ impl Failure {
 /// Runs the whole pipeline on one scenario. Never panics on a stage's panic: it becomes status
 /// `error` at that stage. `solved` only when [`macc_world::validate()`] accepted the plan.
 pub fn solve(scenario: &Scenario, options: &SolveOptions) -> SolveReport {
+    if let Some(report) = crate::region::solve_in_region(scenario, options) {
+        return report;
+    }
     let span = info_span!("solve", scenario = %scenario.name, robots = %options.robots);
     let _entered = span.enter();
     let started = Instant::now();

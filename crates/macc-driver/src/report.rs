@@ -278,6 +278,10 @@ pub struct SolveReport {
     /// that wrote the line.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub provenance: Option<crate::batch::Provenance>,
+    /// When the structure was planned in a region of a large world: the region, the shift of
+    /// its plan and the expansion's time, or why the whole world was planned instead.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region: Option<crate::region::RegionReport>,
     #[serde(skip)]
     /// The validated plan (for `--plan-out` and the viewer; not serialised).
     pub plan: Option<Plan>,
@@ -326,6 +330,7 @@ impl SolveReport {
             climb: None,
             refinement: None,
             provenance: None,
+            region: None,
             plan: None,
             solved_scenario: None,
         }

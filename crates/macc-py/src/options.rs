@@ -336,6 +336,7 @@ fn combine(g: Given) -> PyResult<PlannerOptions> {
         refine: g.refine.unwrap_or(0),
         climb: g.climb.unwrap_or(defaults.climb),
         objective: defaults.objective,
+        region: defaults.region,
     };
     Ok(PlannerOptions {
         solve,

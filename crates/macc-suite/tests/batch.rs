@@ -20,7 +20,7 @@ fn scratch(name: &str) -> PathBuf {
 /// A small suite: generated structures, the project's scenarios and one file that cannot load.
 fn suite(name: &str) -> PathBuf {
     let dir = scratch(name).join("suite");
-    macc_driver::generate::write_suite(&dir, Dims::new(6, 6, 3).unwrap(), 5, 11, 5).unwrap();
+    macc_driver::generate::write_suite(&dir, Dims::new(6, 6, 3).unwrap(), 5, 11, 5, None).unwrap();
     for f in ["tower_5x5x4.ron", "bridge_7x5x3.ron"] {
         std::fs::copy(
             macc_suite::repo_root().join("scenarios").join(f),
@@ -211,11 +211,11 @@ fn generate_is_deterministic_and_its_structures_load() {
     let dims = Dims::new(8, 8, 4).unwrap();
     let a = scratch("gen-a");
     let b = scratch("gen-b");
-    let pa = macc_driver::generate::write_suite(&a, dims, 10, 5, 4).unwrap();
-    macc_driver::generate::write_suite(&b, dims, 10, 5, 4).unwrap();
+    let pa = macc_driver::generate::write_suite(&a, dims, 10, 5, 4, None).unwrap();
+    macc_driver::generate::write_suite(&b, dims, 10, 5, 4, None).unwrap();
     assert_eq!(files(&a), files(&b));
     let c = scratch("gen-c");
-    macc_driver::generate::write_suite(&c, dims, 10, 6, 4).unwrap();
+    macc_driver::generate::write_suite(&c, dims, 10, 6, 4, None).unwrap();
     assert_ne!(files(&a), files(&c), "another seed, other structures");
     for (i, p) in pa.iter().enumerate() {
         assert_eq!(

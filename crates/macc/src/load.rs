@@ -79,6 +79,12 @@ pub struct PlannerArgs {
     /// graph alone; N is the most candidate graphs it builds. 0 is off.
     #[arg(long, value_name = "N", default_value_t = macc_adg::CLIMB_BUILDS)]
     pub climb: usize,
+    /// `auto`: a structure small in a large world (at least 4 times the cells of its bounding
+    /// box widened by 2 and cut 4 levels above its top) is planned in that region and its plan
+    /// walked in from and out to the world's boundary, then validated in the whole world;
+    /// `world`: every stage works on the whole world.
+    #[arg(long, value_name = "auto|world", default_value_t = macc_driver::region::RegionPolicy::Auto)]
+    pub region: macc_driver::region::RegionPolicy,
     /// The low level's post-optimisation at its most thorough (trip boosts on every plan, up to
     /// five rounds, three plans): better plans for about 1.7 times the low level's time.
     #[arg(long)]
@@ -282,6 +288,7 @@ impl PlannerArgs {
             refine: self.refine,
             climb: self.climb,
             objective: self.objective,
+            region: self.region,
         }
     }
 }

@@ -19,6 +19,10 @@ pub struct GenerateArgs {
     /// Blocks per structure.
     #[arg(long, value_name = "B")]
     pub blocks: usize,
+    /// Centre each structure in this larger world XxYxZ (the file is then named
+    /// `…_in_<X>x<Y>x<Z>.ron`): the same structure in worlds of growing size.
+    #[arg(long, value_name = "XxYxZ", value_parser = parse_world)]
+    pub centre_in: Option<Dims>,
     /// Folder to write `random_<X>x<Y>x<Z>_<B>block_s<S>_n<i>.ron` into.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -51,6 +55,7 @@ pub fn run(args: GenerateArgs) -> Result<(), CliError> {
         args.blocks,
         args.seed,
         args.count,
+        args.centre_in,
     )?;
     for p in &paths {
         println!("{}", p.display());

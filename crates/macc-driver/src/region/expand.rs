@@ -268,10 +268,12 @@ fn block_span(trip: &Trip) -> (usize, usize) {
 }
 
 /// Every trip's walks with the region plan delayed by `shift`, or the first walk not found.
+/// `first`: walks planned before all others, in this order (walks that failed before).
 fn walks_with_shift(
     region: &Region,
     trips: &[Trip],
     timeline: &Timeline,
+    first: &[(Direction, usize)],
 ) -> Result<Vec<Walks>, (Direction, usize)> {
     let shift = timeline.shift;
     let mut reserved = Reservations::default();
@@ -293,7 +295,10 @@ fn walks_with_shift(
         order.push((trip.enter_step + 1 + shift, Direction::In, i));
         order.push((trip.exit_step + shift, Direction::Out, i));
     }
-    order.sort_by_key(|&(t, d, i)| (d == Direction::Out, t, i));
+    order.sort_by_key(|&(t, d, i)| {
+        let promoted = first.iter().position(|&w| w == (d, i));
+        (promoted.unwrap_or(usize::MAX), d == Direction::Out, t, i)
+    });
     let world = WalkWorld { region, timeline };
     let mut found: Vec<(Option<Walk>, usize, Option<Walk>, usize)> =
         trips.iter().map(|_| (None, 0, None, 0)).collect();
@@ -411,17 +416,28 @@ pub(crate) fn expand(
     let epochs = epochs(region, plan);
     let mut last_failure = None;
     let mut chosen = None;
-    for slack in SLACKS {
+    'slacks: for slack in SLACKS {
         let timeline = Timeline {
             epochs: epochs.clone(),
             shift: least + slack,
         };
-        match walks_with_shift(region, &trips, &timeline) {
-            Ok(w) => {
-                chosen = Some((w, least + slack));
-                break;
+        // Prioritized planning with restarts: a walk not found goes first next time, until one
+        // fails that went first already.
+        let mut first: Vec<(Direction, usize)> = Vec::new();
+        loop {
+            match walks_with_shift(region, &trips, &timeline, &first) {
+                Ok(w) => {
+                    chosen = Some((w, least + slack));
+                    break 'slacks;
+                }
+                Err(f) => {
+                    last_failure = Some(f);
+                    if first.contains(&f) {
+                        break;
+                    }
+                    first.insert(0, f);
+                }
             }
-            Err(f) => last_failure = Some(f),
         }
     }
     let Some((walks, shift)) = chosen else {

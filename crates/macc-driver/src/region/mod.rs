@@ -16,13 +16,15 @@
 //! the region border cell, arriving exactly when the region plan enters, and an out-walk from
 //! the border cell it leaves from to a real boundary cell. The whole region plan is delayed by
 //! one shift `S` (the least that lets every in-walk start at step 0 or later, plus a slack that
-//! grows when a walk is not found), so its steps keep their relative timing. Each walk is found
+//! grows when the walks are not found), so its steps keep their relative timing. Each walk is found
 //! by a space-time A* ([`walks`]) that checks every step against the rules in the real world:
 //! end states legal in the worlds before and after the step (the region plan's block changes,
 //! replayed), turning squares clear, and the step's swept cells disjoint from a reservation table
 //! that holds the swept cells of every region step (in real coordinates, carried cells that
 //! stick out of the region included) and of every walk found before. A walk may cross region
-//! cells where they are free. Then every trip is given a real robot: a trip's real robot must be
+//! cells where they are free, and join its trip up to 3 region steps late or leave it up to 3
+//! early. In-walks are planned first (their last steps are forced), then out-walks; a walk not
+//! found is planned first in the next attempt (prioritized planning with restarts). Then every trip is given a real robot: a trip's real robot must be
 //! at the depot when the trip's in-walk enters, so trips are assigned greedily in order of their
 //! entering step to the lowest-numbered robot that is back (a new robot with `--robots auto`,
 //! none beyond `N` with `--robots N`).
@@ -37,8 +39,9 @@
 //! meet inside the region too, where the region's validator checks them. Above the region (the
 //! headroom cut) nothing is argued: the real validator replays the whole expanded plan in the
 //! real world before the plan is reported, and a plan it rejects, or a walk or a robot not found,
-//! makes [`crate::solve`] plan in the whole world instead (the report's `region.fallback` says
-//! why). So a reported plan is always one the validator accepted in the real world.
+//! makes [`crate::solve`] try a region [`WIDER_MARGIN`] cells wider (`region.retried` says why),
+//! and then the whole world (`region.fallback` says why). So a reported plan is always one the
+//! validator accepted in the real world.
 //!
 //! **What it costs.** The stages run on the region's cells; the expansion's A* expands about as
 //! many nodes as the walks are long (its estimate, the flat distance to the nearest side of the
@@ -63,6 +66,10 @@ pub const MARGIN: i32 = 2;
 /// Levels kept above the goal's top cell: a robot placing the top block stands at its level and
 /// carries it one level up; scaffolding and staircases stay below.
 pub const HEADROOM: i32 = 4;
+
+/// The margin of the second region tried when the first one's plan cannot be expanded (the
+/// robots' ways differ in a wider region).
+pub const WIDER_MARGIN: i32 = 6;
 
 /// A region is used when the world has at least this many times its cells.
 pub const WORLD_TO_REGION: usize = 4;
@@ -113,14 +120,19 @@ impl Region {
     /// The region around `goal` in `world`, or `None` when the whole world is not at least
     /// [`WORLD_TO_REGION`] times larger (or the goal is empty).
     pub fn around(world: Dims, goal: &[Block]) -> Option<Region> {
+        Self::with_margin(world, goal, MARGIN)
+    }
+
+    /// [`Region::around`] with `margin` cells on each side instead of [`MARGIN`].
+    pub fn with_margin(world: Dims, goal: &[Block], margin: i32) -> Option<Region> {
         let cells: Vec<Cell> = goal.iter().flat_map(|b| b.cells()).collect();
         let lo = |f: fn(&Cell) -> i32| cells.iter().map(f).min();
         let hi = |f: fn(&Cell) -> i32| cells.iter().map(f).max();
         let (x0, x1) = (lo(|c| c.x)?, hi(|c| c.x)?);
         let (y0, y1) = (lo(|c| c.y)?, hi(|c| c.y)?);
         let top = hi(|c| c.z)?;
-        let (x0, x1) = ((x0 - MARGIN).max(0), (x1 + MARGIN).min(world.x() - 1));
-        let (y0, y1) = ((y0 - MARGIN).max(0), (y1 + MARGIN).min(world.y() - 1));
+        let (x0, x1) = ((x0 - margin).max(0), (x1 + margin).min(world.x() - 1));
+        let (y0, y1) = ((y0 - margin).max(0), (y1 + margin).min(world.y() - 1));
         let z = (top + 1 + HEADROOM).min(world.z());
         let dims = Dims::new(i64::from(x1 - x0 + 1), i64::from(y1 - y0 + 1), i64::from(z)).ok()?;
         (dims.cell_count().saturating_mul(WORLD_TO_REGION) <= world.cell_count()).then_some(
@@ -184,6 +196,8 @@ pub struct RegionReport {
     pub shift: Option<usize>,
     /// Seconds spent on the walks and the robots' assignment (part of the low level's time).
     pub expansion_s: Option<f64>,
+    /// Why the first region's plan was not used, when this region is the wider one tried next.
+    pub retried: Option<String>,
     /// Why the region's plan was not used (the plan is then the whole world's), if it was not.
     pub fallback: Option<String>,
 }
@@ -196,7 +210,11 @@ impl RegionReport {
             dims: [region.dims.x(), region.dims.y(), region.dims.z()],
             shift: None,
             expansion_s: None,
+            retried: None,
             fallback: None,
         }
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -1,7 +1,7 @@
 //! [`solve_in_region`]: the pipeline on the region, the expansion and the real validation, or
 //! the whole world when one of them fails.
 
-use super::{Region, RegionPolicy, RegionReport, expand};
+use super::{Region, RegionPolicy, RegionReport, WIDER_MARGIN, expand};
 use crate::pipeline::{HighLevel, Robots, SolveOptions, validation_stage};
 use crate::report::{SolveReport, Status, one_line};
 use crate::soc_lower_bound;
@@ -16,7 +16,9 @@ use tracing::info_span;
 /// The region's report is kept (its stages' times and figures, its candidates and refinement)
 /// with the real world's plan, figures and validation; the expansion's time is added to the low
 /// level's. When the region is not solved, or its plan cannot be expanded, or the real validator
-/// rejects it, the whole world is planned with the time left and `region.fallback` says why.
+/// rejects it, a region [`WIDER_MARGIN`] cells wider is tried (`region.retried` says why), and
+/// when that fails too the whole world is planned with the time left and `region.fallback` says
+/// why.
 pub(crate) fn solve_in_region(scenario: &Scenario, options: &SolveOptions) -> Option<SolveReport> {
     let applies = options.region == RegionPolicy::Auto
         && options.rules == Profile::Cuboid
@@ -34,13 +36,37 @@ pub(crate) fn solve_in_region(scenario: &Scenario, options: &SolveOptions) -> Op
         ..options.clone()
     };
     let mut summary = RegionReport::new(&region);
-    let fallback = match planned_in_region(scenario, &whole, &region, &mut summary) {
+    let first = match planned_in_region(scenario, &whole, &region, &mut summary) {
         Ok(mut report) => {
             report.region = Some(summary);
             report.time_s.total = started.elapsed().as_secs_f64();
             return Some(report);
         }
         Err(reason) => reason,
+    };
+    tracing::info!(reason = %first, "region plan not used: trying a wider region");
+    // A wider region, in the time left: the robots' ways to the border differ there.
+    let wider = Region::with_margin(scenario.dims, &scenario.goal, WIDER_MARGIN)
+        .filter(|w| w.dims != region.dims);
+    let fallback = match wider {
+        Some(wider) => {
+            let left = options.time_limit.saturating_sub(started.elapsed());
+            let mut again = RegionReport::new(&wider);
+            again.retried = Some(one_line(&first));
+            let timed = SolveOptions {
+                time_limit: left,
+                ..whole.clone()
+            };
+            match planned_in_region(scenario, &timed, &wider, &mut again) {
+                Ok(mut report) => {
+                    report.region = Some(again);
+                    report.time_s.total = started.elapsed().as_secs_f64();
+                    return Some(report);
+                }
+                Err(reason) => format!("{first}; in the wider region: {reason}"),
+            }
+        }
+        None => first,
     };
     tracing::info!(reason = %fallback, "region plan not used: planning in the whole world");
     let left = options.time_limit.saturating_sub(started.elapsed());

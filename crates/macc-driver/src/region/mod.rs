@@ -6,10 +6,10 @@
 //! goal's top cell (clipped to the world's height). When the world has at least
 //! [`WORLD_TO_REGION`] times the region's cells, [`crate::solve`] plans the scenario in the
 //! region as if it were the world (the high level, the interface, the low level and the region's
-//! own validation all see only the region), then [`expand`] turns the region plan into a plan of
-//! the real world, and the real validator replays that plan in the real world. In a world that is
-//! barely larger than its structure (the published 10×10×5 suites) there is no region and
-//! nothing changes.
+//! own validation all see only the region), then the expansion (`expand.rs`) turns the region
+//! plan into a plan of the real world, and the real validator replays that plan in the real
+//! world. In a world that is barely larger than its structure (the published 10×10×5 suites)
+//! there is no region and nothing changes.
 //!
 //! **The expansion.** The region plan's robots enter at the region's border cells and leave from
 //! them. In the real world each such trip gets a *walk*: an in-walk from a real boundary cell to
@@ -17,17 +17,17 @@
 //! the border cell it leaves from to a real boundary cell. The whole region plan is delayed by
 //! one shift `S` (the least that lets every in-walk start at step 0 or later, plus a slack that
 //! grows when the walks are not found), so its steps keep their relative timing. Each walk is found
-//! by a space-time A* ([`walks`]) that checks every step against the rules in the real world:
+//! by a space-time A* (`walks.rs`) that checks every step against the rules in the real world:
 //! end states legal in the worlds before and after the step (the region plan's block changes,
 //! replayed), turning squares clear, and the step's swept cells disjoint from a reservation table
 //! that holds the swept cells of every region step (in real coordinates, carried cells that
 //! stick out of the region included) and of every walk found before. A walk may cross region
 //! cells where they are free, and join its trip up to 3 region steps late or leave it up to 3
 //! early. In-walks are planned first (their last steps are forced), then out-walks; a walk not
-//! found is planned first in the next attempt (prioritized planning with restarts). Then every trip is given a real robot: a trip's real robot must be
-//! at the depot when the trip's in-walk enters, so trips are assigned greedily in order of their
-//! entering step to the lowest-numbered robot that is back (a new robot with `--robots auto`,
-//! none beyond `N` with `--robots N`).
+//! found is planned first in the next attempt (prioritized planning with restarts). Then every trip
+//! is given a real robot: a trip's real robot must be at the depot when the trip's in-walk enters,
+//! so trips are assigned greedily in order of their entering step to the lowest-numbered robot that
+//! is back (a new robot with `--robots auto`, none beyond `N` with `--robots N`).
 //!
 //! **Why the expanded plan is valid.** Each region step is valid in the region world, and the
 //! real world holds exactly the region's blocks at the same (shifted) times; outside the region

@@ -41,6 +41,7 @@
 
 pub mod batch;
 pub mod bound;
+pub mod budget;
 mod cube;
 pub mod generate;
 mod lowlevel;

@@ -1,6 +1,7 @@
 //! [`solve`]: high level → ADG → low level (or the one-robot planner) → independent validation.
 
 use crate::bound::soc_lower_bound;
+use crate::budget::{high_level_time, large_goal_improvement_time, low_level_time};
 use crate::lowlevel::{self, Effort, LowLevelResult};
 use crate::refine::Planned;
 use crate::report::{Candidate, SolveReport, Stage, StageTimes, Status, one_line};
@@ -597,20 +598,6 @@ pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic".to_string())
 }
 
-/// The high level's share of the total time budget: all but a tenth, so that a high level that
-/// uses its whole budget still leaves the low level time to plan (its median is a fraction of a
-/// second; without a reserve, a loaded machine lost structures the high level had solved).
-pub fn high_level_time(total: Duration) -> Duration {
-    total.mul_f64(0.9)
-}
-
-/// The low level's share of what the earlier stages left: all but a twentieth, kept for the
-/// independent validation that follows it (on 30x30 heightmaps a replay of the plan takes 1-2 s,
-/// and without the reserve a run overran `--time-limit` by that much).
-pub fn low_level_time(remaining: Duration) -> Duration {
-    remaining.mul_f64(0.95)
-}
-
 /// The abstract sequence, or the status and the reason of the high level's failure.
 pub type HighLevelResult = Result<Vec<BlockAction>, (Status, String)>;
 
@@ -698,6 +685,7 @@ pub fn abstract_plan(
                     time_limit: high_level_time(options.time_limit),
                     max_memory_bytes: options.memory_limit_bytes,
                 },
+                large_goal_improvement: Some(large_goal_improvement_time(options.time_limit)),
                 ..SearchOptions::default()
             };
             let (outcome, stats) = macc_highlevel::plan(scenario.dims, &scenario.goal, &search);

@@ -26,8 +26,9 @@
 //! reported is the best in the objective's order of all those validated.
 
 use crate::SolveOptions;
+use crate::budget::low_level_time;
 use crate::lowlevel::Effort;
-use crate::pipeline::{Robots, action_graph, low_level, low_level_time};
+use crate::pipeline::{Robots, action_graph, low_level};
 use crate::report::{Refinement, RefinementStop};
 use macc_adg::ActionGraph;
 use macc_world::{Block, BlockAction, Plan, World, validate};

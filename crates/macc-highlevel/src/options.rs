@@ -112,6 +112,11 @@ pub struct SearchOptions {
     pub forest_cache: usize,
     /// Expansions of the improvement pass after a portfolio solution with scaffolding (0: none).
     pub improvement_expansions: usize,
+    /// How long after its start the search of a large goal (40 blocks or more) may look for a
+    /// sequence shorter than its first one (the block-by-block plan, see `crate::staged`);
+    /// `None`: half the time limit. A caller whose later stages need the rest of a shared
+    /// budget sets it lower.
+    pub large_goal_improvement: Option<Duration>,
 }
 
 /// Which passes a search runs (see [`crate::search`]).

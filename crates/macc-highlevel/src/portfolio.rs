@@ -11,7 +11,8 @@ use crate::improvement::{
 use crate::options::{Budget, Focus, HeuristicKind, Pass, SearchMode, SearchOptions, Strategy};
 use crate::problem::{Limit, Outcome, Problem, SearchStats};
 use crate::staged::{
-    Scale, StagedFailure, build_order, plan_staged, split_order, stage_goals, stages_in_order,
+    Scale, StagedFailure, build_order, plan_block_by_block, plan_staged, split_order, stage_goals,
+    stages_in_order,
 };
 use macc_world::BlockAction;
 use std::time::Instant;
@@ -24,6 +25,7 @@ impl Default for SearchOptions {
             budget: Budget::default(),
             forest_cache: 4096,
             improvement_expansions: IMPROVEMENT_EXPANSIONS,
+            large_goal_improvement: None,
         }
     }
 }
@@ -130,13 +132,9 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
                         }
                         // Each stage had its own improvement step; over the whole of a large
                         // goal an expansion costs too much to find a shorter sequence in time.
+                        // Its unneeded scaffold pairs are dropped already (`large_staged`).
                         Scale::Large => {
                             stats.root_estimate = root_estimate(problem);
-                            let actions = crate::polish::drop_unneeded_scaffolds(
-                                problem.dims,
-                                &problem.goal,
-                                actions,
-                            );
                             return (Outcome::Solved(actions), stats);
                         }
                     });
@@ -212,11 +210,71 @@ pub fn search(problem: &Problem, options: &SearchOptions) -> (Outcome, SearchSta
     }
 }
 
-/// The staged plan (see `crate::staged`) under the splits of [`split_order`], the first that
-/// succeeds; `Err` when the time or memory budget stops it. At [`Scale::Large`], a part that
-/// fails is moved to the front of the build order and the plan is made again, up to
-/// [`LARGE_REORDERS`] times per split: a part that others wall in is built before them.
+/// The staged plan: by parts ([`by_parts`]) for a small goal, [`large_staged`] for a large one.
 fn staged(
+    problem: &Problem,
+    options: &SearchOptions,
+    start: Instant,
+    stats: &mut SearchStats,
+) -> Result<Option<Vec<BlockAction>>, Limit> {
+    if Scale::of(problem) == Scale::Large {
+        return large_staged(problem, options, start, stats);
+    }
+    by_parts(problem, options, start, stats)
+}
+
+/// The staged plan of a large goal, anytime: the block-by-block plan first (one block per
+/// stage, each stage cleaning up after itself: seldom the shortest, but found in a few seconds
+/// where the plan by parts can fail after most of the time budget), then the plan by parts
+/// ([`by_parts`]) until [`SearchOptions::large_goal_improvement`], the shorter of the two once
+/// their unneeded scaffold pairs are dropped. When the block-by-block plan fails, the plan by
+/// parts has the whole time budget.
+fn large_staged(
+    problem: &Problem,
+    options: &SearchOptions,
+    start: Instant,
+    stats: &mut SearchStats,
+) -> Result<Option<Vec<BlockAction>>, Limit> {
+    let drop =
+        |actions| crate::polish::drop_unneeded_scaffolds(problem.dims, &problem.goal, actions);
+    let first = match plan_block_by_block(problem, options, start, stats) {
+        Ok(actions) => drop(actions),
+        Err(StagedFailure::Stopped(limit @ (Limit::Time | Limit::Memory))) => return Err(limit),
+        Err(_) => return Ok(by_parts(problem, options, start, stats)?.map(drop)),
+    };
+    tracing::debug!(
+        actions = first.len(),
+        seconds = start.elapsed().as_secs_f64(),
+        "block-by-block plan"
+    );
+    let mut improving = options.clone();
+    improving.budget.time_limit = (options.large_goal_improvement)
+        .unwrap_or(options.budget.time_limit / 2)
+        .min(options.budget.time_limit);
+    if start.elapsed() >= improving.budget.time_limit {
+        return Ok(Some(first));
+    }
+    // Any limit of the plan by parts (its own time limit above all) leaves the first plan.
+    let parts = by_parts(problem, &improving, start, stats)
+        .ok()
+        .flatten()
+        .map(drop);
+    tracing::debug!(
+        actions = parts.as_ref().map(Vec::len),
+        seconds = start.elapsed().as_secs_f64(),
+        "plan by parts"
+    );
+    Ok(Some(match parts {
+        Some(parts) if parts.len() < first.len() => parts,
+        _ => first,
+    }))
+}
+
+/// The staged plan by parts (see `crate::staged`) under the splits of [`split_order`], the
+/// first that succeeds; `Err` when the time or memory budget stops it. At [`Scale::Large`], a
+/// part that fails is moved to the front of the build order and the plan is made again, up to
+/// [`LARGE_REORDERS`] times per split: a part that others wall in is built before them.
+fn by_parts(
     problem: &Problem,
     options: &SearchOptions,
     start: Instant,

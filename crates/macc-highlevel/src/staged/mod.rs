@@ -26,12 +26,14 @@
 //! burying a scaffold under a goal block; and the failure names the part
 //! ([`StagedFailure::Unsolved`]) so that the caller can build that part earlier.
 
+mod blocks;
 mod climb;
 mod congruence;
 mod parts;
 #[cfg(test)]
 mod tests;
 
+pub(crate) use blocks::plan_block_by_block;
 pub(crate) use parts::{StageGoal, build_order, split_order, stage_goals, stages_in_order};
 
 use crate::astar::{Stage, run_pass};
@@ -371,6 +373,9 @@ impl Planner<'_> {
             passes_run.truncate(1);
         }
         let Some((actions, root, expanded)) = self.solve_stage(&passes_run, &stage)? else {
+            if tracing::enabled!(tracing::Level::DEBUG) {
+                self.explain_failure(g, done);
+            }
             return Ok(false);
         };
         let actions = crate::polish::drop_unneeded_suffix(dims, problem.goal(), done, actions);
@@ -398,6 +403,42 @@ impl Planner<'_> {
         };
         done.extend(actions);
         Ok(true)
+    }
+
+    /// Logs (at debug level) what a failed stage `g` after `done` asked for: each of its blocks
+    /// not yet there, whether the world allows it now, and which unplaced goal blocks it would
+    /// make impossible to place once there.
+    fn explain_failure(&self, g: &StageGoal, done: &[BlockAction]) {
+        let problem = self.problem;
+        let Some(world) = crate::polish::world_after(problem.dims(), done, &[]) else {
+            return;
+        };
+        let active_placed = |i: usize| problem.goal()[i].cells().all(|c| world.is_filled(c));
+        let placed: Vec<bool> = (0..problem.goal().len()).map(active_placed).collect();
+        let mut placed_goal = Occupancy::empty(problem.dims());
+        for (i, b) in problem.goal().iter().enumerate() {
+            if placed[i] {
+                placed_goal.set_block(b, true);
+            }
+        }
+        for (i, b) in problem.goal().iter().enumerate() {
+            if !g.active[i] || placed[i] {
+                continue;
+            }
+            let mut after = placed_goal.clone();
+            after.set_block(b, true);
+            let forbids: Vec<usize> = (0..problem.goal().len())
+                .filter(|&j| j != i && !placed[j])
+                .filter(|&j| crate::problem::goal_blocks_forbid(&after, &problem.goal()[j]))
+                .collect();
+            tracing::debug!(
+                block = i,
+                at = %b,
+                now = ?macc_world::placeability(&world, b),
+                ?forbids,
+                "failed stage's block"
+            );
+        }
     }
 
     /// Runs the stage's passes until one solves it ([`Solved`]); `None` when none does within the

@@ -1,34 +1,53 @@
-//! A large goal planned one block at a time ([`plan_block_by_block`]): the fallback when its
-//! staged plans by parts fail.
+//! A large goal planned one block at a time ([`plan_block_by_block`]): its first sequence,
+//! found within seconds where the staged plan by parts can fail after most of the budget.
 //!
 //! Each stage adds one goal block to the world the earlier stages left and takes its own
 //! scaffolding away again, so every stage starts from goal blocks only: no scaffold can be
 //! trapped by later blocks or buried under them, and each search is small (one block, its
-//! staircase). The blocks go level by level from the bottom up, in goal order within a level.
-//! A block whose stage fails is deferred and tried again after each block that succeeds (the
-//! others may give it a way up). When a level's deferred blocks all fail, the level is planned
-//! again from where it started with those blocks first (a block that its neighbours wall in
-//! once they are placed, such as one at the world's edge reached only across them), a few
-//! times at most. The scaffold pairs that the rest does not need, and the scaffolds taken away
-//! and put back, are dropped from the whole sequence afterwards.
+//! staircase). A block is *ready* once the goal blocks directly below its cells are placed
+//! (they could not be placed after it). Each step tries the ready blocks in order — by level,
+//! then goal order — skipping one that would make another goal block impossible to place, and
+//! places the first whose stage succeeds. A block whose stage failed is tried again only after
+//! a block near it is placed (one that may give its robot a place to stand or climb).
+//!
+//! When no ready block can be placed, the plan starts again with the first of them promoted:
+//! the first time first among the blocks of its level (a block that its level's neighbours
+//! wall in once they are placed, such as one at the world's edge reached only across them),
+//! the second time together with the blocks under it, each placed as soon as it is ready (a high
+//! block whose climb lower blocks of other parts would cut off). A few restarts at most;
+//! stages that an earlier attempt ran in the same world are not run again. The scaffold pairs
+//! that the rest does not need, and the scaffolds taken away and put back, are dropped from the
+//! whole sequence afterwards (by the caller).
 
 use super::{Burying, Planner, Scale, StageGoal, StagePasses, StagedFailure};
 use crate::options::SearchOptions;
 use crate::problem::{Problem, SearchStats, goal_blocks_forbid};
-use macc_world::{BlockAction, Occupancy};
+use macc_world::{Block, BlockAction, Occupancy};
 use std::time::Instant;
 
-/// Most times one level is planned again with its failed blocks first.
-const LEVEL_RESTARTS: usize = 4;
-
-/// Most failed stages of one block in one plan of its level.
-const BLOCK_TRIES: usize = 3;
+/// Most restarts of the plan, each with one more block promoted.
+const RESTARTS: usize = 8;
 
 /// Expansions per goal block of all the stages' passes together.
 const EXPANSIONS_PER_BLOCK: usize = 400;
 
+/// A failed block is tried again once a block with a cell within this many cells of one of its
+/// cells (horizontally, at any level) is placed.
+const NEAR: i32 = 2;
+
+/// How a block is ordered among the ready ones.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Promotion {
+    /// Placed as soon as it is ready (a promoted block and the blocks under it).
+    AsSoonAsReady,
+    /// First among the blocks of its level.
+    FirstInLevel,
+    /// In goal order within its level.
+    None,
+}
+
 /// Plans `problem`'s goal one block at a time (see the module head); fails with
-/// [`StagedFailure::Unsolved`] when a level's blocks cannot all be placed, or with the limit
+/// [`StagedFailure::Unsolved`] when the restarts do not place every block, or with the limit
 /// that stopped a stage.
 pub(crate) fn plan_block_by_block(
     problem: &Problem,
@@ -46,96 +65,139 @@ pub(crate) fn plan_block_by_block(
         scale: Scale::Large,
         burying: Burying::AsMade,
     };
-    let mut levels: Vec<i32> = goal.iter().map(|b| b.centre.z).collect();
-    levels.sort_unstable();
-    levels.dedup();
-    let mut placed = vec![false; goal.len()];
-    let mut done: Vec<BlockAction> = Vec::new();
-    for z in levels {
-        let mut order: Vec<usize> = (0..goal.len()).filter(|&i| goal[i].centre.z == z).collect();
-        let (mark, placed_before) = (done.len(), placed.clone());
-        let mut restarts = 0;
-        loop {
-            let failed = planner.plan_level_blocks(&order, &mut placed, &mut done)?;
-            if failed.is_empty() {
-                break;
+    let below = blocks_below(problem);
+    let mut promotion = vec![Promotion::None; goal.len()];
+    // The stages run so far, in order: block and sequence (`None`: failed).
+    let mut memo: Vec<(usize, Option<Vec<BlockAction>>)> = Vec::new();
+    for restart in 0..=RESTARTS {
+        let stuck = match planner.attempt(&below, &promotion, &mut memo)? {
+            Ok(done) => return Ok(done),
+            Err(stuck) => stuck,
+        };
+        tracing::debug!(block = stuck, restart, "block by block: stuck");
+        if promotion[stuck] == Promotion::None {
+            promotion[stuck] = Promotion::FirstInLevel;
+        } else {
+            // The block and everything under it, as soon as each is ready.
+            let mut chain = vec![stuck];
+            while let Some(i) = chain.pop() {
+                promotion[i] = Promotion::AsSoonAsReady;
+                chain.extend(
+                    below[i]
+                        .iter()
+                        .filter(|&&j| promotion[j] != Promotion::AsSoonAsReady),
+                );
             }
-            tracing::debug!(level = z, ?failed, restarts, "block by block: level failed");
-            if restarts == LEVEL_RESTARTS {
-                return Err(StagedFailure::Unsolved { part: 0 });
-            }
-            restarts += 1;
-            done.truncate(mark);
-            placed.clone_from(&placed_before);
-            // The blocks that failed first, then the others in their order.
-            let rest: Vec<usize> = order
-                .iter()
-                .copied()
-                .filter(|i| !failed.contains(i))
-                .collect();
-            order = failed.into_iter().chain(rest).collect();
         }
     }
-    Ok(done)
+    Err(StagedFailure::Unsolved { part: 0 })
+}
+
+/// For each goal block, the goal blocks with a cell directly below one of its cells.
+fn blocks_below(problem: &Problem) -> Vec<Vec<usize>> {
+    let goal = problem.goal();
+    let dims = problem.dims();
+    let mut owner: Vec<Option<usize>> = vec![None; dims.cell_count()];
+    for (i, b) in goal.iter().enumerate() {
+        for c in b.cells() {
+            if let Some(k) = dims.index(c) {
+                owner[k] = Some(i);
+            }
+        }
+    }
+    (goal.iter())
+        .map(|b| {
+            let mut under: Vec<usize> = (b.cells())
+                .filter_map(|c| dims.index(c.below()).and_then(|k| owner[k]))
+                .collect();
+            under.sort_unstable();
+            under.dedup();
+            under
+        })
+        .collect()
+}
+
+/// Whether two blocks have cells within [`NEAR`] cells of each other horizontally.
+fn near(a: &Block, b: &Block) -> bool {
+    a.cells().any(|p| {
+        b.cells()
+            .any(|q| (p.x - q.x).abs() <= NEAR && (p.y - q.y).abs() <= NEAR)
+    })
 }
 
 impl Planner<'_> {
-    /// Places the blocks `order` (one level's) one stage each after `done`, a failed one
-    /// deferred and tried again after each success; returns the blocks left unplaced (empty
-    /// when all are placed).
-    fn plan_level_blocks(
+    /// One attempt under `promotion`: the whole sequence, or the first ready block that could
+    /// not be placed when none could. `memo` holds the stages of the previous attempt in order;
+    /// while this attempt runs the same stages (the same block after the same ones), their
+    /// results are taken from it, and it ends holding this attempt's.
+    fn attempt(
         &mut self,
-        order: &[usize],
-        placed: &mut [bool],
-        done: &mut Vec<BlockAction>,
-    ) -> Result<Vec<usize>, StagedFailure> {
-        let mut waiting: Vec<usize> = order.to_vec();
-        // How often each block's stage failed: past `BLOCK_TRIES`, it is given up for this
-        // plan of the level (a stage that fails can use up its passes' whole budgets).
-        let mut fails = vec![0usize; self.problem.goal().len()];
-        let mut given_up: Vec<usize> = Vec::new();
-        loop {
-            let mut progress = false;
-            let mut still: Vec<usize> = Vec::new();
-            for (k, &i) in waiting.iter().enumerate() {
-                if progress {
-                    // After a success the deferred blocks go first again.
-                    still.extend_from_slice(&waiting[k..]);
-                    break;
-                }
-                let mut active = placed.to_vec();
-                active[i] = true;
-                if forbids_another(self.problem, &active) {
-                    // Its stage would fail at once: tried again after another block.
-                    still.push(i);
+        below: &[Vec<usize>],
+        promotion: &[Promotion],
+        memo: &mut Vec<(usize, Option<Vec<BlockAction>>)>,
+    ) -> Result<Result<Vec<BlockAction>, usize>, StagedFailure> {
+        let goal = self.problem.goal();
+        let key = |i: usize| (promotion[i], goal[i].centre.z, i);
+        let mut placed = vec![false; goal.len()];
+        // Failed and not yet worth trying again.
+        let mut failed = vec![false; goal.len()];
+        let mut done: Vec<BlockAction> = Vec::new();
+        let previous = std::mem::take(memo);
+        let mut same = true;
+        while placed.iter().any(|&p| !p) {
+            let mut ready: Vec<usize> = (0..goal.len())
+                .filter(|&i| !placed[i] && below[i].iter().all(|&j| placed[j]))
+                .collect();
+            ready.sort_by_key(|&i| key(i));
+            let mut next = None;
+            for &i in &ready {
+                if failed[i] {
                     continue;
                 }
-                let stage = StageGoal {
-                    active,
-                    clean: true,
-                };
-                let ok = self
-                    .plan_stage(&stage, &[], StagePasses::All, done)
-                    .map_err(StagedFailure::Stopped)?;
-                tracing::trace!(block = i, ok, actions = done.len(), "block by block: stage");
-                if ok {
-                    placed[i] = true;
-                    progress = true;
-                } else {
-                    fails[i] += 1;
-                    if fails[i] == BLOCK_TRIES {
-                        given_up.push(i);
-                    } else {
-                        still.push(i);
+                let mut active = placed.clone();
+                active[i] = true;
+                if forbids_another(self.problem, &active) {
+                    continue;
+                }
+                let k = memo.len();
+                let result = match previous.get(k) {
+                    Some((b, result)) if same && *b == i => result.clone(),
+                    _ => {
+                        same = false;
+                        let stage = StageGoal {
+                            active,
+                            clean: true,
+                        };
+                        let mut with = done.clone();
+                        let ok = self
+                            .plan_stage(&stage, &[], StagePasses::All, &mut with)
+                            .map_err(StagedFailure::Stopped)?;
+                        ok.then(|| with[done.len()..].to_vec())
                     }
+                };
+                memo.push((i, result.clone()));
+                match result {
+                    Some(actions) => {
+                        done.extend(actions);
+                        next = Some(i);
+                        break;
+                    }
+                    None => failed[i] = true,
                 }
             }
-            if still.is_empty() || !progress {
-                given_up.extend(still);
-                return Ok(given_up);
+            let Some(i) = next else {
+                let stuck = ready.iter().copied().find(|&i| failed[i]);
+                // Every ready block would make another impossible: the first of them.
+                return Ok(Err(stuck.unwrap_or(ready[0])));
+            };
+            placed[i] = true;
+            for j in 0..goal.len() {
+                if failed[j] && near(&goal[i], &goal[j]) {
+                    failed[j] = false;
+                }
             }
-            waiting = still;
         }
+        Ok(Ok(done))
     }
 }
 

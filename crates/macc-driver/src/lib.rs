@@ -32,7 +32,7 @@
 //! - Results do not depend on the number of threads: [`batch`] solves every structure on its
 //!   own, with the same options.
 //!
-//! Besides [`solve`]: [`batch`] (many structures in parallel, JSON lines, CSV, resume, shards,
+//! Besides [`solve`]: [`budget`] (how the time limit is split between the stages), [`batch`] (many structures in parallel, JSON lines, CSV, resume, shards,
 //! the Table 1 summary), [`generate`] (random test structures like the paper's),
 //! [`timeline`] (a validated plan replayed into a `macc_view::Timeline`), [`tree`] (a
 //! tree-based plan turned into abstract block actions).

@@ -105,8 +105,9 @@ impl Default for HighLevel {
 pub struct SolveOptions {
     /// The fleet: `auto` (as many robots as the allocation can use) or at most `n`.
     pub robots: Robots,
-    /// The total time budget: the high level gets nine tenths of it (`high_level_time`), the
-    /// low level what remains but a twentieth (`low_level_time`), the validation the rest.
+    /// The total time budget: the high level gets nine tenths of it at most, and a large goal's
+    /// high level a quarter for improving its first sequence; the low level what remains but a
+    /// twentieth, the validation the rest (see [`crate::budget`]).
     pub time_limit: Duration,
     /// The high level's memory budget.
     pub memory_limit_bytes: usize,

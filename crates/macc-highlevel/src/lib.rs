@@ -29,12 +29,17 @@
 //!   staged sequence becomes an incumbent that later passes only replace by a shorter one. A
 //!   part congruent to an earlier one (a horizontal rotation or reflection and a translation
 //!   away) may take over that part's sequence, carried over and re-checked action by action.
-//! - A goal of 40 blocks or more is planned in stages before any pass over the whole goal (an
-//!   expansion over a large goal evaluates children for every block), with the greedy passes
-//!   only and small expansion caps per stage; a clean-up that fails is planned together with the
-//!   stages before it, a part that still fails is planned again without burying a scaffold, and
-//!   a part that fails then is moved to the front of the build order (a few times at most). Its
-//!   staged sequence is final once unneeded scaffold pairs are dropped.
+//! - A goal of 40 blocks or more is planned one block at a time first: one stage per goal block
+//!   that also takes its scaffolding away, the blocks by level as they become ready, a block
+//!   whose stage fails tried again after a block near it, and a few restarts with the block that
+//!   got stuck promoted (first in its level, then with the blocks under it as soon as they are
+//!   ready). Then, until [`SearchOptions::large_goal_improvement`], the plan by parts looks for a
+//!   shorter sequence: stages before any pass over the whole goal (an expansion over a large
+//!   goal evaluates children for every block), with the greedy passes only and small expansion
+//!   caps per stage; a clean-up that fails is planned together with the stages before it, a part
+//!   that still fails is planned again without burying a scaffold, and a part that fails then is
+//!   moved to the front of the build order (a few times at most). The shorter of the two, once
+//!   unneeded scaffold pairs are dropped, is final.
 //! - A level of a part whose last block needs a climb the estimates cannot see (its access
 //!   locations inside the level's other blocks are gone when it comes last, as for the outer
 //!   one of three long blocks side by side) gets that climb built first, by a stage whose goal
@@ -45,9 +50,11 @@
 //!   stage is planned as before.
 //! - Deterministic: no hash-order iteration influences the result, and the search is one thread
 //!   whatever the caller's thread count. Budgets are counts of expansions except the wall-clock
-//!   time limit, which stops a search, caps the improvement steps at half of it, and lets a large
-//!   goal's failed clean-ups be merged with earlier stages only in its first half: under a tight
-//!   limit on a loaded machine, those may change the outcome.
+//!   time limit, which stops a search, caps the improvement steps at half of it, lets a large
+//!   goal's failed clean-ups be merged with earlier stages only in its first half, and ends a
+//!   large goal's plan by parts at [`SearchOptions::large_goal_improvement`] (and the dropping
+//!   of its sequences' unneeded scaffold pairs at a deadline): under a tight limit on a loaded
+//!   machine, those may change the outcome.
 //! - Every search ends: node, time and memory budgets give `OutOfBudget`.
 //!
 //! **Parts.** `problem` (the goal, outcome, counters) and `options` are the vocabulary; the A*

@@ -8,6 +8,7 @@ use macc_world::{
     Block, BlockAction, Carry, Dims, Occupancy, Pose, is_clear_above, is_legal, motions,
     placeability,
 };
+use std::time::Instant;
 
 /// Scratch space of the reachability queries.
 #[derive(Debug, Default)]
@@ -316,17 +317,45 @@ pub(crate) fn drop_unneeded_scaffolds(
     drop_pairs(dims, goal, actions, true)
 }
 
+/// [`drop_unneeded_scaffolds`] until `deadline`: past it, the sequence as far as it got (each
+/// pair dropped so far was checked, so it is executable whenever the input is). Over a large
+/// world each check replays the whole sequence, and a sequence planned block by block has many
+/// pairs.
+pub(crate) fn drop_unneeded_scaffolds_until(
+    dims: Dims,
+    goal: &[Block],
+    actions: Vec<BlockAction>,
+    deadline: Instant,
+) -> Vec<BlockAction> {
+    drop_pairs_until(dims, goal, actions, true, Some(deadline))
+}
+
 /// [`drop_unneeded_scaffolds`], merging re-ADDs only when `readd`.
 fn drop_pairs(
     dims: Dims,
     goal: &[Block],
-    mut actions: Vec<BlockAction>,
+    actions: Vec<BlockAction>,
     readd: bool,
 ) -> Vec<BlockAction> {
+    drop_pairs_until(dims, goal, actions, readd, None)
+}
+
+/// [`drop_pairs`], stopping at `deadline` when there is one.
+fn drop_pairs_until(
+    dims: Dims,
+    goal: &[Block],
+    mut actions: Vec<BlockAction>,
+    readd: bool,
+    deadline: Option<Instant>,
+) -> Vec<BlockAction> {
     let mut replay = Replay::default();
+    let late = || deadline.is_some_and(|d| Instant::now() >= d);
     'again: loop {
         let pairs = scaffold_pairs(goal, &actions);
         for &(i, j) in pairs.iter().rev() {
+            if late() {
+                return actions;
+            }
             let candidate: Vec<BlockAction> = (actions.iter().enumerate())
                 .filter(|&(k, _)| k != i && k != j)
                 .map(|(_, a)| *a)
@@ -344,6 +373,9 @@ fn drop_pairs(
             Vec::new()
         };
         for (i, j) in merges.into_iter().rev() {
+            if late() {
+                return actions;
+            }
             let (add, remove) = surrounding(&actions, i, j);
             let (Some(add), Some(remove)) = (add, remove) else {
                 continue;

@@ -235,12 +235,22 @@ fn large_staged(
     start: Instant,
     stats: &mut SearchStats,
 ) -> Result<Option<Vec<BlockAction>>, Limit> {
-    let drop =
-        |actions| crate::polish::drop_unneeded_scaffolds(problem.dims, &problem.goal, actions);
+    let improvement = (options.large_goal_improvement)
+        .unwrap_or(options.budget.time_limit / 2)
+        .min(options.budget.time_limit);
+    // Dropping pairs replays the whole sequence for each: within a deadline, for the first
+    // sequence (long: every stage rebuilt its scaffolds) at least half the time limit.
+    let drop = |actions, within: std::time::Duration| {
+        let deadline = start + within;
+        crate::polish::drop_unneeded_scaffolds_until(problem.dims, &problem.goal, actions, deadline)
+    };
     let first = match plan_block_by_block(problem, options, start, stats) {
-        Ok(actions) => drop(actions),
+        Ok(actions) => drop(actions, improvement.max(options.budget.time_limit / 2)),
         Err(StagedFailure::Stopped(limit @ (Limit::Time | Limit::Memory))) => return Err(limit),
-        Err(_) => return Ok(by_parts(problem, options, start, stats)?.map(drop)),
+        Err(_) => {
+            let parts = by_parts(problem, options, start, stats)?;
+            return Ok(parts.map(|a| drop(a, options.budget.time_limit)));
+        }
     };
     tracing::debug!(
         actions = first.len(),
@@ -248,17 +258,13 @@ fn large_staged(
         "block-by-block plan"
     );
     let mut improving = options.clone();
-    improving.budget.time_limit = (options.large_goal_improvement)
-        .unwrap_or(options.budget.time_limit / 2)
-        .min(options.budget.time_limit);
-    if start.elapsed() >= improving.budget.time_limit {
+    improving.budget.time_limit = improvement;
+    if start.elapsed() >= improvement {
         return Ok(Some(first));
     }
     // Any limit of the plan by parts (its own time limit above all) leaves the first plan.
-    let parts = by_parts(problem, &improving, start, stats)
-        .ok()
-        .flatten()
-        .map(drop);
+    let parts =
+        (by_parts(problem, &improving, start, stats).ok().flatten()).map(|a| drop(a, improvement));
     tracing::debug!(
         actions = parts.as_ref().map(Vec::len),
         seconds = start.elapsed().as_secs_f64(),

@@ -213,3 +213,91 @@ fn forbids_another(problem: &Problem, placed: &[bool]) -> bool {
         .filter(|(_, p)| !**p)
         .any(|(b, _)| goal_blocks_forbid(&occ, b))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::single_robot_plan;
+    use macc_world::{BlockLength, Cell, Dims, Rotation, World, validate};
+
+    fn cube(x: i32, y: i32, z: i32) -> Block {
+        Block::new(BlockLength::ONE, Rotation::AlongX, Cell::new(x, y, z))
+    }
+
+    #[test]
+    fn the_blocks_under_a_block_are_those_with_a_cell_directly_below() {
+        let dims = Dims::new(7, 7, 3).unwrap();
+        let bar = Block::new(BlockLength::THREE, Rotation::AlongX, Cell::new(3, 3, 1));
+        let goal = [
+            cube(2, 3, 0),
+            cube(4, 3, 0),
+            bar,
+            cube(5, 5, 0),
+            cube(3, 3, 2),
+        ];
+        let problem = Problem::new(dims, &goal);
+        let below = blocks_below(&problem);
+        assert_eq!(below[2], vec![0, 1]);
+        assert_eq!(below[4], vec![2]);
+        assert!(below[0].is_empty() && below[3].is_empty());
+        assert!(near(&goal[0], &goal[2]) && !near(&goal[3], &cube(0, 0, 0)));
+    }
+
+    #[test]
+    fn a_goal_planned_block_by_block_is_built_and_left_clean() {
+        let dims = Dims::new(8, 8, 4).unwrap();
+        // A tower of three cubes and a bar on two cubes: each upper block needs a climb.
+        let bar = Block::new(BlockLength::THREE, Rotation::AlongX, Cell::new(5, 5, 1));
+        let goal = [
+            cube(2, 2, 0),
+            cube(2, 2, 1),
+            cube(2, 2, 2),
+            cube(4, 5, 0),
+            cube(6, 5, 0),
+            bar,
+        ];
+        let problem = Problem::new(dims, &goal);
+        let mut stats = SearchStats::default();
+        let actions = plan_block_by_block(
+            &problem,
+            &SearchOptions::default(),
+            Instant::now(),
+            &mut stats,
+        )
+        .expect("every block has an easy climb");
+        let start = World::empty(dims);
+        let plan = single_robot_plan(&start, &actions).expect("every action is executable");
+        validate(&start, &goal, &plan).expect("the plan builds the goal without scaffolding");
+        // Each goal block once, and each scaffold added and removed.
+        let adds = actions
+            .iter()
+            .filter(|a| matches!(a, BlockAction::Add(_)))
+            .count();
+        assert_eq!(actions.len() - adds, adds - goal.len());
+    }
+
+    #[test]
+    fn a_block_that_would_wall_another_in_waits_for_it() {
+        // A block along y handled from the x sides, between two cubes on its access
+        // locations: the second cube would wall it in, so it is placed before that cube.
+        let dims = Dims::new(6, 6, 3).unwrap();
+        let long = Block::new(BlockLength::THREE, Rotation::AlongY, Cell::new(2, 2, 0));
+        let goal = [cube(1, 2, 0), cube(3, 2, 0), long];
+        let problem = Problem::new(dims, &goal);
+        assert!(forbids_another(&problem, &[true, true, false]));
+        assert!(!forbids_another(&problem, &[true, false, true]));
+        let mut stats = SearchStats::default();
+        let actions = plan_block_by_block(
+            &problem,
+            &SearchOptions::default(),
+            Instant::now(),
+            &mut stats,
+        )
+        .expect("the long block goes before the second cube");
+        let at = |b: &Block| actions.iter().position(|a| *a == BlockAction::Add(*b));
+        assert!(at(&long) < at(&goal[1]), "{actions:?}");
+        let start = World::empty(dims);
+        let plan = single_robot_plan(&start, &actions).expect("every action is executable");
+        validate(&start, &goal, &plan).expect("the plan builds the goal");
+    }
+}

@@ -18,6 +18,9 @@
 //! last can only be reached from outside, high up, past the others) every estimate stays low
 //! and the search wanders; the climb built on purpose turns the level into easy stages.
 //!
+//! A large goal is first planned one block at a time (`blocks.rs`, [`plan_block_by_block`]):
+//! its first sequence within seconds; the plan by parts then only looks for a shorter one.
+//!
 //! A large goal ([`Scale::Large`]) plans its stages with the greedy passes of the portfolio's
 //! first round only, with small expansion caps and no improvement step (over a large world an
 //! expansion that evaluates every child costs tens of milliseconds, and a stage the greedy

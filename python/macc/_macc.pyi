@@ -290,6 +290,7 @@ def solve(
     refine: int = 0,
     climb: int = 1000,
     thorough: bool = False,
+    region: Literal["auto", "world"] = "auto",
 ) -> SolveResult:
     """The whole pipeline on one structure, with ``macc solve``'s options (GIL released)."""
 
@@ -314,6 +315,7 @@ def batch(
     refine: int = 0,
     climb: int = 1000,
     thorough: bool = False,
+    region: Literal["auto", "world"] = "auto",
 ) -> Batch:
     """Solves many structures in parallel; iterate for results as they finish."""
 

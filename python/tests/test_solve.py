@@ -173,3 +173,15 @@ def test_readme_example_runs_as_shown(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "solved" in proc.stdout
     assert (tmp_path / "tower.html").stat().st_size > 100_000
+
+
+def test_a_small_structure_in_a_large_world_is_planned_in_a_region():
+    path = REPO / "scenarios" / "suites" / "bigworld-15" / "random_10x10x5_15block_s1_n0_in_50x50x10.ron"
+    r = macc.solve(path, region="auto")
+    assert r.solved and macc.validate(path, r.plan).valid
+    region = json.loads(r.report_json())["region"]
+    assert region is not None and region["dims"][0] < 50 and region["fallback"] is None
+    small = macc.solve(REPO / "scenarios" / "tower_5x5x4.ron", region="auto")
+    assert small.solved and json.loads(small.report_json()).get("region") is None
+    with pytest.raises(ValueError, match="region"):
+        macc.solve(path, region="nowhere")

@@ -6,6 +6,7 @@
 //! it, and a bad value a `ValueError` saying what was expected.
 
 use macc_cube::Objective;
+use macc_driver::region::RegionPolicy;
 use macc_driver::{HighLevel, LowLevelEffort, Robots, SolveOptions};
 use macc_highlevel::{HeuristicKind, SearchMode};
 use macc_tree::TreeMethod;
@@ -17,7 +18,7 @@ use std::num::NonZeroUsize;
 use std::time::Duration;
 
 /// The keywords [`planner_options`] knows, in the order the stubs list them.
-pub const SOLVE_KEYWORDS: [&str; 15] = [
+pub const SOLVE_KEYWORDS: [&str; 16] = [
     "robots",
     "time_limit",
     "rules",
@@ -33,6 +34,7 @@ pub const SOLVE_KEYWORDS: [&str; 15] = [
     "refine",
     "climb",
     "thorough",
+    "region",
 ];
 
 /// What the planner keywords ask for: the driver's options, and whether the fleet was given
@@ -176,6 +178,7 @@ struct Given {
     refine: Option<usize>,
     climb: Option<usize>,
     thorough: Option<bool>,
+    region: Option<RegionPolicy>,
 }
 
 /// Reads the planner keywords of `kwargs`, leaving out `except` (the caller's own keywords).
@@ -273,6 +276,12 @@ fn read_keyword(g: &mut Given, key: &str, value: &Bound<'_, PyAny>) -> PyResult<
         "refine" => g.refine = Some(count(key, value)?),
         "climb" => g.climb = Some(count(key, value)?),
         "thorough" => g.thorough = Some(flag(key, value)?),
+        "region" => {
+            let name = text(key, value)?;
+            g.region = Some(name.parse::<RegionPolicy>().map_err(|_| {
+                PyValueError::new_err(format!("region {name:?} is not \"auto\" or \"world\""))
+            })?);
+        }
         other => {
             return Err(PyTypeError::new_err(format!(
                 "unexpected keyword argument {other:?} (the planner options are: {})",
@@ -350,7 +359,7 @@ fn combine(g: Given) -> PyResult<PlannerOptions> {
         refine: g.refine.unwrap_or(0),
         climb: g.climb.unwrap_or(defaults.climb),
         objective: g.objective.unwrap_or(defaults.objective),
-        region: defaults.region,
+        region: g.region.unwrap_or(defaults.region),
     };
     Ok(PlannerOptions {
         solve,

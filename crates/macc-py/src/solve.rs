@@ -316,7 +316,9 @@ pub fn solve_guarded(scenario: &Scenario, options: &SolveOptions) -> Result<Solv
 /// (seconds, 60), `rules` ("cuboid" | "macc2020"), `objective` ("makespan" | "soc", the
 /// latter for "macc2020" only), `heuristic`, `also_heuristics`,
 /// `high_level` ("astar" | "tree"), `tree_method`, `search` ("portfolio" | "astar" |
-/// "greedy"), `weight`, `max_nodes`, `memory_limit_mib`, `refine`, `climb`, `thorough`.
+/// "greedy"), `weight`, `max_nodes`, `memory_limit_mib`, `refine`, `climb`, `thorough`,
+/// `region` ("auto" | "world": whether a small structure in a large world is planned in a
+/// region around it).
 /// The GIL is released while it plans, on the calling thread (handing the work to another
 /// thread costs a wake-up per call, milliseconds on a loaded machine); a Ctrl-C meanwhile
 /// raises `KeyboardInterrupt` as soon as it returns, within `time_limit`.

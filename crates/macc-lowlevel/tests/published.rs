@@ -25,13 +25,17 @@ const STRUCTURES: &[&str] = &[
     "random_10x10x4_15block_n153",
 ];
 
+/// The published suite: under `MACC_SHARED`, else under `shared/` beside the repository; a
+/// panic when it is absent.
 fn suite_dir() -> PathBuf {
-    let shared = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared"));
+    let shared = std::env::var_os("MACC_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared")));
     let dir = shared.join("suites/dars24-random-200");
     assert!(
         dir.is_dir(),
-        "the published suite is missing: expected {} (the shared data directory next to the \
-         repository)",
+        "the published suite is missing: expected {} (MACC_SHARED, else the shared data \
+         directory next to the repository; see docs/data.md)",
         dir.display()
     );
     dir

@@ -361,7 +361,7 @@ pub fn plan_makespan_first(
                 let evaluated = evaluate(
                     problem,
                     &actions,
-                    (options.robots, penalty, 0, options.chained_pickups),
+                    &makespan_first(options, penalty, 0),
                     deadline,
                     &mut seconds,
                 );
@@ -501,7 +501,7 @@ fn rivals(
             let Ok((graph, plan, makespan, soc)) = evaluate(
                 problem,
                 actions,
-                (options.robots, penalty, parked, options.chained_pickups),
+                &makespan_first(options, penalty, parked),
                 deadline,
                 seconds,
             ) else {
@@ -566,12 +566,7 @@ fn polish(
         let Ok((graph, plan, makespan, soc)) = evaluate(
             problem,
             &actions,
-            (
-                options.robots,
-                chosen.visit_penalty,
-                chosen.parked_robots,
-                options.chained_pickups,
-            ),
+            &makespan_first(options, chosen.visit_penalty, chosen.parked_robots),
             deadline,
             seconds,
         ) else {
@@ -590,12 +585,33 @@ fn polish(
     }
 }
 
-/// The graph, plan, makespan and sum of costs of one sequence (the plan validated), or why
-/// there is none; the time spent goes to `seconds`.
+/// The makespan-first low level's options for the portfolio's fleet and chained pick-ups,
+/// with `visit_penalty` and `parked_robots` (chained pick-ups are off when robots park).
+fn makespan_first(
+    options: &PortfolioOptions,
+    visit_penalty: u32,
+    parked_robots: usize,
+) -> ScheduleOptions {
+    ScheduleOptions {
+        robots: options.robots,
+        objective: Objective::MakespanThenSumOfCosts,
+        lookahead: 1,
+        visit_penalty,
+        parked_robots,
+        chained_pickups: if parked_robots == 0 {
+            options.chained_pickups
+        } else {
+            0
+        },
+    }
+}
+
+/// The graph, plan, makespan and sum of costs of one sequence scheduled with `given` (the plan
+/// validated), or why there is none; the time spent goes to `seconds`.
 fn evaluate(
     problem: &CubeProblem,
     actions: &[BlockAction],
-    (robots, visit_penalty, parked_robots, chained_pickups): (Option<usize>, u32, usize, usize),
+    given: &ScheduleOptions,
     deadline: Instant,
     seconds: &mut StageSeconds,
 ) -> Result<(ActionGraph, Plan, usize, u64), String> {
@@ -609,19 +625,7 @@ fn evaluate(
     seconds.interface += t1.elapsed().as_secs_f64();
     let graph = graph.map_err(|e| e.to_string())?;
     let t2 = Instant::now();
-    let given = ScheduleOptions {
-        robots,
-        objective: Objective::MakespanThenSumOfCosts,
-        lookahead: 1,
-        visit_penalty,
-        parked_robots,
-        chained_pickups: if parked_robots == 0 {
-            chained_pickups
-        } else {
-            0
-        },
-    };
-    let result = schedule(cols, &graph, &given, deadline)
+    let result = schedule(cols, &graph, given, deadline)
         .map_err(|e| e.to_string())
         .and_then(|plan| {
             validate_in(Profile::Macc2020, &start, &goal, &plan)
